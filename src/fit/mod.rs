@@ -1,0 +1,416 @@
+//! The shared fitting core: the four human → robot mappings of Pierce &
+//! Kuchenbecker (2012), §IV, in the paper's row-vector convention
+//! `[x' y'] = [x y]·M + γ` (DESIGN.md §2).
+//!
+//! Pure: arrays in, values out. No I/O, no threads, no UI, no rerun.
+//!
+//! Fits never look at points directly: [`FitStats::from_pairs`] reduces one
+//! recording to sufficient statistics ([`Moments`] for the global models,
+//! [`PlaneMoments`] for the variable similarity) which add and subtract, and
+//! [`fit`] turns summed statistics into a [`Mapping`].
+
+mod affine;
+pub mod grid;
+mod moments;
+mod pairs;
+mod similarity;
+mod traditional;
+mod variable;
+
+use std::fmt;
+use std::ops::{Add, AddAssign, Sub, SubAssign};
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+pub use affine::Affine;
+pub use moments::{HX, HY, Moments, RX, RY};
+pub use pairs::{Pairs, PairsRef};
+pub use similarity::Similarity;
+pub use traditional::{ArmLengths, Traditional};
+pub use variable::{
+    MIN_SEGMENT_SPREAD_M, MIN_SEGMENTS, PlaneMoments, Planes, SegmentCounts, SegmentFit,
+    VariableSimilarity, segment_fits,
+};
+
+use crate::SAMPLE_RATE_HZ;
+
+/// A 2-D position, metres.
+pub type Point = nalgebra::Point2<f64>;
+
+/// Fewest pairs any fit accepts.
+pub const MIN_PAIRS: u64 = 3;
+
+/// Point sets whose RMS spread is at most this are "all equal", metres.
+pub const MIN_SPREAD_M: f64 = 1e-9;
+
+/// Default variable-similarity segment length, seconds (the paper's half second).
+pub const DEFAULT_SEGMENT_S: f64 = 0.5;
+
+/// Why a fit could not be made. Degenerate input never yields NaN.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FitError {
+    #[error("too few pairs: {got} (a fit needs at least {needed})")]
+    TooFewPairs { got: u64, needed: u64 },
+    #[error("{}", non_finite_message(*.pair))]
+    NonFinite { pair: Option<usize> },
+    #[error("all human points are equal (no spread to fit)")]
+    HumanPointsEqual,
+    #[error("all robot points are equal (no spread to fit)")]
+    RobotPointsEqual,
+    #[error("the human points are collinear: an affine map is not determined")]
+    Collinear,
+    #[error(
+        "no usable segment for the variable similarity: {usable} usable, at least {needed} needed \
+         ({} skipped for a human spread below 5 mm, {} for a gap)",
+        counts.skipped_spread,
+        counts.skipped_gap
+    )]
+    TooFewSegments {
+        usable: u64,
+        needed: u64,
+        counts: SegmentCounts,
+    },
+    #[error(
+        "the {segments} segment start points are collinear: the parameter planes are not determined"
+    )]
+    CollinearSegments { segments: u64 },
+    #[error(
+        "segment length {segment_s} s gives {samples} samples at 120 Hz; it must give at least {MIN_PAIRS}"
+    )]
+    InvalidSegmentLength { segment_s: f64, samples: f64 },
+    #[error("{what} arm length must be a positive finite number of metres, got {value}")]
+    InvalidArmLength { what: &'static str, value: f64 },
+    #[error("the traditional mapping needs the human and robot arm lengths")]
+    MissingArmLengths,
+    #[error(
+        "pair arrays differ in length: {human} human, {robot} robot, {sample_index} sample indices"
+    )]
+    LengthMismatch {
+        human: usize,
+        robot: usize,
+        sample_index: usize,
+    },
+    #[error("sample indices must strictly increase; pair {pair} does not")]
+    UnorderedSamples { pair: usize },
+    #[error("{0} pairs are more than one recording can index")]
+    TooManyPairs(usize),
+}
+
+fn non_finite_message(pair: Option<usize>) -> String {
+    match pair {
+        Some(i) => format!("pair {i} has a non-finite coordinate (NaN or infinite)"),
+        None => "the input has a non-finite coordinate (NaN or infinite)".to_owned(),
+    }
+}
+
+/// Checks shared by the global fits: enough pairs, finite, human spread.
+fn check_fit_input(moments: &Moments) -> Result<(), FitError> {
+    if moments.count() < MIN_PAIRS {
+        return Err(FitError::TooFewPairs {
+            got: moments.count(),
+            needed: MIN_PAIRS,
+        });
+    }
+    if !moments.is_finite() {
+        return Err(FitError::NonFinite { pair: None });
+    }
+    if moments.human_spread_m2().max(0.0).sqrt() <= MIN_SPREAD_M {
+        return Err(FitError::HumanPointsEqual);
+    }
+    Ok(())
+}
+
+/// Grid samples per variable-similarity segment: `n = round(segment_s · 120)`.
+pub fn segment_samples(segment_s: f64) -> Result<usize, FitError> {
+    let samples = (segment_s * SAMPLE_RATE_HZ).round();
+    if !(samples.is_finite() && samples >= MIN_PAIRS as f64 && samples <= u32::MAX as f64) {
+        return Err(FitError::InvalidSegmentLength { segment_s, samples });
+    }
+    Ok(samples as usize)
+}
+
+/// The kind of a mapping.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Model {
+    Traditional,
+    Similarity,
+    Affine,
+    VariableSimilarity,
+}
+
+impl Model {
+    /// The four models in the paper's order.
+    pub const ALL: [Model; 4] = [
+        Model::Traditional,
+        Model::Similarity,
+        Model::Affine,
+        Model::VariableSimilarity,
+    ];
+
+    /// The name used on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Traditional => "traditional",
+            Model::Similarity => "similarity",
+            Model::Affine => "affine",
+            Model::VariableSimilarity => "variable_similarity",
+        }
+    }
+
+    /// A one-line description for help texts and the GUI.
+    pub fn description(self) -> &'static str {
+        match self {
+            Model::Traditional => "fixed scale L_robot/L_human and an offset (2 fitted parameters)",
+            Model::Similarity => "uniform scale, rotation and offset, least squares (4 parameters)",
+            Model::Affine => "general linear map and offset, least squares (6 parameters)",
+            Model::VariableSimilarity => {
+                "similarity whose θ, c, γ vary as planes over the workspace (12 parameters)"
+            }
+        }
+    }
+}
+
+impl fmt::Display for Model {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An unknown model name.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "unknown model {0:?}: expected one of traditional, similarity, affine, variable_similarity"
+)]
+pub struct UnknownModel(pub String);
+
+impl FromStr for Model {
+    type Err = UnknownModel;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Model::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| UnknownModel(s.to_owned()))
+    }
+}
+
+/// Sufficient statistics of some training pairs, for every model.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitStats {
+    pub moments: Moments,
+    pub planes: PlaneMoments,
+}
+
+impl FitStats {
+    /// The statistics of one recording (segments never cross its ends).
+    /// Checks the layout and rejects non-finite coordinates, naming the pair.
+    pub fn from_pairs(pairs: PairsRef<'_>, segment_samples: usize) -> Result<Self, FitError> {
+        pairs.validate_layout()?;
+        let (moments, segments, counts) = variable::scan_segments(pairs, segment_samples);
+        let planes = PlaneMoments::from_segments(&segments, counts, segment_samples);
+        if !(moments.is_finite() && planes.is_finite()) {
+            return Err(FitError::NonFinite {
+                pair: pairs.first_non_finite(),
+            });
+        }
+        Ok(Self { moments, planes })
+    }
+}
+
+impl AddAssign for FitStats {
+    fn add_assign(&mut self, other: Self) {
+        self.moments += other.moments;
+        self.planes += other.planes;
+    }
+}
+
+impl SubAssign for FitStats {
+    fn sub_assign(&mut self, other: Self) {
+        self.moments -= other.moments;
+        self.planes -= other.planes;
+    }
+}
+
+impl Add for FitStats {
+    type Output = Self;
+    fn add(mut self, other: Self) -> Self {
+        self += other;
+        self
+    }
+}
+
+impl Sub for FitStats {
+    type Output = Self;
+    fn sub(mut self, other: Self) -> Self {
+        self -= other;
+        self
+    }
+}
+
+impl std::iter::Sum for FitStats {
+    fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
+        iter.fold(Self::default(), |acc, s| acc + s)
+    }
+}
+
+/// Options of a fit.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitOptions {
+    /// Let the similarity include a reflection (default: proper rotation only).
+    pub allow_reflection: bool,
+    /// Arm lengths for the traditional scale (required for that model).
+    pub arms: Option<ArmLengths>,
+}
+
+/// Fits `model` to the summed statistics of the training pairs.
+pub fn fit(model: Model, stats: &FitStats, options: &FitOptions) -> Result<Mapping, FitError> {
+    Ok(match model {
+        Model::Traditional => {
+            let arms = options.arms.ok_or(FitError::MissingArmLengths)?;
+            Mapping::Traditional(Traditional::fit(&stats.moments, arms)?)
+        }
+        Model::Similarity => {
+            Mapping::Similarity(Similarity::fit(&stats.moments, options.allow_reflection)?)
+        }
+        Model::Affine => Mapping::Affine(Affine::fit(&stats.moments)?),
+        Model::VariableSimilarity => {
+            check_fit_input(&stats.moments)?;
+            Mapping::VariableSimilarity(VariableSimilarity::fit(&stats.planes)?)
+        }
+    })
+}
+
+/// A named parameter of a fitted mapping, for tables and panels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Parameter {
+    pub name: &'static str,
+    pub value: f64,
+    /// SI unit, "" for dimensionless.
+    pub unit: &'static str,
+}
+
+/// A fitted mapping robot ← human. Serializes to the mapping JSON of
+/// DESIGN.md §3 (`{"model": "similarity", …}`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case")]
+pub enum Mapping {
+    Traditional(Traditional),
+    Similarity(Similarity),
+    Affine(Affine),
+    VariableSimilarity(VariableSimilarity),
+}
+
+/// A mapping JSON that could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum MappingJsonError {
+    #[error("not a mapping JSON: {0}")]
+    Parse(#[from] serde_json::Error),
+    #[error("mapping parameter {0} is not a finite number")]
+    NonFinite(&'static str),
+}
+
+impl Mapping {
+    pub fn model(&self) -> Model {
+        match self {
+            Mapping::Traditional(_) => Model::Traditional,
+            Mapping::Similarity(_) => Model::Similarity,
+            Mapping::Affine(_) => Model::Affine,
+            Mapping::VariableSimilarity(_) => Model::VariableSimilarity,
+        }
+    }
+
+    /// The robot position this mapping commands for human position `p`.
+    pub fn apply(&self, p: Point) -> Point {
+        match self {
+            Mapping::Traditional(m) => m.apply(p),
+            Mapping::Similarity(m) => m.apply(p),
+            Mapping::Affine(m) => m.apply(p),
+            Mapping::VariableSimilarity(m) => m.apply(p),
+        }
+    }
+
+    /// [`Mapping::apply`] to every point.
+    pub fn apply_all(&self, points: &[Point]) -> Vec<Point> {
+        points.iter().map(|&p| self.apply(p)).collect()
+    }
+
+    /// The parameters, named, in a stable order.
+    pub fn parameters(&self) -> Vec<Parameter> {
+        let p = |name, value, unit| Parameter { name, value, unit };
+        match self {
+            Mapping::Traditional(m) => vec![
+                p("scale", m.scale, ""),
+                p("offset_x_m", m.offset_m[0], "m"),
+                p("offset_y_m", m.offset_m[1], "m"),
+            ],
+            Mapping::Similarity(m) => vec![
+                p("scale", m.scale, ""),
+                p("theta_rad", m.theta_rad, "rad"),
+                p("offset_x_m", m.offset_m[0], "m"),
+                p("offset_y_m", m.offset_m[1], "m"),
+                p("reflection", if m.reflection { 1.0 } else { 0.0 }, ""),
+            ],
+            Mapping::Affine(m) => vec![
+                p("a", m.matrix[0][0], ""),
+                p("b", m.matrix[1][0], ""),
+                p("c", m.matrix[0][1], ""),
+                p("d", m.matrix[1][1], ""),
+                p("offset_x_m", m.offset_m[0], "m"),
+                p("offset_y_m", m.offset_m[1], "m"),
+            ],
+            Mapping::VariableSimilarity(m) => {
+                let planes = [
+                    (
+                        "theta",
+                        &m.planes.theta_rad,
+                        ["theta_a_rad_per_m", "theta_b_rad_per_m", "theta_c_rad"],
+                    ),
+                    (
+                        "scale",
+                        &m.planes.scale,
+                        ["scale_a_per_m", "scale_b_per_m", "scale_c"],
+                    ),
+                    (
+                        "offset_x",
+                        &m.planes.offset_x_m,
+                        ["offset_x_a", "offset_x_b", "offset_x_c_m"],
+                    ),
+                    (
+                        "offset_y",
+                        &m.planes.offset_y_m,
+                        ["offset_y_a", "offset_y_b", "offset_y_c_m"],
+                    ),
+                ];
+                let units = [
+                    ["rad/m", "rad/m", "rad"],
+                    ["1/m", "1/m", ""],
+                    ["", "", "m"],
+                    ["", "", "m"],
+                ];
+                let mut out = vec![p("segments", m.segments as f64, "")];
+                for ((_, plane, names), units) in planes.iter().zip(units) {
+                    for i in 0..3 {
+                        out.push(p(names[i], plane[i], units[i]));
+                    }
+                }
+                out
+            }
+        }
+    }
+
+    /// The mapping JSON of DESIGN.md §3 (compact, deterministic).
+    pub fn to_json(&self) -> String {
+        // A `Mapping` holds only numbers and strings: serialization cannot fail.
+        serde_json::to_string(self).unwrap_or_default()
+    }
+
+    /// Reads a mapping JSON; every parameter must be finite.
+    pub fn from_json(text: &str) -> Result<Self, MappingJsonError> {
+        let mapping: Mapping = serde_json::from_str(text)?;
+        if let Some(bad) = mapping.parameters().iter().find(|p| !p.value.is_finite()) {
+            return Err(MappingJsonError::NonFinite(bad.name));
+        }
+        Ok(mapping)
+    }
+}

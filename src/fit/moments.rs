@@ -1,0 +1,224 @@
+//! Sufficient statistics of paired samples: count, means and centred
+//! co-moments of `z = (h_x, h_y, r_x, r_y)`.
+//!
+//! Every global fit (traditional, similarity, affine) is a function of these
+//! alone, so a fit on many recordings combined — or on all but one — adds or
+//! subtracts [`Moments`] instead of re-reading points. Moments are kept
+//! centred and merged with the pairwise update of Chan, Golub & LeVeque
+//! (1979), `S = S_a + S_b + δ δᵀ · n_a n_b / n` with `δ = mean_b − mean_a`,
+//! which stays accurate when the data sit far from the origin.
+
+use std::ops::{Add, AddAssign, Sub, SubAssign};
+
+use super::{PairsRef, Point};
+
+/// Index of a component of `z = (h_x, h_y, r_x, r_y)`.
+pub const HX: usize = 0;
+pub const HY: usize = 1;
+pub const RX: usize = 2;
+pub const RY: usize = 3;
+
+/// Count, means and centred co-moments `S_jk = Σ (z_j − z̄_j)(z_k − z̄_k)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Moments {
+    count: u64,
+    mean: [f64; 4],
+    comoment: [[f64; 4]; 4],
+}
+
+/// Pairs accumulated per lane before the lanes are combined; independent
+/// lanes let the compiler keep several sums in flight (and vectorize).
+const LANES: usize = 4;
+
+impl Moments {
+    /// The moments of nothing (the neutral element of `+`).
+    pub fn empty() -> Self {
+        Self::default()
+    }
+
+    /// One pass over the pairs. Sums are taken about the first pair (a shift
+    /// that keeps the raw sums small), then centred.
+    ///
+    /// Non-finite input gives non-finite moments; [`Moments::is_finite`] tells.
+    pub fn from_pairs(pairs: PairsRef<'_>) -> Self {
+        Self::from_points(pairs.human_m, pairs.robot_m)
+    }
+
+    /// As [`Moments::from_pairs`], from the two point slices (equal length).
+    pub fn from_points(human_m: &[Point], robot_m: &[Point]) -> Self {
+        let n = human_m.len().min(robot_m.len());
+        if n == 0 {
+            return Self::empty();
+        }
+        let shift = [human_m[0].x, human_m[0].y, robot_m[0].x, robot_m[0].y];
+
+        // Raw sums of the shifted components: s1[j] = Σ d_j, s2[j][k] = Σ d_j d_k (j ≤ k).
+        let mut s1 = [[0.0f64; LANES]; 4];
+        let mut s2 = [[0.0f64; LANES]; 10];
+        let mut add = |lane: usize, h: &Point, r: &Point| {
+            let d = [
+                h.x - shift[0],
+                h.y - shift[1],
+                r.x - shift[2],
+                r.y - shift[3],
+            ];
+            let mut idx = 0;
+            for j in 0..4 {
+                s1[j][lane] += d[j];
+                for k in j..4 {
+                    s2[idx][lane] += d[j] * d[k];
+                    idx += 1;
+                }
+            }
+        };
+        let (h_chunks, h_rest) = human_m[..n].split_at(n - n % LANES);
+        let (r_chunks, r_rest) = robot_m[..n].split_at(n - n % LANES);
+        for (hc, rc) in h_chunks
+            .chunks_exact(LANES)
+            .zip(r_chunks.chunks_exact(LANES))
+        {
+            for lane in 0..LANES {
+                add(lane, &hc[lane], &rc[lane]);
+            }
+        }
+        for (h, r) in h_rest.iter().zip(r_rest) {
+            add(0, h, r);
+        }
+
+        let count_f = n as f64;
+        let sum = |lanes: &[f64; LANES]| lanes.iter().sum::<f64>();
+        let s1: [f64; 4] = std::array::from_fn(|j| sum(&s1[j]));
+        let mut moments = Self {
+            count: n as u64,
+            mean: std::array::from_fn(|j| shift[j] + s1[j] / count_f),
+            comoment: [[0.0; 4]; 4],
+        };
+        let mut idx = 0;
+        for j in 0..4 {
+            for k in j..4 {
+                let centred = sum(&s2[idx]) - s1[j] * s1[k] / count_f;
+                moments.comoment[j][k] = centred;
+                moments.comoment[k][j] = centred;
+                idx += 1;
+            }
+        }
+        moments
+    }
+
+    /// Number of pairs.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    /// Mean human position, metres.
+    pub fn mean_human_m(&self) -> Point {
+        Point::new(self.mean[HX], self.mean[HY])
+    }
+
+    /// Mean robot position, metres.
+    pub fn mean_robot_m(&self) -> Point {
+        Point::new(self.mean[RX], self.mean[RY])
+    }
+
+    /// Centred co-moment `Σ (z_j − z̄_j)(z_k − z̄_k)`, components [`HX`] … [`RY`].
+    pub fn comoment(&self, j: usize, k: usize) -> f64 {
+        self.comoment[j][k]
+    }
+
+    /// Sum of squared distances of the human points from their mean, m².
+    pub fn human_spread_m2(&self) -> f64 {
+        self.comoment[HX][HX] + self.comoment[HY][HY]
+    }
+
+    /// Sum of squared distances of the robot points from their mean, m².
+    pub fn robot_spread_m2(&self) -> f64 {
+        self.comoment[RX][RX] + self.comoment[RY][RY]
+    }
+
+    /// Root-mean-square distance of the human points from their mean, metres.
+    pub fn human_rms_spread_m(&self) -> f64 {
+        if self.count == 0 {
+            return 0.0;
+        }
+        (self.human_spread_m2().max(0.0) / self.count as f64).sqrt()
+    }
+
+    /// True when every mean and co-moment is finite.
+    pub fn is_finite(&self) -> bool {
+        self.mean
+            .iter()
+            .chain(self.comoment.iter().flatten())
+            .all(|v| v.is_finite())
+    }
+}
+
+impl AddAssign for Moments {
+    /// Moments of the union of two disjoint sets of pairs.
+    fn add_assign(&mut self, other: Self) {
+        if other.count == 0 {
+            return;
+        }
+        if self.count == 0 {
+            *self = other;
+            return;
+        }
+        let (na, nb) = (self.count as f64, other.count as f64);
+        let n = na + nb;
+        let delta: [f64; 4] = std::array::from_fn(|j| other.mean[j] - self.mean[j]);
+        for j in 0..4 {
+            for k in 0..4 {
+                self.comoment[j][k] += other.comoment[j][k] + delta[j] * delta[k] * na * nb / n;
+            }
+            self.mean[j] += delta[j] * nb / n;
+        }
+        self.count += other.count;
+    }
+}
+
+impl SubAssign for Moments {
+    /// Moments of `self` with the pairs of `other` (a subset of it) removed:
+    /// the inverse of `+=`. Removing everything gives [`Moments::empty`].
+    fn sub_assign(&mut self, other: Self) {
+        if other.count == 0 {
+            return;
+        }
+        if other.count >= self.count {
+            *self = Self::empty();
+            return;
+        }
+        let (n, nb) = (self.count as f64, other.count as f64);
+        let na = n - nb;
+        let mean_a: [f64; 4] =
+            std::array::from_fn(|j| (n * self.mean[j] - nb * other.mean[j]) / na);
+        let delta: [f64; 4] = std::array::from_fn(|j| other.mean[j] - mean_a[j]);
+        for j in 0..4 {
+            for k in 0..4 {
+                self.comoment[j][k] -= other.comoment[j][k] + delta[j] * delta[k] * na * nb / n;
+            }
+        }
+        self.mean = mean_a;
+        self.count -= other.count;
+    }
+}
+
+impl Add for Moments {
+    type Output = Self;
+    fn add(mut self, other: Self) -> Self {
+        self += other;
+        self
+    }
+}
+
+impl Sub for Moments {
+    type Output = Self;
+    fn sub(mut self, other: Self) -> Self {
+        self -= other;
+        self
+    }
+}
+
+impl std::iter::Sum for Moments {
+    fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
+        iter.fold(Self::empty(), |acc, m| acc + m)
+    }
+}

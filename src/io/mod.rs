@@ -1,0 +1,5 @@
+//! Files: reading inputs and writing outputs atomically. Everything here
+//! names the file in its errors.
+
+pub mod atomic;
+pub mod pairs_csv;

@@ -1,0 +1,263 @@
+//! Identities the core must satisfy for any input (proptest): known
+//! transforms are recovered, statistics add and subtract, JSON round-trips.
+
+use proptest::prelude::*;
+use warpbench::fit::{
+    self, Affine, FitOptions, FitStats, Mapping, Model, Moments, Pairs, Planes, Point, Similarity,
+    VariableSimilarity,
+};
+
+use crate::support::lissajous;
+
+const TOL: f64 = 1e-9;
+
+fn point() -> impl Strategy<Value = Point> {
+    (-1.0f64..1.0, -1.0f64..1.0).prop_map(|(x, y)| Point::new(x, y))
+}
+
+fn points(min: usize, max: usize) -> impl Strategy<Value = Vec<Point>> {
+    prop::collection::vec(point(), min..max)
+}
+
+fn similarity() -> impl Strategy<Value = Similarity> {
+    (
+        0.2f64..3.0,
+        -3.1f64..3.1,
+        -1.0f64..1.0,
+        -1.0f64..1.0,
+        any::<bool>(),
+    )
+        .prop_map(|(scale, theta_rad, gx, gy, reflection)| Similarity {
+            scale,
+            theta_rad,
+            offset_m: [gx, gy],
+            reflection,
+        })
+}
+
+fn stats_of(human: &[Point], robot: &[Point]) -> FitStats {
+    let pairs = Pairs::contiguous(human.to_vec(), robot.to_vec()).unwrap();
+    FitStats::from_pairs(pairs.as_ref(), 60).unwrap()
+}
+
+/// Human points with a real 2-D spread (the affine fit needs one).
+fn spread_out(points: &[Point]) -> bool {
+    let m = Moments::from_points(points, points);
+    let (sxx, sxy, syy) = (m.comoment(0, 0), m.comoment(0, 1), m.comoment(1, 1));
+    let n = points.len() as f64;
+    (sxx * syy - sxy * sxy) / (n * n) > 1e-4
+}
+
+fn angle_difference(a: f64, b: f64) -> f64 {
+    (a - b).sin().atan2((a - b).cos()).abs()
+}
+
+proptest! {
+    #[test]
+    fn a_known_similarity_is_recovered(truth in similarity(), human in points(3, 200)) {
+        prop_assume!(Moments::from_points(&human, &human).human_rms_spread_m() > 1e-3);
+        let robot: Vec<Point> = human.iter().map(|&p| truth.apply(p)).collect();
+        let options = FitOptions { allow_reflection: true, ..FitOptions::default() };
+        let Mapping::Similarity(fitted) = fit::fit(Model::Similarity, &stats_of(&human, &robot), &options).unwrap() else {
+            unreachable!()
+        };
+        prop_assert_eq!(fitted.reflection, truth.reflection);
+        prop_assert!((fitted.scale - truth.scale).abs() < TOL * truth.scale);
+        prop_assert!(angle_difference(fitted.theta_rad, truth.theta_rad) < TOL);
+        prop_assert!((fitted.offset_m[0] - truth.offset_m[0]).abs() < TOL);
+        prop_assert!((fitted.offset_m[1] - truth.offset_m[1]).abs() < TOL);
+    }
+
+    #[test]
+    fn proper_rotation_is_the_default(truth in similarity(), human in points(10, 100)) {
+        prop_assume!(spread_out(&human));
+        let robot: Vec<Point> = human.iter().map(|&p| truth.apply(p)).collect();
+        let Mapping::Similarity(fitted) = fit::fit(Model::Similarity, &stats_of(&human, &robot), &FitOptions::default()).unwrap() else {
+            unreachable!()
+        };
+        prop_assert!(!fitted.reflection);
+        if !truth.reflection {
+            prop_assert!(angle_difference(fitted.theta_rad, truth.theta_rad) < TOL);
+        }
+    }
+
+    #[test]
+    fn a_known_affine_map_is_recovered(
+        m in prop::array::uniform4(-2.0f64..2.0),
+        g in prop::array::uniform2(-1.0f64..1.0),
+        human in points(4, 200),
+    ) {
+        prop_assume!(spread_out(&human));
+        let truth = Affine { matrix: [[m[0], m[1]], [m[2], m[3]]], offset_m: g };
+        let robot: Vec<Point> = human.iter().map(|&p| truth.apply(p)).collect();
+        let Mapping::Affine(fitted) = fit::fit(Model::Affine, &stats_of(&human, &robot), &FitOptions::default()).unwrap() else {
+            unreachable!()
+        };
+        for i in 0..2 {
+            for j in 0..2 {
+                prop_assert!((fitted.matrix[i][j] - truth.matrix[i][j]).abs() < 1e-8, "{:?} vs {:?}", fitted, truth);
+            }
+            prop_assert!((fitted.offset_m[i] - truth.offset_m[i]).abs() < 1e-8);
+        }
+    }
+
+    #[test]
+    fn moments_of_a_union_are_the_sum_and_subtraction_undoes_it(
+        a in points(1, 100), b in points(1, 100), shift in -50.0f64..50.0,
+    ) {
+        // Robot points: a shifted copy, so the moments sit far from the origin.
+        let robot_of = |h: &[Point]| h.iter().map(|p| Point::new(p.y + shift, p.x - shift)).collect::<Vec<_>>();
+        let (ra, rb) = (robot_of(&a), robot_of(&b));
+        let ma = Moments::from_points(&a, &ra);
+        let mb = Moments::from_points(&b, &rb);
+        let union_h: Vec<Point> = a.iter().chain(&b).copied().collect();
+        let union_r: Vec<Point> = ra.iter().chain(&rb).copied().collect();
+        let mu = Moments::from_points(&union_h, &union_r);
+        let sum = ma + mb;
+        let back = sum - mb;
+        prop_assert_eq!(sum.count(), mu.count());
+        prop_assert_eq!(back.count(), ma.count());
+        let scale = 1.0 + shift.abs();
+        for j in 0..4 {
+            for k in 0..4 {
+                prop_assert!((sum.comoment(j, k) - mu.comoment(j, k)).abs() < 1e-9 * mu.count() as f64);
+                prop_assert!((back.comoment(j, k) - ma.comoment(j, k)).abs() < 1e-9 * mu.count() as f64 * scale);
+            }
+        }
+        prop_assert!((sum.mean_robot_m() - mu.mean_robot_m()).norm() < 1e-12 * scale);
+        prop_assert!((back.mean_human_m() - ma.mean_human_m()).norm() < 1e-9 * scale);
+    }
+
+    #[test]
+    fn mapping_json_round_trips_exactly(truth in similarity(), m in prop::array::uniform4(-2.0f64..2.0), n in 3u64..1000) {
+        let planes = Planes { theta_rad: [m[0], m[1], m[2]], scale: [m[1], m[2], m[3]], offset_x_m: [m[2], m[3], m[0]], offset_y_m: [m[3], m[0], m[1]] };
+        for mapping in [
+            Mapping::Similarity(truth),
+            Mapping::Affine(Affine { matrix: [[m[0], m[1]], [m[2], m[3]]], offset_m: truth.offset_m }),
+            Mapping::Traditional(fit::Traditional { scale: truth.scale, offset_m: truth.offset_m }),
+            Mapping::VariableSimilarity(VariableSimilarity { segments: n, planes }),
+        ] {
+            let back = Mapping::from_json(&mapping.to_json()).unwrap();
+            prop_assert_eq!(back, mapping);
+        }
+    }
+
+    #[test]
+    fn constant_planes_apply_as_the_similarity(truth in similarity(), p in point()) {
+        let truth = Similarity { reflection: false, ..truth };
+        let constant = VariableSimilarity {
+            segments: 3,
+            planes: Planes {
+                theta_rad: [0.0, 0.0, truth.theta_rad],
+                scale: [0.0, 0.0, truth.scale],
+                offset_x_m: [0.0, 0.0, truth.offset_m[0]],
+                offset_y_m: [0.0, 0.0, truth.offset_m[1]],
+            },
+        };
+        prop_assert!((constant.apply(p) - truth.apply(p)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn fits_never_return_nan(
+        lattice in prop::collection::vec((0i32..3, 0i32..3, 0i32..3, 0i32..3), 0..8),
+        model in prop::sample::select(Model::ALL.to_vec()),
+    ) {
+        let human: Vec<Point> = lattice.iter().map(|&(a, b, _, _)| Point::new(a.into(), b.into())).collect();
+        let robot: Vec<Point> = lattice.iter().map(|&(_, _, c, d)| Point::new(c.into(), d.into())).collect();
+        let options = FitOptions { arms: Some(fit::ArmLengths::new(0.6, 0.8).unwrap()), ..FitOptions::default() };
+        if let Ok(mapping) = fit::fit(model, &stats_of(&human, &robot), &options) {
+            prop_assert!(mapping.parameters().iter().all(|p| p.value.is_finite()), "{:?}", mapping);
+        }
+    }
+}
+
+/// Exact similarity data: every segment fits the same similarity, so the
+/// planes are constant and the variable similarity equals the similarity fit.
+#[test]
+fn variable_similarity_of_similarity_data_is_the_similarity() {
+    let truth = Similarity {
+        scale: 1.37,
+        theta_rad: -0.4,
+        offset_m: [0.12, -0.3],
+        reflection: false,
+    };
+    let recordings: Vec<FitStats> = [0.0, 1.1, 2.3]
+        .iter()
+        .map(|&phase| {
+            let human = lissajous(1200, phase);
+            let robot: Vec<Point> = human.iter().map(|&p| truth.apply(p)).collect();
+            stats_of(&human, &robot)
+        })
+        .collect();
+    let stats: FitStats = recordings.iter().copied().sum();
+    let options = FitOptions::default();
+    let Mapping::VariableSimilarity(variable) =
+        fit::fit(Model::VariableSimilarity, &stats, &options).unwrap()
+    else {
+        unreachable!()
+    };
+    let Mapping::Similarity(similarity) = fit::fit(Model::Similarity, &stats, &options).unwrap()
+    else {
+        unreachable!()
+    };
+    assert_eq!(variable.segments, 3 * 20);
+    let planes = [
+        variable.planes.theta_rad,
+        variable.planes.scale,
+        variable.planes.offset_x_m,
+        variable.planes.offset_y_m,
+    ];
+    let constants = [
+        similarity.theta_rad,
+        similarity.scale,
+        similarity.offset_m[0],
+        similarity.offset_m[1],
+    ];
+    for (plane, constant) in planes.iter().zip(constants) {
+        assert!(plane[0].abs() < 1e-9 && plane[1].abs() < 1e-9, "{plane:?}");
+        assert!(
+            (plane[2] - constant).abs() < 1e-9,
+            "{plane:?} vs {constant}"
+        );
+    }
+    for p in lissajous(50, 0.3) {
+        assert!((variable.apply(p) - similarity.apply(p)).norm() < 1e-9);
+    }
+}
+
+/// Leave-one-out by subtraction equals the fit on the others' points.
+#[test]
+fn subtracting_a_recording_equals_fitting_the_rest() {
+    let truth = Similarity {
+        scale: 0.9,
+        theta_rad: 0.3,
+        offset_m: [0.0, 0.2],
+        reflection: false,
+    };
+    let make = |phase: f64, wobble: f64| {
+        let human = lissajous(900, phase);
+        let robot: Vec<Point> = human
+            .iter()
+            .map(|&p| truth.apply(p) + nalgebra::Vector2::new(wobble * p.y * p.y, -wobble * p.x))
+            .collect();
+        (human, robot)
+    };
+    let sets: Vec<_> = [(0.0, 0.05), (0.9, -0.03), (2.0, 0.08)]
+        .iter()
+        .map(|&(p, w)| make(p, w))
+        .collect();
+    let stats: Vec<FitStats> = sets.iter().map(|(h, r)| stats_of(h, r)).collect();
+    let total: FitStats = stats.iter().copied().sum();
+    let without_first = total - stats[0];
+    let direct = stats[1] + stats[2];
+    for model in [Model::Similarity, Model::Affine, Model::VariableSimilarity] {
+        let a = fit::fit(model, &without_first, &FitOptions::default()).unwrap();
+        let b = fit::fit(model, &direct, &FitOptions::default()).unwrap();
+        for (pa, pb) in a.parameters().iter().zip(b.parameters()) {
+            assert!(
+                (pa.value - pb.value).abs() < 1e-9 * (1.0 + pb.value.abs()),
+                "{model}: {pa:?} vs {pb:?}"
+            );
+        }
+    }
+}

@@ -1,0 +1,59 @@
+//! Helpers shared by the integration tests.
+
+use std::path::PathBuf;
+
+use warpbench::fit::{FitStats, Pairs, Point};
+use warpbench::io::pairs_csv::read_pairs_csv;
+
+/// `tests/data/<name>`.
+pub fn data_path(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+/// Asserts `|actual − expected| ≤ rel·|expected| + 1e-15`.
+#[track_caller]
+pub fn assert_close(actual: f64, expected: f64, rel: f64) {
+    let tolerance = rel * expected.abs() + 1e-15;
+    assert!(
+        (actual - expected).abs() <= tolerance,
+        "actual {actual:e}, expected {expected:e}, difference {:e} > tolerance {tolerance:e}",
+        (actual - expected).abs()
+    );
+}
+
+/// The summed fit statistics of every recording of a pairs CSV under `tests/data`.
+pub fn csv_stats(name: &str, segment_samples: usize) -> FitStats {
+    let recordings = read_pairs_csv(&data_path(name)).expect("reference CSV reads");
+    recordings
+        .iter()
+        .map(|r| {
+            FitStats::from_pairs(r.pairs.as_ref(), segment_samples)
+                .expect("reference pairs are valid")
+        })
+        .sum()
+}
+
+/// A pair as `((human_x_m, human_y_m), (robot_x_m, robot_y_m))`.
+pub type PairTuple = ((f64, f64), (f64, f64));
+
+/// Contiguous pairs from coordinate tuples.
+pub fn pairs_from(points: &[PairTuple]) -> Pairs {
+    let human = points.iter().map(|&((x, y), _)| Point::new(x, y)).collect();
+    let robot = points.iter().map(|&(_, (x, y))| Point::new(x, y)).collect();
+    Pairs::contiguous(human, robot).expect("equal lengths")
+}
+
+/// A deterministic, well-spread human path (a Lissajous figure), metres.
+pub fn lissajous(n: usize, phase: f64) -> Vec<Point> {
+    (0..n)
+        .map(|i| {
+            let t = i as f64 / 120.0;
+            Point::new(
+                0.1 + 0.2 * (2.0 * std::f64::consts::PI * 0.31 * t + phase).sin(),
+                0.45 + 0.15 * (2.0 * std::f64::consts::PI * 0.47 * t + 2.0 * phase).sin(),
+            )
+        })
+        .collect()
+}
