@@ -8,9 +8,16 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 
+use rayon::prelude::*;
+use serde::Serialize;
+
 use crate::fit::{self, ArmLengths, FitOptions, FitStats, Model};
 use crate::io::atomic::write_atomic;
+use crate::io::mcap::{Compression, write_session};
 use crate::io::pairs_csv::read_pairs_csv;
+use crate::prep::PrepOptions;
+use crate::sim::{self, SimOptions};
+use crate::study::{self, LoadOptions, Study};
 
 /// warpbench — find the natural mapping from a person's arm motion to a robot's.
 #[derive(Debug, Parser)]
@@ -24,6 +31,55 @@ pub struct Cli {
 pub enum Command {
     /// Fit one mapping to paired samples and print its JSON.
     Fit(FitArgs),
+    /// Write a synthetic study (PR2 + synthetic subjects) as MCAP sessions and truth.json.
+    Simulate(SimulateArgs),
+    /// One row per recording: alignment offset and cost, pairs kept, duration.
+    Inspect(InspectArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Folder to write the sessions and truth.json into (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Seed of the generator: the same seed writes byte-identical files.
+    #[arg(long, default_value_t = crate::sim::DEFAULT_SEED)]
+    pub seed: u64,
+    /// Number of subjects.
+    #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u16).range(1..=99))]
+    pub subjects: u16,
+    /// Only these recordings (file stems, e.g. s01_m1_v1); default: all 14 per subject.
+    #[arg(long, value_name = "STEM", num_args = 1..)]
+    pub only: Vec<String>,
+    /// Leave out the optional /robot/joint_states topic (smaller files).
+    #[arg(long)]
+    pub no_joint_states: bool,
+}
+
+/// Where a study comes from, and how it is pre-processed.
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    /// Folder of session files (searched recursively); default: the built-in demo study.
+    #[arg(long, value_name = "DIR")]
+    pub study: Option<PathBuf>,
+    /// Report and skip bad recordings instead of failing on the first.
+    #[arg(long)]
+    pub skip_bad: bool,
+    /// Seconds trimmed at the start of each recording (learning transient).
+    #[arg(long, default_value_t = 20.0, value_name = "S")]
+    pub trim_start_s: f64,
+    /// Seconds trimmed at the end of each recording.
+    #[arg(long, default_value_t = 2.0, value_name = "S")]
+    pub trim_end_s: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct InspectArgs {
+    #[command(flatten)]
+    pub study: StudyArgs,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -72,6 +128,8 @@ pub fn main() -> ExitCode {
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Some(Command::Fit(args)) => fit_command(&args),
+        Some(Command::Simulate(args)) => simulate_command(&args),
+        Some(Command::Inspect(args)) => inspect_command(&args),
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;
@@ -116,4 +174,145 @@ fn fit_command(args: &FitArgs) -> Result<()> {
 
 fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
     write_atomic(path, bytes).with_context(|| format!("{}: cannot write", path.display()))
+}
+
+/// `warpbench simulate`: the synthetic study as session files plus `truth.json`.
+fn simulate_command(args: &SimulateArgs) -> Result<()> {
+    let options = SimOptions {
+        seed: args.seed,
+        subjects: usize::from(args.subjects),
+    };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create", args.out.display()))?;
+    let subjects = sim::subjects(&options);
+    let mut plan = sim::plan(&options);
+    if !args.only.is_empty() {
+        if let Some(unknown) = args
+            .only
+            .iter()
+            .find(|name| !plan.iter().any(|p| &p.name == *name))
+        {
+            bail!("--only {unknown}: no such recording (names look like s01_m1_v1)");
+        }
+        plan.retain(|p| args.only.contains(&p.name));
+    }
+    let bar = study::progress_bar(plan.len(), "simulating");
+    plan.par_iter().try_for_each(|planned| -> Result<()> {
+        let mut session = sim::simulate_recording(&options, &subjects[planned.subject], planned);
+        if args.no_joint_states {
+            session.joints = None;
+        }
+        write_session(
+            &args.out.join(format!("{}.mcap", planned.name)),
+            &session,
+            Compression::Zstd,
+        )?;
+        bar.inc(1);
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    let truth = serde_json::to_string_pretty(&sim::truth(&options))? + "\n";
+    write_output(&args.out.join("truth.json"), truth.as_bytes())?;
+    eprintln!(
+        "wrote {} sessions and truth.json to {}",
+        plan.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Loads the study of `--study`, or the built-in demo study.
+pub fn load_study(args: &StudyArgs) -> Result<Study> {
+    let prep = PrepOptions {
+        trim_start_s: args.trim_start_s,
+        trim_end_s: args.trim_end_s,
+        ..PrepOptions::default()
+    };
+    match &args.study {
+        Some(dir) => {
+            let loaded = study::load_study(
+                dir,
+                &LoadOptions {
+                    prep,
+                    skip_bad: args.skip_bad,
+                },
+            )?;
+            for skipped in &loaded.skipped {
+                eprintln!("skipped: {skipped}");
+            }
+            Ok(loaded.study)
+        }
+        None => {
+            Ok(study::demo_study(&SimOptions::default(), &prep)
+                .context("the built-in demo study")?)
+        }
+    }
+}
+
+/// One row of `inspect --json`.
+#[derive(Serialize)]
+struct InspectRow<'a> {
+    subject: &'a str,
+    motion: &'a str,
+    viewing: &'a str,
+    offset_samples: i64,
+    offset_s: f64,
+    alignment_cost_m: f64,
+    pairs: usize,
+}
+
+/// `warpbench inspect`: alignment and pairs per recording.
+fn inspect_command(args: &InspectArgs) -> Result<()> {
+    let study = load_study(&args.study)?;
+    if args.json {
+        let rows: std::collections::BTreeMap<&str, InspectRow> = study
+            .recordings()
+            .map(|r| {
+                let a = &r.prepared.alignment;
+                let row = InspectRow {
+                    subject: &r.meta.subject,
+                    motion: &r.meta.motion,
+                    viewing: &r.meta.viewing,
+                    offset_samples: a.offset_samples,
+                    offset_s: a.offset_samples as f64 / crate::SAMPLE_RATE_HZ,
+                    alignment_cost_m: a.cost_m,
+                    pairs: r.prepared.pairs.len(),
+                };
+                (r.name.as_str(), row)
+            })
+            .collect();
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({ "recordings": rows }))?
+        );
+        return Ok(());
+    }
+    println!(
+        "{:<16} {:>7} {:>6} {:>7} {:>8} {:>9} {:>10} {:>7} {:>10}",
+        "recording",
+        "subject",
+        "motion",
+        "viewing",
+        "offset",
+        "offset_s",
+        "cost_mm",
+        "pairs",
+        "duration_s"
+    );
+    for r in study.recordings() {
+        let a = &r.prepared.alignment;
+        println!(
+            "{:<16} {:>7} {:>6} {:>7} {:>8} {:>9.3} {:>10.2} {:>7} {:>10.1}",
+            r.name,
+            r.meta.subject,
+            r.meta.motion,
+            r.meta.viewing,
+            a.offset_samples,
+            a.offset_samples as f64 / crate::SAMPLE_RATE_HZ,
+            a.cost_m * 1000.0,
+            r.prepared.pairs.len(),
+            r.prepared.duration_s()
+        );
+    }
+    Ok(())
 }

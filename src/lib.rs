@@ -20,6 +20,10 @@
 pub mod cli;
 pub mod fit;
 pub mod io;
+pub mod prep;
+pub mod session;
+pub mod sim;
+pub mod study;
 
 /// Sample rate of the paired streams after pre-processing (DESIGN.md §2), in Hz.
 pub const SAMPLE_RATE_HZ: f64 = 120.0;

@@ -85,24 +85,34 @@ impl Moments {
             add(0, h, r);
         }
 
-        let count_f = n as f64;
         let sum = |lanes: &[f64; LANES]| lanes.iter().sum::<f64>();
         let s1: [f64; 4] = std::array::from_fn(|j| sum(&s1[j]));
-        let mut moments = Self {
-            count: n as u64,
-            mean: std::array::from_fn(|j| shift[j] + s1[j] / count_f),
-            comoment: [[0.0; 4]; 4],
-        };
-        let mut idx = 0;
-        for j in 0..4 {
-            for k in j..4 {
-                let centred = sum(&s2[idx]) - s1[j] * s1[k] / count_f;
-                moments.comoment[j][k] = centred;
-                moments.comoment[k][j] = centred;
-                idx += 1;
-            }
+        // s2 is packed row by row over j ≤ k.
+        const PACKED: [[usize; 4]; 4] = [[0, 1, 2, 3], [1, 4, 5, 6], [2, 5, 7, 8], [3, 6, 8, 9]];
+        let products = std::array::from_fn(|j| std::array::from_fn(|k| sum(&s2[PACKED[j][k]])));
+        Self::from_shifted_sums(n as u64, shift, s1, products)
+    }
+
+    /// Moments from raw sums about a shift `s`: `sum[j] = Σ (z_j − s_j)` and
+    /// `products[j][k] = Σ (z_j − s_j)(z_k − s_k)` over `count` pairs
+    /// (for callers that obtain the sums another way, e.g. by correlation).
+    pub fn from_shifted_sums(
+        count: u64,
+        shift: [f64; 4],
+        sum: [f64; 4],
+        products: [[f64; 4]; 4],
+    ) -> Self {
+        if count == 0 {
+            return Self::empty();
         }
-        moments
+        let count_f = count as f64;
+        Self {
+            count,
+            mean: std::array::from_fn(|j| shift[j] + sum[j] / count_f),
+            comoment: std::array::from_fn(|j| {
+                std::array::from_fn(|k| products[j][k] - sum[j] * sum[k] / count_f)
+            }),
+        }
     }
 
     /// Number of pairs.

@@ -2,4 +2,6 @@
 //! names the file in its errors.
 
 pub mod atomic;
+pub mod cdr;
+pub mod mcap;
 pub mod pairs_csv;

@@ -6,4 +6,6 @@ mod fit_degenerate;
 mod fit_properties;
 mod fit_reference;
 mod grid;
+mod prep;
+mod sessions;
 mod support;

@@ -1,0 +1,147 @@
+//! The ROS 2 messages of a session, in CDR (little-endian, 4-byte
+//! encapsulation header) via the `cdr` crate, and their `ros2msg` schema texts.
+
+use serde::{Deserialize, Serialize};
+
+/// `builtin_interfaces/msg/Time`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Time {
+    pub sec: i32,
+    pub nanosec: u32,
+}
+
+impl Time {
+    /// Nanoseconds since the clock's epoch.
+    pub fn to_ns(self) -> i64 {
+        i64::from(self.sec) * 1_000_000_000 + i64::from(self.nanosec)
+    }
+
+    /// From nanoseconds; `None` outside the i32 seconds range of ROS 2 time.
+    pub fn from_ns(ns: i64) -> Option<Self> {
+        let sec = i32::try_from(ns.div_euclid(1_000_000_000)).ok()?;
+        let nanosec = ns.rem_euclid(1_000_000_000) as u32;
+        Some(Self { sec, nanosec })
+    }
+}
+
+/// `std_msgs/msg/Header`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    pub stamp: Time,
+    pub frame_id: String,
+}
+
+/// `geometry_msgs/msg/Point`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Point3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+/// `geometry_msgs/msg/Quaternion`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub w: f64,
+}
+
+/// `geometry_msgs/msg/PointStamped`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointStamped {
+    pub header: Header,
+    pub point: Point3,
+}
+
+/// `geometry_msgs/msg/Pose`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    pub position: Point3,
+    pub orientation: Quaternion,
+}
+
+/// `geometry_msgs/msg/PoseStamped` (accepted on the hand topics; position used).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseStamped {
+    pub header: Header,
+    pub pose: Pose,
+}
+
+/// `sensor_msgs/msg/JointState`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct JointState {
+    pub header: Header,
+    pub name: Vec<String>,
+    pub position: Vec<f64>,
+    pub velocity: Vec<f64>,
+    pub effort: Vec<f64>,
+}
+
+pub const POINT_STAMPED: &str = "geometry_msgs/msg/PointStamped";
+pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
+pub const JOINT_STATE: &str = "sensor_msgs/msg/JointState";
+
+const SEPARATOR: &str =
+    "================================================================================\n";
+const HEADER_DEF: &str = "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n";
+const TIME_DEF: &str = "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n";
+const POINT_DEF: &str = "MSG: geometry_msgs/Point\nfloat64 x\nfloat64 y\nfloat64 z\n";
+
+/// The full concatenated `ros2msg` definition of `geometry_msgs/msg/PointStamped`.
+pub fn point_stamped_schema() -> String {
+    format!(
+        "std_msgs/Header header\nPoint point\n{SEPARATOR}{HEADER_DEF}{SEPARATOR}{TIME_DEF}{SEPARATOR}{POINT_DEF}"
+    )
+}
+
+/// The full concatenated `ros2msg` definition of `sensor_msgs/msg/JointState`.
+pub fn joint_state_schema() -> String {
+    format!(
+        "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n\
+         {SEPARATOR}{HEADER_DEF}{SEPARATOR}{TIME_DEF}"
+    )
+}
+
+/// Encodes a message as CDR little-endian with its encapsulation header.
+pub fn encode<T: Serialize>(message: &T) -> Result<Vec<u8>, cdr::Error> {
+    cdr::serialize::<_, _, cdr::CdrLe>(message, cdr::Infinite)
+}
+
+/// Decodes a CDR message (either byte order, as its encapsulation header says).
+pub fn decode<'de, T: Deserialize<'de>>(bytes: &[u8]) -> Result<T, cdr::Error> {
+    cdr::deserialize(bytes)
+}
+
+/// Fast path for the hot loop of reading: a little-endian
+/// `geometry_msgs/msg/PointStamped` decoded in place, as `(stamp, x, y)`.
+/// `None` when the bytes are not exactly that layout — callers then fall
+/// back to [`decode`], which reports the problem. Layout after the 4-byte
+/// encapsulation header: `sec: i32, nanosec: u32, frame_id: u32 length + bytes`,
+/// padding to 8, then `x, y, z: f64`.
+pub fn decode_point_stamped_le(bytes: &[u8]) -> Option<(Time, f64, f64)> {
+    let body = bytes.strip_prefix(&[0x00, 0x01, 0x00, 0x00])?;
+    let u32_at = |at: usize| -> Option<u32> {
+        Some(u32::from_le_bytes(body.get(at..at + 4)?.try_into().ok()?))
+    };
+    let f64_at = |at: usize| -> Option<f64> {
+        Some(f64::from_le_bytes(body.get(at..at + 8)?.try_into().ok()?))
+    };
+    let sec = u32_at(0)? as i32;
+    let nanosec = u32_at(4)?;
+    let frame_len = u32_at(8)? as usize;
+    // A CDR string holds its terminating NUL; its length counts it.
+    if frame_len == 0 || body.get(12 + frame_len - 1) != Some(&0) {
+        return None;
+    }
+    let point_at = (12 + frame_len).next_multiple_of(8);
+    if body.len() < point_at + 24 {
+        return None;
+    }
+    Some((
+        Time { sec, nanosec },
+        f64_at(point_at)?,
+        f64_at(point_at + 8)?,
+    ))
+}

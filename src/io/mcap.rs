@@ -1,0 +1,571 @@
+//! Sessions as ROS 2 compatible MCAP files (DESIGN.md §3).
+//!
+//! Writing: profile `ros2`, zstd chunks, topics `/human/hand` and
+//! `/robot/hand` (`geometry_msgs/msg/PointStamped`), optionally
+//! `/robot/joint_states` (`sensor_msgs/msg/JointState`), schema encoding
+//! `ros2msg`, message encoding `cdr`, and a metadata record `warpbench`.
+//!
+//! Reading accepts what other ROS 2 tools write: chunked or not, zstd, lz4
+//! or uncompressed, with or without summary and indexes (the file is scanned
+//! front to back), unknown topics ignored, `geometry_msgs/msg/PoseStamped`
+//! on the hand topics (position used).
+
+use std::collections::{BTreeMap, HashMap};
+use std::io::Cursor;
+use std::path::{Path, PathBuf};
+
+use mcap::records::Record;
+
+use super::atomic::write_atomic;
+use super::cdr::{self, Header, JointState, Point3, PointStamped, PoseStamped, Time};
+use crate::fit::Point;
+use crate::session::{
+    HUMAN_FRAME, HUMAN_TOPIC, JOINTS_TOPIC, JointStates, META_KEYS, ROBOT_FRAME, ROBOT_TOPIC,
+    Session, SessionMeta, StampedPoint,
+};
+
+/// Name of the metadata record that carries [`SessionMeta`].
+pub const METADATA_NAME: &str = "warpbench";
+
+/// A session file that could not be read or written: the file and the problem.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {problem}", path.display())]
+pub struct SessionError {
+    pub path: PathBuf,
+    pub problem: SessionProblem,
+}
+
+/// What is wrong with a session file.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionProblem {
+    #[error("cannot read: {0}")]
+    Read(std::io::Error),
+    #[error("cannot write: {0}")]
+    Write(std::io::Error),
+    #[error("empty file (not an MCAP session)")]
+    Empty,
+    #[error("not an MCAP file (bad magic bytes)")]
+    NotMcap,
+    #[error("truncated or corrupt MCAP file: {0}")]
+    Corrupt(String),
+    #[error("no {topic} topic (a session needs /human/hand and /robot/hand)")]
+    MissingTopic { topic: &'static str },
+    #[error("{topic} has no messages")]
+    EmptyTopic { topic: &'static str },
+    #[error(
+        "{topic} carries {schema:?} with message encoding {encoding:?}; expected geometry_msgs/msg/PointStamped \
+         (or PoseStamped) in cdr"
+    )]
+    WrongType {
+        topic: String,
+        schema: String,
+        encoding: String,
+    },
+    #[error("{topic} message {index}: cannot decode CDR: {reason}")]
+    BadMessage {
+        topic: String,
+        index: usize,
+        reason: String,
+    },
+    #[error("{topic} message {index}: non-finite coordinate (NaN or infinite)")]
+    NonFinite { topic: &'static str, index: usize },
+    #[error("{topic} message {index}: stamp goes backwards ({stamp_ns} ns after {previous_ns} ns)")]
+    StampsBackwards {
+        topic: &'static str,
+        index: usize,
+        stamp_ns: i64,
+        previous_ns: i64,
+    },
+    #[error(
+        "no metadata record named \"warpbench\" (it holds subject, motion, viewing, human_arm_m, robot_arm_m: \
+         `warpbench simulate` writes it; for recordings from elsewhere add it with an MCAP tool)"
+    )]
+    MissingMetadata,
+    #[error(
+        "the \"warpbench\" metadata lacks {key:?} (keys: subject, motion, viewing, human_arm_m, robot_arm_m; \
+         `warpbench simulate` writes them all)"
+    )]
+    MissingMetadataKey { key: &'static str },
+    #[error("metadata {key} = {value:?} is not a positive length in metres")]
+    BadMetadataValue { key: &'static str, value: String },
+    #[error("cannot encode: {0}")]
+    Encode(String),
+}
+
+fn fail(path: &Path, problem: SessionProblem) -> SessionError {
+    SessionError {
+        path: path.to_owned(),
+        problem,
+    }
+}
+
+/// Reads a session file.
+pub fn read_session(path: &Path) -> Result<Session, SessionError> {
+    let bytes = std::fs::read(path).map_err(|e| fail(path, SessionProblem::Read(e)))?;
+    parse_session(path, &bytes)
+}
+
+/// How the messages of one channel are decoded, and which stream they feed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Decoder {
+    Point(Stream),
+    Pose(Stream),
+    Joints,
+    Ignore,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stream {
+    Human,
+    Robot,
+}
+
+impl Stream {
+    fn topic(self) -> &'static str {
+        match self {
+            Stream::Human => HUMAN_TOPIC,
+            Stream::Robot => ROBOT_TOPIC,
+        }
+    }
+}
+
+/// The streams being collected while a file is scanned.
+#[derive(Default)]
+struct Collector {
+    schemas: HashMap<u16, String>,
+    channels: HashMap<u16, Decoder>,
+    human: Vec<StampedPoint>,
+    robot: Vec<StampedPoint>,
+    joints: JointStates,
+    metadata: Option<BTreeMap<String, String>>,
+}
+
+impl Collector {
+    fn record(&mut self, record: Record<'_>) -> Result<(), SessionProblem> {
+        match record {
+            Record::Schema { header, .. } => {
+                self.schemas.insert(header.id, header.name);
+            }
+            Record::Channel(channel) => {
+                let schema = self
+                    .schemas
+                    .get(&channel.schema_id)
+                    .cloned()
+                    .unwrap_or_default();
+                let cdr = channel.message_encoding == "cdr";
+                let stream = match channel.topic.as_str() {
+                    HUMAN_TOPIC => Some(Stream::Human),
+                    ROBOT_TOPIC => Some(Stream::Robot),
+                    _ => None,
+                };
+                let decoder = match (stream, channel.topic.as_str(), schema.as_str()) {
+                    (Some(stream), _, cdr::POINT_STAMPED) if cdr => Decoder::Point(stream),
+                    (Some(stream), _, cdr::POSE_STAMPED) if cdr => Decoder::Pose(stream),
+                    (Some(_), _, _) => {
+                        return Err(SessionProblem::WrongType {
+                            topic: channel.topic.clone(),
+                            schema,
+                            encoding: channel.message_encoding.clone(),
+                        });
+                    }
+                    (None, JOINTS_TOPIC, cdr::JOINT_STATE) if cdr => Decoder::Joints,
+                    _ => Decoder::Ignore,
+                };
+                self.channels.insert(channel.id, decoder);
+            }
+            Record::Message { header, data } => self.message(header.channel_id, &data)?,
+            Record::Chunk { header, data } => self.chunk(&header, &data)?,
+            Record::Metadata(record) if record.name == METADATA_NAME => {
+                self.metadata = Some(record.metadata)
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn message(&mut self, channel_id: u16, data: &[u8]) -> Result<(), SessionProblem> {
+        let bad = |topic: &str, index: usize, e: ::cdr::Error| SessionProblem::BadMessage {
+            topic: topic.to_owned(),
+            index,
+            reason: e.to_string(),
+        };
+        match self.channels.get(&channel_id) {
+            Some(&Decoder::Point(stream)) => {
+                let target = if stream == Stream::Human {
+                    &mut self.human
+                } else {
+                    &mut self.robot
+                };
+                if let Some((stamp, x, y)) = cdr::decode_point_stamped_le(data) {
+                    target.push(StampedPoint {
+                        stamp_ns: stamp.to_ns(),
+                        position_m: Point::new(x, y),
+                    });
+                } else {
+                    let msg: PointStamped =
+                        cdr::decode(data).map_err(|e| bad(stream.topic(), target.len(), e))?;
+                    target.push(stamped(msg.header.stamp, msg.point));
+                }
+            }
+            Some(&Decoder::Pose(stream)) => {
+                let target = if stream == Stream::Human {
+                    &mut self.human
+                } else {
+                    &mut self.robot
+                };
+                let msg: PoseStamped =
+                    cdr::decode(data).map_err(|e| bad(stream.topic(), target.len(), e))?;
+                target.push(stamped(msg.header.stamp, msg.pose.position));
+            }
+            Some(&Decoder::Joints) => {
+                let index = self.joints.stamps_ns.len();
+                let msg: JointState = cdr::decode(data).map_err(|e| bad(JOINTS_TOPIC, index, e))?;
+                if self.joints.names.is_empty() {
+                    self.joints.names = msg.name;
+                }
+                self.joints.stamps_ns.push(msg.header.stamp.to_ns());
+                self.joints.positions_rad.push(msg.position);
+            }
+            Some(&Decoder::Ignore) | None => {}
+        }
+        Ok(())
+    }
+
+    /// A chunk: decompressed whole, its message records sliced out directly
+    /// (opcode, u64 length, channel id, sequence, two times, data), any other
+    /// record parsed by the mcap crate.
+    fn chunk(
+        &mut self,
+        header: &mcap::records::ChunkHeader,
+        data: &[u8],
+    ) -> Result<(), SessionProblem> {
+        let size = usize::try_from(header.uncompressed_size)
+            .ok()
+            .filter(|&n| n <= 1 << 32)
+            .ok_or_else(|| {
+                SessionProblem::Corrupt(format!("chunk of {} bytes", header.uncompressed_size))
+            })?;
+        let decompressed;
+        let records: &[u8] = match header.compression.as_str() {
+            "" => data,
+            "zstd" => {
+                decompressed = zstd::bulk::decompress(data, size)
+                    .map_err(|e| SessionProblem::Corrupt(format!("zstd chunk: {e}")))?;
+                &decompressed
+            }
+            "lz4" => {
+                let mut out = Vec::with_capacity(size);
+                let mut decoder = lz4::Decoder::new(data)
+                    .map_err(|e| SessionProblem::Corrupt(format!("lz4 chunk: {e}")))?;
+                std::io::Read::read_to_end(&mut decoder, &mut out)
+                    .map_err(|e| SessionProblem::Corrupt(format!("lz4 chunk: {e}")))?;
+                decompressed = out;
+                &decompressed
+            }
+            other => {
+                return Err(SessionProblem::Corrupt(format!(
+                    "unsupported chunk compression {other:?}"
+                )));
+            }
+        };
+        if records.len() != size {
+            return Err(SessionProblem::Corrupt(format!(
+                "chunk decompressed to {} bytes, its header says {size}",
+                records.len()
+            )));
+        }
+        let truncated = || SessionProblem::Corrupt("truncated record inside a chunk".to_owned());
+        let mut rest = records;
+        while !rest.is_empty() {
+            let (&op, tail) = rest.split_first().ok_or_else(truncated)?;
+            let len_bytes: [u8; 8] = tail
+                .get(..8)
+                .and_then(|b| b.try_into().ok())
+                .ok_or_else(truncated)?;
+            let len = usize::try_from(u64::from_le_bytes(len_bytes)).map_err(|_| truncated())?;
+            let body = tail
+                .get(8..8usize.checked_add(len).ok_or_else(truncated)?)
+                .ok_or_else(truncated)?;
+            rest = &tail[8 + len..];
+            if op == MESSAGE_OPCODE && body.len() >= 22 {
+                self.message(u16::from_le_bytes([body[0], body[1]]), &body[22..])?;
+            } else {
+                let record = mcap::read::parse_record(op, body)
+                    .map_err(|e| SessionProblem::Corrupt(e.to_string()))?;
+                self.record(record)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The opcode of an MCAP message record.
+const MESSAGE_OPCODE: u8 = 0x05;
+
+/// Parses session bytes; `path` only names the source in errors.
+pub fn parse_session(path: &Path, bytes: &[u8]) -> Result<Session, SessionError> {
+    if bytes.is_empty() {
+        return Err(fail(path, SessionProblem::Empty));
+    }
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(fail(path, SessionProblem::NotMcap));
+    }
+    let records = mcap::read::LinearReader::new(bytes).map_err(|e| fail(path, corrupt(e)))?;
+    let mut collector = Collector::default();
+    for record in records {
+        let record = record.map_err(|e| fail(path, corrupt(e)))?;
+        collector
+            .record(record)
+            .map_err(|problem| fail(path, problem))?;
+    }
+    let Collector {
+        channels,
+        human,
+        robot,
+        joints,
+        metadata,
+        ..
+    } = collector;
+    for stream in [Stream::Human, Stream::Robot] {
+        if !channels
+            .values()
+            .any(|d| matches!(d, Decoder::Point(s) | Decoder::Pose(s) if *s == stream))
+        {
+            return Err(fail(
+                path,
+                SessionProblem::MissingTopic {
+                    topic: stream.topic(),
+                },
+            ));
+        }
+    }
+    for (stream, topic) in [(&human, HUMAN_TOPIC), (&robot, ROBOT_TOPIC)] {
+        check_stream(stream, topic).map_err(|problem| fail(path, problem))?;
+    }
+    let meta = parse_meta(metadata.as_ref()).map_err(|problem| fail(path, problem))?;
+    let joints = (!joints.stamps_ns.is_empty()).then_some(joints);
+    Ok(Session {
+        meta,
+        human,
+        robot,
+        joints,
+    })
+}
+
+fn corrupt(error: mcap::McapError) -> SessionProblem {
+    match error {
+        mcap::McapError::BadMagic => SessionProblem::NotMcap,
+        other => SessionProblem::Corrupt(other.to_string()),
+    }
+}
+
+fn stamped(stamp: Time, point: Point3) -> StampedPoint {
+    StampedPoint {
+        stamp_ns: stamp.to_ns(),
+        position_m: Point::new(point.x, point.y),
+    }
+}
+
+/// A hand stream must be non-empty, finite, and never go back in time.
+fn check_stream(stream: &[StampedPoint], topic: &'static str) -> Result<(), SessionProblem> {
+    if stream.is_empty() {
+        return Err(SessionProblem::EmptyTopic { topic });
+    }
+    if let Some(index) = stream
+        .iter()
+        .position(|s| !(s.position_m.x.is_finite() && s.position_m.y.is_finite()))
+    {
+        return Err(SessionProblem::NonFinite { topic, index });
+    }
+    if let Some(i) = stream
+        .windows(2)
+        .position(|w| w[1].stamp_ns < w[0].stamp_ns)
+    {
+        return Err(SessionProblem::StampsBackwards {
+            topic,
+            index: i + 1,
+            stamp_ns: stream[i + 1].stamp_ns,
+            previous_ns: stream[i].stamp_ns,
+        });
+    }
+    Ok(())
+}
+
+fn parse_meta(metadata: Option<&BTreeMap<String, String>>) -> Result<SessionMeta, SessionProblem> {
+    let metadata = metadata.ok_or(SessionProblem::MissingMetadata)?;
+    let get = |key: &'static str| {
+        metadata
+            .get(key)
+            .map(|v| v.trim().to_owned())
+            .filter(|v| !v.is_empty())
+            .ok_or(SessionProblem::MissingMetadataKey { key })
+    };
+    let length = |key: &'static str| -> Result<f64, SessionProblem> {
+        let text = get(key)?;
+        match text.parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+            _ => Err(SessionProblem::BadMetadataValue { key, value: text }),
+        }
+    };
+    Ok(SessionMeta {
+        subject: get("subject")?,
+        motion: get("motion")?,
+        viewing: get("viewing")?,
+        human_arm_m: length("human_arm_m")?,
+        robot_arm_m: length("robot_arm_m")?,
+    })
+}
+
+/// The metadata record's map, keys as documented.
+fn meta_map(meta: &SessionMeta) -> BTreeMap<String, String> {
+    let values = [
+        meta.subject.clone(),
+        meta.motion.clone(),
+        meta.viewing.clone(),
+        meta.human_arm_m.to_string(),
+        meta.robot_arm_m.to_string(),
+    ];
+    META_KEYS
+        .iter()
+        .map(|k| k.to_string())
+        .zip(values)
+        .collect()
+}
+
+/// Chunk compression of written sessions.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Compression {
+    #[default]
+    Zstd,
+    Lz4,
+    None,
+}
+
+/// Joint states are written for every n-th robot hand sample (~100 Hz at 1 kHz).
+pub const JOINT_STATE_DECIMATION: usize = 10;
+
+/// The session as MCAP bytes (deterministic: same session, same bytes).
+pub fn session_bytes(
+    session: &Session,
+    compression: Compression,
+) -> Result<Vec<u8>, SessionProblem> {
+    let encode_error = |e: mcap::McapError| SessionProblem::Encode(e.to_string());
+    let options = mcap::WriteOptions::new()
+        .profile("ros2")
+        .library(concat!("warpbench ", env!("CARGO_PKG_VERSION")))
+        .compression(match compression {
+            Compression::Zstd => Some(mcap::Compression::Zstd),
+            Compression::Lz4 => Some(mcap::Compression::Lz4),
+            Compression::None => None,
+        });
+    let mut writer = options
+        .create(Cursor::new(Vec::new()))
+        .map_err(encode_error)?;
+    let point_schema = writer
+        .add_schema(
+            cdr::POINT_STAMPED,
+            "ros2msg",
+            cdr::point_stamped_schema().as_bytes(),
+        )
+        .map_err(encode_error)?;
+    let no_metadata = BTreeMap::new();
+    let mut sequence = 0u32;
+    for (topic, frame, stream) in [
+        (HUMAN_TOPIC, HUMAN_FRAME, &session.human),
+        (ROBOT_TOPIC, ROBOT_FRAME, &session.robot),
+    ] {
+        let channel = writer
+            .add_channel(point_schema, topic, "cdr", &no_metadata)
+            .map_err(encode_error)?;
+        for sample in stream {
+            let stamp = ros_time(sample.stamp_ns)?;
+            let message = PointStamped {
+                header: Header {
+                    stamp,
+                    frame_id: frame.to_owned(),
+                },
+                point: Point3 {
+                    x: sample.position_m.x,
+                    y: sample.position_m.y,
+                    z: 0.0,
+                },
+            };
+            let data = cdr::encode(&message).map_err(|e| SessionProblem::Encode(e.to_string()))?;
+            write_message(&mut writer, channel, &mut sequence, sample.stamp_ns, &data)
+                .map_err(encode_error)?;
+        }
+    }
+    if let Some(joints) = &session.joints {
+        let schema = writer
+            .add_schema(
+                cdr::JOINT_STATE,
+                "ros2msg",
+                cdr::joint_state_schema().as_bytes(),
+            )
+            .map_err(encode_error)?;
+        let channel = writer
+            .add_channel(schema, JOINTS_TOPIC, "cdr", &no_metadata)
+            .map_err(encode_error)?;
+        for (&stamp_ns, positions) in joints.stamps_ns.iter().zip(&joints.positions_rad) {
+            let message = JointState {
+                header: Header {
+                    stamp: ros_time(stamp_ns)?,
+                    frame_id: String::new(),
+                },
+                name: joints.names.clone(),
+                position: positions.clone(),
+                velocity: Vec::new(),
+                effort: Vec::new(),
+            };
+            let data = cdr::encode(&message).map_err(|e| SessionProblem::Encode(e.to_string()))?;
+            write_message(&mut writer, channel, &mut sequence, stamp_ns, &data)
+                .map_err(encode_error)?;
+        }
+    }
+    writer
+        .write_metadata(&mcap::records::Metadata {
+            name: METADATA_NAME.to_owned(),
+            metadata: meta_map(&session.meta),
+        })
+        .map_err(encode_error)?;
+    writer.finish().map_err(encode_error)?;
+    Ok(writer.into_inner().into_inner())
+}
+
+fn ros_time(stamp_ns: i64) -> Result<Time, SessionProblem> {
+    if stamp_ns < 0 {
+        return Err(SessionProblem::Encode(format!(
+            "negative stamp {stamp_ns} ns"
+        )));
+    }
+    Time::from_ns(stamp_ns)
+        .ok_or_else(|| SessionProblem::Encode(format!("stamp {stamp_ns} ns out of range")))
+}
+
+fn write_message<W: std::io::Write + std::io::Seek>(
+    writer: &mut mcap::Writer<W>,
+    channel_id: u16,
+    sequence: &mut u32,
+    stamp_ns: i64,
+    data: &[u8],
+) -> Result<(), mcap::McapError> {
+    *sequence = sequence.wrapping_add(1);
+    let time = stamp_ns as u64;
+    let header = mcap::records::MessageHeader {
+        channel_id,
+        sequence: *sequence,
+        log_time: time,
+        publish_time: time,
+    };
+    writer.write_to_known_channel(&header, data)
+}
+
+/// Writes a session file atomically (temp file + rename).
+pub fn write_session(
+    path: &Path,
+    session: &Session,
+    compression: Compression,
+) -> Result<(), SessionError> {
+    let bytes = session_bytes(session, compression).map_err(|problem| fail(path, problem))?;
+    write_atomic(path, &bytes).map_err(|e| fail(path, SessionProblem::Write(e)))
+}

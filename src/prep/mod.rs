@@ -1,0 +1,115 @@
+//! Pre-processing of one recording (DESIGN.md §2): human samples onto the
+//! 120 Hz grid, robot stream resampled to 120 Hz, exhaustive time alignment,
+//! trim. Pure: a [`Session`] in, aligned and trimmed [`Pairs`] out.
+
+pub mod align;
+pub mod resample;
+pub mod trim;
+
+use crate::fit::{Pairs, Point};
+use crate::session::Session;
+
+pub use align::{Alignment, align, align_direct, alignment_cost};
+pub use resample::{HumanGrid, human_grid, resample_robot};
+pub use trim::trim_pairs;
+
+/// Options of the pre-processing; the defaults are the paper's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PrepOptions {
+    /// Seconds dropped at the start of the robot stream (learning transient).
+    pub trim_start_s: f64,
+    /// Seconds dropped at the end (subjects stop shortly before the end).
+    pub trim_end_s: f64,
+    /// Fewest robot samples an alignment offset must overlap, as a fraction of M.
+    pub min_overlap: f64,
+}
+
+impl Default for PrepOptions {
+    fn default() -> Self {
+        Self {
+            trim_start_s: 20.0,
+            trim_end_s: 2.0,
+            min_overlap: 0.9,
+        }
+    }
+}
+
+/// Why a recording could not be pre-processed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PrepError {
+    #[error("the {stream} stream has {got} samples; at least {needed} are needed")]
+    TooFewSamples {
+        stream: &'static str,
+        got: usize,
+        needed: usize,
+    },
+    #[error("human samples {first} and {second} fall on the same 120 Hz grid index {grid_index}")]
+    DuplicateHumanSample {
+        first: usize,
+        second: usize,
+        grid_index: i64,
+    },
+    #[error(
+        "the {stream} stream spans {span_s:.1} s, more than warpbench handles in one recording"
+    )]
+    TooLong { stream: &'static str, span_s: f64 },
+    #[error(
+        "no alignment offset overlaps {min_overlap_percent:.0} % of the robot stream with a usable fit"
+    )]
+    NoAlignment { min_overlap_percent: f64 },
+    #[error(
+        "recording too short for the trim: {pairs} pairs remain after dropping {trim_start_s} s at the start and \
+         {trim_end_s} s at the end of {duration_s:.1} s of robot motion"
+    )]
+    TooShortForTrim {
+        pairs: usize,
+        duration_s: f64,
+        trim_start_s: f64,
+        trim_end_s: f64,
+    },
+    #[error("invalid option: {0}")]
+    InvalidOption(&'static str),
+}
+
+/// One recording after pre-processing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prepared {
+    pub alignment: Alignment,
+    /// Trimmed pairs; `sample_index` is the robot sample index `k` (time `k/120` s).
+    pub pairs: Pairs,
+    /// The robot stream resampled at 120 Hz (M samples).
+    pub robot_m: Vec<Point>,
+    /// The human stream on its 120 Hz grid.
+    pub human: HumanGrid,
+}
+
+impl Prepared {
+    /// Robot motion time covered, seconds: `(M − 1)/120`.
+    pub fn duration_s(&self) -> f64 {
+        self.robot_m.len().saturating_sub(1) as f64 / crate::SAMPLE_RATE_HZ
+    }
+}
+
+/// Resample, align and trim one session.
+pub fn prepare(session: &Session, options: &PrepOptions) -> Result<Prepared, PrepError> {
+    if !(options.trim_start_s >= 0.0 && options.trim_end_s >= 0.0) {
+        return Err(PrepError::InvalidOption(
+            "trim lengths must be non-negative seconds",
+        ));
+    }
+    if !(options.min_overlap > 0.0 && options.min_overlap <= 1.0) {
+        return Err(PrepError::InvalidOption(
+            "the minimum overlap must be in (0, 1]",
+        ));
+    }
+    let human = human_grid(&session.human)?;
+    let robot_m = resample_robot(&session.robot)?;
+    let alignment = align(&human, &robot_m, options.min_overlap)?;
+    let pairs = trim_pairs(&human, &robot_m, alignment.offset_samples, options)?;
+    Ok(Prepared {
+        alignment,
+        pairs,
+        robot_m,
+        human,
+    })
+}

@@ -1,0 +1,248 @@
+//! The study data model: subjects and their pre-processed recordings
+//! (DESIGN.md §3), loaded from a folder of sessions or simulated in memory.
+//!
+//! A study is a folder of session files, searched recursively; subjects are
+//! grouped by the metadata key `subject`, recordings are named by file stem,
+//! and everything is sorted by name so results never depend on directory order.
+
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+use crate::io::mcap::{SessionError, read_session};
+use crate::prep::{PrepError, PrepOptions, Prepared, prepare};
+use crate::session::{Session, SessionMeta};
+use crate::sim::{self, SimOptions};
+
+/// One pre-processed recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recording {
+    /// The file stem (or the simulator's name).
+    pub name: String,
+    pub meta: SessionMeta,
+    pub prepared: Prepared,
+}
+
+/// A subject and its recordings, sorted by name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Subject {
+    pub id: String,
+    pub recordings: Vec<Recording>,
+}
+
+/// Subjects sorted by id.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Study {
+    pub subjects: Vec<Subject>,
+}
+
+impl Study {
+    /// Groups recordings by subject and sorts everything by name.
+    pub fn from_recordings(recordings: Vec<Recording>) -> Self {
+        let mut by_subject: BTreeMap<String, Vec<Recording>> = BTreeMap::new();
+        for recording in recordings {
+            by_subject
+                .entry(recording.meta.subject.clone())
+                .or_default()
+                .push(recording);
+        }
+        let subjects = by_subject
+            .into_iter()
+            .map(|(id, mut recordings)| {
+                recordings.sort_by(|a, b| a.name.cmp(&b.name));
+                Subject { id, recordings }
+            })
+            .collect();
+        Self { subjects }
+    }
+
+    /// Every recording, subject by subject.
+    pub fn recordings(&self) -> impl Iterator<Item = &Recording> {
+        self.subjects.iter().flat_map(|s| s.recordings.iter())
+    }
+
+    pub fn subject(&self, id: &str) -> Option<&Subject> {
+        self.subjects.iter().find(|s| s.id == id)
+    }
+}
+
+/// Why one recording of a study could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    #[error(transparent)]
+    Session(#[from] SessionError),
+    #[error("{}: {error}", path.display())]
+    Prep { path: PathBuf, error: PrepError },
+}
+
+/// Why a study could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    #[error("{}: not a folder", .0.display())]
+    NotAFolder(PathBuf),
+    #[error("{}: no session files (*.mcap) in this folder or below", .0.display())]
+    NoSessions(PathBuf),
+    #[error("{}: cannot list: {source}", path.display())]
+    Walk {
+        path: PathBuf,
+        source: walkdir::Error,
+    },
+    #[error("{}: recordings are named by file stem, and {} has the same stem {name:?}", first.display(), second.display())]
+    DuplicateName {
+        name: String,
+        first: PathBuf,
+        second: PathBuf,
+    },
+    #[error("{0} (use --skip-bad to report and skip bad recordings)")]
+    Recording(RecordingError),
+    #[error("{}: every recording was bad; the first: {first}", path.display())]
+    AllBad {
+        path: PathBuf,
+        first: RecordingError,
+    },
+}
+
+/// How to load a study.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadOptions {
+    pub prep: PrepOptions,
+    /// Report and skip bad recordings instead of failing.
+    pub skip_bad: bool,
+}
+
+/// A loaded study and the recordings that were skipped (with `skip_bad`).
+#[derive(Debug, Default)]
+pub struct Loaded {
+    pub study: Study,
+    pub skipped: Vec<RecordingError>,
+}
+
+/// Session files under `dir`, sorted by path.
+pub fn session_files(dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+    if !dir.is_dir() {
+        return Err(StudyError::NotAFolder(dir.to_owned()));
+    }
+    let mut files = Vec::new();
+    for entry in walkdir::WalkDir::new(dir).sort_by_file_name() {
+        let entry = entry.map_err(|source| StudyError::Walk {
+            path: dir.to_owned(),
+            source,
+        })?;
+        if entry.file_type().is_file() && entry.path().extension().is_some_and(|e| e == "mcap") {
+            files.push(entry.into_path());
+        }
+    }
+    if files.is_empty() {
+        return Err(StudyError::NoSessions(dir.to_owned()));
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// A progress bar on stderr when it is a terminal; hidden otherwise.
+pub fn progress_bar(len: usize, what: &str) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(
+        Some(len as u64),
+        if std::io::stderr().is_terminal() {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        },
+    );
+    if let Ok(style) = ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({eta})") {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_owned());
+    bar
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Reads and pre-processes every session under `dir`, in parallel.
+pub fn load_study(dir: &Path, options: &LoadOptions) -> Result<Loaded, StudyError> {
+    let files = session_files(dir)?;
+    let mut names: BTreeMap<String, &PathBuf> = BTreeMap::new();
+    for file in &files {
+        if let Some(first) = names.insert(stem(file), file) {
+            return Err(StudyError::DuplicateName {
+                name: stem(file),
+                first: first.clone(),
+                second: file.clone(),
+            });
+        }
+    }
+    let bar = progress_bar(files.len(), "loading");
+    let results: Vec<Result<Recording, RecordingError>> = files
+        .par_iter()
+        .map(|path| {
+            let session = read_session(path)?;
+            let result = prepare_recording(stem(path), &session, &options.prep).map_err(|error| {
+                RecordingError::Prep {
+                    path: path.clone(),
+                    error,
+                }
+            });
+            bar.inc(1);
+            result
+        })
+        .collect();
+    bar.finish_and_clear();
+    let mut recordings = Vec::new();
+    let mut skipped = Vec::new();
+    for result in results {
+        match result {
+            Ok(recording) => recordings.push(recording),
+            Err(error) if options.skip_bad => skipped.push(error),
+            Err(error) => return Err(StudyError::Recording(error)),
+        }
+    }
+    if recordings.is_empty() {
+        let first = skipped.remove(0);
+        return Err(StudyError::AllBad {
+            path: dir.to_owned(),
+            first,
+        });
+    }
+    Ok(Loaded {
+        study: Study::from_recordings(recordings),
+        skipped,
+    })
+}
+
+/// Pre-processes one session into a named recording.
+pub fn prepare_recording(
+    name: String,
+    session: &Session,
+    prep: &PrepOptions,
+) -> Result<Recording, PrepError> {
+    Ok(Recording {
+        name,
+        meta: session.meta.clone(),
+        prepared: prepare(session, prep)?,
+    })
+}
+
+/// The built-in demo study: the simulator run in memory, pre-processed.
+pub fn demo_study(sim_options: &SimOptions, prep: &PrepOptions) -> Result<Study, PrepError> {
+    let subjects = sim::subjects(sim_options);
+    let plan = sim::plan(sim_options);
+    let bar = progress_bar(plan.len(), "simulating");
+    let recordings: Result<Vec<Recording>, PrepError> = plan
+        .par_iter()
+        .map(|planned| {
+            let session = sim::simulate_recording(sim_options, &subjects[planned.subject], planned);
+            let recording = prepare_recording(planned.name.clone(), &session, prep);
+            bar.inc(1);
+            recording
+        })
+        .collect();
+    bar.finish_and_clear();
+    Ok(Study::from_recordings(recordings?))
+}

@@ -1,0 +1,139 @@
+//! Pre-processing: the grid, resampling, trim, and the accelerated
+//! alignment against the plain exhaustive search.
+
+use proptest::prelude::*;
+use warpbench::fit::{Point, Similarity};
+use warpbench::prep::{self, HumanGrid, PrepError, PrepOptions};
+use warpbench::session::StampedPoint;
+
+fn stamped(stamp_ns: i64, x: f64, y: f64) -> StampedPoint {
+    StampedPoint {
+        stamp_ns,
+        position_m: Point::new(x, y),
+    }
+}
+
+#[test]
+fn human_samples_land_on_the_rounded_grid() {
+    // 0, 8.3 ms (→ 1), 25.1 ms (→ 3): index 2 is a gap.
+    let grid = prep::human_grid(&[
+        stamped(1_000, 0.0, 0.0),
+        stamped(1_000 + 8_300_000, 1.0, 0.0),
+        stamped(1_000 + 25_100_000, 3.0, 0.0),
+    ])
+    .unwrap();
+    assert_eq!(grid.valid, [true, true, false, true]);
+    assert_eq!(grid.positions_m[3], Point::new(3.0, 0.0));
+    let error =
+        prep::human_grid(&[stamped(0, 0.0, 0.0), stamped(1_000_000, 1.0, 0.0)]).unwrap_err();
+    assert_eq!(
+        error,
+        PrepError::DuplicateHumanSample {
+            first: 0,
+            second: 1,
+            grid_index: 0
+        }
+    );
+}
+
+#[test]
+fn robot_is_interpolated_at_exact_120_hz_times() {
+    // x = t in seconds, sampled irregularly: the resampled x must be k/120.
+    let stamps = [
+        0i64, 3_000_000, 4_100_000, 9_999_999, 20_000_000, 30_000_000, 41_700_000,
+    ];
+    let samples: Vec<StampedPoint> = stamps
+        .iter()
+        .map(|&ns| stamped(5_000_000_000 + ns, ns as f64 * 1e-9, 1.0))
+        .collect();
+    let robot = prep::resample_robot(&samples).unwrap();
+    // floor(0.0417 s · 120) + 1 = 6 samples.
+    assert_eq!(robot.len(), 6);
+    for (k, p) in robot.iter().enumerate() {
+        assert!((p.x - k as f64 / 120.0).abs() < 1e-12, "{k}: {p:?}");
+        assert_eq!(p.y, 1.0);
+    }
+}
+
+#[test]
+fn trim_keeps_the_documented_index_range() {
+    let human = HumanGrid {
+        positions_m: vec![Point::new(0.1, 0.2); 3000],
+        valid: vec![true; 3000],
+    };
+    let robot = vec![Point::new(0.0, 0.0); 2900];
+    let pairs = prep::trim_pairs(&human, &robot, 10, &PrepOptions::default()).unwrap();
+    // 20·120 ≤ k ≤ 2899 − 240.
+    assert_eq!(pairs.sample_index[0], 2400);
+    assert_eq!(*pairs.sample_index.last().unwrap(), 2659);
+    assert_eq!(pairs.len(), 260);
+}
+
+/// A small random recording: a looping robot path, a human copy with a
+/// similarity, noise, a delay and gaps.
+fn recording(seed: u64, m: usize, lead: usize, gaps: &[(usize, usize)]) -> (HumanGrid, Vec<Point>) {
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut noise = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.004
+    };
+    let path = |t: f64| {
+        Point::new(
+            0.2 * (t * 0.9).cos() + 0.05 * (t * 2.3).sin(),
+            0.5 + 0.15 * (t * 1.3).sin(),
+        )
+    };
+    let robot: Vec<Point> = (0..m).map(|k| path(k as f64 / 20.0)).collect();
+    let s = Similarity {
+        scale: 0.8,
+        theta_rad: 0.2,
+        offset_m: [0.01, -0.02],
+        reflection: false,
+    };
+    let g_len = m + lead + 30;
+    let mut human = HumanGrid {
+        positions_m: Vec::new(),
+        valid: Vec::new(),
+    };
+    for g in 0..g_len {
+        let t = (g as f64 - lead as f64) / 20.0;
+        let p = s.apply(path(t.clamp(0.0, (m - 1) as f64 / 20.0)));
+        human
+            .positions_m
+            .push(Point::new(p.x + noise(), p.y + noise()));
+        human
+            .valid
+            .push(!gaps.iter().any(|&(a, b)| (a..b).contains(&g)));
+    }
+    (human, robot)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn accelerated_alignment_equals_the_plain_search(
+        seed in any::<u64>(), m in 120usize..300, lead in 0usize..40,
+        gaps in prop::collection::vec((0usize..300, 1usize..12), 0..4),
+        min_overlap in prop::sample::select(vec![0.5, 0.8, 0.9, 1.0]),
+    ) {
+        let gaps: Vec<(usize, usize)> = gaps.iter().map(|&(a, len)| (a, a + len)).collect();
+        let (human, robot) = recording(seed, m, lead, &gaps);
+        let fast = prep::align(&human, &robot, min_overlap).unwrap();
+        let plain = prep::align_direct(&human, &robot, min_overlap).unwrap();
+        prop_assert_eq!(fast.offset_samples, plain.offset_samples);
+        prop_assert!((fast.cost_m - plain.cost_m).abs() <= 1e-12 * plain.cost_m.max(1e-6));
+        prop_assert_eq!(fast.offsets_searched, plain.offsets_searched);
+        let expected = prep::alignment_cost(&human, &robot, fast.offset_samples).unwrap();
+        prop_assert!((fast.cost_m - expected).abs() <= 1e-12 * expected.max(1e-6));
+    }
+}
+
+#[test]
+fn alignment_finds_the_planted_delay() {
+    let (human, robot) = recording(3, 400, 23, &[(50, 55)]);
+    assert_eq!(prep::align(&human, &robot, 0.9).unwrap().offset_samples, 23);
+}
