@@ -35,6 +35,23 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// One row per recording: alignment offset and cost, pairs kept, duration.
     Inspect(InspectArgs),
+    /// The four validation tests, the ANOVA and Tukey-Kramer (and, with truth.json, the recovery).
+    Validate(ValidateArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    #[command(flatten)]
+    pub study: StudyArgs,
+    /// Variable-similarity segment length, seconds.
+    #[arg(long, default_value_t = fit::DEFAULT_SEGMENT_S, value_name = "S")]
+    pub segment_s: f64,
+    /// Print the validation JSON (DESIGN.md §3) instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Print the time of each phase to stderr.
+    #[arg(long)]
+    pub timings: bool,
 }
 
 #[derive(Debug, Args)]
@@ -130,6 +147,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Fit(args)) => fit_command(&args),
         Some(Command::Simulate(args)) => simulate_command(&args),
         Some(Command::Inspect(args)) => inspect_command(&args),
+        Some(Command::Validate(args)) => validate_command(&args),
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;
@@ -219,6 +237,23 @@ fn simulate_command(args: &SimulateArgs) -> Result<()> {
         args.out.display()
     );
     Ok(())
+}
+
+/// The ground truth of a simulated study: `truth.json` in the study folder,
+/// or the demo study's own.
+pub fn load_truth(args: &StudyArgs) -> Result<Option<sim::Truth>> {
+    let Some(dir) = &args.study else {
+        return Ok(Some(sim::truth(&SimOptions::default())));
+    };
+    let path = dir.join("truth.json");
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let truth = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a warpbench truth file", path.display()))?;
+    Ok(Some(truth))
 }
 
 /// Loads the study of `--study`, or the built-in demo study.
@@ -313,6 +348,44 @@ fn inspect_command(args: &InspectArgs) -> Result<()> {
             r.prepared.pairs.len(),
             r.prepared.duration_s()
         );
+    }
+    Ok(())
+}
+
+/// `warpbench validate`: tests 1–4, ANOVA, Tukey-Kramer, recovery.
+fn validate_command(args: &ValidateArgs) -> Result<()> {
+    let start = std::time::Instant::now();
+    let study = load_study(&args.study)?;
+    let truth = load_truth(&args.study)?;
+    let loaded = start.elapsed();
+    let options = crate::eval::ValidateOptions {
+        segment_s: args.segment_s,
+        ..Default::default()
+    };
+    let (validation, timings) = crate::eval::validate(&study, truth.as_ref(), &options)?;
+    if args.timings {
+        eprintln!("load + pre-process: {:>9.1} ms", loaded.as_secs_f64() * 1e3);
+        eprintln!(
+            "fit statistics:     {:>9.1} ms",
+            timings.fit_statistics.as_secs_f64() * 1e3
+        );
+        eprintln!(
+            "fit:                {:>9.1} ms",
+            timings.fit.as_secs_f64() * 1e3
+        );
+        eprintln!(
+            "evaluate:           {:>9.1} ms",
+            timings.evaluate.as_secs_f64() * 1e3
+        );
+        eprintln!(
+            "statistics:         {:>9.1} ms",
+            timings.statistics.as_secs_f64() * 1e3
+        );
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&validation)?);
+    } else {
+        print!("{}", crate::eval::report_text(&validation));
     }
     Ok(())
 }

@@ -18,6 +18,7 @@
 //! no UI. Everything else gets its numbers from it.
 
 pub mod cli;
+pub mod eval;
 pub mod fit;
 pub mod io;
 pub mod prep;

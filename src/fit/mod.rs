@@ -330,6 +330,17 @@ impl Mapping {
         }
     }
 
+    /// The matrix `M` of `[x' y'] = [x y]·M + γ` when the mapping is affine
+    /// (all but the variable similarity).
+    pub fn linear_part(&self) -> Option<[[f64; 2]; 2]> {
+        match self {
+            Mapping::Traditional(m) => Some([[m.scale, 0.0], [0.0, m.scale]]),
+            Mapping::Similarity(m) => Some(m.matrix()),
+            Mapping::Affine(m) => Some(m.matrix),
+            Mapping::VariableSimilarity(_) => None,
+        }
+    }
+
     /// [`Mapping::apply`] to every point.
     pub fn apply_all(&self, points: &[Point]) -> Vec<Point> {
         points.iter().map(|&p| self.apply(p)).collect()

@@ -204,21 +204,14 @@ pub fn align(
     let ry: Vec<f64> = robot_m.iter().map(|p| p.y - shift[3]).collect();
 
     // Human sums over a window of grid indices: prefix sums.
-    let prefix = |values: &mut dyn Iterator<Item = f64>| {
-        let mut out = vec![0.0];
-        let mut acc = 0.0;
-        for v in values {
-            acc += v;
-            out.push(acc);
-        }
-        out
-    };
-    let p_m = prefix(&mut mask.iter().copied());
-    let p_hx = prefix(&mut hx.iter().copied());
-    let p_hy = prefix(&mut hy.iter().copied());
-    let p_hxx = prefix(&mut hx.iter().map(|v| v * v));
-    let p_hyy = prefix(&mut hy.iter().map(|v| v * v));
-    let p_hxy = prefix(&mut hx.iter().zip(&hy).map(|(a, b)| a * b));
+    let elementwise =
+        |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).collect::<Vec<f64>>();
+    let p_m = prefix_sums(&mask);
+    let p_hx = prefix_sums(&hx);
+    let p_hy = prefix_sums(&hy);
+    let p_hxx = prefix_sums(&elementwise(&hx, &hx));
+    let p_hyy = prefix_sums(&elementwise(&hy, &hy));
+    let p_hxy = prefix_sums(&elementwise(&hx, &hy));
 
     // Robot sums over the pairs with a valid human sample, and the cross
     // sums: correlations with the mask and the masked human signals.

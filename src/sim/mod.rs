@@ -273,14 +273,14 @@ pub fn simulate_recording(
 }
 
 /// Ground truth of a simulated study (`truth.json`).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Truth {
     pub seed: u64,
     pub subjects: std::collections::BTreeMap<String, SubjectTruth>,
 }
 
 /// One subject's parameters and its true warp sampled on the 5 cm lattice.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct SubjectTruth {
     pub params: SubjectParams,
     /// Lattice points of the default workspace, human frame, metres.

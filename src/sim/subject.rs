@@ -6,7 +6,7 @@
 
 use rand::Rng;
 use rand_distr::StandardNormal;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::pr2;
 use crate::fit::{Point, Similarity};
@@ -19,7 +19,7 @@ pub const ROBOT_WORKSPACE_CENTRE_M: [f64; 2] = [0.15, 0.52];
 pub const GHEZ_EDGE_DISTANCE_M: f64 = 0.3;
 
 /// One synthetic subject's true parameters (written to `truth.json`).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SubjectParams {
     pub id: String,
     /// Arm length `L_human`, metres.

@@ -9,3 +9,4 @@ mod grid;
 mod prep;
 mod sessions;
 mod support;
+mod validate;

@@ -1,0 +1,69 @@
+//! Benchmarks of the validation (issue 4) on the paper-sized demo study
+//! (9 subjects × 14 recordings), after loading: the full validation (4 tests
+//! × 4 models, statistics included) and a single test × model.
+//!
+//! Run: `cargo bench --bench validate`.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use warpbench::eval::metric::{Scratch, centred_median_error};
+use warpbench::eval::tests::{StudyStats, Test, options_for, validation_pairs};
+use warpbench::eval::{ValidateOptions, validate};
+use warpbench::fit::{self, Model};
+use warpbench::prep::PrepOptions;
+use warpbench::sim::{self, SimOptions};
+use warpbench::study::demo_study;
+
+fn bench_validate(c: &mut Criterion) {
+    let study = demo_study(&SimOptions::default(), &PrepOptions::default()).expect("demo study");
+    let truth = sim::truth(&SimOptions::default());
+    let mut group = c.benchmark_group("validate_demo_9x14");
+    group.sample_size(20);
+    group.bench_function("full_4_tests_x_4_models", |b| {
+        b.iter(|| {
+            validate(black_box(&study), None, &ValidateOptions::default()).expect("validates")
+        })
+    });
+    group.bench_function("full_with_recovery", |b| {
+        b.iter(|| {
+            validate(black_box(&study), Some(&truth), &ValidateOptions::default())
+                .expect("validates")
+        })
+    });
+    let stats = StudyStats::new(&study, 60).expect("stats");
+    for (test, model) in [
+        (Test::OtherSubjects, Model::Similarity),
+        (Test::SameRecording, Model::VariableSimilarity),
+    ] {
+        group.bench_function(
+            format!("single_test{}_{}", test.number(), model.name()),
+            |b| {
+                b.iter(|| {
+                    let mut scratch = Scratch::default();
+                    let mut total = 0.0;
+                    for (s, subject) in study.subjects.iter().enumerate() {
+                        for (r, recording) in subject.recordings.iter().enumerate() {
+                            let options = options_for(recording, false).expect("arms");
+                            let mapping = fit::fit(model, &stats.training(test, s, r), &options)
+                                .expect("fits");
+                            total += centred_median_error(
+                                &mapping,
+                                validation_pairs(test, recording),
+                                &mut scratch,
+                            );
+                        }
+                    }
+                    total
+                })
+            },
+        );
+    }
+    group.bench_function("fit_statistics_all_recordings", |b| {
+        b.iter(|| StudyStats::new(black_box(&study), 60).expect("stats"))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_validate);
+criterion_main!(benches);

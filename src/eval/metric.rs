@@ -1,0 +1,70 @@
+//! The error of a mapping on a validation set (DESIGN.md §2):
+//! `median_i ‖(f(h_i) − mean f(h)) − (r_i − mean r)‖` — the centres are
+//! translated together first (proprioceptive drift), then the median
+//! Cartesian distance; for an even count the mean of the two middle values.
+
+use crate::fit::{Mapping, PairsRef, Point};
+
+/// Buffers reused between calls of [`centred_median_error`].
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    distances_m: Vec<f64>,
+    mapped_m: Vec<Point>,
+}
+
+/// The centred median error of `mapping` on `pairs`, metres (NaN for no pairs).
+pub fn centred_median_error(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Scratch) -> f64 {
+    let n = pairs.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let mean = |points: &mut dyn Iterator<Item = Point>| {
+        let sum = points.fold(nalgebra::Vector2::zeros(), |acc, p| acc + p.coords);
+        sum / n as f64
+    };
+    let robot_mean = mean(&mut pairs.robot_m.iter().copied());
+    let Scratch {
+        distances_m: distances,
+        mapped_m: mapped,
+    } = scratch;
+    distances.clear();
+    match mapping.linear_part() {
+        // An affine map commutes with the mean: f(h) − mean f = M·(h − h̄).
+        Some(m) => {
+            let human_mean = mean(&mut pairs.human_m.iter().copied());
+            distances.extend(pairs.human_m.iter().zip(pairs.robot_m).map(|(h, r)| {
+                let (dx, dy) = (h.x - human_mean.x, h.y - human_mean.y);
+                let ex = dx * m[0][0] + dy * m[1][0] - (r.x - robot_mean.x);
+                let ey = dx * m[0][1] + dy * m[1][1] - (r.y - robot_mean.y);
+                (ex * ex + ey * ey).sqrt()
+            }));
+        }
+        None => {
+            mapped.clear();
+            mapped.extend(pairs.human_m.iter().map(|&h| mapping.apply(h)));
+            let mapped_mean = mean(&mut mapped.iter().copied());
+            distances.extend(
+                mapped
+                    .iter()
+                    .zip(pairs.robot_m)
+                    .map(|(f, r)| ((f.coords - mapped_mean) - (r.coords - robot_mean)).norm()),
+            );
+        }
+    }
+    median_by_selection(distances)
+}
+
+/// The median by selection (no full sort); reorders `values`.
+pub fn median_by_selection(values: &mut [f64]) -> f64 {
+    let n = values.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let mid = n / 2;
+    let (lower, &mut upper_middle, _) = values.select_nth_unstable_by(mid, f64::total_cmp);
+    if n % 2 == 1 {
+        return upper_middle;
+    }
+    let lower_middle = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    0.5 * (lower_middle + upper_middle)
+}

@@ -1,0 +1,349 @@
+//! Evaluation (paper §V, DESIGN.md §2): the centred median error, the four
+//! validation tests, the statistics and the ground-truth recovery. Pure: a
+//! study in, numbers out; [`validate`] runs it all.
+
+pub mod metric;
+pub mod recovery;
+pub mod stats;
+pub mod tests;
+
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::fit::{self, Model};
+use crate::sim::Truth;
+use crate::study::Study;
+pub use stats::{Anova, StatsError, TukeyPair};
+pub use tests::{StudyStats, Test, ValidationError};
+
+/// Options of a validation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ValidateOptions {
+    pub segment_s: f64,
+    pub allow_reflection: bool,
+}
+
+impl Default for ValidateOptions {
+    fn default() -> Self {
+        Self {
+            segment_s: fit::DEFAULT_SEGMENT_S,
+            allow_reflection: false,
+        }
+    }
+}
+
+/// Why a validation could not be completed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EvalError {
+    #[error("--segment-s: {0}")]
+    Segment(fit::FitError),
+    #[error(transparent)]
+    Fit(#[from] ValidationError),
+    #[error("test {test}: {error}")]
+    Stats { test: u8, error: StatsError },
+    #[error("{0}")]
+    StudyTooSmall(String),
+}
+
+/// One recording in the validation JSON.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RecordingSummary {
+    pub subject: String,
+    pub offset_samples: i64,
+    pub pairs: usize,
+}
+
+/// One test in the validation JSON.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TestReport {
+    pub test: u8,
+    /// `mean_error_m[subject][model]`.
+    pub mean_error_m: BTreeMap<String, BTreeMap<&'static str, f64>>,
+    pub anova: Anova,
+    /// Per recording and model, metres (not in the JSON).
+    #[serde(skip)]
+    pub recording_errors_m: BTreeMap<String, [f64; 4]>,
+}
+
+/// The validation of a study: DESIGN.md §3's JSON, plus `recovery_mm` with a truth.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Validation {
+    pub segment_s: f64,
+    pub recordings: BTreeMap<String, RecordingSummary>,
+    pub tests: Vec<TestReport>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recovery_mm: Option<BTreeMap<String, BTreeMap<&'static str, f64>>>,
+}
+
+/// Time spent in each phase of [`validate`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timings {
+    pub fit_statistics: Duration,
+    pub fit: Duration,
+    pub evaluate: Duration,
+    pub statistics: Duration,
+}
+
+/// Model names in the paper's order.
+pub fn model_names() -> [&'static str; 4] {
+    Model::ALL.map(Model::name)
+}
+
+/// Runs tests 1–4 for the four models, their statistics, and (with a truth) the recovery.
+pub fn validate(
+    study: &Study,
+    truth: Option<&Truth>,
+    options: &ValidateOptions,
+) -> Result<(Validation, Timings), EvalError> {
+    let mut timings = Timings::default();
+    let segment_samples = fit::segment_samples(options.segment_s).map_err(EvalError::Segment)?;
+    if study.subjects.len() < 2 {
+        return Err(EvalError::StudyTooSmall(format!(
+            "the study has {} subject(s); test 4 (leave one subject out) and the ANOVA need at least 2 subjects",
+            study.subjects.len()
+        )));
+    }
+    if let Some(subject) = study.subjects.iter().find(|s| s.recordings.len() < 2) {
+        return Err(EvalError::StudyTooSmall(format!(
+            "subject {} has {} recording(s); test 3 (the subject's other recordings) needs at least 2 per subject",
+            subject.id,
+            subject.recordings.len()
+        )));
+    }
+    let start = Instant::now();
+    let stats = StudyStats::new(study, segment_samples)?;
+    timings.fit_statistics = start.elapsed();
+
+    let start = Instant::now();
+    let mappings = Test::ALL
+        .iter()
+        .map(|&test| tests::fit_test(study, &stats, test, options.allow_reflection))
+        .collect::<Result<Vec<_>, _>>()?;
+    let recovery = truth
+        .map(|t| recovery::recovery_mm(study, &stats, t, options.allow_reflection))
+        .transpose()?;
+    timings.fit = start.elapsed();
+
+    let start = Instant::now();
+    let errors: Vec<_> = {
+        use rayon::prelude::*;
+        Test::ALL
+            .par_iter()
+            .zip(&mappings)
+            .map(|(&test, m)| tests::evaluate_test(study, test, m))
+            .collect()
+    };
+    timings.evaluate = start.elapsed();
+
+    let start = Instant::now();
+    let names = model_names();
+    let mut reports = Vec::new();
+    for (&test, errors) in Test::ALL.iter().zip(&errors) {
+        let means = tests::subject_means(errors);
+        let table: Vec<Vec<f64>> = means.iter().map(|m| m.to_vec()).collect();
+        let anova = stats::anova_two_way(&table, &names).map_err(|error| EvalError::Stats {
+            test: test.number(),
+            error,
+        })?;
+        let mean_error_m = study
+            .subjects
+            .iter()
+            .zip(&means)
+            .map(|(s, m)| {
+                (
+                    s.id.clone(),
+                    names.iter().copied().zip(m.iter().copied()).collect(),
+                )
+            })
+            .collect();
+        let recording_errors_m = study
+            .subjects
+            .iter()
+            .zip(errors)
+            .flat_map(|(s, e)| {
+                s.recordings
+                    .iter()
+                    .zip(e)
+                    .map(|(r, e)| (r.name.clone(), *e))
+            })
+            .collect();
+        reports.push(TestReport {
+            test: test.number(),
+            mean_error_m,
+            anova,
+            recording_errors_m,
+        });
+    }
+    timings.statistics = start.elapsed();
+
+    let recordings = study
+        .recordings()
+        .map(|r| {
+            let summary = RecordingSummary {
+                subject: r.meta.subject.clone(),
+                offset_samples: r.prepared.alignment.offset_samples,
+                pairs: r.prepared.pairs.len(),
+            };
+            (r.name.clone(), summary)
+        })
+        .collect();
+    Ok((
+        Validation {
+            segment_s: options.segment_s,
+            recordings,
+            tests: reports,
+            recovery_mm: recovery,
+        },
+        timings,
+    ))
+}
+
+/// "traditional" → "traditional", "variable_similarity" → "variable similarity".
+fn spoken(name: &str) -> String {
+    name.replace('_', " ")
+}
+
+fn join_and(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [rest @ .., last] => format!("{} and {last}", rest.join(", ")),
+    }
+}
+
+fn p_text(p: f64) -> String {
+    if p < 0.0001 {
+        "p < 0.0001".to_owned()
+    } else {
+        format!("p = {p:.4}")
+    }
+}
+
+/// One sentence in the style of the paper's §V for a test's statistics.
+pub fn test_sentence(report: &TestReport) -> String {
+    let a = &report.anova;
+    let stats = format!(
+        "F({},{}) = {:.2}, {}, η² = {:.4}",
+        a.df_model,
+        a.df_error,
+        a.f,
+        p_text(a.p),
+        a.eta_squared
+    );
+    let test = Test::ALL[usize::from(report.test) - 1];
+    if a.p >= stats::ALPHA {
+        return format!(
+            "Test {} ({}): the four mappings did not differ significantly ({stats}).",
+            report.test,
+            test.description()
+        );
+    }
+    // Group the significant differences by the worse model.
+    let names = model_names();
+    let mut clauses = Vec::new();
+    for (worse_index, worse) in names.iter().enumerate() {
+        let better: Vec<String> = a
+            .tukey
+            .iter()
+            .filter(|t| t.significant)
+            .filter_map(|t| {
+                let (lower, higher) = if t.diff_m < 0.0 {
+                    (&t.a, &t.b)
+                } else {
+                    (&t.b, &t.a)
+                };
+                (higher == worse).then(|| spoken(lower))
+            })
+            .collect();
+        if !better.is_empty() {
+            let noun = if better.len() == 1 {
+                "mapping"
+            } else {
+                "mappings"
+            };
+            clauses.push((
+                worse_index,
+                format!(
+                    "the {} {noun} produced significantly lower error than the {} mapping",
+                    join_and(&better),
+                    spoken(worse)
+                ),
+            ));
+        }
+    }
+    let body = if clauses.is_empty() {
+        "the mappings differed overall, but no pair differed significantly in the Tukey-Kramer test"
+            .to_owned()
+    } else {
+        clauses
+            .iter()
+            .map(|(_, c)| c.clone())
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    format!(
+        "Test {} ({}): {body} ({stats}).",
+        report.test,
+        test.description()
+    )
+}
+
+/// The readable report: errors in mm per test × model (mean ± standard error
+/// over subjects, like Fig. 4), a sentence per test, and the recovery.
+pub fn report_text(validation: &Validation) -> String {
+    use std::fmt::Write;
+    let names = model_names();
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Validation errors, mm (mean ± s.e. over {} subjects; segment {} s)",
+        validation.tests.first().map_or(0, |t| t.mean_error_m.len()),
+        validation.segment_s
+    );
+    let _ = write!(out, "{:<8}", "test");
+    for name in names {
+        let _ = write!(out, " {:>21}", spoken(name));
+    }
+    let _ = writeln!(out);
+    for report in &validation.tests {
+        let _ = write!(out, "{:<8}", format!("Test {}", report.test));
+        for name in names {
+            let values: Vec<f64> = report
+                .mean_error_m
+                .values()
+                .map(|m| m[name] * 1000.0)
+                .collect();
+            let n = values.len() as f64;
+            let mean = values.iter().sum::<f64>() / n;
+            let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0))
+                .sqrt();
+            let _ = write!(out, " {:>21}", format!("{mean:.2} ± {:.2}", sd / n.sqrt()));
+        }
+        let _ = writeln!(out);
+    }
+    let _ = writeln!(out);
+    for report in &validation.tests {
+        let _ = writeln!(out, "{}", test_sentence(report));
+    }
+    if let Some(recovery) = &validation.recovery_mm {
+        let _ = writeln!(
+            out,
+            "\nRecovery of the true warp: RMS distance to the truth over the subject's workspace, mm"
+        );
+        let _ = write!(out, "{:<8}", "subject");
+        for name in names {
+            let _ = write!(out, " {:>21}", spoken(name));
+        }
+        let _ = writeln!(out);
+        for (subject, per_model) in recovery {
+            let _ = write!(out, "{subject:<8}");
+            for name in names {
+                let _ = write!(out, " {:>21.2}", per_model[name]);
+            }
+            let _ = writeln!(out);
+        }
+    }
+    out
+}

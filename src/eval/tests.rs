@@ -1,0 +1,225 @@
+//! The four validation tests of the paper (§V, DESIGN.md §2). The unit of
+//! validation is one recording; a subject's error in a test is the mean over
+//! its validation recordings.
+//!
+//! Training sets come from the core's sufficient statistics, never from
+//! points again: test 3 subtracts a recording from its subject's sum, test 4
+//! a subject from the study's sum.
+
+use rayon::prelude::*;
+
+use crate::fit::{self, ArmLengths, FitError, FitOptions, FitStats, Mapping, Model, PairsRef};
+use crate::study::{Recording, Study};
+
+use super::metric::centred_median_error;
+
+/// A validation test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Test {
+    /// Fit and validate on the same recording.
+    SameRecording = 1,
+    /// Fit on the first ⌊n/2⌋ pairs of a recording, validate on the rest.
+    SplitRecording = 2,
+    /// Fit on the subject's other recordings combined.
+    OtherRecordings = 3,
+    /// Fit on all recordings of all other subjects combined.
+    OtherSubjects = 4,
+}
+
+impl Test {
+    pub const ALL: [Test; 4] = [
+        Test::SameRecording,
+        Test::SplitRecording,
+        Test::OtherRecordings,
+        Test::OtherSubjects,
+    ];
+
+    pub fn number(self) -> u8 {
+        self as u8
+    }
+
+    /// How the paper describes the training set.
+    pub fn description(self) -> &'static str {
+        match self {
+            Test::SameRecording => "trained and validated on the same recording",
+            Test::SplitRecording => {
+                "trained on the first half of a recording, validated on the second"
+            }
+            Test::OtherRecordings => "trained on the subject's other recordings",
+            Test::OtherSubjects => "trained on all other subjects (leave one subject out)",
+        }
+    }
+}
+
+/// A fit that failed inside a test, with where.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("test {test}, recording {recording}, {model} mapping: {error}")]
+pub struct ValidationError {
+    pub test: u8,
+    pub recording: String,
+    pub model: Model,
+    pub error: FitError,
+}
+
+/// Sufficient statistics of every recording, its first half, each subject and the study.
+#[derive(Clone, Debug)]
+pub struct StudyStats {
+    /// `[subject][recording]`: statistics of all pairs and of the first ⌊n/2⌋.
+    pub recordings: Vec<Vec<(FitStats, FitStats)>>,
+    pub subjects: Vec<FitStats>,
+    pub total: FitStats,
+    pub segment_samples: usize,
+}
+
+fn recording_stats(
+    recording: &Recording,
+    segment_samples: usize,
+) -> Result<(FitStats, FitStats), ValidationError> {
+    let pairs = recording.prepared.pairs.as_ref();
+    let wrap = |error| ValidationError {
+        test: 0,
+        recording: recording.name.clone(),
+        model: Model::Similarity,
+        error,
+    };
+    let full = FitStats::from_pairs(pairs, segment_samples).map_err(wrap)?;
+    let (first, _) = pairs.split_at(pairs.len() / 2);
+    let half = FitStats::from_pairs(first, segment_samples).map_err(wrap)?;
+    Ok((full, half))
+}
+
+impl StudyStats {
+    /// One pass over every recording (in parallel), then sums.
+    pub fn new(study: &Study, segment_samples: usize) -> Result<Self, ValidationError> {
+        let recordings = study
+            .subjects
+            .par_iter()
+            .map(|s| {
+                s.recordings
+                    .iter()
+                    .map(|r| recording_stats(r, segment_samples))
+                    .collect::<Result<Vec<_>, _>>()
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let subjects: Vec<FitStats> = recordings
+            .iter()
+            .map(|rs| rs.iter().map(|(full, _)| *full).sum())
+            .collect();
+        let total = subjects.iter().copied().sum();
+        Ok(Self {
+            recordings,
+            subjects,
+            total,
+            segment_samples,
+        })
+    }
+
+    /// The training statistics of `test` for recording `r` of subject `s`.
+    pub fn training(&self, test: Test, s: usize, r: usize) -> FitStats {
+        match test {
+            Test::SameRecording => self.recordings[s][r].0,
+            Test::SplitRecording => self.recordings[s][r].1,
+            Test::OtherRecordings => self.subjects[s] - self.recordings[s][r].0,
+            Test::OtherSubjects => self.total - self.subjects[s],
+        }
+    }
+}
+
+/// The validation pairs of `test` for a recording.
+pub fn validation_pairs(test: Test, recording: &Recording) -> PairsRef<'_> {
+    let pairs = recording.prepared.pairs.as_ref();
+    match test {
+        Test::SplitRecording => pairs.split_at(pairs.len() / 2).1,
+        _ => pairs,
+    }
+}
+
+/// Fit options for validating on `recording`: the traditional scale uses the
+/// *validation* subject's arm lengths.
+pub fn options_for(recording: &Recording, allow_reflection: bool) -> Result<FitOptions, FitError> {
+    Ok(FitOptions {
+        allow_reflection,
+        arms: Some(ArmLengths::new(
+            recording.meta.human_arm_m,
+            recording.meta.robot_arm_m,
+        )?),
+    })
+}
+
+/// The mappings of one test: `[subject][recording][model]`.
+pub type TestMappings = Vec<Vec<[Mapping; 4]>>;
+
+/// Fits the four models for every validation recording of `test`.
+pub fn fit_test(
+    study: &Study,
+    stats: &StudyStats,
+    test: Test,
+    allow_reflection: bool,
+) -> Result<TestMappings, ValidationError> {
+    study
+        .subjects
+        .par_iter()
+        .enumerate()
+        .map(|(s, subject)| {
+            subject
+                .recordings
+                .iter()
+                .enumerate()
+                .map(|(r, recording)| {
+                    let training = stats.training(test, s, r);
+                    let fail = |model, error| ValidationError {
+                        test: test.number(),
+                        recording: recording.name.clone(),
+                        model,
+                        error,
+                    };
+                    let options = options_for(recording, allow_reflection)
+                        .map_err(|e| fail(Model::Traditional, e))?;
+                    let fit_one =
+                        |model| fit::fit(model, &training, &options).map_err(|e| fail(model, e));
+                    Ok([
+                        fit_one(Model::Traditional)?,
+                        fit_one(Model::Similarity)?,
+                        fit_one(Model::Affine)?,
+                        fit_one(Model::VariableSimilarity)?,
+                    ])
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Errors of one test, metres: `[subject][recording][model]`.
+pub type TestErrors = Vec<Vec<[f64; 4]>>;
+
+/// The centred median error of every mapping on its validation recording.
+pub fn evaluate_test(study: &Study, test: Test, mappings: &TestMappings) -> TestErrors {
+    study
+        .subjects
+        .par_iter()
+        .zip(mappings)
+        .map(|(subject, subject_mappings)| {
+            let mut scratch = super::metric::Scratch::default();
+            subject
+                .recordings
+                .iter()
+                .zip(subject_mappings)
+                .map(|(recording, four)| {
+                    let pairs = validation_pairs(test, recording);
+                    std::array::from_fn(|m| centred_median_error(&four[m], pairs, &mut scratch))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A subject's error per model: the mean over its validation recordings.
+pub fn subject_means(errors: &TestErrors) -> Vec<[f64; 4]> {
+    errors
+        .iter()
+        .map(|recordings| {
+            let n = recordings.len() as f64;
+            std::array::from_fn(|m| recordings.iter().map(|e| e[m]).sum::<f64>() / n)
+        })
+        .collect()
+}

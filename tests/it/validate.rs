@@ -1,0 +1,253 @@
+//! Validation and statistics against independent implementations.
+
+use std::process::Command;
+
+use warpbench::eval::{self, stats};
+use warpbench::fit::{Mapping, Point, Similarity};
+use warpbench::io::mcap::{Compression, write_session};
+use warpbench::sim::{self, SimOptions};
+
+use crate::support::{assert_close, data_path};
+
+/// scipy.stats.studentized_range.sf (tests/reference/stats_reference.py).
+#[test]
+fn studentized_range_matches_scipy() {
+    for (q, k, df, expected) in [
+        (0.5, 4.0, 24.0, 0.9844705163088711),
+        (2.0, 4.0, 24.0, 0.5030457197938089),
+        (3.9, 4.0, 24.0, 0.05009525685624072),
+        (5.5, 4.0, 24.0, 0.003637482515160606),
+        (3.0, 3.0, 10.0, 0.13498341518956258),
+        (4.2, 6.0, 60.0, 0.0468041901749896),
+        (1.2, 2.0, 5.0, 0.43487462709598756),
+        (7.0, 4.0, 35.0, 0.00010615964015903145),
+    ] {
+        let p = stats::studentized_range_survival(q, k, df);
+        assert!(
+            (p - expected).abs() <= 1e-6 * expected + 1e-9,
+            "q {q}, k {k}, df {df}: {p} vs {expected}"
+        );
+    }
+    assert_eq!(stats::studentized_range_cdf(0.0, 4.0, 24.0), 0.0);
+    assert!(stats::studentized_range_cdf(1.0, 4.0, 1.0).is_nan());
+}
+
+/// scipy.stats.f.sf.
+#[test]
+fn f_distribution_matches_scipy() {
+    for (x, d1, d2, expected) in [
+        (1.58, 3.0, 24.0, 0.22019230173753043),
+        (26.96, 3.0, 24.0, 7.377799950866534e-08),
+        (4.76, 3.0, 35.0, 0.006918109309016845),
+        (0.3, 2.0, 7.0, 0.7498865550474875),
+    ] {
+        assert_close(stats::f_survival(x, d1, d2), expected, 1e-9);
+    }
+}
+
+/// statsmodels AnovaRM on a 5 subjects × 4 models table.
+#[test]
+fn anova_matches_statsmodels() {
+    let table = vec![
+        vec![0.041, 0.024, 0.022, 0.019],
+        vec![0.036, 0.027, 0.025, 0.024],
+        vec![0.052, 0.031, 0.030, 0.026],
+        vec![0.047, 0.030, 0.028, 0.031],
+        vec![0.039, 0.022, 0.021, 0.020],
+    ];
+    let a = stats::anova_two_way(&table, &eval::model_names()).unwrap();
+    assert_eq!((a.df_model, a.df_error), (3, 12));
+    assert_close(a.f, 60.56743002544526, 1e-9);
+    assert_close(a.p, 1.6131795010865426e-07, 1e-7);
+    assert_eq!(a.tukey.len(), 6);
+    assert_eq!(
+        (a.tukey[0].a.as_str(), a.tukey[0].b.as_str()),
+        ("traditional", "similarity")
+    );
+    assert!(a.tukey[0].significant && a.tukey[0].diff_m > 0.0);
+    assert!(stats::anova_two_way(&table[..1], &eval::model_names()).is_err());
+}
+
+#[test]
+fn median_by_selection_is_numpys_median() {
+    let mut odd = [5.0, 1.0, 4.0, 2.0, 3.0];
+    assert_eq!(eval::metric::median_by_selection(&mut odd), 3.0);
+    let mut even = [5.0, 1.0, 4.0, 2.0, 3.0, 10.0];
+    assert_eq!(eval::metric::median_by_selection(&mut even), 3.5);
+}
+
+#[test]
+fn centred_error_ignores_translation_and_measures_the_rest() {
+    let human: Vec<Point> = crate::support::lissajous(500, 0.2);
+    let truth = Similarity {
+        scale: 1.2,
+        theta_rad: 0.3,
+        offset_m: [0.1, 0.0],
+        reflection: false,
+    };
+    let robot: Vec<Point> = human.iter().map(|&h| truth.apply(h)).collect();
+    let pairs = warpbench::fit::Pairs::contiguous(human, robot).unwrap();
+    let shifted = Mapping::Similarity(Similarity {
+        offset_m: [5.0, -3.0],
+        ..truth
+    });
+    let mut scratch = eval::metric::Scratch::default();
+    assert!(eval::metric::centred_median_error(&shifted, pairs.as_ref(), &mut scratch) < 1e-12);
+    // A 10 % scale error: each centred distance is 0.1·c·‖h − h̄‖.
+    let scaled = Mapping::Similarity(Similarity {
+        scale: 1.2 * 1.1,
+        ..truth
+    });
+    let h_mean = pairs
+        .human_m
+        .iter()
+        .fold(nalgebra::Vector2::zeros(), |a, p| a + p.coords)
+        / 500.0;
+    let mut expected: Vec<f64> = pairs
+        .human_m
+        .iter()
+        .map(|h| 0.12 * (h.coords - h_mean).norm())
+        .collect();
+    let expected = eval::metric::median_by_selection(&mut expected);
+    assert_close(
+        eval::metric::centred_median_error(&scaled, pairs.as_ref(), &mut scratch),
+        expected,
+        1e-9,
+    );
+}
+
+/// `validate --json` on a study the code was not tuned on (seed 31, three
+/// subjects, two recordings each) against `tests/reference/validate_reference.py`,
+/// a plain numpy/scipy/statsmodels implementation of DESIGN.md §2, whose
+/// output is `tests/data/validate_reference_seed31.json`.
+#[test]
+fn validate_json_matches_the_independent_implementation() {
+    let dir = tempfile::tempdir().unwrap();
+    let options = SimOptions {
+        seed: 31,
+        subjects: 3,
+    };
+    let subjects = sim::subjects(&options);
+    let names = [
+        "s01_m2_v1",
+        "s01_m6_v2",
+        "s02_m1_v2",
+        "s02_m4_v1",
+        "s03_m3_v1",
+        "s03_m7_v2",
+    ];
+    for planned in sim::plan(&options)
+        .iter()
+        .filter(|p| names.contains(&p.name.as_str()))
+    {
+        let session = sim::simulate_recording(&options, &subjects[planned.subject], planned);
+        write_session(
+            &dir.path().join(format!("{}.mcap", planned.name)),
+            &session,
+            Compression::Zstd,
+        )
+        .unwrap();
+    }
+    let truth = serde_json::to_string(&sim::truth(&options)).unwrap();
+    std::fs::write(dir.path().join("truth.json"), truth).unwrap();
+
+    let output = Command::new(env!("CARGO_BIN_EXE_warpbench"))
+        .args(["validate", "--json", "--study"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let ours: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let reference: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(data_path("validate_reference_seed31.json")).unwrap(),
+    )
+    .unwrap();
+    let mut compared = 0;
+    compare(&reference, &ours, "", &mut compared);
+    assert!(compared > 150, "compared {compared} numbers");
+
+    // The readable table: Fig. 4's errors in mm and one sentence per test.
+    let output = Command::new(env!("CARGO_BIN_EXE_warpbench"))
+        .args(["validate", "--study"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let table = String::from_utf8_lossy(&output.stdout);
+    let traditional_mm = reference["tests"][0]["mean_error_m"]["01"]["traditional"]
+        .as_f64()
+        .unwrap()
+        * 1000.0;
+    assert!(traditional_mm > 1.0);
+    for needle in [
+        "Validation errors, mm",
+        "Test 1 (trained and validated on the same recording)",
+        "F(3,6) = ",
+        "η² = ",
+        "Recovery of the true warp",
+    ] {
+        assert!(table.contains(needle), "{needle:?} not in\n{table}");
+    }
+    assert_eq!(
+        table
+            .lines()
+            .filter(|l| l.starts_with("Test ") && l.contains("F(3,6)"))
+            .count(),
+        4,
+        "{table}"
+    );
+}
+
+/// Same keys, same strings and booleans, numbers within 1e-6 relative.
+fn compare(
+    reference: &serde_json::Value,
+    ours: &serde_json::Value,
+    path: &str,
+    compared: &mut usize,
+) {
+    use serde_json::Value;
+    match (reference, ours) {
+        (Value::Object(a), Value::Object(b)) => {
+            let (ka, kb): (Vec<_>, Vec<_>) = (a.keys().collect(), b.keys().collect());
+            assert_eq!(ka, kb, "keys at {path}");
+            for (k, v) in a {
+                compare(v, &b[k], &format!("{path}/{k}"), compared);
+            }
+        }
+        (Value::Array(a), Value::Array(b)) => {
+            assert_eq!(a.len(), b.len(), "length at {path}");
+            for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                compare(x, y, &format!("{path}[{i}]"), compared);
+            }
+        }
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-6 * x.abs() + 1e-12,
+                "{path}: reference {x}, ours {y}"
+            );
+            *compared += 1;
+        }
+        (x, y) => assert_eq!(x, y, "at {path}"),
+    }
+}
+
+#[test]
+fn validating_a_single_subject_is_a_clear_error() {
+    let output = Command::new(env!("CARGO_BIN_EXE_warpbench"))
+        .args(["validate", "--timings", "--study"])
+        .arg(data_path("python_sessions"))
+        .output()
+        .unwrap();
+    // One subject cannot be validated across subjects: a clear error, no panic.
+    assert!(!output.status.success());
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        message.contains("1 subject(s)") && message.contains("at least 2 subjects"),
+        "{message}"
+    );
+    assert!(!message.contains("panicked"), "{message}");
+}
