@@ -102,8 +102,19 @@ pub struct InspectArgs {
 #[derive(Debug, Args)]
 pub struct FitArgs {
     /// Pairs CSV: recording,human_x_m,human_y_m,robot_x_m,robot_y_m (recording optional; 120 Hz).
-    #[arg(long, value_name = "FILE.csv")]
-    pub pairs: PathBuf,
+    #[arg(
+        long,
+        value_name = "FILE.csv",
+        required_unless_present = "study",
+        conflicts_with = "study"
+    )]
+    pub pairs: Option<PathBuf>,
+    /// A study folder instead of a CSV: fit one subject's recordings combined (with --subject).
+    #[arg(long, value_name = "DIR", requires = "subject")]
+    pub study: Option<PathBuf>,
+    /// The subject of --study (metadata `subject`, e.g. 01).
+    #[arg(long, value_name = "ID", requires = "study")]
+    pub subject: Option<String>,
     /// The mapping to fit.
     #[arg(long, value_parser = parse_model, value_name = "MODEL",
           help = "traditional | similarity | affine | variable_similarity")]
@@ -159,27 +170,54 @@ pub fn run(cli: Cli) -> Result<()> {
 
 /// `warpbench fit --pairs …`: the mapping JSON of the pairs.
 fn fit_command(args: &FitArgs) -> Result<()> {
-    let path = &args.pairs;
     let segment_samples = fit::segment_samples(args.segment_s).context("--segment-s")?;
-    let arms = match (args.human_arm_m, args.robot_arm_m) {
+    let mut arms = match (args.human_arm_m, args.robot_arm_m) {
         (Some(human), Some(robot)) => Some(ArmLengths::new(human, robot)?),
-        _ if args.model == Model::Traditional => {
-            bail!("the traditional model needs --human-arm-m and --robot-arm-m")
-        }
         _ => None,
     };
-    let recordings = read_pairs_csv(path)?;
     let mut stats = FitStats::default();
-    for recording in &recordings {
-        stats += FitStats::from_pairs(recording.pairs.as_ref(), segment_samples)
-            .with_context(|| format!("{}: recording {:?}", path.display(), recording.name))?;
+    let source = if let (Some(dir), Some(id)) = (&args.study, &args.subject) {
+        let study = study::load_study(dir, &LoadOptions::default())?.study;
+        let Some(subject) = study.subject(id) else {
+            let known: Vec<&str> = study.subjects.iter().map(|s| s.id.as_str()).collect();
+            bail!(
+                "{}: no subject {id:?} (subjects: {})",
+                dir.display(),
+                known.join(", ")
+            );
+        };
+        for recording in &subject.recordings {
+            stats += FitStats::from_pairs(recording.prepared.pairs.as_ref(), segment_samples)
+                .with_context(|| format!("{}: recording {}", dir.display(), recording.name))?;
+        }
+        // The subject's own arm lengths unless given.
+        if arms.is_none()
+            && let Some(first) = subject.recordings.first()
+        {
+            arms = Some(ArmLengths::new(
+                first.meta.human_arm_m,
+                first.meta.robot_arm_m,
+            )?);
+        }
+        format!("{}: subject {id}", dir.display())
+    } else if let Some(path) = &args.pairs {
+        for recording in &read_pairs_csv(path)? {
+            stats += FitStats::from_pairs(recording.pairs.as_ref(), segment_samples)
+                .with_context(|| format!("{}: recording {:?}", path.display(), recording.name))?;
+        }
+        path.display().to_string()
+    } else {
+        bail!("give --pairs FILE.csv or --study DIR --subject ID");
+    };
+    if args.model == Model::Traditional && arms.is_none() {
+        bail!("the traditional model needs --human-arm-m and --robot-arm-m");
     }
     let options = FitOptions {
         allow_reflection: args.allow_reflection,
         arms,
     };
     let mapping = fit::fit(args.model, &stats, &options)
-        .with_context(|| format!("{}: cannot fit the {} mapping", path.display(), args.model))?;
+        .with_context(|| format!("{source}: cannot fit the {} mapping", args.model))?;
     let json = format!("{}\n", mapping.to_json());
     match &args.out {
         Some(out) => write_output(out, json.as_bytes()),

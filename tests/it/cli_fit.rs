@@ -280,3 +280,60 @@ fn missing_file_and_unknown_model() {
         stderr(&output)
     );
 }
+
+#[test]
+fn fit_on_a_study_subject_combines_its_recordings() {
+    let sessions = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    let loaded = warpbench::study::load_study(&sessions, &Default::default()).unwrap();
+    let subject = loaded.study.subject("01").unwrap();
+    assert_eq!(subject.recordings.len(), 2);
+    let stats: fit::FitStats = subject
+        .recordings
+        .iter()
+        .map(|r| fit::FitStats::from_pairs(r.prepared.pairs.as_ref(), 60).unwrap())
+        .sum();
+    let arms = fit::ArmLengths::new(subject.recordings[0].meta.human_arm_m, 0.821).unwrap();
+    for model in Model::ALL {
+        let output = warpbench(&[
+            "fit",
+            "--study",
+            sessions.to_str().unwrap(),
+            "--subject",
+            "01",
+            "--model",
+            model.name(),
+        ]);
+        assert!(output.status.success(), "{model}: {}", stderr(&output));
+        let printed = Mapping::from_json(std::str::from_utf8(&output.stdout).unwrap()).unwrap();
+        let options = FitOptions {
+            arms: Some(arms),
+            ..FitOptions::default()
+        };
+        assert_eq!(
+            printed,
+            fit::fit(model, &stats, &options).unwrap(),
+            "{model}"
+        );
+    }
+    let output = warpbench(&[
+        "fit",
+        "--study",
+        sessions.to_str().unwrap(),
+        "--subject",
+        "99",
+        "--model",
+        "affine",
+    ]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("no subject \"99\"") && stderr(&output).contains("01"),
+        "{}",
+        stderr(&output)
+    );
+    let output = warpbench(&["fit", "--model", "affine"]);
+    assert_eq!(
+        output.status.code(),
+        Some(2),
+        "neither --pairs nor --study: a usage error"
+    );
+}
