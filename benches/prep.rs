@@ -14,9 +14,9 @@ use warpbench::study::{self, LoadOptions};
 
 fn bench_one_recording(c: &mut Criterion) {
     let options = SimOptions::default();
-    let subjects = sim::subjects(&options);
-    let planned = &sim::plan(&options)[4];
-    let session = sim::simulate_recording(&options, &subjects[planned.subject], planned);
+    let simulator = sim::Simulator::new(options);
+    let planned = &simulator.plan()[4];
+    let session = simulator.recording(planned);
     let bytes = session_bytes(&session, Compression::Zstd).expect("encodes");
     let path = std::path::Path::new("bench.mcap");
     let human = prep::human_grid(&session.human).expect("valid");
@@ -37,18 +37,16 @@ fn bench_one_recording(c: &mut Criterion) {
     group.bench_function("align", |b| {
         b.iter(|| prep::align(black_box(&human), &robot, 0.9).expect("aligns"))
     });
-    group.bench_function("simulate", |b| {
-        b.iter(|| sim::simulate_recording(&options, &subjects[planned.subject], planned))
-    });
+    group.bench_function("simulate", |b| b.iter(|| simulator.recording(planned)));
     group.finish();
 }
 
 fn bench_study(c: &mut Criterion) {
     let dir = tempfile::tempdir().expect("temp dir");
     let options = SimOptions::default();
-    let subjects = sim::subjects(&options);
-    for planned in sim::plan(&options) {
-        let session = sim::simulate_recording(&options, &subjects[planned.subject], &planned);
+    let simulator = sim::Simulator::new(options);
+    for planned in simulator.plan() {
+        let session = simulator.recording(&planned);
         warpbench::io::mcap::write_session(
             &dir.path().join(format!("{}.mcap", planned.name)),
             &session,

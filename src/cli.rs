@@ -240,8 +240,8 @@ fn simulate_command(args: &SimulateArgs) -> Result<()> {
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create", args.out.display()))?;
-    let subjects = sim::subjects(&options);
-    let mut plan = sim::plan(&options);
+    let simulator = sim::Simulator::new(options);
+    let mut plan = simulator.plan();
     if !args.only.is_empty() {
         if let Some(unknown) = args
             .only
@@ -254,7 +254,7 @@ fn simulate_command(args: &SimulateArgs) -> Result<()> {
     }
     let bar = study::progress_bar(plan.len(), "simulating");
     plan.par_iter().try_for_each(|planned| -> Result<()> {
-        let mut session = sim::simulate_recording(&options, &subjects[planned.subject], planned);
+        let mut session = simulator.recording(planned);
         if args.no_joint_states {
             session.joints = None;
         }

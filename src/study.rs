@@ -231,13 +231,13 @@ pub fn prepare_recording(
 
 /// The built-in demo study: the simulator run in memory, pre-processed.
 pub fn demo_study(sim_options: &SimOptions, prep: &PrepOptions) -> Result<Study, PrepError> {
-    let subjects = sim::subjects(sim_options);
-    let plan = sim::plan(sim_options);
+    let simulator = sim::Simulator::new(*sim_options);
+    let plan = simulator.plan();
     let bar = progress_bar(plan.len(), "simulating");
     let recordings: Result<Vec<Recording>, PrepError> = plan
         .par_iter()
         .map(|planned| {
-            let session = sim::simulate_recording(sim_options, &subjects[planned.subject], planned);
+            let session = simulator.recording(planned);
             let recording = prepare_recording(planned.name.clone(), &session, prep);
             bar.inc(1);
             recording

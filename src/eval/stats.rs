@@ -275,18 +275,21 @@ pub fn studentized_range_cdf(q: f64, k: f64, df: f64) -> f64 {
     let mut f2lf = f2 * df.ln() - df * std::f64::consts::LN_2 - ln_gamma(f2);
     let f21 = f2 - 1.0;
     let ff4 = df * 0.25;
-    let ulen: f64 = if df <= DHAF {
-        1.0
-    } else if df <= DQUAR {
-        0.5
-    } else if df <= DEIGH {
-        0.25
-    } else {
-        0.125
-    };
+    // R uses intervals of 1, 0.5, 0.25, 0.125; a quarter of those keeps
+    // small-df, large-q tails (p ~ 1e-4) accurate to ~1e-9 relative.
+    let ulen: f64 = 0.25
+        * if df <= DHAF {
+            1.0
+        } else if df <= DQUAR {
+            0.5
+        } else if df <= DEIGH {
+            0.25
+        } else {
+            0.125
+        };
     f2lf += ulen.ln();
     let mut ans = 0.0;
-    for i in 1..=50 {
+    for i in 1..=800 {
         let mut otsum = 0.0;
         let twa1 = (2 * i - 1) as f64 * ulen;
         for jj in 1..=NLEGQ {

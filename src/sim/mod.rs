@@ -112,16 +112,138 @@ fn smoothstep(u: f64) -> f64 {
 /// Seconds of the learning transient at the start.
 const LEARNING_S: f64 = 20.0;
 /// Seconds the robot takes from its rest pose to the start of the path.
-pub const APPROACH_S: f64 = 2.0;
+pub const APPROACH_S: f64 = 3.0;
 /// The robot hand's rest position, robot frame, metres.
-const REST_HAND_M: Point = Point::new(0.3, 0.3);
+const REST_HAND_M: Point = Point::new(0.45, 0.25);
 
-/// Simulates one recording: the robot under its controller at irregular
-/// ~1 kHz stamps, the subject on a 120 Hz motion-capture clock of its own.
+/// Controller time step of the robot simulation, seconds.
+const CONTROL_STEP_S: f64 = 0.001;
+
+/// The robot performing one motion: its controller run once on a fixed
+/// 1 kHz grid (the same robot does the same pre-set trajectory for every
+/// subject and viewing); recordings sample it at their own irregular stamps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotTrack {
+    /// Seconds from the start of the approach to the end of the motion.
+    pub duration_s: f64,
+    /// Joint angles at `i · CONTROL_STEP_S`, radians.
+    pub joints_rad: Vec<pr2::Joints>,
+    /// The hand at the same instants (forward kinematics), metres.
+    pub hand_m: Vec<Point>,
+}
+
+impl RobotTrack {
+    /// The robot first moves from its rest pose to the path's start (a
+    /// non-periodic lead-in that pins the alignment), then runs the motion;
+    /// the desired joints come from inverse kinematics of the path and a PD
+    /// controller tracks them.
+    pub fn new(motion: &Motion) -> Self {
+        let path = motion.path();
+        let duration_s = APPROACH_S + motion.duration_s;
+        let start = path.hand_at(0.0);
+        let hand_at = |t: f64| {
+            if t < APPROACH_S {
+                REST_HAND_M + (start - REST_HAND_M) * smoothstep(t / APPROACH_S)
+            } else {
+                path.hand_at(t - APPROACH_S)
+            }
+        };
+        let desired = |t: f64| pr2::inverse_kinematics(hand_at(t)).unwrap_or([0.5, 1.5]);
+        let steps = (duration_s / CONTROL_STEP_S).ceil() as usize;
+        let mut q_prev = desired(0.0);
+        let mut controller = pr2::JointController::at_rest(q_prev);
+        let mut joints_rad = Vec::with_capacity(steps + 1);
+        joints_rad.push(controller.q);
+        for i in 1..=steps {
+            let q = desired(i as f64 * CONTROL_STEP_S);
+            let velocity = [
+                (q[0] - q_prev[0]) / CONTROL_STEP_S,
+                (q[1] - q_prev[1]) / CONTROL_STEP_S,
+            ];
+            controller.step(q, velocity, CONTROL_STEP_S);
+            q_prev = q;
+            joints_rad.push(controller.q);
+        }
+        let hand_m = joints_rad
+            .iter()
+            .map(|&q| pr2::forward_kinematics(q))
+            .collect();
+        Self {
+            duration_s,
+            joints_rad,
+            hand_m,
+        }
+    }
+
+    /// Index and weight of time `t_s` on the grid (clamped to the track).
+    fn locate(&self, t_s: f64) -> (usize, f64) {
+        let x = (t_s / CONTROL_STEP_S).clamp(0.0, (self.hand_m.len() - 1) as f64);
+        let i = (x.floor() as usize).min(self.hand_m.len().saturating_sub(2));
+        (i, x - i as f64)
+    }
+
+    /// The hand at time `t_s`, linearly interpolated.
+    pub fn hand_at(&self, t_s: f64) -> Point {
+        let (i, w) = self.locate(t_s);
+        self.hand_m[i] + (self.hand_m[i + 1] - self.hand_m[i]) * w
+    }
+
+    /// The joints at time `t_s`, linearly interpolated.
+    pub fn joints_at(&self, t_s: f64) -> pr2::Joints {
+        let (i, w) = self.locate(t_s);
+        let (a, b) = (self.joints_rad[i], self.joints_rad[i + 1]);
+        [a[0] + (b[0] - a[0]) * w, a[1] + (b[1] - a[1]) * w]
+    }
+}
+
+/// A study's generator: its subjects and one robot track per motion.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    pub options: SimOptions,
+    pub subjects: Vec<SubjectParams>,
+    tracks: std::collections::BTreeMap<String, RobotTrack>,
+}
+
+impl Simulator {
+    pub fn new(options: SimOptions) -> Self {
+        let tracks = recorded_motions()
+            .iter()
+            .map(|m| (m.id.clone(), RobotTrack::new(m)))
+            .collect();
+        Self {
+            options,
+            subjects: subjects(&options),
+            tracks,
+        }
+    }
+
+    /// Every recording of the study, sorted by name.
+    pub fn plan(&self) -> Vec<PlannedRecording> {
+        plan(&self.options)
+    }
+
+    /// Simulates one planned recording.
+    pub fn recording(&self, planned: &PlannedRecording) -> Session {
+        let subject = &self.subjects[planned.subject];
+        match self.tracks.get(&planned.motion.id) {
+            Some(track) => simulate_recording(&self.options, subject, planned, track),
+            None => simulate_recording(
+                &self.options,
+                subject,
+                planned,
+                &RobotTrack::new(&planned.motion),
+            ),
+        }
+    }
+}
+
+/// Simulates one recording: the robot's track sampled at irregular ~1 kHz
+/// stamps, the subject on a 120 Hz motion-capture clock of its own.
 pub fn simulate_recording(
     options: &SimOptions,
     subject: &SubjectParams,
     planned: &PlannedRecording,
+    track: &RobotTrack,
 ) -> Session {
     let motion = &planned.motion;
     let mut rng = ChaCha8Rng::seed_from_u64(mix(
@@ -133,22 +255,7 @@ pub fn simulate_recording(
             u64::from(planned.viewing),
         ],
     ));
-    let path = motion.path();
-    // The robot first moves from its rest pose to the path's start (a
-    // non-periodic lead-in that pins the alignment), then runs the motion.
-    let duration_s = APPROACH_S + motion.duration_s;
-    let start = path.hand_at(0.0);
-    let hand_at = |t: f64| {
-        if t < APPROACH_S {
-            REST_HAND_M + (start - REST_HAND_M) * smoothstep(t / APPROACH_S)
-        } else {
-            path.hand_at(t - APPROACH_S)
-        }
-    };
-    // Robot: desired joints by inverse kinematics of the path, PD-tracked.
-    let desired = |t: f64| pr2::inverse_kinematics(hand_at(t)).unwrap_or([0.5, 1.5]);
-    let mut q_prev = desired(0.0);
-    let mut controller = pr2::JointController::at_rest(q_prev);
+    let duration_s = track.duration_s;
     let robot_clock_ns: i64 =
         1_700_000_000_000_000_000 + rng.random_range(0..1_000_000_000_000_000);
     let mut robot = Vec::with_capacity((duration_s * 1000.0) as usize + 16);
@@ -157,26 +264,17 @@ pub fn simulate_recording(
         ..JointStates::default()
     };
     let end_ns = (duration_s * 1e9) as i64;
-    let (mut t_s, mut stamp_offset_ns) = (0.0f64, 0i64);
+    let mut stamp_offset_ns = 0i64;
     loop {
-        let next_t = stamp_offset_ns as f64 * 1e-9;
-        // Substeps of at most 1 ms; the desired velocity by finite difference.
-        while t_s < next_t {
-            let dt = (next_t - t_s).min(0.001);
-            let q = desired(t_s + dt);
-            let velocity = [(q[0] - q_prev[0]) / dt, (q[1] - q_prev[1]) / dt];
-            controller.step(q, velocity, dt);
-            q_prev = q;
-            t_s += dt;
-        }
+        let t_s = stamp_offset_ns as f64 * 1e-9;
         let stamp_ns = robot_clock_ns + stamp_offset_ns;
         if robot.len() % JOINT_DECIMATION == 0 {
             joints.stamps_ns.push(stamp_ns);
-            joints.positions_rad.push(controller.q.to_vec());
+            joints.positions_rad.push(track.joints_at(t_s).to_vec());
         }
         robot.push(StampedPoint {
             stamp_ns,
-            position_m: pr2::forward_kinematics(controller.q),
+            position_m: track.hand_at(t_s),
         });
         if stamp_offset_ns >= end_ns {
             break;
@@ -190,19 +288,7 @@ pub fn simulate_recording(
     }
 
     // The robot hand as the subject sees it, at any time in [0, T].
-    let robot_at = |t: f64| -> Point {
-        let target_ns = robot_clock_ns + (t.clamp(0.0, duration_s) * 1e9) as i64;
-        let i = robot
-            .partition_point(|s| s.stamp_ns <= target_ns)
-            .clamp(1, robot.len().max(2) - 1);
-        let (a, b) = (&robot[i - 1], &robot[i.min(robot.len() - 1)]);
-        if b.stamp_ns == a.stamp_ns {
-            return a.position_m;
-        }
-        let w =
-            ((target_ns - a.stamp_ns) as f64 / (b.stamp_ns - a.stamp_ns) as f64).clamp(0.0, 1.0);
-        a.position_m + (b.position_m - a.position_m) * w
-    };
+    let robot_at = |t: f64| track.hand_at(t.clamp(0.0, duration_s));
 
     // Human: motion capture starts 3–6 s early and ends 2–4 s late.
     let lead_s = rng.random_range(3.0..6.0);

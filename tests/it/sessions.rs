@@ -97,8 +97,8 @@ fn small_study() -> (
 }
 
 fn simulated(index: usize) -> Session {
-    let (options, subjects, plan) = small_study();
-    sim::simulate_recording(&options, &subjects[plan[index].subject], &plan[index])
+    let (options, _, plan) = small_study();
+    sim::Simulator::new(options).recording(&plan[index])
 }
 
 #[test]
@@ -182,13 +182,13 @@ fn simulation_is_deterministic_and_plausible() {
         subjects: 2,
     };
     let (_, _, plan) = small_study();
-    let different = sim::simulate_recording(&other, &sim::subjects(&other)[0], &plan[5]);
+    let different = sim::Simulator::new(other).recording(&plan[5]);
     assert_ne!(session_bytes(&different, Compression::Zstd).unwrap(), a);
 
     let (_, subjects, plan) = small_study();
     assert_eq!(plan.len(), 2 * 7 * 2);
     let session = simulated(5);
-    // Robot ~1 kHz and irregular, over the 2 s approach + 90 s motion.
+    // Robot ~1 kHz and irregular, over the 3 s approach + 90 s motion.
     let intervals: Vec<i64> = session
         .robot
         .windows(2)
@@ -199,7 +199,7 @@ fn simulation_is_deterministic_and_plausible() {
     assert!(intervals.iter().any(|&d| d < 800_000) && intervals.iter().any(|&d| d > 1_200_000));
     let span_s =
         (session.robot[session.robot.len() - 1].stamp_ns - session.robot[0].stamp_ns) as f64 * 1e-9;
-    assert!((span_s - 92.0).abs() < 1e-6, "{span_s}");
+    assert!((span_s - 93.0).abs() < 1e-6, "{span_s}");
     // Human 120 Hz with gaps, starting before and ending after the robot on its own clock.
     let human_span_s =
         (session.human[session.human.len() - 1].stamp_ns - session.human[0].stamp_ns) as f64 * 1e-9;
@@ -507,14 +507,15 @@ fn studies_fail_on_a_bad_recording_unless_skipped() {
     let dir = tempfile::tempdir().unwrap();
     let nested = dir.path().join("day2");
     std::fs::create_dir(&nested).unwrap();
-    let (options, subjects, plan) = small_study();
+    let (options, _, plan) = small_study();
+    let simulator = sim::Simulator::new(options);
     for (i, planned) in plan.iter().enumerate().take(3) {
         let folder = if i == 2 {
             &nested
         } else {
             &dir.path().to_path_buf()
         };
-        let session = sim::simulate_recording(&options, &subjects[planned.subject], planned);
+        let session = simulator.recording(planned);
         write_session(
             &folder.join(format!("{}.mcap", planned.name)),
             &session,

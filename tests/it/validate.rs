@@ -21,6 +21,10 @@ fn studentized_range_matches_scipy() {
         (4.2, 6.0, 60.0, 0.0468041901749896),
         (1.2, 2.0, 5.0, 0.43487462709598756),
         (7.0, 4.0, 35.0, 0.00010615964015903145),
+        // Few error df and large q: where R's interval lengths lose digits.
+        (8.30383857096378, 4.0, 6.0, 0.004369846106373254),
+        (12.0, 4.0, 6.0, 0.0006085706716644212),
+        (2.0, 4.0, 3.0, 0.5685837015341626),
     ] {
         let p = stats::studentized_range_survival(q, k, df);
         assert!(
@@ -127,7 +131,7 @@ fn validate_json_matches_the_independent_implementation() {
         seed: 31,
         subjects: 3,
     };
-    let subjects = sim::subjects(&options);
+    let simulator = sim::Simulator::new(options);
     let names = [
         "s01_m2_v1",
         "s01_m6_v2",
@@ -140,7 +144,7 @@ fn validate_json_matches_the_independent_implementation() {
         .iter()
         .filter(|p| names.contains(&p.name.as_str()))
     {
-        let session = sim::simulate_recording(&options, &subjects[planned.subject], planned);
+        let session = simulator.recording(planned);
         write_session(
             &dir.path().join(format!("{}.mcap", planned.name)),
             &session,

@@ -9,7 +9,8 @@ import pandas as pd
 from scipy.stats import f, studentized_range
 from statsmodels.stats.anova import AnovaRM
 
-for q, k, df in [(0.5, 4, 24), (2.0, 4, 24), (3.9, 4, 24), (5.5, 4, 24), (3.0, 3, 10), (4.2, 6, 60), (1.2, 2, 5), (7.0, 4, 35)]:
+for q, k, df in [(0.5, 4, 24), (2.0, 4, 24), (3.9, 4, 24), (5.5, 4, 24), (3.0, 3, 10), (4.2, 6, 60), (1.2, 2, 5), (7.0, 4, 35),
+                 (8.30383857096378, 4, 6), (12.0, 4, 6), (2.0, 4, 3)]:
     print(f"studentized_range.sf({q}, {k}, {df}) = {studentized_range.sf(q, k, df)!r}")
 for x, d1, d2 in [(1.58, 3, 24), (26.96, 3, 24), (4.76, 3, 35), (0.3, 2, 7)]:
     print(f"f.sf({x}, {d1}, {d2}) = {f.sf(x, d1, d2)!r}")
