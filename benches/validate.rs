@@ -16,7 +16,9 @@ use warpbench::sim::{self, SimOptions};
 use warpbench::study::demo_study;
 
 fn bench_validate(c: &mut Criterion) {
-    let study = demo_study(&SimOptions::default(), &PrepOptions::default()).expect("demo study");
+    let study = demo_study(&SimOptions::default(), &PrepOptions::default())
+        .expect("demo study")
+        .study;
     let truth = sim::truth(&SimOptions::default());
     let mut group = c.benchmark_group("validate_demo_9x14");
     group.sample_size(20);

@@ -17,7 +17,7 @@ use crate::io::mcap::{Compression, write_session};
 use crate::io::pairs_csv::read_pairs_csv;
 use crate::prep::PrepOptions;
 use crate::sim::{self, SimOptions};
-use crate::study::{self, LoadOptions, Study};
+use crate::study::{self, LoadOptions};
 
 /// warpbench — find the natural mapping from a person's arm motion to a robot's.
 #[derive(Debug, Parser)]
@@ -295,7 +295,7 @@ pub fn load_truth(args: &StudyArgs) -> Result<Option<sim::Truth>> {
 }
 
 /// Loads the study of `--study`, or the built-in demo study.
-pub fn load_study(args: &StudyArgs) -> Result<Study> {
+pub fn load_study(args: &StudyArgs) -> Result<study::Loaded> {
     let prep = PrepOptions {
         trim_start_s: args.trim_start_s,
         trim_end_s: args.trim_end_s,
@@ -313,7 +313,7 @@ pub fn load_study(args: &StudyArgs) -> Result<Study> {
             for skipped in &loaded.skipped {
                 eprintln!("skipped: {skipped}");
             }
-            Ok(loaded.study)
+            Ok(loaded)
         }
         None => {
             Ok(study::demo_study(&SimOptions::default(), &prep)
@@ -336,7 +336,7 @@ struct InspectRow<'a> {
 
 /// `warpbench inspect`: alignment and pairs per recording.
 fn inspect_command(args: &InspectArgs) -> Result<()> {
-    let study = load_study(&args.study)?;
+    let study = load_study(&args.study)?.study;
     if args.json {
         let rows: std::collections::BTreeMap<&str, InspectRow> = study
             .recordings()
@@ -393,16 +393,27 @@ fn inspect_command(args: &InspectArgs) -> Result<()> {
 /// `warpbench validate`: tests 1–4, ANOVA, Tukey-Kramer, recovery.
 fn validate_command(args: &ValidateArgs) -> Result<()> {
     let start = std::time::Instant::now();
-    let study = load_study(&args.study)?;
+    let loaded = load_study(&args.study)?;
     let truth = load_truth(&args.study)?;
-    let loaded = start.elapsed();
+    let load_wall = start.elapsed();
+    let study = loaded.study;
     let options = crate::eval::ValidateOptions {
         segment_s: args.segment_s,
         ..Default::default()
     };
     let (validation, timings) = crate::eval::validate(&study, truth.as_ref(), &options)?;
     if args.timings {
-        eprintln!("load + pre-process: {:>9.1} ms", loaded.as_secs_f64() * 1e3);
+        let read = if args.study.study.is_some() {
+            "read"
+        } else {
+            "simulate"
+        };
+        eprintln!(
+            "load + pre-process: {:>9.1} ms wall ({read} {:.1} ms + pre-process {:.1} ms, CPU summed over threads)",
+            load_wall.as_secs_f64() * 1e3,
+            loaded.read_cpu.as_secs_f64() * 1e3,
+            loaded.prepare_cpu.as_secs_f64() * 1e3
+        );
         eprintln!(
             "fit statistics:     {:>9.1} ms",
             timings.fit_statistics.as_secs_f64() * 1e3

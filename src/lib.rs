@@ -7,15 +7,18 @@
 //! Data flow (DESIGN.md §1):
 //!
 //! ```text
-//! sessions ─► io ─► prep (resample · align · trim) ─► pairs
-//!                                                       │
-//!                 fit (pure: traditional · similarity · affine · variable similarity)
-//!                                                       │
-//!                 eval (tests 1–4, statistics) ─► cli · figures · rerun · gui
+//! sessions/*.mcap ─► io::mcap ─► session::Session ─► prep (grid · resample · align · trim) ─► study::Study
+//! sim (PR2 + synthetic subjects) ─► Session ────────┘
+//!                                                      fit (pure: traditional · similarity · affine · variable similarity)
+//!                                                      eval (tests 1–4, ANOVA, Tukey-Kramer, recovery)
+//!                                                      cli (fit · simulate · inspect · validate)
 //! ```
 //!
 //! [`fit`] is the shared fitting core: pure math on arrays, no I/O, no threads,
-//! no UI. Everything else gets its numbers from it.
+//! no UI; [`prep`] and [`sim`] are pure too, and so is [`eval`] but for one
+//! departure from DESIGN.md §1 that issue 4 asks for: it runs subjects and
+//! tests in parallel (rayon iterators over independent work; the numbers do
+//! not depend on it). Everything else gets its numbers from them.
 
 pub mod cli;
 pub mod eval;

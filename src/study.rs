@@ -118,6 +118,29 @@ pub struct LoadOptions {
 pub struct Loaded {
     pub study: Study,
     pub skipped: Vec<RecordingError>,
+    /// Time spent reading (or simulating) and pre-processing, summed over
+    /// the worker threads (CPU time, not wall-clock).
+    pub read_cpu: std::time::Duration,
+    pub prepare_cpu: std::time::Duration,
+}
+
+/// Nanoseconds summed across threads.
+#[derive(Default)]
+struct CpuClock(std::sync::atomic::AtomicU64);
+
+impl CpuClock {
+    fn time<T>(&self, work: impl FnOnce() -> T) -> T {
+        let start = std::time::Instant::now();
+        let out = work();
+        let nanos = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        self.0
+            .fetch_add(nanos, std::sync::atomic::Ordering::Relaxed);
+        out
+    }
+
+    fn total(&self) -> std::time::Duration {
+        std::time::Duration::from_nanos(self.0.load(std::sync::atomic::Ordering::Relaxed))
+    }
 }
 
 /// Session files under `dir`, sorted by path.
@@ -179,15 +202,16 @@ pub fn load_study(dir: &Path, options: &LoadOptions) -> Result<Loaded, StudyErro
         }
     }
     let bar = progress_bar(files.len(), "loading");
+    let (read_clock, prepare_clock) = (CpuClock::default(), CpuClock::default());
     let results: Vec<Result<Recording, RecordingError>> = files
         .par_iter()
         .map(|path| {
-            let session = read_session(path)?;
-            let result = prepare_recording(stem(path), &session, &options.prep).map_err(|error| {
-                RecordingError::Prep {
-                    path: path.clone(),
-                    error,
-                }
+            let session = read_clock.time(|| read_session(path))?;
+            let prepared =
+                prepare_clock.time(|| prepare_recording(stem(path), &session, &options.prep));
+            let result = prepared.map_err(|error| RecordingError::Prep {
+                path: path.clone(),
+                error,
             });
             bar.inc(1);
             result
@@ -213,6 +237,8 @@ pub fn load_study(dir: &Path, options: &LoadOptions) -> Result<Loaded, StudyErro
     Ok(Loaded {
         study: Study::from_recordings(recordings),
         skipped,
+        read_cpu: read_clock.total(),
+        prepare_cpu: prepare_clock.total(),
     })
 }
 
@@ -230,19 +256,27 @@ pub fn prepare_recording(
 }
 
 /// The built-in demo study: the simulator run in memory, pre-processed.
-pub fn demo_study(sim_options: &SimOptions, prep: &PrepOptions) -> Result<Study, PrepError> {
-    let simulator = sim::Simulator::new(*sim_options);
+/// `read_cpu` of the result is the simulation's time.
+pub fn demo_study(sim_options: &SimOptions, prep: &PrepOptions) -> Result<Loaded, PrepError> {
+    let (simulate_clock, prepare_clock) = (CpuClock::default(), CpuClock::default());
+    let simulator = simulate_clock.time(|| sim::Simulator::new(*sim_options));
     let plan = simulator.plan();
     let bar = progress_bar(plan.len(), "simulating");
     let recordings: Result<Vec<Recording>, PrepError> = plan
         .par_iter()
         .map(|planned| {
-            let session = simulator.recording(planned);
-            let recording = prepare_recording(planned.name.clone(), &session, prep);
+            let session = simulate_clock.time(|| simulator.recording(planned));
+            let recording =
+                prepare_clock.time(|| prepare_recording(planned.name.clone(), &session, prep));
             bar.inc(1);
             recording
         })
         .collect();
     bar.finish_and_clear();
-    Ok(Study::from_recordings(recordings?))
+    Ok(Loaded {
+        study: Study::from_recordings(recordings?),
+        skipped: Vec::new(),
+        read_cpu: simulate_clock.total(),
+        prepare_cpu: prepare_clock.total(),
+    })
 }
