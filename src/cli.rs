@@ -414,22 +414,18 @@ fn validate_command(args: &ValidateArgs) -> Result<()> {
             loaded.read_cpu.as_secs_f64() * 1e3,
             loaded.prepare_cpu.as_secs_f64() * 1e3
         );
-        eprintln!(
-            "fit statistics:     {:>9.1} ms",
-            timings.fit_statistics.as_secs_f64() * 1e3
-        );
-        eprintln!(
-            "fit:                {:>9.1} ms",
-            timings.fit.as_secs_f64() * 1e3
-        );
-        eprintln!(
-            "evaluate:           {:>9.1} ms",
-            timings.evaluate.as_secs_f64() * 1e3
-        );
-        eprintln!(
-            "statistics:         {:>9.1} ms",
-            timings.statistics.as_secs_f64() * 1e3
-        );
+        for (phase, time) in [
+            ("fit statistics", timings.fit_statistics),
+            ("fit", timings.fit),
+            ("evaluate", timings.evaluate),
+            ("statistics", timings.statistics),
+        ] {
+            eprintln!(
+                "{:<19} {:>9.1} ms",
+                format!("{phase}:"),
+                time.as_secs_f64() * 1e3
+            );
+        }
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&validation)?);

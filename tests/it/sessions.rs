@@ -339,7 +339,11 @@ fn wrong_types_missing_topics_and_missing_metadata() {
         }
     ));
 
-    let only_robot = rewrite(&simulated(2), |topic| topic != "/human/hand", true);
+    let only_robot = rewrite(
+        &simulated(2),
+        |topic| topic != "/human/hand",
+        Some(&FULL_META),
+    );
     assert!(matches!(
         problem_of(&only_robot),
         SessionProblem::MissingTopic {
@@ -350,7 +354,7 @@ fn wrong_types_missing_topics_and_missing_metadata() {
     // Missing metadata: the message names the record and what writes it.
     let session = simulated(2);
     bytes = session_bytes(&session, Compression::None).unwrap();
-    let stripped = rewrite(&session, |_| true, false);
+    let stripped = rewrite(&session, |_| true, None);
     let problem = problem_of(&stripped);
     assert!(
         matches!(problem, SessionProblem::MissingMetadata),
@@ -363,9 +367,13 @@ fn wrong_types_missing_topics_and_missing_metadata() {
     assert!(parse_session(Path::new("ok.mcap"), &bytes).is_ok());
 }
 
-/// The session re-written with only the messages of topics `keep` accepts,
-/// with or without its metadata record.
-fn rewrite(session: &Session, keep: impl Fn(&str) -> bool, metadata: bool) -> Vec<u8> {
+/// The session re-written with only the messages of topics `keep` accepts
+/// and, instead of its own, the `warpbench` metadata given (none for `None`).
+fn rewrite(
+    session: &Session,
+    keep: impl Fn(&str) -> bool,
+    metadata: Option<&[(&str, &str)]>,
+) -> Vec<u8> {
     let bytes = session_bytes(session, Compression::None).unwrap();
     let mut writer = mcap::WriteOptions::new()
         .create(std::io::Cursor::new(Vec::new()))
@@ -376,15 +384,8 @@ fn rewrite(session: &Session, keep: impl Fn(&str) -> bool, metadata: bool) -> Ve
             writer.write(&message).unwrap();
         }
     }
-    if metadata {
-        let meta = [
-            ("subject", "01"),
-            ("motion", "1"),
-            ("viewing", "1"),
-            ("human_arm_m", "0.6"),
-            ("robot_arm_m", "0.8"),
-        ];
-        let metadata = meta
+    if let Some(pairs) = metadata {
+        let metadata = pairs
             .iter()
             .map(|(k, v)| (k.to_string(), v.to_string()))
             .collect();
@@ -399,52 +400,32 @@ fn rewrite(session: &Session, keep: impl Fn(&str) -> bool, metadata: bool) -> Ve
     writer.into_inner().into_inner()
 }
 
+const FULL_META: [(&str, &str); 5] = [
+    ("subject", "01"),
+    ("motion", "1"),
+    ("viewing", "1"),
+    ("human_arm_m", "0.6"),
+    ("robot_arm_m", "0.821"),
+];
+
 #[test]
 fn missing_and_malformed_metadata_keys() {
     let session = simulated(2);
-    let write = |meta: Vec<(&str, &str)>| {
-        let bytes = rewrite(&session, |_| true, false);
-        // Re-open and add the metadata record we want.
-        let mut writer = mcap::WriteOptions::new()
-            .create(std::io::Cursor::new(Vec::new()))
-            .unwrap();
-        for message in mcap::MessageStream::new(&bytes).unwrap() {
-            writer.write(&message.unwrap()).unwrap();
-        }
-        let metadata = meta
-            .into_iter()
-            .map(|(k, v)| (k.to_owned(), v.to_owned()))
-            .collect();
-        writer
-            .write_metadata(&mcap::records::Metadata {
-                name: "warpbench".into(),
-                metadata,
-            })
-            .unwrap();
-        writer.finish().unwrap();
-        writer.into_inner().into_inner()
-    };
-    let full = [
-        ("subject", "01"),
-        ("motion", "1"),
-        ("viewing", "1"),
-        ("human_arm_m", "0.6"),
-        ("robot_arm_m", "0.821"),
-    ];
-    assert!(parse_session(Path::new("ok.mcap"), &write(full.to_vec())).is_ok());
-    let without_subject: Vec<_> = full
+    let write = |meta: &[(&str, &str)]| rewrite(&session, |_| true, Some(meta));
+    assert!(parse_session(Path::new("ok.mcap"), &write(&FULL_META)).is_ok());
+    let without_subject: Vec<_> = FULL_META
         .iter()
         .copied()
         .filter(|(k, _)| *k != "subject")
         .collect();
     assert!(matches!(
-        problem_of(&write(without_subject)),
+        problem_of(&write(&without_subject)),
         SessionProblem::MissingMetadataKey { key: "subject" }
     ));
-    let mut bad_arm = full.to_vec();
+    let mut bad_arm = FULL_META.to_vec();
     bad_arm[3] = ("human_arm_m", "long");
     assert!(matches!(
-        problem_of(&write(bad_arm)),
+        problem_of(&write(&bad_arm)),
         SessionProblem::BadMetadataValue {
             key: "human_arm_m",
             ..
