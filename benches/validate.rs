@@ -8,7 +8,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use warpbench::eval::metric::{Scratch, centred_median_error};
-use warpbench::eval::tests::{StudyStats, Test, options_for, validation_pairs};
+use warpbench::eval::tests::{StudyStats, Test, options_for, run_one, validation_pairs};
 use warpbench::eval::{ValidateOptions, validate};
 use warpbench::fit::{self, Model};
 use warpbench::prep::PrepOptions;
@@ -38,8 +38,9 @@ fn bench_validate(c: &mut Criterion) {
         (Test::OtherSubjects, Model::Similarity),
         (Test::SameRecording, Model::VariableSimilarity),
     ] {
+        // One thread: the cost of the work itself.
         group.bench_function(
-            format!("single_test{}_{}", test.number(), model.name()),
+            format!("single_test{}_{}_one_thread", test.number(), model.name()),
             |b| {
                 b.iter(|| {
                     let mut scratch = Scratch::default();
@@ -59,6 +60,11 @@ fn bench_validate(c: &mut Criterion) {
                     total
                 })
             },
+        );
+        // The refit path of the GUI: subjects in parallel.
+        group.bench_function(
+            format!("single_test{}_{}_run_one", test.number(), model.name()),
+            |b| b.iter(|| run_one(black_box(&study), &stats, test, model, false).expect("runs")),
         );
     }
     group.bench_function("fit_statistics_all_recordings", |b| {

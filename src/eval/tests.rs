@@ -223,3 +223,43 @@ pub fn subject_means(errors: &TestErrors) -> Vec<[f64; 4]> {
         })
         .collect()
 }
+
+/// One test × model over the whole study — what a GUI refit needs when one
+/// slider moves: the mapping and its error for every validation recording,
+/// `[subject][recording]`, recordings in parallel.
+pub fn run_one(
+    study: &Study,
+    stats: &StudyStats,
+    test: Test,
+    model: Model,
+    allow_reflection: bool,
+) -> Result<Vec<Vec<(Mapping, f64)>>, ValidationError> {
+    let units: Vec<(usize, usize)> = study
+        .subjects
+        .iter()
+        .enumerate()
+        .flat_map(|(s, subject)| (0..subject.recordings.len()).map(move |r| (s, r)))
+        .collect();
+    let results: Vec<(Mapping, f64)> = units
+        .par_iter()
+        .map_init(super::metric::Scratch::default, |scratch, &(s, r)| {
+            let recording = &study.subjects[s].recordings[r];
+            let fail = |error| ValidationError {
+                test: test.number(),
+                recording: recording.name.clone(),
+                model,
+                error,
+            };
+            let options = options_for(recording, allow_reflection).map_err(fail)?;
+            let mapping = fit::fit(model, &stats.training(test, s, r), &options).map_err(fail)?;
+            let error = centred_median_error(&mapping, validation_pairs(test, recording), scratch);
+            Ok((mapping, error))
+        })
+        .collect::<Result<_, ValidationError>>()?;
+    let mut results = results.into_iter();
+    Ok(study
+        .subjects
+        .iter()
+        .map(|subject| results.by_ref().take(subject.recordings.len()).collect())
+        .collect())
+}

@@ -255,3 +255,32 @@ fn validating_a_single_subject_is_a_clear_error() {
     );
     assert!(!message.contains("panicked"), "{message}");
 }
+
+/// The one-test-one-model path (the GUI's refit) gives exactly the numbers of the full validation.
+#[test]
+fn run_one_agrees_with_the_full_validation() {
+    let options = SimOptions {
+        seed: 5,
+        subjects: 2,
+    };
+    let study = warpbench::study::demo_study(&options, &Default::default())
+        .unwrap()
+        .study;
+    assert_eq!(study.subjects.len(), 2);
+    let (validation, _) = eval::validate(&study, None, &Default::default()).unwrap();
+    let stats = eval::StudyStats::new(&study, 60).unwrap();
+    for (t, test) in eval::Test::ALL.into_iter().enumerate() {
+        for (m, model) in warpbench::fit::Model::ALL.into_iter().enumerate() {
+            let one = eval::tests::run_one(&study, &stats, test, model, false).unwrap();
+            for (subject, results) in study.subjects.iter().zip(&one) {
+                for (recording, (mapping, error)) in subject.recordings.iter().zip(results) {
+                    assert_eq!(mapping.model(), model);
+                    assert_eq!(
+                        *error, validation.tests[t].recording_errors_m[&recording.name][m],
+                        "{test:?} {model}"
+                    );
+                }
+            }
+        }
+    }
+}
