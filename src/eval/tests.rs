@@ -146,6 +146,27 @@ pub fn options_for(recording: &Recording, allow_reflection: bool) -> Result<FitO
     })
 }
 
+/// Fits `model` for validating on recording `r` of subject `s` in `test`:
+/// the test's training statistics, the validation subject's arm lengths.
+pub fn fit_unit(
+    study: &Study,
+    stats: &StudyStats,
+    test: Test,
+    (s, r): (usize, usize),
+    model: Model,
+    allow_reflection: bool,
+) -> Result<Mapping, ValidationError> {
+    let recording = &study.subjects[s].recordings[r];
+    let fail = |error| ValidationError {
+        test: test.number(),
+        recording: recording.name.clone(),
+        model,
+        error,
+    };
+    let options = options_for(recording, allow_reflection).map_err(fail)?;
+    fit::fit(model, &stats.training(test, s, r), &options).map_err(fail)
+}
+
 /// The mappings of one test: `[subject][recording][model]`.
 pub type TestMappings = Vec<Vec<[Mapping; 4]>>;
 
@@ -165,18 +186,9 @@ pub fn fit_test(
                 .recordings
                 .iter()
                 .enumerate()
-                .map(|(r, recording)| {
-                    let training = stats.training(test, s, r);
-                    let fail = |model, error| ValidationError {
-                        test: test.number(),
-                        recording: recording.name.clone(),
-                        model,
-                        error,
-                    };
-                    let options = options_for(recording, allow_reflection)
-                        .map_err(|e| fail(Model::Traditional, e))?;
+                .map(|(r, _)| {
                     let fit_one =
-                        |model| fit::fit(model, &training, &options).map_err(|e| fail(model, e));
+                        |model| fit_unit(study, stats, test, (s, r), model, allow_reflection);
                     Ok([
                         fit_one(Model::Traditional)?,
                         fit_one(Model::Similarity)?,
@@ -244,14 +256,7 @@ pub fn run_one(
         .par_iter()
         .map_init(super::metric::Scratch::default, |scratch, &(s, r)| {
             let recording = &study.subjects[s].recordings[r];
-            let fail = |error| ValidationError {
-                test: test.number(),
-                recording: recording.name.clone(),
-                model,
-                error,
-            };
-            let options = options_for(recording, allow_reflection).map_err(fail)?;
-            let mapping = fit::fit(model, &stats.training(test, s, r), &options).map_err(fail)?;
+            let mapping = fit_unit(study, stats, test, (s, r), model, allow_reflection)?;
             let error = centred_median_error(&mapping, validation_pairs(test, recording), scratch);
             Ok((mapping, error))
         })

@@ -441,9 +441,6 @@ pub enum Compression {
     None,
 }
 
-/// Joint states are written for every n-th robot hand sample (~100 Hz at 1 kHz).
-pub const JOINT_STATE_DECIMATION: usize = 10;
-
 /// The session as MCAP bytes (deterministic: same session, same bytes).
 pub fn session_bytes(
     session: &Session,

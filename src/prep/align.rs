@@ -300,7 +300,7 @@ pub fn align(
         .collect();
     let rx_raw: Vec<f64> = robot_m.iter().map(|p| p.x).collect();
     let ry_raw: Vec<f64> = robot_m.iter().map(|p| p.y).collect();
-    let bounds = BlockBounds::new(human, robot_m, &hx_raw, &hy_raw, &rx_raw, &ry_raw);
+    let bounds = BlockBounds::new(human, robot_m, &p_m, &hx_raw, &hy_raw, &rx_raw, &ry_raw);
     let mut scratch = Vec::new();
     const BLOCK: usize = 512;
     let mut best: Option<(f64, i64)> = None;
@@ -417,7 +417,7 @@ struct BlockBounds<'a> {
     /// Prefix sums over the human grid of the (gap-zeroed) positions and of validity.
     human_x: Vec<f64>,
     human_y: Vec<f64>,
-    human_count: Vec<f64>,
+    human_count: &'a [f64],
     /// Prefix sums over the robot samples.
     robot_x: Vec<f64>,
     robot_y: Vec<f64>,
@@ -438,23 +438,20 @@ fn prefix_sums(values: &[f64]) -> Vec<f64> {
 }
 
 impl<'a> BlockBounds<'a> {
+    /// `human_count` is the prefix sum of the validity mask, which the caller already has.
     fn new(
         human: &HumanGrid,
         robot_m: &'a [Point],
+        human_count: &'a [f64],
         hx: &[f64],
         hy: &[f64],
         rx: &[f64],
         ry: &[f64],
     ) -> Self {
-        let valid: Vec<f64> = human
-            .valid
-            .iter()
-            .map(|&v| f64::from(u8::from(v)))
-            .collect();
         Self {
             human_x: prefix_sums(hx),
             human_y: prefix_sums(hy),
-            human_count: prefix_sums(&valid),
+            human_count,
             robot_x: prefix_sums(rx),
             robot_y: prefix_sums(ry),
             gaps: human

@@ -1,22 +1,10 @@
 //! `warpbench fit` end to end: the binary, its output and its errors.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use warpbench::fit::{self, FitOptions, Mapping, Model};
 
-use crate::support::{assert_close, csv_stats, data_path};
-
-fn warpbench(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_warpbench"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
+use crate::support::{assert_close, csv_stats, data_path, stderr, warpbench};
 
 #[test]
 fn fit_prints_the_mapping_json_of_the_core() {
@@ -82,7 +70,7 @@ fn segment_length_option_changes_the_segments() {
     let pairs = data_path("variable_pairs.csv");
     let out = tempfile::tempdir().unwrap();
     let file = out.path().join("mapping.json");
-    let output = warpbench(&[
+    let output = warpbench([
         "fit",
         "--pairs",
         pairs.to_str().unwrap(),
@@ -205,7 +193,7 @@ fn bad_csvs_name_the_file_line_and_column() {
 
 #[test]
 fn missing_file_and_unknown_model() {
-    let output = warpbench(&[
+    let output = warpbench([
         "fit",
         "--pairs",
         "/nonexistent/pairs.csv",
@@ -220,7 +208,7 @@ fn missing_file_and_unknown_model() {
     );
 
     let pairs = data_path("similarity_pairs.csv");
-    let output = warpbench(&[
+    let output = warpbench([
         "fit",
         "--pairs",
         pairs.to_str().unwrap(),
@@ -234,7 +222,7 @@ fn missing_file_and_unknown_model() {
         stderr(&output)
     );
 
-    let output = warpbench(&[
+    let output = warpbench([
         "fit",
         "--pairs",
         pairs.to_str().unwrap(),
@@ -250,7 +238,7 @@ fn missing_file_and_unknown_model() {
         stderr(&output)
     );
 
-    let output = warpbench(&[
+    let output = warpbench([
         "fit",
         "--pairs",
         pairs.to_str().unwrap(),
@@ -263,7 +251,7 @@ fn missing_file_and_unknown_model() {
         "{}",
         stderr(&output)
     );
-    let output = warpbench(&[
+    let output = warpbench([
         "fit",
         "--pairs",
         pairs.to_str().unwrap(),
@@ -294,7 +282,7 @@ fn fit_on_a_study_subject_combines_its_recordings() {
         .sum();
     let arms = fit::ArmLengths::new(subject.recordings[0].meta.human_arm_m, 0.821).unwrap();
     for model in Model::ALL {
-        let output = warpbench(&[
+        let output = warpbench([
             "fit",
             "--study",
             sessions.to_str().unwrap(),
@@ -315,7 +303,7 @@ fn fit_on_a_study_subject_combines_its_recordings() {
             "{model}"
         );
     }
-    let output = warpbench(&[
+    let output = warpbench([
         "fit",
         "--study",
         sessions.to_str().unwrap(),
@@ -330,7 +318,7 @@ fn fit_on_a_study_subject_combines_its_recordings() {
         "{}",
         stderr(&output)
     );
-    let output = warpbench(&["fit", "--model", "affine"]);
+    let output = warpbench(["fit", "--model", "affine"]);
     assert_eq!(
         output.status.code(),
         Some(2),

@@ -11,7 +11,7 @@ use warpbench::prep::{self, PrepError, PrepOptions};
 use warpbench::session::Session;
 use warpbench::sim::{self, SimOptions};
 
-use crate::support::{assert_close, data_path};
+use crate::support::{arg, assert_close, data_path, stderr, warpbench};
 
 fn python_session(name: &str) -> PathBuf {
     data_path("python_sessions").join(name)
@@ -55,16 +55,9 @@ fn python_written_sessions_align_like_the_plain_reference() {
 
 #[test]
 fn inspect_json_reports_the_python_sessions() {
-    let output = Command::new(env!("CARGO_BIN_EXE_warpbench"))
-        .args(["inspect", "--json", "--study"])
-        .arg(data_path("python_sessions"))
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let study = data_path("python_sessions");
+    let output = warpbench(["inspect", "--json", "--study", arg(&study)]);
+    assert!(output.status.success(), "{}", stderr(&output));
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     let recordings = json["recordings"].as_object().unwrap();
     assert_eq!(recordings.len(), 4);
@@ -506,16 +499,15 @@ fn studies_fail_on_a_bad_recording_unless_skipped() {
     }
     std::fs::write(nested.join("broken.mcap"), b"\x89MCAP0\r\n").unwrap();
     let run = |extra: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_warpbench"))
-            .args(["inspect", "--json", "--study"])
-            .arg(dir.path())
-            .args(extra)
-            .output()
-            .unwrap()
+        warpbench(
+            ["inspect", "--json", "--study", arg(dir.path())]
+                .iter()
+                .chain(extra),
+        )
     };
     let failed = run(&[]);
     assert!(!failed.status.success());
-    let message = String::from_utf8_lossy(&failed.stderr);
+    let message = stderr(&failed);
     assert!(
         message.contains("broken.mcap") && message.contains("--skip-bad"),
         "{message}"
@@ -523,12 +515,8 @@ fn studies_fail_on_a_bad_recording_unless_skipped() {
     assert!(!message.contains("panicked"), "{message}");
 
     let skipped = run(&["--skip-bad"]);
-    assert!(
-        skipped.status.success(),
-        "{}",
-        String::from_utf8_lossy(&skipped.stderr)
-    );
-    assert!(String::from_utf8_lossy(&skipped.stderr).contains("skipped: "));
+    assert!(skipped.status.success(), "{}", stderr(&skipped));
+    assert!(stderr(&skipped).contains("skipped: "));
     let json: serde_json::Value = serde_json::from_slice(&skipped.stdout).unwrap();
     let names: Vec<&String> = json["recordings"].as_object().unwrap().keys().collect();
     assert_eq!(
@@ -538,11 +526,7 @@ fn studies_fail_on_a_bad_recording_unless_skipped() {
     );
 
     let empty = tempfile::tempdir().unwrap();
-    let output = Command::new(env!("CARGO_BIN_EXE_warpbench"))
-        .args(["inspect", "--study"])
-        .arg(empty.path())
-        .output()
-        .unwrap();
+    let output = warpbench(["inspect", "--study", arg(empty.path())]);
     assert!(!output.status.success());
-    assert!(String::from_utf8_lossy(&output.stderr).contains("no session files"));
+    assert!(stderr(&output).contains("no session files"));
 }

@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 
-use std::path::PathBuf;
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 use warpbench::fit::{FitStats, Pairs, Point};
 use warpbench::io::pairs_csv::read_pairs_csv;
@@ -56,4 +58,22 @@ pub fn lissajous(n: usize, phase: f64) -> Vec<Point> {
             )
         })
         .collect()
+}
+
+/// Runs the `warpbench` binary with `args`.
+pub fn warpbench<S: AsRef<OsStr>>(args: impl IntoIterator<Item = S>) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_warpbench"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+/// The process's stderr as text.
+pub fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// A path as a command-line argument (test paths are UTF-8).
+pub fn arg(path: &Path) -> &str {
+    path.to_str().expect("UTF-8 test path")
 }

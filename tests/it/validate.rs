@@ -1,13 +1,11 @@
 //! Validation and statistics against independent implementations.
 
-use std::process::Command;
-
 use warpbench::eval::{self, stats};
 use warpbench::fit::{Mapping, Point, Similarity};
 use warpbench::io::mcap::{Compression, write_session};
 use warpbench::sim::{self, SimOptions};
 
-use crate::support::{assert_close, data_path};
+use crate::support::{arg, assert_close, data_path, stderr, warpbench};
 
 /// scipy.stats.studentized_range.sf (tests/reference/stats_reference.py).
 #[test]
@@ -155,16 +153,8 @@ fn validate_json_matches_the_independent_implementation() {
     let truth = serde_json::to_string(&sim::truth(&options)).unwrap();
     std::fs::write(dir.path().join("truth.json"), truth).unwrap();
 
-    let output = Command::new(env!("CARGO_BIN_EXE_warpbench"))
-        .args(["validate", "--json", "--study"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let output = warpbench(["validate", "--json", "--study", arg(dir.path())]);
+    assert!(output.status.success(), "{}", stderr(&output));
     let ours: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     let reference: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(data_path("validate_reference_seed31.json")).unwrap(),
@@ -175,11 +165,7 @@ fn validate_json_matches_the_independent_implementation() {
     assert!(compared > 150, "compared {compared} numbers");
 
     // The readable table: Fig. 4's errors in mm and one sentence per test.
-    let output = Command::new(env!("CARGO_BIN_EXE_warpbench"))
-        .args(["validate", "--study"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let output = warpbench(["validate", "--study", arg(dir.path())]);
     let table = String::from_utf8_lossy(&output.stdout);
     let traditional_mm = reference["tests"][0]["mean_error_m"]["01"]["traditional"]
         .as_f64()
@@ -241,14 +227,11 @@ fn compare(
 
 #[test]
 fn validating_a_single_subject_is_a_clear_error() {
-    let output = Command::new(env!("CARGO_BIN_EXE_warpbench"))
-        .args(["validate", "--timings", "--study"])
-        .arg(data_path("python_sessions"))
-        .output()
-        .unwrap();
+    let study = data_path("python_sessions");
+    let output = warpbench(["validate", "--timings", "--study", arg(&study)]);
     // One subject cannot be validated across subjects: a clear error, no panic.
     assert!(!output.status.success());
-    let message = String::from_utf8_lossy(&output.stderr);
+    let message = stderr(&output);
     assert!(
         message.contains("1 subject(s)") && message.contains("at least 2 subjects"),
         "{message}"
