@@ -64,7 +64,11 @@ fn bench_validate(c: &mut Criterion) {
         // The refit path of the GUI: subjects in parallel.
         group.bench_function(
             format!("single_test{}_{}_run_one", test.number(), model.name()),
-            |b| b.iter(|| run_one(black_box(&study), &stats, test, model, false).expect("runs")),
+            |b| {
+                b.iter(|| {
+                    run_one(black_box(&study), &stats, test, model, false, true).expect("runs")
+                })
+            },
         );
     }
     group.bench_function("fit_statistics_all_recordings", |b| {

@@ -23,11 +23,14 @@
 pub mod cli;
 pub mod eval;
 pub mod fit;
+#[cfg(feature = "gui")]
+pub mod gui;
 pub mod io;
 pub mod prep;
 pub mod session;
 pub mod sim;
 pub mod study;
+pub mod viz;
 
 /// Sample rate of the paired streams after pre-processing (DESIGN.md §2), in Hz.
 pub const SAMPLE_RATE_HZ: f64 = 120.0;

@@ -67,6 +67,40 @@ impl Study {
     pub fn subject(&self, id: &str) -> Option<&Subject> {
         self.subjects.iter().find(|s| s.id == id)
     }
+
+    /// The study with every recording trimmed anew (DESIGN.md §2, step 4) —
+    /// the alignment is kept, so this costs only the trim. The error names
+    /// the first recording the new trim leaves too short.
+    pub fn retrimmed(&self, options: &PrepOptions) -> Result<Study, (String, PrepError)> {
+        let subjects = self
+            .subjects
+            .iter()
+            .map(|subject| {
+                let recordings = subject
+                    .recordings
+                    .iter()
+                    .map(|r| {
+                        let p = &r.prepared;
+                        let pairs = crate::prep::trim_pairs(
+                            &p.human,
+                            &p.robot_m,
+                            p.alignment.offset_samples,
+                            options,
+                        )
+                        .map_err(|e| (r.name.clone(), e))?;
+                        let mut recording = r.clone();
+                        recording.prepared.pairs = pairs;
+                        Ok(recording)
+                    })
+                    .collect::<Result<Vec<_>, (String, PrepError)>>()?;
+                Ok(Subject {
+                    id: subject.id.clone(),
+                    recordings,
+                })
+            })
+            .collect::<Result<Vec<_>, (String, PrepError)>>()?;
+        Ok(Study { subjects })
+    }
 }
 
 /// Why one recording of a study could not be used.

@@ -14,20 +14,75 @@ pub struct Scratch {
 
 /// The centred median error of `mapping` on `pairs`, metres (NaN for no pairs).
 pub fn centred_median_error(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Scratch) -> f64 {
+    centred_distances_into(mapping, pairs, scratch);
+    median_by_selection(&mut scratch.distances_m)
+}
+
+/// The median error without the centring: `median_i ‖f(h_i) − r_i‖`, metres
+/// (the GUI's "centring off"; it includes the proprioceptive drift).
+pub fn uncentred_median_error(
+    mapping: &Mapping,
+    pairs: PairsRef<'_>,
+    scratch: &mut Scratch,
+) -> f64 {
+    scratch.distances_m.clear();
+    scratch.distances_m.extend(
+        pairs
+            .human_m
+            .iter()
+            .zip(pairs.robot_m)
+            .map(|(&h, r)| (mapping.apply(h) - r).norm()),
+    );
+    median_by_selection(&mut scratch.distances_m)
+}
+
+/// The centred (DESIGN.md §2) or the uncentred median error.
+pub fn median_error(
+    mapping: &Mapping,
+    pairs: PairsRef<'_>,
+    centred: bool,
+    scratch: &mut Scratch,
+) -> f64 {
+    if centred {
+        centred_median_error(mapping, pairs, scratch)
+    } else {
+        uncentred_median_error(mapping, pairs, scratch)
+    }
+}
+
+/// The per-pair distances behind the error, in pair order, metres:
+/// `‖(f(h_i) − mean f(h)) − (r_i − mean r)‖` (what the Rerun `error/<model>` series shows).
+pub fn centred_distances(mapping: &Mapping, pairs: PairsRef<'_>) -> Vec<f64> {
+    let mut scratch = Scratch::default();
+    centred_distances_into(mapping, pairs, &mut scratch);
+    scratch.distances_m
+}
+
+/// The per-pair distances without the centring, `‖f(h_i) − r_i‖`, metres.
+pub fn uncentred_distances(mapping: &Mapping, pairs: PairsRef<'_>) -> Vec<f64> {
+    pairs
+        .human_m
+        .iter()
+        .zip(pairs.robot_m)
+        .map(|(&h, r)| (mapping.apply(h) - r).norm())
+        .collect()
+}
+
+fn centred_distances_into(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Scratch) {
     let n = pairs.len();
+    let Scratch {
+        distances_m: distances,
+        mapped_m: mapped,
+    } = scratch;
+    distances.clear();
     if n == 0 {
-        return f64::NAN;
+        return;
     }
     let mean = |points: &mut dyn Iterator<Item = Point>| {
         let sum = points.fold(nalgebra::Vector2::zeros(), |acc, p| acc + p.coords);
         sum / n as f64
     };
     let robot_mean = mean(&mut pairs.robot_m.iter().copied());
-    let Scratch {
-        distances_m: distances,
-        mapped_m: mapped,
-    } = scratch;
-    distances.clear();
     match mapping.linear_part() {
         // An affine map commutes with the mean: f(h) − mean f = M·(h − h̄).
         Some(m) => {
@@ -51,7 +106,6 @@ pub fn centred_median_error(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mu
             );
         }
     }
-    median_by_selection(distances)
 }
 
 /// The median by selection (no full sort); reorders `values`.

@@ -23,6 +23,8 @@ pub use tests::{StudyStats, Test, ValidationError};
 pub struct ValidateOptions {
     pub segment_s: f64,
     pub allow_reflection: bool,
+    /// Centre before measuring (DESIGN.md §2); off only in the GUI's "centring off".
+    pub centred: bool,
 }
 
 impl Default for ValidateOptions {
@@ -30,6 +32,7 @@ impl Default for ValidateOptions {
         Self {
             segment_s: fit::DEFAULT_SEGMENT_S,
             allow_reflection: false,
+            centred: true,
         }
     }
 }
@@ -65,6 +68,35 @@ pub struct TestReport {
     /// Per recording and model, metres (not in the JSON).
     #[serde(skip)]
     pub recording_errors_m: BTreeMap<String, [f64; 4]>,
+}
+
+/// Mean and standard error over subjects of one model's error in a test, metres (Fig. 4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelSummary {
+    pub mean_m: f64,
+    /// `sd / √n`, the sample standard deviation over the n subjects (0 for one subject).
+    pub standard_error_m: f64,
+}
+
+impl TestReport {
+    /// Fig. 4's bars: per model (paper order), the mean of the subjects' errors and its standard error.
+    pub fn model_summary(&self) -> [ModelSummary; 4] {
+        Model::ALL.map(|model| {
+            let values: Vec<f64> = self
+                .mean_error_m
+                .values()
+                .map(|m| m[model.name()])
+                .collect();
+            let n = values.len() as f64;
+            let mean_m = values.iter().sum::<f64>() / n;
+            let variance =
+                values.iter().map(|v| (v - mean_m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+            ModelSummary {
+                mean_m,
+                standard_error_m: variance.sqrt() / n.sqrt(),
+            }
+        })
+    }
 }
 
 /// The validation of a study: DESIGN.md §3's JSON, plus `recovery_mm` with a truth.
@@ -132,7 +164,7 @@ pub fn validate(
         Test::ALL
             .par_iter()
             .zip(&mappings)
-            .map(|(&test, m)| tests::evaluate_test(study, test, m))
+            .map(|(&test, m)| tests::evaluate_test(study, test, m, options.centred))
             .collect()
     };
     timings.evaluate = start.elapsed();
@@ -309,17 +341,9 @@ pub fn report_text(validation: &Validation) -> String {
     let _ = writeln!(out);
     for report in &validation.tests {
         let _ = write!(out, "{:<8}", format!("Test {}", report.test));
-        for name in names {
-            let values: Vec<f64> = report
-                .mean_error_m
-                .values()
-                .map(|m| m[name] * 1000.0)
-                .collect();
-            let n = values.len() as f64;
-            let mean = values.iter().sum::<f64>() / n;
-            let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0))
-                .sqrt();
-            let _ = write!(out, " {:>21}", format!("{mean:.2} ± {:.2}", sd / n.sqrt()));
+        for summary in report.model_summary() {
+            let (mean, se) = (summary.mean_m * 1000.0, summary.standard_error_m * 1000.0);
+            let _ = write!(out, " {:>21}", format!("{mean:.2} ± {se:.2}"));
         }
         let _ = writeln!(out);
     }

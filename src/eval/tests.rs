@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use crate::fit::{self, ArmLengths, FitError, FitOptions, FitStats, Mapping, Model, PairsRef};
 use crate::study::{Recording, Study};
 
-use super::metric::centred_median_error;
+use super::metric::median_error;
 
 /// A validation test.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -167,6 +167,31 @@ pub fn fit_unit(
     fit::fit(model, &stats.training(test, s, r), &options).map_err(fail)
 }
 
+/// Fits `model` to all recordings of subject `s` combined (the subject's own
+/// mapping, drawn as its warp grid), with that subject's arm lengths.
+pub fn fit_subject(
+    study: &Study,
+    stats: &StudyStats,
+    s: usize,
+    model: Model,
+    allow_reflection: bool,
+) -> Result<Mapping, ValidationError> {
+    let subject = &study.subjects[s];
+    let fail = |error| ValidationError {
+        test: 0,
+        recording: format!("subject {}", subject.id),
+        model,
+        error,
+    };
+    let first = subject
+        .recordings
+        .first()
+        .ok_or(FitError::TooFewPairs { needed: 1, got: 0 })
+        .map_err(fail)?;
+    let options = options_for(first, allow_reflection).map_err(fail)?;
+    fit::fit(model, &stats.subjects[s], &options).map_err(fail)
+}
+
 /// The mappings of one test: `[subject][recording][model]`.
 pub type TestMappings = Vec<Vec<[Mapping; 4]>>;
 
@@ -205,7 +230,12 @@ pub fn fit_test(
 pub type TestErrors = Vec<Vec<[f64; 4]>>;
 
 /// The centred median error of every mapping on its validation recording.
-pub fn evaluate_test(study: &Study, test: Test, mappings: &TestMappings) -> TestErrors {
+pub fn evaluate_test(
+    study: &Study,
+    test: Test,
+    mappings: &TestMappings,
+    centred: bool,
+) -> TestErrors {
     study
         .subjects
         .par_iter()
@@ -218,7 +248,7 @@ pub fn evaluate_test(study: &Study, test: Test, mappings: &TestMappings) -> Test
                 .zip(subject_mappings)
                 .map(|(recording, four)| {
                     let pairs = validation_pairs(test, recording);
-                    std::array::from_fn(|m| centred_median_error(&four[m], pairs, &mut scratch))
+                    std::array::from_fn(|m| median_error(&four[m], pairs, centred, &mut scratch))
                 })
                 .collect()
         })
@@ -245,6 +275,7 @@ pub fn run_one(
     test: Test,
     model: Model,
     allow_reflection: bool,
+    centred: bool,
 ) -> Result<Vec<Vec<(Mapping, f64)>>, ValidationError> {
     let units: Vec<(usize, usize)> = study
         .subjects
@@ -257,7 +288,12 @@ pub fn run_one(
         .map_init(super::metric::Scratch::default, |scratch, &(s, r)| {
             let recording = &study.subjects[s].recordings[r];
             let mapping = fit_unit(study, stats, test, (s, r), model, allow_reflection)?;
-            let error = centred_median_error(&mapping, validation_pairs(test, recording), scratch);
+            let error = median_error(
+                &mapping,
+                validation_pairs(test, recording),
+                centred,
+                scratch,
+            );
             Ok((mapping, error))
         })
         .collect::<Result<_, ValidationError>>()?;

@@ -159,6 +159,16 @@ impl Model {
         }
     }
 
+    /// The name in prose, legends and panel labels ("variable similarity").
+    pub fn label(self) -> &'static str {
+        match self {
+            Model::Traditional => "traditional",
+            Model::Similarity => "similarity",
+            Model::Affine => "affine",
+            Model::VariableSimilarity => "variable similarity",
+        }
+    }
+
     /// A one-line description for help texts and the GUI.
     pub fn description(self) -> &'static str {
         match self {

@@ -6,7 +6,11 @@ mod fit_degenerate;
 mod fit_properties;
 mod fit_reference;
 mod grid;
+#[cfg(feature = "gui")]
+mod gui;
 mod prep;
+#[cfg(feature = "rerun")]
+mod rerun_log;
 mod sessions;
 mod support;
 mod validate;

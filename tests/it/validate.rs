@@ -254,7 +254,7 @@ fn run_one_agrees_with_the_full_validation() {
     let stats = eval::StudyStats::new(&study, 60).unwrap();
     for (t, test) in eval::Test::ALL.into_iter().enumerate() {
         for (m, model) in warpbench::fit::Model::ALL.into_iter().enumerate() {
-            let one = eval::tests::run_one(&study, &stats, test, model, false).unwrap();
+            let one = eval::tests::run_one(&study, &stats, test, model, false, true).unwrap();
             for (subject, results) in study.subjects.iter().zip(&one) {
                 for (recording, (mapping, error)) in subject.recordings.iter().zip(results) {
                     assert_eq!(mapping.model(), model);

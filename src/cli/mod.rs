@@ -19,6 +19,9 @@ use crate::prep::PrepOptions;
 use crate::sim::{self, SimOptions};
 use crate::study::{self, LoadOptions};
 
+#[cfg(feature = "rerun")]
+mod stream;
+
 /// warpbench — find the natural mapping from a person's arm motion to a robot's.
 #[derive(Debug, Parser)]
 #[command(name = "warpbench", version, about, long_about = None)]
@@ -37,6 +40,29 @@ pub enum Command {
     Inspect(InspectArgs),
     /// The four validation tests, the ANOVA and Tukey-Kramer (and, with truth.json, the recovery).
     Validate(ValidateArgs),
+    /// The workbench window (the default without a subcommand).
+    #[cfg(feature = "gui")]
+    Gui(GuiArgs),
+    /// The study, its fits and warp grids as a Rerun recording (.rrd) with a ready layout.
+    #[cfg(feature = "rerun")]
+    Log(stream::LogArgs),
+    /// The same stream live to Rerun's web viewer; prints the URL to open.
+    #[cfg(feature = "rerun")]
+    Serve(stream::ServeArgs),
+}
+
+#[cfg(feature = "gui")]
+#[derive(Debug, Args)]
+pub struct GuiArgs {
+    /// Folder of session files to open (default: the last one used, or the demo study).
+    #[arg(long, value_name = "DIR")]
+    pub study: Option<PathBuf>,
+    /// Save a PNG of the window once the study and the first refit are drawn, then exit.
+    #[arg(long, value_name = "FILE.png")]
+    pub screenshot_to: Option<PathBuf>,
+    /// Window size in points.
+    #[arg(long, value_name = "WxH", value_parser = crate::gui::parse_window_size)]
+    pub window_size: Option<[f32; 2]>,
 }
 
 #[derive(Debug, Args)]
@@ -159,6 +185,19 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Simulate(args)) => simulate_command(&args),
         Some(Command::Inspect(args)) => inspect_command(&args),
         Some(Command::Validate(args)) => validate_command(&args),
+        #[cfg(feature = "rerun")]
+        Some(Command::Log(args)) => stream::log_command(&args),
+        #[cfg(feature = "rerun")]
+        Some(Command::Serve(args)) => stream::serve_command(&args),
+        #[cfg(feature = "gui")]
+        Some(Command::Gui(args)) => crate::gui::run(crate::gui::GuiOptions {
+            study: args.study,
+            screenshot_to: args.screenshot_to,
+            window_size: args.window_size,
+        }),
+        #[cfg(feature = "gui")]
+        None => crate::gui::run(crate::gui::GuiOptions::default()),
+        #[cfg(not(feature = "gui"))]
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;

@@ -1,0 +1,126 @@
+//! The workbench (DESIGN.md §4): one eframe window with the control panel
+//! and the Rerun viewer embedded in-process — a `RecordingStream` whose sink
+//! forwards every message into the viewer's own log channel.
+
+pub mod app;
+pub mod panel;
+pub mod refit;
+pub mod settings;
+pub mod worker;
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, anyhow};
+
+use crate::gui::settings::{Settings, StudySource};
+use crate::viz::rerun::APPLICATION_ID;
+
+/// Window title and eframe app id.
+pub const WINDOW_TITLE: &str = "warpbench";
+
+/// How the window starts.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GuiOptions {
+    /// A study folder instead of the one remembered (or the demo).
+    pub study: Option<PathBuf>,
+    /// Save a PNG of the window once the study and the first refit are drawn, then exit.
+    pub screenshot_to: Option<PathBuf>,
+    /// Inner window size, points.
+    pub window_size: Option<[f32; 2]>,
+}
+
+/// Parses `WxH` (e.g. `1600x1000`).
+pub fn parse_window_size(text: &str) -> Result<[f32; 2], String> {
+    let (w, h) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("{text:?}: expected WIDTHxHEIGHT, e.g. 1600x1000"))?;
+    let parse = |s: &str| {
+        s.trim()
+            .parse::<u16>()
+            .ok()
+            .filter(|&v| v >= 200)
+            .map(f32::from)
+            .ok_or_else(|| format!("{text:?}: sizes are whole numbers of at least 200"))
+    };
+    Ok([parse(w)?, parse(h)?])
+}
+
+/// Opens the window; returns when it is closed.
+pub fn run(options: GuiOptions) -> Result<()> {
+    let main_thread_token = re_viewer::MainThreadToken::i_promise_i_am_on_the_main_thread();
+    // The viewer runs its background work on a tokio runtime we own.
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    let _entered = runtime.enter();
+
+    // Screenshots are reproducible: defaults, nothing read or written to storage.
+    let persist = options.screenshot_to.is_none();
+    let mut native = re_viewer::native::eframe_options(None);
+    native.viewport = native
+        .viewport
+        .with_app_id(WINDOW_TITLE)
+        .with_title(WINDOW_TITLE)
+        .with_inner_size(options.window_size.unwrap_or([1600.0, 1000.0]));
+    native.persist_window = persist;
+
+    let screenshot_error = std::sync::Arc::new(std::sync::Mutex::new(None::<String>));
+    let error_slot = screenshot_error.clone();
+    eframe::run_native(
+        WINDOW_TITLE,
+        native,
+        Box::new(move |cc| {
+            re_viewer::customize_eframe_and_setup_renderer(cc)?;
+            let startup = re_viewer::StartupOptions {
+                persist_state: persist,
+                ..Default::default()
+            };
+            let mut viewer = re_viewer::App::new(
+                main_thread_token,
+                re_viewer::build_info(),
+                re_viewer::AppEnvironment::Custom(WINDOW_TITLE.to_owned()),
+                startup,
+                cc,
+                None,
+                re_viewer::AsyncRuntimeHandle::from_current_tokio_runtime_or_wasmbindgen()?,
+            );
+            let (sender, receiver) = re_log_channel::log_channel(re_log_channel::LogSource::Sdk);
+            viewer.add_log_receiver(receiver);
+            let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
+                .recording_name("workbench")
+                .buffered()?;
+            rec.set_sink(Box::new(rerun::sink::CallbackSink::new(move |msgs| {
+                for msg in msgs {
+                    let _ = sender.send(msg.clone().into());
+                }
+            })));
+
+            let mut settings: Settings = if persist {
+                cc.storage
+                    .and_then(|s| eframe::get_value(s, app::SETTINGS_KEY))
+                    .unwrap_or_default()
+            } else {
+                Settings::default()
+            };
+            if let Some(dir) = &options.study {
+                settings.source = StudySource::Folder(dir.clone());
+            }
+            Ok(Box::new(app::WorkbenchApp::new(
+                &cc.egui_ctx,
+                viewer,
+                rec,
+                settings,
+                options.screenshot_to.clone(),
+                persist,
+                error_slot,
+            )))
+        }),
+    )
+    .map_err(|e| anyhow!("the window: {e}"))?;
+    match screenshot_error.lock().expect("not poisoned").take() {
+        Some(message) => Err(anyhow!("--screenshot-to: {message}")),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,407 @@
+//! The control panel beside the viewer: study source, selection, model,
+//! training split, segment length, trim, centring; the numbers of the
+//! current refit (this recording's errors, the subject's errors per test,
+//! Fig. 4 as a bar chart, the ANOVA/Tukey table); session actions.
+//!
+//! [`ControlPanel::ui`] only edits [`Settings`] and returns what the user
+//! asked for; the app runs it. That keeps the panel testable on its own.
+
+use std::path::PathBuf;
+
+use egui::{Color32, RichText};
+
+use crate::eval::{Test, Validation};
+use crate::fit::Model;
+use crate::gui::refit::{Refit, RefitRequest};
+use crate::gui::settings::{SEGMENT_RANGE_S, Settings, StudySource};
+use crate::study::Study;
+use crate::viz::palette;
+
+/// What the panel shows besides the settings.
+#[derive(Clone, Copy, Default)]
+pub struct PanelView<'a> {
+    /// The loaded study (for the subject and recording lists).
+    pub study: Option<&'a Study>,
+    pub refit: Option<&'a Refit>,
+    pub validation: Option<&'a Validation>,
+    pub loading: bool,
+    pub refitting: bool,
+    /// The last problem (bad folder, failed refit), shown in red.
+    pub error: Option<&'a str>,
+    /// The last confirmation (file saved), shown in green.
+    pub notice: Option<&'a str>,
+}
+
+/// A request from the panel to the app.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PanelAction {
+    Load(StudySource),
+    /// The settings a refit depends on changed.
+    Refit,
+    SaveRrd(PathBuf),
+}
+
+/// The panel's state: the persisted settings and two text fields.
+#[derive(Clone, Debug)]
+pub struct ControlPanel {
+    pub settings: Settings,
+    pub folder_text: String,
+    pub rrd_path_text: String,
+}
+
+impl ControlPanel {
+    pub fn new(settings: Settings) -> Self {
+        let folder_text = match &settings.source {
+            StudySource::Folder(dir) => dir.display().to_string(),
+            StudySource::Demo => String::new(),
+        };
+        Self {
+            settings,
+            folder_text,
+            rrd_path_text: "warpbench-session.rrd".to_owned(),
+        }
+    }
+
+    /// The refit request of the current settings.
+    pub fn request(&self) -> RefitRequest {
+        let s = &self.settings;
+        RefitRequest {
+            subject: s.subject.clone(),
+            recording: s.recording.clone(),
+            model: s.model,
+            test: s.test,
+            segment_s: s.segment_s,
+            trim_start_s: s.trim_start_s,
+            trim_end_s: s.trim_end_s,
+            centred: s.centred,
+        }
+    }
+
+    /// Keeps the selected subject and recording if `study` has them, else the first.
+    pub fn select_valid(&mut self, study: &Study) {
+        let s = &mut self.settings;
+        let subject = study.subject(&s.subject).or_else(|| study.subjects.first());
+        if let Some(subject) = subject {
+            s.subject = subject.id.clone();
+            if !subject.recordings.iter().any(|r| r.name == s.recording) {
+                s.recording = subject
+                    .recordings
+                    .first()
+                    .map(|r| r.name.clone())
+                    .unwrap_or_default();
+            }
+        }
+    }
+
+    /// Draws the panel; returns what the user asked for this frame.
+    pub fn ui(&mut self, ui: &mut egui::Ui, view: &PanelView<'_>) -> Vec<PanelAction> {
+        let mut actions = Vec::new();
+        egui::ScrollArea::vertical()
+            .auto_shrink([false, false])
+            .show(ui, |ui| {
+                ui.heading("warpbench");
+                ui.label("The natural mapping from a person's arm motion to a robot's.");
+                ui.separator();
+                self.source_ui(ui, view, &mut actions);
+                if let Some(error) = view.error {
+                    ui.colored_label(Color32::from_rgb(0xE0, 0x60, 0x50), error);
+                }
+                if let Some(notice) = view.notice {
+                    ui.colored_label(Color32::from_rgb(0x50, 0xC0, 0x70), notice);
+                }
+                ui.separator();
+                if self.selection_ui(ui, view) {
+                    actions.push(PanelAction::Refit);
+                }
+                ui.separator();
+                numbers_ui(ui, &self.settings, view);
+                ui.separator();
+                self.session_ui(ui, &mut actions);
+            });
+        actions
+    }
+
+    fn source_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: &PanelView<'_>,
+        actions: &mut Vec<PanelAction>,
+    ) {
+        ui.strong("Study");
+        ui.horizontal(|ui| {
+            ui.label(self.settings.source.label());
+            if view.loading {
+                ui.add(egui::Spinner::new());
+            }
+        });
+        if let Some(study) = view.study {
+            ui.label(format!(
+                "{} subjects, {} recordings",
+                study.subjects.len(),
+                study.recordings().count()
+            ));
+        }
+        ui.horizontal(|ui| {
+            if ui.button("Demo study").clicked() {
+                actions.push(PanelAction::Load(StudySource::Demo));
+            }
+            ui.add(
+                egui::TextEdit::singleline(&mut self.folder_text)
+                    .hint_text("folder of .mcap sessions")
+                    .desired_width(150.0),
+            )
+            .labelled_by(ui.label("Folder").id);
+            if ui.button("Open").clicked() && !self.folder_text.trim().is_empty() {
+                actions.push(PanelAction::Load(StudySource::Folder(PathBuf::from(
+                    self.folder_text.trim(),
+                ))));
+            }
+        });
+        if !self.settings.recent_folders.is_empty() {
+            ui.collapsing("Recent folders", |ui| {
+                for dir in self.settings.recent_folders.clone() {
+                    if ui.link(dir.display().to_string()).clicked() {
+                        self.folder_text = dir.display().to_string();
+                        actions.push(PanelAction::Load(StudySource::Folder(dir)));
+                    }
+                }
+            });
+        }
+    }
+
+    /// The controls a refit depends on; true when one changed.
+    fn selection_ui(&mut self, ui: &mut egui::Ui, view: &PanelView<'_>) -> bool {
+        let before = self.request();
+        let s = &mut self.settings;
+        if let Some(study) = view.study {
+            egui::ComboBox::from_label("Subject")
+                .selected_text(s.subject.clone())
+                .show_ui(ui, |ui| {
+                    for subject in &study.subjects {
+                        ui.selectable_value(&mut s.subject, subject.id.clone(), &subject.id);
+                    }
+                });
+            if let Some(subject) = study.subject(&s.subject)
+                && !subject.recordings.iter().any(|r| r.name == s.recording)
+            {
+                s.recording = subject
+                    .recordings
+                    .first()
+                    .map(|r| r.name.clone())
+                    .unwrap_or_default();
+            }
+            egui::ComboBox::from_label("Recording")
+                .selected_text(s.recording.clone())
+                .show_ui(ui, |ui| {
+                    if let Some(subject) = study.subject(&s.subject) {
+                        for r in &subject.recordings {
+                            let label = format!(
+                                "{} (motion {}, viewing {})",
+                                r.name, r.meta.motion, r.meta.viewing
+                            );
+                            ui.selectable_value(&mut s.recording, r.name.clone(), label);
+                        }
+                    }
+                });
+        }
+        ui.add_space(4.0);
+        ui.strong("Model");
+        for model in Model::ALL {
+            let [r, g, b] = palette::model_colour(model);
+            ui.horizontal(|ui| {
+                ui.radio_value(&mut s.model, model, model.label());
+                ui.colored_label(Color32::from_rgb(r, g, b), "■");
+            })
+            .response
+            .on_hover_text(model.description());
+        }
+        ui.label(RichText::new(s.model.description()).small().weak());
+        ui.add_space(4.0);
+        ui.strong("Training split");
+        for test in Test::ALL {
+            ui.radio_value(
+                &mut s.test,
+                test,
+                format!("Test {}: {}", test.number(), test.description()),
+            );
+        }
+        ui.add_space(4.0);
+        ui.add(
+            egui::Slider::new(&mut s.segment_s, SEGMENT_RANGE_S)
+                .text("Segment length (s)")
+                .step_by(0.05),
+        );
+        ui.add(
+            egui::Slider::new(&mut s.trim_start_s, 0.0..=40.0)
+                .text("Trim start (s)")
+                .step_by(0.5),
+        );
+        ui.add(
+            egui::Slider::new(&mut s.trim_end_s, 0.0..=10.0)
+                .text("Trim end (s)")
+                .step_by(0.5),
+        );
+        ui.checkbox(
+            &mut s.centred,
+            "Centring (translate the centres together first)",
+        );
+        ui.horizontal(|ui| {
+            if view.refitting {
+                ui.add(egui::Spinner::new());
+                ui.label("refitting…");
+            }
+        });
+        self.request() != before
+    }
+
+    fn session_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<PanelAction>) {
+        ui.strong("Session");
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut self.rrd_path_text).desired_width(170.0))
+                .labelled_by(ui.label("File").id);
+            if ui.button("Save session as .rrd").clicked() {
+                actions.push(PanelAction::SaveRrd(PathBuf::from(
+                    self.rrd_path_text.trim(),
+                )));
+            }
+        });
+        ui.add_enabled(false, egui::Button::new("Export figure…"))
+            .on_disabled_hover_text("paper figures arrive with `warpbench figure`");
+    }
+}
+
+fn mm(value_m: f64) -> String {
+    format!("{:.2}", value_m * 1e3)
+}
+
+/// This recording's errors, the subject's errors per test, Fig. 4 and the ANOVA table.
+fn numbers_ui(ui: &mut egui::Ui, settings: &Settings, view: &PanelView<'_>) {
+    let Some(refit) = view.refit else {
+        ui.label("No fit yet.");
+        return;
+    };
+    let test = refit.request.test;
+    let m = model_index(settings.model);
+    ui.strong(format!(
+        "Recording {}: error {} mm ({}, test {})",
+        refit.request.recording,
+        mm(refit.recording_errors_m[m]),
+        settings.model.label(),
+        test.number()
+    ));
+    egui::Grid::new("recording_errors")
+        .striped(true)
+        .show(ui, |ui| {
+            for (i, model) in Model::ALL.into_iter().enumerate() {
+                ui.label(model.label());
+                ui.label(format!("{} mm", mm(refit.recording_errors_m[i])));
+                ui.end_row();
+            }
+        });
+    let Some(validation) = view.validation else {
+        ui.horizontal(|ui| {
+            ui.add(egui::Spinner::new());
+            ui.label("validating…");
+        });
+        return;
+    };
+    ui.add_space(4.0);
+    ui.strong(format!(
+        "Subject {}: mean error per test, mm",
+        refit.subject_id()
+    ));
+    egui::Grid::new("subject_errors")
+        .striped(true)
+        .show(ui, |ui| {
+            ui.label("");
+            for model in Model::ALL {
+                ui.label(RichText::new(model.label()).small());
+            }
+            ui.end_row();
+            for report in &validation.tests {
+                ui.label(format!("Test {}", report.test));
+                if let Some(per_model) = report.mean_error_m.get(refit.subject_id()) {
+                    for model in Model::ALL {
+                        ui.label(mm(per_model[model.name()]));
+                    }
+                }
+                ui.end_row();
+            }
+        });
+    ui.add_space(4.0);
+    ui.strong("Fig. 4: error per test, mean ± s.e. over subjects");
+    fig4_ui(ui, validation);
+    if let Some(report) = validation.tests.get(usize::from(test.number()) - 1) {
+        ui.add_space(4.0);
+        ui.strong(format!("Test {}: ANOVA and Tukey-Kramer", report.test));
+        let a = &report.anova;
+        ui.label(format!(
+            "F({},{}) = {:.2}, p = {:.4}, η² = {:.3}, partial η² = {:.3}",
+            a.df_model, a.df_error, a.f, a.p, a.eta_squared, a.partial_eta_squared
+        ));
+        egui::Grid::new("tukey").striped(true).show(ui, |ui| {
+            for label in ["pair", "diff mm", "q", "p", ""] {
+                ui.label(RichText::new(label).small());
+            }
+            ui.end_row();
+            for t in &a.tukey {
+                ui.label(format!(
+                    "{} – {}",
+                    t.a.replace('_', " "),
+                    t.b.replace('_', " ")
+                ));
+                ui.label(mm(t.diff_m));
+                ui.label(format!("{:.2}", t.q));
+                ui.label(format!("{:.4}", t.p));
+                ui.label(if t.significant { "*" } else { "" });
+                ui.end_row();
+            }
+        });
+        ui.label(RichText::new(crate::eval::test_sentence(report)).small());
+    }
+}
+
+fn model_index(model: Model) -> usize {
+    Model::ALL.iter().position(|&m| m == model).unwrap_or(0)
+}
+
+/// Grouped bars (test × model) with standard-error whiskers.
+fn fig4_ui(ui: &mut egui::Ui, validation: &Validation) {
+    use egui_plot::{Bar, BarChart, Line, Plot, PlotPoints};
+    let width = 0.18;
+    Plot::new("fig4")
+        .height(170.0)
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_scroll(false)
+        .y_axis_label("error, mm")
+        .x_axis_formatter(|mark, _| {
+            let t = mark.value.round();
+            if (mark.value - t).abs() < 1e-6 && (1.0..=4.0).contains(&t) {
+                format!("Test {t}")
+            } else {
+                String::new()
+            }
+        })
+        .show(ui, |plot| {
+            for (m, model) in Model::ALL.into_iter().enumerate() {
+                let [r, g, b] = palette::model_colour(model);
+                let colour = Color32::from_rgb(r, g, b);
+                let mut bars = Vec::new();
+                for report in &validation.tests {
+                    let summary = report.model_summary()[m];
+                    let x = f64::from(report.test) + (m as f64 - 1.5) * width;
+                    bars.push(Bar::new(x, summary.mean_m * 1e3).width(width * 0.9));
+                    let (lo, hi) = (
+                        (summary.mean_m - summary.standard_error_m) * 1e3,
+                        (summary.mean_m + summary.standard_error_m) * 1e3,
+                    );
+                    plot.line(
+                        Line::new("", PlotPoints::from(vec![[x, lo], [x, hi]]))
+                            .color(Color32::GRAY),
+                    );
+                }
+                plot.bar_chart(BarChart::new(model.label(), bars).color(colour));
+            }
+        });
+}

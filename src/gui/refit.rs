@@ -1,0 +1,214 @@
+//! What a slider move recomputes, through the shared core only: the
+//! selected recording's four mappings under the selected test, the subject's
+//! four warps (Table I), the selected model's warp of every subject
+//! (Figs. 9–11) — and, in a second, slower stage, the whole validation for
+//! the current segment length (Fig. 4 and the ANOVA table).
+//!
+//! [`Refitter`] caches what does not change with the selection: the
+//! re-trimmed study, its sufficient statistics, the validations.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use crate::eval::{self, StudyStats, Test, Validation};
+use crate::fit::{self, Mapping, Model};
+use crate::prep::PrepOptions;
+use crate::study::Study;
+
+/// The part of the settings a refit depends on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefitRequest {
+    pub subject: String,
+    pub recording: String,
+    pub model: Model,
+    pub test: Test,
+    pub segment_s: f64,
+    pub trim_start_s: f64,
+    pub trim_end_s: f64,
+    pub centred: bool,
+}
+
+impl RefitRequest {
+    fn trim_key(&self) -> (u64, u64) {
+        (self.trim_start_s.to_bits(), self.trim_end_s.to_bits())
+    }
+}
+
+/// The result of stage 1.
+#[derive(Clone, Debug)]
+pub struct Refit {
+    pub request: RefitRequest,
+    /// The study as trimmed for this request.
+    pub study: Arc<Study>,
+    /// Indices of the selected subject and recording in `study`.
+    pub subject: usize,
+    pub recording: usize,
+    /// The four mappings validated on the selected recording in the selected test (paper order).
+    pub recording_mappings: [Mapping; 4],
+    /// Their errors on the test's validation pairs of that recording, metres.
+    pub recording_errors_m: [f64; 4],
+    /// The subject's own four mappings (all its recordings combined): Table I.
+    pub subject_mappings: [Mapping; 4],
+    /// The selected model fitted to each subject's recordings combined: Figs. 9–11.
+    pub model_mappings: Vec<Mapping>,
+}
+
+impl Refit {
+    pub fn subject_id(&self) -> &str {
+        &self.study.subjects[self.subject].id
+    }
+}
+
+/// Why a refit failed (shown in the panel; the previous result stays).
+pub type RefitError = String;
+
+/// Caches of the refit: keyed by trim, segment length and centring.
+pub struct Refitter {
+    base: Arc<Study>,
+    trimmed: Option<((u64, u64), Arc<Study>)>,
+    stats: Option<((u64, u64), usize, Arc<StudyStats>)>,
+    validations: HashMap<((u64, u64), u64, bool), Arc<Validation>>,
+}
+
+impl Refitter {
+    /// A refitter of `study` as loaded (with its default trim).
+    pub fn new(study: Arc<Study>) -> Self {
+        Self {
+            base: study,
+            trimmed: None,
+            stats: None,
+            validations: HashMap::new(),
+        }
+    }
+
+    pub fn study(&self) -> &Arc<Study> {
+        &self.base
+    }
+
+    fn trimmed(&mut self, request: &RefitRequest) -> Result<Arc<Study>, RefitError> {
+        let key = request.trim_key();
+        if let Some((k, study)) = &self.trimmed
+            && *k == key
+        {
+            return Ok(study.clone());
+        }
+        let options = PrepOptions {
+            trim_start_s: request.trim_start_s,
+            trim_end_s: request.trim_end_s,
+            ..PrepOptions::default()
+        };
+        let study = Arc::new(
+            self.base
+                .retrimmed(&options)
+                .map_err(|(name, e)| format!("trim: recording {name}: {e}"))?,
+        );
+        self.trimmed = Some((key, study.clone()));
+        Ok(study)
+    }
+
+    fn stats(
+        &mut self,
+        request: &RefitRequest,
+        study: &Study,
+    ) -> Result<Arc<StudyStats>, RefitError> {
+        let n = fit::segment_samples(request.segment_s).map_err(|e| format!("segment: {e}"))?;
+        let key = request.trim_key();
+        if let Some((k, kn, stats)) = &self.stats
+            && *k == key
+            && *kn == n
+        {
+            return Ok(stats.clone());
+        }
+        let stats = Arc::new(StudyStats::new(study, n).map_err(|e| e.to_string())?);
+        self.stats = Some((key, n, stats.clone()));
+        Ok(stats)
+    }
+
+    /// Stage 1: the fits the views show.
+    pub fn refit(&mut self, request: &RefitRequest) -> Result<Refit, RefitError> {
+        let study = self.trimmed(request)?;
+        let stats = self.stats(request, &study)?;
+        let s = study
+            .subjects
+            .iter()
+            .position(|s| s.id == request.subject)
+            .ok_or_else(|| format!("no subject {:?} in the study", request.subject))?;
+        let r = study.subjects[s]
+            .recordings
+            .iter()
+            .position(|r| r.name == request.recording)
+            .ok_or_else(|| {
+                format!(
+                    "subject {} has no recording {:?}",
+                    request.subject, request.recording
+                )
+            })?;
+        let each_model = |f: &dyn Fn(Model) -> Result<Mapping, eval::ValidationError>| {
+            let mut out = Vec::with_capacity(4);
+            for model in Model::ALL {
+                out.push(f(model).map_err(|e| e.to_string())?);
+            }
+            Ok::<[Mapping; 4], RefitError>(out.try_into().expect("four models"))
+        };
+        let recording_mappings = each_model(&|model| {
+            eval::tests::fit_unit(&study, &stats, request.test, (s, r), model, false)
+        })?;
+        let pairs = eval::tests::validation_pairs(request.test, &study.subjects[s].recordings[r]);
+        let mut scratch = eval::metric::Scratch::default();
+        let recording_errors_m = std::array::from_fn(|m| {
+            eval::metric::median_error(&recording_mappings[m], pairs, request.centred, &mut scratch)
+        });
+        let subject_mappings =
+            each_model(&|model| eval::tests::fit_subject(&study, &stats, s, model, false))?;
+        let model_mappings = (0..study.subjects.len())
+            .map(|subject| {
+                eval::tests::fit_subject(&study, &stats, subject, request.model, false)
+                    .map_err(|e| e.to_string())
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Refit {
+            request: request.clone(),
+            study,
+            subject: s,
+            recording: r,
+            recording_mappings,
+            recording_errors_m,
+            subject_mappings,
+            model_mappings,
+        })
+    }
+
+    /// The cached validation for `request`'s trim, segment length and centring, if computed.
+    pub fn cached_validation(&self, request: &RefitRequest) -> Option<Arc<Validation>> {
+        self.validations
+            .get(&Self::validation_key(request))
+            .cloned()
+    }
+
+    fn validation_key(request: &RefitRequest) -> ((u64, u64), u64, bool) {
+        (
+            request.trim_key(),
+            request.segment_s.to_bits(),
+            request.centred,
+        )
+    }
+
+    /// Stage 2: tests 1–4, the ANOVA and Tukey-Kramer (≈ 0.1 s on the demo study; cached).
+    pub fn validation(&mut self, request: &RefitRequest) -> Result<Arc<Validation>, RefitError> {
+        if let Some(v) = self.cached_validation(request) {
+            return Ok(v);
+        }
+        let study = self.trimmed(request)?;
+        let options = eval::ValidateOptions {
+            segment_s: request.segment_s,
+            allow_reflection: false,
+            centred: request.centred,
+        };
+        let (validation, _) =
+            eval::validate(&study, None, &options).map_err(|e| format!("validation: {e}"))?;
+        let validation = Arc::new(validation);
+        self.validations
+            .insert(Self::validation_key(request), validation.clone());
+        Ok(validation)
+    }
+}

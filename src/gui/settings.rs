@@ -1,0 +1,97 @@
+//! The control panel's settings: what the user chose, persisted across
+//! restarts with eframe's storage (every field `#[serde(default)]`, so an
+//! older or partial saved state still loads).
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::eval::Test;
+use crate::fit::{self, Model};
+
+/// Where the study comes from.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StudySource {
+    /// The built-in synthetic study (9 subjects × 14 recordings).
+    #[default]
+    Demo,
+    /// A folder of session files.
+    Folder(PathBuf),
+}
+
+impl StudySource {
+    pub fn label(&self) -> String {
+        match self {
+            StudySource::Demo => "built-in demo study".to_owned(),
+            StudySource::Folder(dir) => dir.display().to_string(),
+        }
+    }
+}
+
+/// Segment lengths the slider allows, seconds.
+pub const SEGMENT_RANGE_S: std::ops::RangeInclusive<f64> = 0.1..=3.0;
+/// How many recent folders are remembered.
+pub const RECENT_FOLDERS: usize = 8;
+
+/// Everything the panel controls.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    pub source: StudySource,
+    pub recent_folders: Vec<PathBuf>,
+    /// Selected subject id and recording name (kept when they exist in a newly loaded study).
+    pub subject: String,
+    pub recording: String,
+    pub model: Model,
+    #[serde(with = "test_number")]
+    pub test: Test,
+    pub segment_s: f64,
+    pub trim_start_s: f64,
+    pub trim_end_s: f64,
+    /// Translate the centres together before measuring (DESIGN.md §2).
+    pub centred: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            source: StudySource::Demo,
+            recent_folders: Vec::new(),
+            subject: String::new(),
+            recording: String::new(),
+            model: Model::VariableSimilarity,
+            test: Test::OtherRecordings,
+            segment_s: fit::DEFAULT_SEGMENT_S,
+            trim_start_s: 20.0,
+            trim_end_s: 2.0,
+            centred: true,
+        }
+    }
+}
+
+impl Settings {
+    /// Puts `dir` first in the recent folders (once), keeping at most [`RECENT_FOLDERS`].
+    pub fn remember_folder(&mut self, dir: PathBuf) {
+        self.recent_folders.retain(|d| d != &dir);
+        self.recent_folders.insert(0, dir);
+        self.recent_folders.truncate(RECENT_FOLDERS);
+    }
+}
+
+/// Tests are stored by their number (1–4).
+mod test_number {
+    use super::Test;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(test: &Test, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_u8(test.number())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Test, D::Error> {
+        let n = u8::deserialize(d)?;
+        Test::ALL
+            .into_iter()
+            .find(|t| t.number() == n)
+            .ok_or_else(|| serde::de::Error::custom(format!("no test {n}")))
+    }
+}

@@ -1,0 +1,157 @@
+//! The refit worker: one thread that loads studies and refits, so the UI
+//! never blocks. Requests queue up; the worker takes them all at once and
+//! runs only the newest load and the newest refit (latest request wins).
+//! Results carry the request's generation; the app drops stale ones.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+
+use crate::eval::Validation;
+use crate::gui::refit::{Refit, RefitRequest, Refitter};
+use crate::gui::settings::StudySource;
+use crate::prep::PrepOptions;
+use crate::sim::SimOptions;
+use crate::study::{self, LoadOptions, Study};
+
+/// A request to the worker.
+pub enum Job {
+    Load(StudySource),
+    Refit {
+        generation: u64,
+        request: RefitRequest,
+    },
+}
+
+/// What the worker sends back.
+pub enum Outcome {
+    Loaded {
+        source: StudySource,
+        study: Arc<Study>,
+        /// Recordings skipped as bad, one line each.
+        skipped: Vec<String>,
+    },
+    LoadFailed {
+        source: StudySource,
+        message: String,
+    },
+    Refit {
+        generation: u64,
+        result: Result<Arc<Refit>, String>,
+    },
+    Validation {
+        generation: u64,
+        result: Result<Arc<Validation>, String>,
+    },
+}
+
+/// The handle the app keeps.
+pub struct Worker {
+    jobs: Sender<Job>,
+    pub outcomes: Receiver<Outcome>,
+    /// The newest refit generation sent (the worker skips stage 2 of older ones).
+    latest: Arc<AtomicU64>,
+}
+
+/// Loads a study: the demo in memory, or a folder (bad recordings skipped and reported).
+pub fn load(source: &StudySource) -> Result<(Study, Vec<String>), String> {
+    match source {
+        StudySource::Demo => study::demo_study(&SimOptions::default(), &PrepOptions::default())
+            .map(|loaded| (loaded.study, Vec::new()))
+            .map_err(|e| format!("the built-in demo study: {e}")),
+        StudySource::Folder(dir) => {
+            let options = LoadOptions {
+                prep: PrepOptions::default(),
+                skip_bad: true,
+            };
+            let loaded = study::load_study(dir, &options).map_err(|e| e.to_string())?;
+            let skipped = loaded.skipped.iter().map(|e| e.to_string()).collect();
+            Ok((loaded.study, skipped))
+        }
+    }
+}
+
+impl Worker {
+    /// Starts the thread; `wake` is called after every outcome (a repaint request).
+    pub fn spawn(wake: impl Fn() + Send + 'static) -> Self {
+        let (jobs, job_rx) = channel::<Job>();
+        let (out_tx, outcomes) = channel::<Outcome>();
+        let latest = Arc::new(AtomicU64::new(0));
+        let latest_seen = latest.clone();
+        std::thread::Builder::new()
+            .name("warpbench-refit".to_owned())
+            .spawn(move || run(&job_rx, &out_tx, &latest_seen, &wake))
+            .expect("spawning the refit thread");
+        Self {
+            jobs,
+            outcomes,
+            latest,
+        }
+    }
+
+    pub fn send(&self, job: Job) {
+        if let Job::Refit { generation, .. } = &job {
+            self.latest.fetch_max(*generation, Ordering::SeqCst);
+        }
+        // The thread only ends when this handle is dropped.
+        let _ = self.jobs.send(job);
+    }
+}
+
+fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &dyn Fn()) {
+    let mut refitter: Option<Refitter> = None;
+    let send = |outcome| {
+        let _ = out.send(outcome);
+        wake();
+    };
+    while let Ok(first) = jobs.recv() {
+        // Everything queued: the newest load, the newest refit.
+        let (mut load_job, mut refit_job) = (None, None);
+        let mut take = |job| match job {
+            Job::Load(source) => load_job = Some(source),
+            Job::Refit {
+                generation,
+                request,
+            } => refit_job = Some((generation, request)),
+        };
+        take(first);
+        loop {
+            match jobs.try_recv() {
+                Ok(job) => take(job),
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => return,
+            }
+        }
+        if let Some(source) = load_job {
+            match load(&source) {
+                Ok((study, skipped)) => {
+                    let study = Arc::new(study);
+                    refitter = Some(Refitter::new(study.clone()));
+                    send(Outcome::Loaded {
+                        source,
+                        study,
+                        skipped,
+                    });
+                }
+                Err(message) => send(Outcome::LoadFailed { source, message }),
+            }
+        }
+        let (Some((generation, request)), Some(refitter)) = (refit_job, refitter.as_mut()) else {
+            continue;
+        };
+        let result = refitter.refit(&request).map(Arc::new);
+        let ok = result.is_ok();
+        send(Outcome::Refit { generation, result });
+        if ok {
+            // Stage 2 only while nothing newer waits (it would be stale at once).
+            let cached = refitter.cached_validation(&request);
+            if cached.is_some() || latest.load(Ordering::SeqCst) == generation {
+                let result = match cached {
+                    Some(v) => Ok(v),
+                    None => refitter.validation(&request),
+                };
+                send(Outcome::Validation { generation, result });
+            }
+        }
+    }
+}

@@ -1,0 +1,491 @@
+//! Rerun logging of a study (DESIGN.md §3): the one code path behind
+//! `warpbench log`, `warpbench serve` and the GUI's embedded viewer.
+//!
+//! Entities (one timeline, [`TIMELINE`], in seconds of robot time `k/120`):
+//! - `subject/<id>/<recording>/robot`, `…/human_raw`, `…/human_mapped/<model>`:
+//!   the whole path as a static LineStrips2D and a Points2D cursor over time;
+//! - `subject/<id>/<recording>/error/<model>`: Scalars over time, the per-pair
+//!   distance after centring (eval::metric), styled by a static SeriesLines;
+//! - `subject/<id>/warp/<model>`: the subject's warp of the workspace grid
+//!   (mapping fitted to all its recordings combined), `…/warp/original` the
+//!   unwarped grid, faint; all static;
+//! - `study/errors`: the validation table as a markdown TextDocument.
+//!
+//! Positions are logged in metres as measured. Rerun's 2D views draw +y
+//! downwards; a static flip `diag(1, −1)` on `subject` makes the chest's
+//! forward direction point up on screen, as in the paper's figures, while
+//! hovering still shows the measured coordinates.
+
+use rayon::prelude::*;
+use rerun::components::Radius;
+use rerun::{
+    Color, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines, TextDocument, TimeColumn,
+    Transform3D,
+};
+
+use crate::eval::{self, EvalError, Validation, ValidationError};
+use crate::fit::grid::{Grid, GridError, GridSpec};
+use crate::fit::{self, Mapping, Model, Point};
+use crate::study::{Recording, Study};
+use crate::viz::palette::{self, Rgb};
+
+/// Application id of every recording warpbench writes or streams.
+pub const APPLICATION_ID: &str = "warpbench";
+/// The one timeline: seconds of robot time after resampling (`k/120`).
+pub const TIMELINE: &str = "time";
+/// Default rate of the logged paths, cursors and error series, Hz (every 12th
+/// pair): keeps the demo study's `.rrd` near 35 MB, since every logged
+/// sample of a time series costs a row id and a time besides its value.
+pub const DEFAULT_RATE_HZ: f64 = 10.0;
+/// The validation table.
+pub const ERRORS_PATH: &str = "study/errors";
+/// The unwarped grid under each subject's warps.
+pub const ORIGINAL_GRID: &str = "original";
+
+/// `subject/<id>/<recording>`.
+pub fn recording_path(subject: &str, recording: &str) -> String {
+    format!("subject/{subject}/{recording}")
+}
+
+/// `subject/<id>/warp`.
+pub fn warp_path(subject: &str) -> String {
+    format!("subject/{subject}/warp")
+}
+
+/// What to log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogOptions {
+    pub segment_s: f64,
+    /// Only this subject's recordings (all subjects' warps are always logged:
+    /// the nine-subject grids need them).
+    pub subject: Option<String>,
+    /// Samples per second of the paths, cursors and error series (≤ 120: every pair).
+    pub rate_hz: f64,
+    pub allow_reflection: bool,
+}
+
+impl Default for LogOptions {
+    fn default() -> Self {
+        Self {
+            segment_s: fit::DEFAULT_SEGMENT_S,
+            subject: None,
+            rate_hz: DEFAULT_RATE_HZ,
+            allow_reflection: false,
+        }
+    }
+}
+
+impl LogOptions {
+    /// Every `step`-th pair is logged: `round(120 / rate_hz)`, at least 1.
+    pub fn step(&self) -> Result<usize, LogError> {
+        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
+            return Err(LogError::Option(format!(
+                "--rate-hz must be a positive number of samples per second, got {}",
+                self.rate_hz
+            )));
+        }
+        Ok(((crate::SAMPLE_RATE_HZ / self.rate_hz).round() as usize).max(1))
+    }
+}
+
+/// Why a study could not be logged.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error("no subject {wanted:?} in the study (subjects: {known})")]
+    UnknownSubject { wanted: String, known: String },
+    #[error("{0}")]
+    Option(String),
+    #[error(transparent)]
+    Fit(#[from] ValidationError),
+    #[error(transparent)]
+    Eval(#[from] EvalError),
+    #[error("the workspace grid: {0}")]
+    Grid(#[from] GridError),
+    #[error("rerun: {0}")]
+    Stream(#[from] rerun::RecordingStreamError),
+    #[error("rerun: {0}")]
+    Serialize(#[from] rerun::SerializationError),
+    #[error("encoding the .rrd: {0}")]
+    Encode(String),
+}
+
+/// What [`log_study`] logged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogSummary {
+    pub recordings: usize,
+    pub subjects: usize,
+    /// The validation shown in `study/errors` (None when the study is too small for it).
+    pub validation: Option<Validation>,
+    /// The view the blueprint opens on.
+    pub selection: super::blueprint::ViewSelection,
+}
+
+fn xy(points: impl IntoIterator<Item = Point>) -> Vec<[f32; 2]> {
+    points
+        .into_iter()
+        .map(|p| [p.x as f32, p.y as f32])
+        .collect()
+}
+
+fn colour(rgb: Rgb) -> Color {
+    Color::from_rgb(rgb[0], rgb[1], rgb[2])
+}
+
+/// Static axis flip so that +y (forward) points up in Rerun's 2D views.
+pub fn log_view_flip(rec: &RecordingStream) -> Result<(), LogError> {
+    rec.log_static("subject", &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
+    Ok(())
+}
+
+/// A path: the whole of it static, a cursor moving along it on [`TIMELINE`].
+/// `draw_order` puts the robot, the reference, above the mapped paths.
+fn log_path(
+    rec: &RecordingStream,
+    path: &str,
+    points: Vec<[f32; 2]>,
+    rgb: Rgb,
+    draw_order: f32,
+    time: TimeColumn,
+) -> Result<(), LogError> {
+    rec.log_static(
+        path,
+        &LineStrips2D::new([points.clone()])
+            .with_colors([colour(rgb)])
+            .with_radii([Radius::new_ui_points(0.75)])
+            .with_draw_order(draw_order),
+    )?;
+    rec.log_static(
+        path,
+        &Points2D::update_fields()
+            .with_colors([colour(rgb)])
+            .with_radii([Radius::new_ui_points(4.0)]),
+    )?;
+    rec.send_columns(
+        path,
+        [time],
+        Points2D::update_fields()
+            .with_positions(points)
+            .columns_of_unit_batches()?,
+    )?;
+    Ok(())
+}
+
+/// Logs one recording: robot, raw human and the human mapped by each of
+/// `mappings`, with their cursors, and each mapping's per-pair error series
+/// (after centring, DESIGN.md §2, unless `centred` is false).
+/// Every `step`-th pair is logged, in columns (one chunk per entity).
+pub fn log_recording(
+    rec: &RecordingStream,
+    subject: &str,
+    recording: &Recording,
+    mappings: &[Mapping],
+    step: usize,
+    centred: bool,
+) -> Result<(), LogError> {
+    let base = recording_path(subject, &recording.name);
+    let pairs = recording.prepared.pairs.as_ref();
+    let kept: Vec<usize> = (0..pairs.len()).step_by(step.max(1)).collect();
+    let times_s: Vec<f64> = kept
+        .iter()
+        .map(|&i| f64::from(pairs.sample_index[i]) / crate::SAMPLE_RATE_HZ)
+        .collect();
+    let time = || TimeColumn::new_duration_secs(TIMELINE, times_s.iter().copied());
+    let pick = |points: &[Point]| xy(kept.iter().map(|&i| points[i]));
+
+    log_path(
+        rec,
+        &format!("{base}/robot"),
+        pick(pairs.robot_m),
+        palette::ROBOT,
+        30.0,
+        time(),
+    )?;
+    log_path(
+        rec,
+        &format!("{base}/human_raw"),
+        pick(pairs.human_m),
+        palette::HUMAN_RAW,
+        10.0,
+        time(),
+    )?;
+    for mapping in mappings {
+        let model = mapping.model();
+        let rgb = palette::model_colour(model);
+        let mapped = xy(kept.iter().map(|&i| mapping.apply(pairs.human_m[i])));
+        log_path(
+            rec,
+            &format!("{base}/human_mapped/{}", model.name()),
+            mapped,
+            rgb,
+            20.0,
+            time(),
+        )?;
+        let distances_m = if centred {
+            eval::metric::centred_distances(mapping, pairs)
+        } else {
+            eval::metric::uncentred_distances(mapping, pairs)
+        };
+        let error_path = format!("{base}/error/{}", model.name());
+        rec.log_static(
+            error_path.as_str(),
+            &SeriesLines::new()
+                .with_colors([colour(rgb)])
+                .with_names([format!("{} (m)", model.label())])
+                .with_widths([1.5]),
+        )?;
+        rec.send_columns(
+            error_path.as_str(),
+            [time()],
+            Scalars::new(kept.iter().map(|&i| distances_m[i])).columns_of_unit_batches()?,
+        )?;
+    }
+    Ok(())
+}
+
+/// Logs a subject's warp grids: `grid` warped by each of `mappings`, over the
+/// faint original.
+pub fn log_subject_warps(
+    rec: &RecordingStream,
+    subject: &str,
+    mappings: &[Mapping],
+    grid: &Grid,
+) -> Result<(), LogError> {
+    let base = warp_path(subject);
+    let strips = |grid: &Grid| -> Vec<Vec<[f32; 2]>> {
+        grid.lines
+            .iter()
+            .map(|line| xy(line.iter().copied()))
+            .collect()
+    };
+    let [r, g, b] = palette::GRID;
+    rec.log_static(
+        format!("{base}/{ORIGINAL_GRID}"),
+        &LineStrips2D::new(strips(grid))
+            .with_colors([Color::from_unmultiplied_rgba(r, g, b, 110)])
+            .with_radii([Radius::new_ui_points(0.5)]),
+    )?;
+    for mapping in mappings {
+        let model = mapping.model();
+        rec.log_static(
+            format!("{base}/{}", model.name()),
+            &LineStrips2D::new(strips(&grid.warped(mapping)))
+                .with_colors([colour(palette::model_colour(model))])
+                .with_radii([Radius::new_ui_points(0.75)]),
+        )?;
+    }
+    Ok(())
+}
+
+/// The validation table as markdown: Fig. 4's means ± s.e. per test × model,
+/// the paper-style sentence of each test, and each subject's errors.
+pub fn validation_markdown(validation: &Validation) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let header = |out: &mut String, first: &str| {
+        let _ = write!(out, "| {first} |");
+        for model in Model::ALL {
+            let _ = write!(out, " {} |", model.label());
+        }
+        let _ = writeln!(out);
+        let _ = writeln!(out, "|---|---:|---:|---:|---:|");
+    };
+    let subjects = validation.tests.first().map_or(0, |t| t.mean_error_m.len());
+    let _ = writeln!(
+        out,
+        "# Validation errors\n\nMedian error after centring, mm: mean ± s.e. over {subjects} subjects \
+         (segment {} s).\n",
+        validation.segment_s
+    );
+    header(&mut out, "test");
+    for report in &validation.tests {
+        let _ = write!(out, "| Test {} |", report.test);
+        for s in report.model_summary() {
+            let _ = write!(
+                out,
+                " {:.2} ± {:.2} |",
+                s.mean_m * 1e3,
+                s.standard_error_m * 1e3
+            );
+        }
+        let _ = writeln!(out);
+    }
+    let _ = writeln!(out);
+    for report in &validation.tests {
+        let _ = writeln!(out, "- {}", eval::test_sentence(report));
+    }
+    for report in &validation.tests {
+        let test = eval::Test::ALL[usize::from(report.test) - 1];
+        let _ = writeln!(out, "\n## Test {}: {}\n", report.test, test.description());
+        header(&mut out, "subject");
+        for (subject, per_model) in &report.mean_error_m {
+            let _ = write!(out, "| {subject} |");
+            for model in Model::ALL {
+                let _ = write!(out, " {:.2} |", per_model[model.name()] * 1e3);
+            }
+            let _ = writeln!(out);
+        }
+    }
+    out
+}
+
+/// Logs the validation table (or, for a study too small to validate, why not).
+pub fn log_errors_table(
+    rec: &RecordingStream,
+    validation: Result<&Validation, &str>,
+) -> Result<(), LogError> {
+    let text = match validation {
+        Ok(validation) => validation_markdown(validation),
+        Err(why) => format!("# Validation errors\n\nNot computed: {why}.\n"),
+    };
+    rec.log_static(ERRORS_PATH, &TextDocument::from_markdown(text))?;
+    Ok(())
+}
+
+/// The four mappings of each subject, fitted to all its recordings combined.
+pub fn subject_mappings(
+    study: &Study,
+    stats: &eval::StudyStats,
+    allow_reflection: bool,
+) -> Result<Vec<[Mapping; 4]>, ValidationError> {
+    (0..study.subjects.len())
+        .into_par_iter()
+        .map(|s| {
+            let one = |model| eval::tests::fit_subject(study, stats, s, model, allow_reflection);
+            Ok([
+                one(Model::Traditional)?,
+                one(Model::Similarity)?,
+                one(Model::Affine)?,
+                one(Model::VariableSimilarity)?,
+            ])
+        })
+        .collect()
+}
+
+/// Logs a whole study to `rec`: every subject's warps, the recordings (all,
+/// or one subject's) with each subject's own four mappings, and the
+/// validation table; `progress` counts recordings. The blueprint is the
+/// caller's (see [`super::blueprint`]), opened on the returned selection.
+pub fn log_study(
+    rec: &RecordingStream,
+    study: &Study,
+    options: &LogOptions,
+    progress: &indicatif::ProgressBar,
+) -> Result<LogSummary, LogError> {
+    let step = options.step()?;
+    let segment_samples = fit::segment_samples(options.segment_s)
+        .map_err(|e| LogError::Option(format!("--segment-s: {e}")))?;
+    let selected = selected_subjects(study, options)?;
+    let stats = eval::StudyStats::new(study, segment_samples)?;
+    let mappings = subject_mappings(study, &stats, options.allow_reflection)?;
+    let grid = Grid::regular(&GridSpec::default())?;
+
+    log_view_flip(rec)?;
+    for (subject, four) in study.subjects.iter().zip(&mappings) {
+        log_subject_warps(rec, &subject.id, four, &grid)?;
+    }
+    let units: Vec<(usize, &Recording)> = selected
+        .iter()
+        .flat_map(|&s| study.subjects[s].recordings.iter().map(move |r| (s, r)))
+        .collect();
+    progress.set_length(units.len() as u64);
+    units.par_iter().try_for_each(|&(s, recording)| {
+        log_recording(
+            rec,
+            &study.subjects[s].id,
+            recording,
+            &mappings[s],
+            step,
+            true,
+        )?;
+        progress.inc(1);
+        Ok::<_, LogError>(())
+    })?;
+
+    let validate_options = eval::ValidateOptions {
+        segment_s: options.segment_s,
+        allow_reflection: options.allow_reflection,
+        centred: true,
+    };
+    let validation = match eval::validate(study, None, &validate_options) {
+        Ok((validation, _)) => {
+            log_errors_table(rec, Ok(&validation))?;
+            Some(validation)
+        }
+        Err(EvalError::StudyTooSmall(why)) => {
+            log_errors_table(rec, Err(&why))?;
+            None
+        }
+        Err(other) => return Err(other.into()),
+    };
+    Ok(LogSummary {
+        recordings: units.len(),
+        subjects: study.subjects.len(),
+        validation,
+        selection: default_selection(study, options)?,
+    })
+}
+
+/// Indices of the subjects whose recordings are logged.
+fn selected_subjects(study: &Study, options: &LogOptions) -> Result<Vec<usize>, LogError> {
+    match &options.subject {
+        None => Ok((0..study.subjects.len()).collect()),
+        Some(wanted) => {
+            let s = study
+                .subjects
+                .iter()
+                .position(|s| &s.id == wanted)
+                .ok_or_else(|| LogError::UnknownSubject {
+                    wanted: wanted.clone(),
+                    known: study
+                        .subjects
+                        .iter()
+                        .map(|s| s.id.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                })?;
+            Ok(vec![s])
+        }
+    }
+}
+
+/// The view a logged study opens on: the first logged subject's first
+/// recording, the variable similarity for the nine-subject grids.
+pub fn default_selection(
+    study: &Study,
+    options: &LogOptions,
+) -> Result<super::blueprint::ViewSelection, LogError> {
+    let first = selected_subjects(study, options)?
+        .first()
+        .map(|&s| &study.subjects[s])
+        .ok_or_else(|| LogError::Option("the study has no subjects".to_owned()))?;
+    Ok(super::blueprint::ViewSelection {
+        subject: first.id.clone(),
+        recording: first
+            .recordings
+            .first()
+            .map(|r| r.name.clone())
+            .unwrap_or_default(),
+        model: Model::VariableSimilarity,
+        subjects: study.subjects.iter().map(|s| s.id.clone()).collect(),
+    })
+}
+
+/// The whole `.rrd` of a study, in memory: its blueprint first (so the
+/// viewer opens on the layout while the data streams in), then the stream of
+/// [`log_study`], encoded as Rerun writes files (what `warpbench log` and the
+/// GUI's "Save session as .rrd" write, atomically, to disk).
+pub fn study_rrd(
+    study: &Study,
+    options: &LogOptions,
+    progress: &indicatif::ProgressBar,
+) -> Result<(Vec<u8>, LogSummary), LogError> {
+    let selection = default_selection(study, options)?;
+    let (rec, storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
+        .with_blueprint(super::blueprint::blueprint(&selection))
+        .memory()?;
+    let summary = log_study(&rec, study, options, progress)?;
+    let bytes = storage
+        .drain_as_bytes()
+        .map_err(|e| LogError::Encode(e.to_string()))?;
+    Ok((bytes, summary))
+}

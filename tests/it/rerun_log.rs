@@ -1,0 +1,347 @@
+//! The Rerun stream (issue 5): what is logged, decoded back from Rerun's own
+//! memory sink and `.rrd` decoder; `warpbench log` end to end, verified by the
+//! official `rerun` CLI when it is on PATH; `warpbench serve`.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::{LineStrips2D, Points2D, Scalars, TextDocument};
+
+use warpbench::eval::{self, metric};
+use warpbench::fit::Model;
+use warpbench::fit::grid::{Grid, GridSpec};
+use warpbench::sim::SimOptions;
+use warpbench::study::{Study, demo_study};
+use warpbench::viz::rerun::{self as rr, LogOptions};
+
+use crate::support::{arg, stderr, warpbench};
+
+fn small_study() -> Study {
+    let options = SimOptions {
+        seed: 5,
+        subjects: 2,
+    };
+    demo_study(&options, &Default::default()).unwrap().study
+}
+
+/// The data chunks of a stream, by entity path (blueprint stores left out).
+fn recording_chunks(msgs: impl IntoIterator<Item = LogMsg>) -> BTreeMap<String, Vec<Chunk>> {
+    let mut by_path: BTreeMap<String, Vec<Chunk>> = BTreeMap::new();
+    for msg in msgs {
+        if let LogMsg::ArrowMsg(store, arrow) = &msg
+            && store.is_recording()
+        {
+            let chunk = Chunk::from_arrow_msg(arrow).expect("a valid chunk");
+            let path = chunk.entity_path().to_string();
+            let path = path.trim_start_matches('/');
+            // Rerun's own recording properties are not ours.
+            if !path.starts_with("__") {
+                by_path.entry(path.to_owned()).or_default().push(chunk);
+            }
+        }
+    }
+    by_path
+}
+
+fn positions(chunks: &[Chunk]) -> Vec<[f32; 2]> {
+    let component = Points2D::descriptor_positions().component;
+    chunks
+        .iter()
+        .flat_map(|c| c.iter_component::<rerun::components::Position2D>(component))
+        .flat_map(|batch| batch.iter().map(|p| [p.x(), p.y()]).collect::<Vec<_>>())
+        .collect()
+}
+
+fn strips(chunks: &[Chunk]) -> Vec<Vec<[f32; 2]>> {
+    let component = LineStrips2D::descriptor_strips().component;
+    chunks
+        .iter()
+        .flat_map(|c| c.iter_component::<rerun::components::LineStrip2D>(component))
+        .flat_map(|batch| {
+            batch
+                .iter()
+                .map(|s| s.0.iter().map(|v| [v.x(), v.y()]).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+fn scalars(chunks: &[Chunk]) -> Vec<f64> {
+    let component = Scalars::descriptor_scalars().component;
+    chunks
+        .iter()
+        .flat_map(|c| c.iter_component::<rerun::components::Scalar>(component))
+        .flat_map(|batch| batch.iter().map(|s| s.0.0).collect::<Vec<_>>())
+        .collect()
+}
+
+fn times_s(chunks: &[Chunk]) -> Vec<f64> {
+    chunks
+        .iter()
+        .filter_map(|c| c.timelines().get(&rerun::TimelineName::from(rr::TIMELINE)))
+        .flat_map(|t| t.times_raw().iter().map(|&ns| ns as f64 * 1e-9))
+        .collect()
+}
+
+/// Entity paths, row counts, positions, times and error values of the stream,
+/// against the study, the core's mappings and the validation.
+#[test]
+fn the_stream_holds_every_entity_with_the_cores_numbers() {
+    let study = small_study();
+    let options = LogOptions::default();
+    let step = options.step().unwrap();
+    assert_eq!(step, 12, "10 Hz of 120 Hz pairs");
+    let (rec, storage) = rerun::RecordingStreamBuilder::new(rr::APPLICATION_ID)
+        .memory()
+        .unwrap();
+    let summary = rr::log_study(&rec, &study, &options, &indicatif::ProgressBar::hidden()).unwrap();
+    let chunks = recording_chunks(storage.take());
+    assert_eq!(summary.recordings, study.recordings().count());
+    assert_eq!(summary.subjects, 2);
+
+    // Every entity of DESIGN.md §3, and nothing else but the axis flip.
+    let mut expected = BTreeSet::from(["study/errors".to_owned(), "subject".to_owned()]);
+    for subject in &study.subjects {
+        for name in [
+            "original",
+            "traditional",
+            "similarity",
+            "affine",
+            "variable_similarity",
+        ] {
+            expected.insert(format!("subject/{}/warp/{name}", subject.id));
+        }
+        for recording in &subject.recordings {
+            let base = format!("subject/{}/{}", subject.id, recording.name);
+            expected.insert(format!("{base}/robot"));
+            expected.insert(format!("{base}/human_raw"));
+            for model in Model::ALL {
+                expected.insert(format!("{base}/human_mapped/{}", model.name()));
+                expected.insert(format!("{base}/error/{}", model.name()));
+            }
+        }
+    }
+    let logged: BTreeSet<String> = chunks.keys().cloned().collect();
+    assert_eq!(logged, expected);
+
+    // The subject's own mappings, as the core fits them.
+    let stats = eval::StudyStats::new(&study, 60).unwrap();
+    let mappings = rr::subject_mappings(&study, &stats, false).unwrap();
+    let subject = &study.subjects[1];
+    let recording = &subject.recordings[3];
+    let pairs = recording.prepared.pairs.as_ref();
+    let base = format!("subject/{}/{}", subject.id, recording.name);
+    let rows = pairs.len().div_ceil(step);
+
+    let robot = &chunks[&format!("{base}/robot")];
+    let cursor = positions(robot);
+    assert_eq!(cursor.len(), rows);
+    assert_eq!(
+        strips(robot),
+        vec![cursor.clone()],
+        "path = cursor positions"
+    );
+    for (j, p) in cursor.iter().enumerate() {
+        let truth = pairs.robot_m[j * step];
+        assert_eq!(*p, [truth.x as f32, truth.y as f32]);
+    }
+    let t = times_s(robot);
+    assert_eq!(t.len(), rows);
+    assert!((t[0] - f64::from(pairs.sample_index[0]) / 120.0).abs() < 1e-9);
+    let last = (rows - 1) * step;
+    assert!((t[rows - 1] - f64::from(pairs.sample_index[last]) / 120.0).abs() < 1e-9);
+    assert!(
+        t[0] >= 20.0,
+        "the trim's first 20 s are not logged: {}",
+        t[0]
+    );
+
+    for (m, model) in Model::ALL.into_iter().enumerate() {
+        let mapping = &mappings[1][m];
+        assert_eq!(mapping.model(), model);
+        let mapped = positions(&chunks[&format!("{base}/human_mapped/{}", model.name())]);
+        assert_eq!(mapped.len(), rows);
+        let h = pairs.human_m[last];
+        let f = mapping.apply(h);
+        assert_eq!(mapped[rows - 1], [f.x as f32, f.y as f32]);
+        assert_ne!(
+            mapped[rows - 1],
+            [h.x as f32, h.y as f32],
+            "actually mapped"
+        );
+
+        let errors = scalars(&chunks[&format!("{base}/error/{}", model.name())]);
+        let all = metric::centred_distances(mapping, pairs);
+        assert_eq!(errors.len(), rows);
+        for (j, e) in errors.iter().enumerate() {
+            assert_eq!(*e, all[j * step]);
+        }
+    }
+
+    // Warps: the grid's lines, warped by the subject's mapping.
+    let grid = Grid::regular(&GridSpec::default()).unwrap();
+    let original = strips(&chunks[&format!("subject/{}/warp/original", subject.id)]);
+    assert_eq!(original.len(), grid.lines.len());
+    let warped = strips(&chunks[&format!("subject/{}/warp/affine", subject.id)]);
+    let truth = grid.warped(&mappings[1][2]);
+    assert_eq!(warped.len(), truth.lines.len());
+    let (p, q) = (warped[7][5], truth.lines[7][5]);
+    assert_eq!(p, [q.x as f32, q.y as f32]);
+
+    // The table: the validation's numbers, as text.
+    let text_component = TextDocument::descriptor_text().component;
+    let doc: Vec<String> = chunks["study/errors"]
+        .iter()
+        .flat_map(|c| c.iter_component::<rerun::components::Text>(text_component))
+        .flat_map(|b| b.iter().map(|t| t.as_str().to_owned()).collect::<Vec<_>>())
+        .collect();
+    assert_eq!(doc.len(), 1);
+    let validation = summary.validation.expect("2 subjects validate");
+    let test4 = &validation.tests[3];
+    let mean_mm = test4.model_summary()[1].mean_m * 1e3;
+    assert!(doc[0].contains(&format!("{mean_mm:.2} ±")), "{}", doc[0]);
+    assert!(doc[0].contains(&eval::test_sentence(test4)));
+}
+
+/// A lower rate logs fewer samples; every pair at 120 Hz.
+#[test]
+fn the_rate_sets_the_step() {
+    let rate = |rate_hz| {
+        LogOptions {
+            rate_hz,
+            ..Default::default()
+        }
+        .step()
+    };
+    assert_eq!(rate(120.0).unwrap(), 1);
+    assert_eq!(rate(500.0).unwrap(), 1);
+    assert_eq!(rate(10.0).unwrap(), 12);
+    assert!(rate(0.0).is_err());
+    assert!(rate(f64::NAN).is_err());
+}
+
+/// `warpbench log` writes an `.rrd` that Rerun's decoder reads back (data and
+/// blueprint) and the official CLI verifies; bad requests fail cleanly.
+#[test]
+fn log_writes_a_verified_rrd_atomically() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("study.rrd");
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    let output = warpbench(["log", "--study", arg(&sessions), "--rrd", arg(&rrd)]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(stderr(&output).contains("wrote"), "{}", stderr(&output));
+
+    let bytes = std::fs::read(&rrd).unwrap();
+    let msgs: Vec<LogMsg> = DecoderApp::decode_lazy(bytes.as_slice())
+        .collect::<Result<_, _>>()
+        .expect("the .rrd decodes");
+    let blueprint_msgs = msgs.iter().filter(|m| !m.store_id().is_recording()).count();
+    assert!(blueprint_msgs > 5, "the blueprint is in the file");
+    let chunks = recording_chunks(msgs);
+    // The sample: one subject, two recordings — too small to validate, said so.
+    assert!(chunks.contains_key("subject/01/s01_m1_v1/human_mapped/variable_similarity"));
+    assert!(chunks.contains_key("subject/01/s01_m5_v2/error/affine"));
+    assert!(chunks.contains_key("subject/01/warp/similarity"));
+    let text_component = TextDocument::descriptor_text().component;
+    let doc: String = chunks["study/errors"]
+        .iter()
+        .flat_map(|c| c.iter_component::<rerun::components::Text>(text_component))
+        .flat_map(|b| b.iter().map(|t| t.as_str().to_owned()).collect::<Vec<_>>())
+        .collect();
+    assert!(doc.contains("Not computed"), "{doc}");
+
+    if let Ok(verify) = std::process::Command::new("rerun")
+        .args(["rrd", "verify", arg(&rrd)])
+        .output()
+    {
+        assert!(
+            verify.status.success(),
+            "rerun rrd verify: {}{}",
+            String::from_utf8_lossy(&verify.stdout),
+            String::from_utf8_lossy(&verify.stderr)
+        );
+    } else if std::env::var_os("CI").is_some() {
+        panic!("the rerun CLI must be on PATH in CI (scripts/test installs rerun-sdk)");
+    }
+
+    // An unknown subject: a clear error, no file written.
+    let missing = dir.path().join("none.rrd");
+    let output = warpbench([
+        "log",
+        "--study",
+        arg(&sessions),
+        "--subject",
+        "42",
+        "--rrd",
+        arg(&missing),
+    ]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("no subject \"42\""),
+        "{}",
+        stderr(&output)
+    );
+    assert!(!missing.exists());
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(leftovers.len(), 1, "{leftovers:?}");
+}
+
+/// `warpbench serve` prints the viewer URL first, serves the page on
+/// loopback, and stops cleanly on SIGINT.
+#[test]
+fn serve_prints_the_url_serves_and_stops_on_ctrl_c() {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    let base = 20000 + (std::process::id() % 20000) as u16;
+    let (port, grpc) = (base.to_string(), (base + 1).to_string());
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_warpbench"))
+        .args(["serve", "--study", arg(&sessions), "--port", &port])
+        .args(["--grpc-port", &grpc])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert_eq!(
+        first.trim(),
+        format!("http://127.0.0.1:{port}/?url=rerun%2Bhttp://127.0.0.1:{grpc}/proxy")
+    );
+    let mut page = String::new();
+    let mut stream = std::net::TcpStream::connect(("127.0.0.1", base)).unwrap();
+    stream
+        .write_all(b"GET / HTTP/1.0\r\nHost: localhost\r\n\r\n")
+        .unwrap();
+    stream.read_to_string(&mut page).unwrap();
+    assert!(
+        page.starts_with("HTTP/1.1 200") || page.starts_with("HTTP/1.0 200"),
+        "{page:.200}"
+    );
+    assert!(
+        std::net::TcpStream::connect(("127.0.0.1", base + 1)).is_ok(),
+        "gRPC port open"
+    );
+
+    // Wait until the study is logged, then interrupt.
+    let mut errors = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    while errors.read_line(&mut line).unwrap() > 0 && !line.contains("Ctrl-C stops") {
+        line.clear();
+    }
+    assert!(line.contains("serving 2 recordings"), "{line}");
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut rest = String::new();
+    errors.read_to_string(&mut rest).unwrap();
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{rest}");
+}
