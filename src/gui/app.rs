@@ -31,7 +31,10 @@ struct ScreenshotPlan {
     path: PathBuf,
     ready_at: Option<Instant>,
     requested: bool,
+    /// When `gui::run` started; the plan reports the first frame and the
+    /// first drawn refit relative to it (start-up time, on stderr).
     started: Instant,
+    first_frame_reported: bool,
 }
 
 /// The app.
@@ -63,16 +66,32 @@ pub struct WorkbenchApp {
     persist: bool,
 }
 
+/// How the app runs besides its settings.
+pub struct AppOptions {
+    /// `--screenshot-to`: take the shot and close.
+    pub screenshot_to: Option<PathBuf>,
+    /// Read and write eframe storage (off for screenshots).
+    pub persist: bool,
+    /// Where a failed screenshot leaves its error for `gui::run`.
+    pub screenshot_error: Arc<std::sync::Mutex<Option<String>>>,
+    /// When `gui::run` started.
+    pub started: Instant,
+}
+
 impl WorkbenchApp {
     pub fn new(
         ctx: &egui::Context,
         viewer: re_viewer::App,
         rec: RecordingStream,
         settings: Settings,
-        screenshot_to: Option<PathBuf>,
-        persist: bool,
-        screenshot_error: Arc<std::sync::Mutex<Option<String>>>,
+        options: AppOptions,
     ) -> Self {
+        let AppOptions {
+            screenshot_to,
+            persist,
+            screenshot_error,
+            started,
+        } = options;
         let wake_ctx = ctx.clone();
         let worker = Worker::spawn(move || wake_ctx.request_repaint());
         let source = settings.source.clone();
@@ -101,7 +120,8 @@ impl WorkbenchApp {
                 path,
                 ready_at: None,
                 requested: false,
-                started: Instant::now(),
+                started,
+                first_frame_reported: false,
             }),
             screenshot_error,
             persist,
@@ -319,8 +339,19 @@ impl WorkbenchApp {
             && self.validation.is_some()
             && self.to_log.is_none()
             && self.validation_to_log.is_none();
+        if !plan.first_frame_reported {
+            plan.first_frame_reported = true;
+            eprintln!(
+                "first frame after {:.0} ms",
+                plan.started.elapsed().as_secs_f64() * 1e3
+            );
+        }
         if (drawn || self.error.is_some() && !self.loading) && plan.ready_at.is_none() {
             plan.ready_at = Some(Instant::now());
+            eprintln!(
+                "study loaded, first refit and validation logged after {:.0} ms",
+                plan.started.elapsed().as_secs_f64() * 1e3
+            );
         }
         let timed_out = plan.started.elapsed() > Duration::from_secs(120);
         let settled = plan

@@ -47,6 +47,7 @@ pub fn parse_window_size(text: &str) -> Result<[f32; 2], String> {
 
 /// Opens the window; returns when it is closed.
 pub fn run(options: GuiOptions) -> Result<()> {
+    let started = std::time::Instant::now();
     let main_thread_token = re_viewer::MainThreadToken::i_promise_i_am_on_the_main_thread();
     // The viewer runs its background work on a tokio runtime we own.
     let runtime = tokio::runtime::Builder::new_multi_thread()
@@ -112,9 +113,12 @@ pub fn run(options: GuiOptions) -> Result<()> {
                 viewer,
                 rec,
                 settings,
-                options.screenshot_to.clone(),
-                persist,
-                error_slot,
+                app::AppOptions {
+                    screenshot_to: options.screenshot_to.clone(),
+                    persist,
+                    screenshot_error: error_slot,
+                    started,
+                },
             )))
         }),
     )

@@ -13,8 +13,9 @@
 //!
 //! Positions are logged in metres as measured. Rerun's 2D views draw +y
 //! downwards; a static flip `diag(1, −1)` on `subject` makes the chest's
-//! forward direction point up on screen, as in the paper's figures, while
-//! hovering still shows the measured coordinates.
+//! forward direction point up on screen, as in the paper's figures. The
+//! logged components keep the measured coordinates (the selection panel
+//! shows them); the viewer's "hover position" is in the flipped view space.
 
 use rayon::prelude::*;
 use rerun::components::Radius;
