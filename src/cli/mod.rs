@@ -63,6 +63,9 @@ pub struct GuiArgs {
     /// Window size in points.
     #[arg(long, value_name = "WxH", value_parser = crate::gui::parse_window_size)]
     pub window_size: Option<[f32; 2]>,
+    /// The viewer tab in front on the right.
+    #[arg(long, value_enum, default_value_t = crate::viz::blueprint::FrontTab::TableI)]
+    pub view: crate::viz::blueprint::FrontTab,
 }
 
 #[derive(Debug, Args)]
@@ -194,6 +197,7 @@ pub fn run(cli: Cli) -> Result<()> {
             study: args.study,
             screenshot_to: args.screenshot_to,
             window_size: args.window_size,
+            front: args.view,
         }),
         #[cfg(feature = "gui")]
         None => crate::gui::run(crate::gui::GuiOptions::default()),

@@ -17,7 +17,7 @@ use crate::gui::refit::Refit;
 use crate::gui::settings::{Settings, StudySource};
 use crate::gui::worker::{Job, Outcome, Worker};
 use crate::study::Study;
-use crate::viz::blueprint::{ViewSelection, blueprint};
+use crate::viz::blueprint::{FrontTab, ViewSelection, blueprint};
 use crate::viz::rerun::{self as rr, LogOptions};
 
 /// eframe storage key of the panel settings.
@@ -64,6 +64,8 @@ pub struct WorkbenchApp {
     /// Set when `--screenshot-to` failed; `gui::run` then returns the error.
     screenshot_error: Arc<std::sync::Mutex<Option<String>>>,
     persist: bool,
+    /// The right-hand tab in front.
+    front: FrontTab,
 }
 
 /// How the app runs besides its settings.
@@ -76,6 +78,8 @@ pub struct AppOptions {
     pub screenshot_error: Arc<std::sync::Mutex<Option<String>>>,
     /// When `gui::run` started.
     pub started: Instant,
+    /// The right-hand tab in front.
+    pub front: FrontTab,
 }
 
 impl WorkbenchApp {
@@ -91,6 +95,7 @@ impl WorkbenchApp {
             persist,
             screenshot_error,
             started,
+            front,
         } = options;
         let wake_ctx = ctx.clone();
         let worker = Worker::spawn(move || wake_ctx.request_repaint());
@@ -125,6 +130,7 @@ impl WorkbenchApp {
             }),
             screenshot_error,
             persist,
+            front,
         }
     }
 
@@ -272,6 +278,7 @@ impl WorkbenchApp {
             recording: recording.name.clone(),
             model: refit.request.model,
             subjects: refit.study.subjects.iter().map(|s| s.id.clone()).collect(),
+            front: self.front,
         };
         if self.logged_selection.as_ref() != Some(&selection) {
             blueprint(&selection)

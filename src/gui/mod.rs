@@ -27,6 +27,8 @@ pub struct GuiOptions {
     pub screenshot_to: Option<PathBuf>,
     /// Inner window size, points.
     pub window_size: Option<[f32; 2]>,
+    /// The viewer tab in front on the right.
+    pub front: crate::viz::blueprint::FrontTab,
 }
 
 /// Parses `WxH` (e.g. `1600x1000`).
@@ -118,6 +120,7 @@ pub fn run(options: GuiOptions) -> Result<()> {
                     persist,
                     screenshot_error: error_slot,
                     started,
+                    front: options.front,
                 },
             )))
         }),

@@ -20,6 +20,18 @@ use rerun::blueprint::{
 use crate::fit::Model;
 use crate::viz::rerun::{ERRORS_PATH, ORIGINAL_GRID, TIMELINE, recording_path, warp_path};
 
+/// The tab that opens in front on the right.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum FrontTab {
+    /// Table I: the subject's four warps.
+    #[default]
+    TableI,
+    /// Figs. 9–11: the model's warps of every subject.
+    Subjects,
+    /// The validation table.
+    Validation,
+}
+
 /// What the views show: one recording, one subject's four warps, one model's
 /// warps of all subjects.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -29,6 +41,7 @@ pub struct ViewSelection {
     pub model: Model,
     /// Every subject, for the small multiples.
     pub subjects: Vec<String>,
+    pub front: FrontTab,
 }
 
 fn warp_view(name: String, subject: &str, model: Model) -> ContainerLike {
@@ -85,7 +98,14 @@ pub fn blueprint(selection: &ViewSelection) -> Blueprint {
     let table = TextDocumentView::new("validation").with_origin(format!("/{ERRORS_PATH}"));
 
     let left = Vertical::new([trajectories.into(), errors.into()]).with_row_shares([3.0, 2.0]);
-    let right = Tabs::new([table1.into(), small_multiples.into(), table.into()]);
+    // The first tab is the one in front.
+    let mut tabs: Vec<(FrontTab, ContainerLike)> = vec![
+        (FrontTab::TableI, table1.into()),
+        (FrontTab::Subjects, small_multiples.into()),
+        (FrontTab::Validation, table.into()),
+    ];
+    tabs.sort_by_key(|(tab, _)| *tab != selection.front);
+    let right = Tabs::new(tabs.into_iter().map(|(_, c)| c));
     Blueprint::new(Horizontal::new([left.into(), right.into()]))
         .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))

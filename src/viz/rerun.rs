@@ -468,6 +468,7 @@ pub fn default_selection(
             .unwrap_or_default(),
         model: Model::VariableSimilarity,
         subjects: study.subjects.iter().map(|s| s.id.clone()).collect(),
+        front: Default::default(),
     })
 }
 
