@@ -192,6 +192,15 @@ pub fn fit_subject(
     fit::fit(model, &stats.subjects[s], &options).map_err(fail)
 }
 
+/// The four models' mappings, in the paper's order, from `fit_one(model)`;
+/// the first failure is returned.
+pub fn four_models<E>(
+    mut fit_one: impl FnMut(Model) -> Result<Mapping, E>,
+) -> Result<[Mapping; 4], E> {
+    let [a, b, c, d] = Model::ALL.map(&mut fit_one);
+    Ok([a?, b?, c?, d?])
+}
+
 /// The mappings of one test: `[subject][recording][model]`.
 pub type TestMappings = Vec<Vec<[Mapping; 4]>>;
 
@@ -212,14 +221,9 @@ pub fn fit_test(
                 .iter()
                 .enumerate()
                 .map(|(r, _)| {
-                    let fit_one =
-                        |model| fit_unit(study, stats, test, (s, r), model, allow_reflection);
-                    Ok([
-                        fit_one(Model::Traditional)?,
-                        fit_one(Model::Similarity)?,
-                        fit_one(Model::Affine)?,
-                        fit_one(Model::VariableSimilarity)?,
-                    ])
+                    four_models(|model| {
+                        fit_unit(study, stats, test, (s, r), model, allow_reflection)
+                    })
                 })
                 .collect()
         })

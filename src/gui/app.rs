@@ -56,7 +56,8 @@ pub struct WorkbenchApp {
     /// The recording whose time series are in the viewer now.
     logged_recording: Option<String>,
     logged_selection: Option<ViewSelection>,
-    flipped: bool,
+    /// The axis flip and the subjects' unwarped grids are in the viewer (static, once per study).
+    statics_logged: bool,
     error: Option<String>,
     notice: Option<String>,
     saving: Option<Receiver<Result<String, String>>>,
@@ -89,7 +90,7 @@ impl WorkbenchApp {
         rec: RecordingStream,
         settings: Settings,
         options: AppOptions,
-    ) -> Self {
+    ) -> std::io::Result<Self> {
         let AppOptions {
             screenshot_to,
             persist,
@@ -98,10 +99,10 @@ impl WorkbenchApp {
             front,
         } = options;
         let wake_ctx = ctx.clone();
-        let worker = Worker::spawn(move || wake_ctx.request_repaint());
+        let worker = Worker::spawn(move || wake_ctx.request_repaint())?;
         let source = settings.source.clone();
         worker.send(Job::Load(source));
-        Self {
+        Ok(Self {
             viewer,
             rec,
             panel: ControlPanel::new(settings),
@@ -117,7 +118,7 @@ impl WorkbenchApp {
             validation_to_log: None,
             logged_recording: None,
             logged_selection: None,
-            flipped: false,
+            statics_logged: false,
             error: None,
             notice: None,
             saving: None,
@@ -131,7 +132,7 @@ impl WorkbenchApp {
             screenshot_error,
             persist,
             front,
-        }
+        })
     }
 
     fn request_refit(&mut self) {
@@ -168,6 +169,7 @@ impl WorkbenchApp {
                     self.panel.settings.source = source;
                     self.panel.select_valid(&study);
                     self.study = Some(study);
+                    self.statics_logged = false;
                     self.validation = None;
                     self.request_refit();
                 }
@@ -247,9 +249,12 @@ impl WorkbenchApp {
     }
 
     fn log_refit(&mut self, refit: &Refit) -> Result<(), rr::LogError> {
-        if !self.flipped {
+        if !self.statics_logged {
             rr::log_view_flip(&self.rec)?;
-            self.flipped = true;
+            for subject in &refit.study.subjects {
+                rr::log_original_grid(&self.rec, &subject.id, &self.grid)?;
+            }
+            self.statics_logged = true;
         }
         let subject = refit.subject_id();
         let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
@@ -377,9 +382,12 @@ impl WorkbenchApp {
         if let Some(image) = image {
             let result = save_png(&plan.path, &image);
             if let Err(e) = result {
-                *self.screenshot_error.lock().expect("not poisoned") = Some(e);
+                *self
+                    .screenshot_error
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner) = Some(e);
             } else if timed_out && !settled {
-                *self.screenshot_error.lock().expect("not poisoned") = Some(
+                *self.screenshot_error.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(
                     "the study or its first refit did not finish within 120 s; saved what was drawn"
                         .to_owned(),
                 );

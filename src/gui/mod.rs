@@ -122,11 +122,15 @@ pub fn run(options: GuiOptions) -> Result<()> {
                     started,
                     front: options.front,
                 },
-            )))
+            )?))
         }),
     )
     .map_err(|e| anyhow!("the window: {e}"))?;
-    match screenshot_error.lock().expect("not poisoned").take() {
+    match screenshot_error
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .take()
+    {
         Some(message) => Err(anyhow!("--screenshot-to: {message}")),
         None => Ok(()),
     }

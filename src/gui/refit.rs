@@ -143,27 +143,22 @@ impl Refitter {
                     request.subject, request.recording
                 )
             })?;
-        let each_model = |f: &dyn Fn(Model) -> Result<Mapping, eval::ValidationError>| {
-            let mut out = Vec::with_capacity(4);
-            for model in Model::ALL {
-                out.push(f(model).map_err(|e| e.to_string())?);
-            }
-            Ok::<[Mapping; 4], RefitError>(out.try_into().expect("four models"))
-        };
-        let recording_mappings = each_model(&|model| {
-            eval::tests::fit_unit(&study, &stats, request.test, (s, r), model, false)
+        let text = |e: eval::ValidationError| e.to_string();
+        let recording_mappings = eval::tests::four_models(|model| {
+            eval::tests::fit_unit(&study, &stats, request.test, (s, r), model, false).map_err(text)
         })?;
         let pairs = eval::tests::validation_pairs(request.test, &study.subjects[s].recordings[r]);
         let mut scratch = eval::metric::Scratch::default();
         let recording_errors_m = std::array::from_fn(|m| {
             eval::metric::median_error(&recording_mappings[m], pairs, request.centred, &mut scratch)
         });
-        let subject_mappings =
-            each_model(&|model| eval::tests::fit_subject(&study, &stats, s, model, false))?;
+        let subject_mappings = eval::tests::four_models(|model| {
+            eval::tests::fit_subject(&study, &stats, s, model, false).map_err(text)
+        })?;
         let model_mappings = (0..study.subjects.len())
             .map(|subject| {
                 eval::tests::fit_subject(&study, &stats, subject, request.model, false)
-                    .map_err(|e| e.to_string())
+                    .map_err(text)
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Refit {

@@ -73,20 +73,19 @@ pub fn load(source: &StudySource) -> Result<(Study, Vec<String>), String> {
 
 impl Worker {
     /// Starts the thread; `wake` is called after every outcome (a repaint request).
-    pub fn spawn(wake: impl Fn() + Send + 'static) -> Self {
+    pub fn spawn(wake: impl Fn() + Send + 'static) -> std::io::Result<Self> {
         let (jobs, job_rx) = channel::<Job>();
         let (out_tx, outcomes) = channel::<Outcome>();
         let latest = Arc::new(AtomicU64::new(0));
         let latest_seen = latest.clone();
         std::thread::Builder::new()
             .name("warpbench-refit".to_owned())
-            .spawn(move || run(&job_rx, &out_tx, &latest_seen, &wake))
-            .expect("spawning the refit thread");
-        Self {
+            .spawn(move || run(&job_rx, &out_tx, &latest_seen, &wake))?;
+        Ok(Self {
             jobs,
             outcomes,
             latest,
-        }
+        })
     }
 
     pub fn send(&self, job: Job) {

@@ -243,8 +243,31 @@ pub fn log_recording(
     Ok(())
 }
 
-/// Logs a subject's warp grids: `grid` warped by each of `mappings`, over the
-/// faint original.
+/// Logs the unwarped workspace grid under a subject's warps, faint (static,
+/// so once per study is enough).
+pub fn log_original_grid(
+    rec: &RecordingStream,
+    subject: &str,
+    grid: &Grid,
+) -> Result<(), LogError> {
+    let [r, g, b] = palette::GRID;
+    rec.log_static(
+        format!("{}/{ORIGINAL_GRID}", warp_path(subject)),
+        &LineStrips2D::new(grid_strips(grid))
+            .with_colors([Color::from_unmultiplied_rgba(r, g, b, 110)])
+            .with_radii([Radius::new_ui_points(0.5)]),
+    )?;
+    Ok(())
+}
+
+fn grid_strips(grid: &Grid) -> Vec<Vec<[f32; 2]>> {
+    grid.lines
+        .iter()
+        .map(|line| xy(line.iter().copied()))
+        .collect()
+}
+
+/// Logs a subject's warp grids: `grid` warped by each of `mappings`.
 pub fn log_subject_warps(
     rec: &RecordingStream,
     subject: &str,
@@ -252,24 +275,11 @@ pub fn log_subject_warps(
     grid: &Grid,
 ) -> Result<(), LogError> {
     let base = warp_path(subject);
-    let strips = |grid: &Grid| -> Vec<Vec<[f32; 2]>> {
-        grid.lines
-            .iter()
-            .map(|line| xy(line.iter().copied()))
-            .collect()
-    };
-    let [r, g, b] = palette::GRID;
-    rec.log_static(
-        format!("{base}/{ORIGINAL_GRID}"),
-        &LineStrips2D::new(strips(grid))
-            .with_colors([Color::from_unmultiplied_rgba(r, g, b, 110)])
-            .with_radii([Radius::new_ui_points(0.5)]),
-    )?;
     for mapping in mappings {
         let model = mapping.model();
         rec.log_static(
             format!("{base}/{}", model.name()),
-            &LineStrips2D::new(strips(&grid.warped(mapping)))
+            &LineStrips2D::new(grid_strips(&grid.warped(mapping)))
                 .with_colors([colour(palette::model_colour(model))])
                 .with_radii([Radius::new_ui_points(0.75)]),
         )?;
@@ -351,13 +361,9 @@ pub fn subject_mappings(
     (0..study.subjects.len())
         .into_par_iter()
         .map(|s| {
-            let one = |model| eval::tests::fit_subject(study, stats, s, model, allow_reflection);
-            Ok([
-                one(Model::Traditional)?,
-                one(Model::Similarity)?,
-                one(Model::Affine)?,
-                one(Model::VariableSimilarity)?,
-            ])
+            eval::tests::four_models(|model| {
+                eval::tests::fit_subject(study, stats, s, model, allow_reflection)
+            })
         })
         .collect()
 }
@@ -382,6 +388,7 @@ pub fn log_study(
 
     log_view_flip(rec)?;
     for (subject, four) in study.subjects.iter().zip(&mappings) {
+        log_original_grid(rec, &subject.id, &grid)?;
         log_subject_warps(rec, &subject.id, four, &grid)?;
     }
     let units: Vec<(usize, &Recording)> = selected
