@@ -19,6 +19,8 @@ use crate::prep::PrepOptions;
 use crate::sim::{self, SimOptions};
 use crate::study::{self, LoadOptions};
 
+#[cfg(feature = "figures")]
+mod figure;
 #[cfg(feature = "rerun")]
 mod stream;
 
@@ -40,6 +42,9 @@ pub enum Command {
     Inspect(InspectArgs),
     /// The four validation tests, the ANOVA and Tukey-Kramer (and, with truth.json, the recovery).
     Validate(ValidateArgs),
+    /// Paper figures (Table I, Figs. 1, 3–11) as SVG, PDF or PNG.
+    #[cfg(feature = "figures")]
+    Figure(figure::FigureArgs),
     /// The workbench window (the default without a subcommand).
     #[cfg(feature = "gui")]
     Gui(GuiArgs),
@@ -188,6 +193,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Simulate(args)) => simulate_command(&args),
         Some(Command::Inspect(args)) => inspect_command(&args),
         Some(Command::Validate(args)) => validate_command(&args),
+        #[cfg(feature = "figures")]
+        Some(Command::Figure(args)) => figure::figure_command(&args),
         #[cfg(feature = "rerun")]
         Some(Command::Log(args)) => stream::log_command(&args),
         #[cfg(feature = "rerun")]

@@ -68,6 +68,24 @@ pub fn uncentred_distances(mapping: &Mapping, pairs: PairsRef<'_>) -> Vec<f64> {
         .collect()
 }
 
+/// The mapped human path as the error sees it: `f(h_i) − mean f(h) + mean r`,
+/// translated so its centre is the robot's (Figs. 5–8 draw it so); uncentred, `f(h_i)`.
+pub fn mapped_path(mapping: &Mapping, pairs: PairsRef<'_>, centred: bool) -> Vec<Point> {
+    let mapped = mapping.apply_all(pairs.human_m);
+    if !centred || mapped.is_empty() {
+        return mapped;
+    }
+    let n = mapped.len() as f64;
+    let centre = |points: &[Point]| {
+        points
+            .iter()
+            .fold(nalgebra::Vector2::zeros(), |acc, p| acc + p.coords)
+            / n
+    };
+    let shift = centre(pairs.robot_m) - centre(&mapped);
+    mapped.into_iter().map(|p| p + shift).collect()
+}
+
 fn centred_distances_into(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Scratch) {
     let n = pairs.len();
     let Scratch {

@@ -201,6 +201,19 @@ pub fn four_models<E>(
     Ok([a?, b?, c?, d?])
 }
 
+/// The four mappings of each subject, fitted to all its recordings combined
+/// (the warps of Table I and Figs. 9–11), subjects in parallel.
+pub fn subject_mappings(
+    study: &Study,
+    stats: &StudyStats,
+    allow_reflection: bool,
+) -> Result<Vec<[Mapping; 4]>, ValidationError> {
+    (0..study.subjects.len())
+        .into_par_iter()
+        .map(|s| four_models(|model| fit_subject(study, stats, s, model, allow_reflection)))
+        .collect()
+}
+
 /// The mappings of one test: `[subject][recording][model]`.
 pub type TestMappings = Vec<Vec<[Mapping; 4]>>;
 

@@ -18,6 +18,7 @@ use crate::gui::settings::{Settings, StudySource};
 use crate::gui::worker::{Job, Outcome, Worker};
 use crate::study::Study;
 use crate::viz::blueprint::{FrontTab, ViewSelection, blueprint};
+use crate::viz::figures::{self, FigureName, FigureOptions, Format};
 use crate::viz::rerun::{self as rr, LogOptions};
 
 /// eframe storage key of the panel settings.
@@ -60,7 +61,9 @@ pub struct WorkbenchApp {
     statics_logged: bool,
     error: Option<String>,
     notice: Option<String>,
-    saving: Option<Receiver<Result<String, String>>>,
+    /// Saves and exports running on their own threads: each sends its
+    /// confirmation or error once.
+    background: Vec<Receiver<Result<String, String>>>,
     screenshot: Option<ScreenshotPlan>,
     /// Set when `--screenshot-to` failed; `gui::run` then returns the error.
     screenshot_error: Arc<std::sync::Mutex<Option<String>>>,
@@ -121,7 +124,7 @@ impl WorkbenchApp {
             statics_logged: false,
             error: None,
             notice: None,
-            saving: None,
+            background: Vec::new(),
             screenshot: screenshot_to.map(|path| ScreenshotPlan {
                 path,
                 ready_at: None,
@@ -208,14 +211,23 @@ impl WorkbenchApp {
                 Outcome::Refit { .. } | Outcome::Validation { .. } => {}
             }
         }
-        if let Some(saving) = &self.saving
-            && let Ok(result) = saving.try_recv()
-        {
+        let mut finished = Vec::new();
+        self.background.retain(|job| match job.try_recv() {
+            Ok(result) => {
+                finished.push(result);
+                false
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => true,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                finished.push(Err("a background job stopped without a result".to_owned()));
+                false
+            }
+        });
+        for result in finished {
             match result {
                 Ok(notice) => self.notice = Some(notice),
                 Err(message) => self.error = Some(message),
             }
-            self.saving = None;
         }
     }
 
@@ -306,6 +318,11 @@ impl WorkbenchApp {
                     self.request_refit();
                 }
                 PanelAction::SaveRrd(path) => self.save_rrd(path),
+                PanelAction::ExportFigure {
+                    figure,
+                    format,
+                    folder,
+                } => self.export_figure(figure, format, folder),
             }
         }
     }
@@ -321,23 +338,62 @@ impl WorkbenchApp {
             segment_s: refit.request.segment_s,
             ..LogOptions::default()
         };
-        let (tx, rx) = channel();
         self.notice = Some(format!("saving {} …", path.display()));
-        std::thread::spawn(move || {
-            let result = rr::study_rrd(&study, &options, &indicatif::ProgressBar::hidden())
-                .map_err(|e| e.to_string())
-                .and_then(|(bytes, _)| {
-                    crate::io::atomic::write_atomic(&path, &bytes)
-                        .map_err(|e| format!("{}: {e}", path.display()))?;
-                    Ok(format!(
-                        "saved {} ({:.1} MB)",
-                        path.display(),
-                        bytes.len() as f64 / 1e6
-                    ))
-                });
-            let _ = tx.send(result);
+        self.in_background(move || {
+            let (bytes, _) = rr::study_rrd(&study, &options, &indicatif::ProgressBar::hidden())
+                .map_err(|e| e.to_string())?;
+            crate::io::atomic::write_atomic(&path, &bytes)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            Ok(format!(
+                "saved {} ({:.1} MB)",
+                path.display(),
+                bytes.len() as f64 / 1e6
+            ))
         });
-        self.saving = Some(rx);
+    }
+
+    /// "Export figure…": `figure` of the current study, selection, segment
+    /// length and trim (the refit's), drawn and written on a thread.
+    fn export_figure(&mut self, figure: FigureName, format: Format, folder: PathBuf) {
+        let Some(refit) = &self.refit else {
+            self.error = Some("nothing to export yet: the study is still loading".to_owned());
+            return;
+        };
+        let study = refit.study.clone();
+        let request = &refit.request;
+        let options = FigureOptions {
+            subject: Some(request.subject.clone()),
+            recording: Some(request.recording.clone()),
+            model: None,
+            segment_s: request.segment_s,
+            width_in: None,
+        };
+        self.notice = Some(format!("exporting {} …", figure.label()));
+        self.in_background(move || {
+            let (path, bytes) = figures::export_to_folder(&study, options, figure, format, &folder)
+                .map_err(|e| format!("{}: {e}", figure.label()))?;
+            let path = std::fs::canonicalize(&path).unwrap_or(path);
+            Ok(format!(
+                "exported {} to {} ({:.0} kB)",
+                figure.label(),
+                path.display(),
+                bytes as f64 / 1e3
+            ))
+        });
+    }
+
+    /// Runs `job` on its own thread; its result becomes the notice or the error.
+    fn in_background(&mut self, job: impl FnOnce() -> Result<String, String> + Send + 'static) {
+        let (tx, rx) = channel();
+        let spawned = std::thread::Builder::new()
+            .name("warpbench-background".to_owned())
+            .spawn(move || {
+                let _ = tx.send(job());
+            });
+        match spawned {
+            Ok(_) => self.background.push(rx),
+            Err(e) => self.error = Some(format!("cannot start a thread: {e}")),
+        }
     }
 
     /// The screenshot plan: request once everything is drawn, save, close.

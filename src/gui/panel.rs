@@ -13,8 +13,9 @@ use egui::{Color32, RichText};
 use crate::eval::{Test, Validation};
 use crate::fit::Model;
 use crate::gui::refit::{Refit, RefitRequest};
-use crate::gui::settings::{SEGMENT_RANGE_S, Settings, StudySource};
+use crate::gui::settings::{FigureChoice, SEGMENT_RANGE_S, Settings, StudySource};
 use crate::study::Study;
+use crate::viz::figures::{FigureName, Format};
 use crate::viz::palette;
 
 /// What the panel shows besides the settings.
@@ -39,6 +40,12 @@ pub enum PanelAction {
     /// The settings a refit depends on changed.
     Refit,
     SaveRrd(PathBuf),
+    /// Write a paper figure of the current selection into a folder.
+    ExportFigure {
+        figure: FigureName,
+        format: Format,
+        folder: PathBuf,
+    },
 }
 
 /// The panel's state: the persisted settings and two text fields.
@@ -47,6 +54,7 @@ pub struct ControlPanel {
     pub settings: Settings,
     pub folder_text: String,
     pub rrd_path_text: String,
+    pub figure_folder_text: String,
 }
 
 impl ControlPanel {
@@ -56,6 +64,7 @@ impl ControlPanel {
             StudySource::Demo => String::new(),
         };
         Self {
+            figure_folder_text: settings.figure_folder.display().to_string(),
             settings,
             folder_text,
             rrd_path_text: "warpbench-session.rrd".to_owned(),
@@ -265,8 +274,51 @@ impl ControlPanel {
                 )));
             }
         });
-        ui.add_enabled(false, egui::Button::new("Export figure…"))
-            .on_disabled_hover_text("paper figures arrive with `warpbench figure`");
+        ui.add_space(4.0);
+        ui.strong("Paper figure");
+        self.figure_ui(ui, actions);
+    }
+
+    /// "Export figure…": the figure (by default the one matching the view),
+    /// its format and folder.
+    fn figure_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<PanelAction>) {
+        let settings = &mut self.settings;
+        let matching = FigureName::of_test(settings.test);
+        let label = |choice: FigureChoice| match choice {
+            FigureChoice::MatchingView => format!("{} (matches the view)", matching.label()),
+            FigureChoice::Figure(figure) => {
+                format!("{} — {}", figure.label(), figure.description())
+            }
+        };
+        egui::ComboBox::from_label("Figure")
+            .width(200.0)
+            .selected_text(label(settings.figure))
+            .show_ui(ui, |ui| {
+                let choices = std::iter::once(FigureChoice::MatchingView)
+                    .chain(FigureName::ALL.map(FigureChoice::Figure));
+                for choice in choices {
+                    ui.selectable_value(&mut settings.figure, choice, label(choice));
+                }
+            });
+        ui.horizontal(|ui| {
+            for format in Format::ALL {
+                let text = format.extension().to_uppercase();
+                ui.selectable_value(&mut settings.figure_format, format, text);
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut self.figure_folder_text).desired_width(170.0))
+                .labelled_by(ui.label("Folder").id);
+            if ui.button("Export figure…").clicked() {
+                let folder = PathBuf::from(self.figure_folder_text.trim());
+                settings.figure_folder = folder.clone();
+                actions.push(PanelAction::ExportFigure {
+                    figure: settings.figure.figure(settings),
+                    format: settings.figure_format,
+                    folder,
+                });
+            }
+        });
     }
 }
 

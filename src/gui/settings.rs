@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::eval::Test;
 use crate::fit::{self, Model};
+use crate::viz::figures::{FigureName, Format};
 
 /// Where the study comes from.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -24,6 +25,26 @@ impl StudySource {
         match self {
             StudySource::Demo => "built-in demo study".to_owned(),
             StudySource::Folder(dir) => dir.display().to_string(),
+        }
+    }
+}
+
+/// Which figure "Export figure…" writes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FigureChoice {
+    /// The figure of what the window shows: Figs. 5–8 of the chosen
+    /// training split, for the chosen recording.
+    #[default]
+    MatchingView,
+    Figure(FigureName),
+}
+
+impl FigureChoice {
+    /// The figure this choice exports under `settings`.
+    pub fn figure(self, settings: &Settings) -> FigureName {
+        match self {
+            FigureChoice::MatchingView => FigureName::of_test(settings.test),
+            FigureChoice::Figure(figure) => figure,
         }
     }
 }
@@ -50,6 +71,10 @@ pub struct Settings {
     pub trim_end_s: f64,
     /// Translate the centres together before measuring (DESIGN.md §2).
     pub centred: bool,
+    /// "Export figure…": which figure, in which format, into which folder.
+    pub figure: FigureChoice,
+    pub figure_format: Format,
+    pub figure_folder: PathBuf,
 }
 
 impl Default for Settings {
@@ -65,6 +90,9 @@ impl Default for Settings {
             trim_start_s: 20.0,
             trim_end_s: 2.0,
             centred: true,
+            figure: FigureChoice::MatchingView,
+            figure_format: Format::Pdf,
+            figure_folder: PathBuf::from("figures"),
         }
     }
 }

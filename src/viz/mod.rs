@@ -1,7 +1,11 @@
-//! Everything drawn: the model palette, the Rerun stream and its blueprint.
+//! Everything drawn: the model palette, the Rerun stream and its blueprint,
+//! the paper figures.
 //! Numbers come from the fitting core and `eval`; nothing here fits.
 
 pub mod palette;
+
+#[cfg(feature = "figures")]
+pub mod figures;
 
 #[cfg(feature = "rerun")]
 pub mod blueprint;

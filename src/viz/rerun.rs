@@ -352,22 +352,6 @@ pub fn log_errors_table(
     Ok(())
 }
 
-/// The four mappings of each subject, fitted to all its recordings combined.
-pub fn subject_mappings(
-    study: &Study,
-    stats: &eval::StudyStats,
-    allow_reflection: bool,
-) -> Result<Vec<[Mapping; 4]>, ValidationError> {
-    (0..study.subjects.len())
-        .into_par_iter()
-        .map(|s| {
-            eval::tests::four_models(|model| {
-                eval::tests::fit_subject(study, stats, s, model, allow_reflection)
-            })
-        })
-        .collect()
-}
-
 /// Logs a whole study to `rec`: every subject's warps, the recordings (all,
 /// or one subject's) with each subject's own four mappings, and the
 /// validation table; `progress` counts recordings. The blueprint is the
@@ -383,7 +367,7 @@ pub fn log_study(
         .map_err(|e| LogError::Option(format!("--segment-s: {e}")))?;
     let selected = selected_subjects(study, options)?;
     let stats = eval::StudyStats::new(study, segment_samples)?;
-    let mappings = subject_mappings(study, &stats, options.allow_reflection)?;
+    let mappings = eval::tests::subject_mappings(study, &stats, options.allow_reflection)?;
     let grid = Grid::regular(&GridSpec::default())?;
 
     log_view_flip(rec)?;

@@ -261,3 +261,28 @@ fn subtracting_a_recording_equals_fitting_the_rest() {
         }
     }
 }
+
+proptest! {
+    /// The path Figs. 5–8 draw is the one the error measures: its median
+    /// distance to the robot is the centred median error, its centre is the
+    /// robot's, and uncentred it is the mapping applied.
+    #[test]
+    fn the_drawn_mapped_path_is_the_measured_one(
+        mapping in similarity(),
+        human in points(1, 120),
+        robot_shift in point(),
+    ) {
+        use warpbench::eval::metric;
+        let robot: Vec<Point> = human.iter().map(|&h| Point::new(0.8 * h.y, 0.7 * h.x) + robot_shift.coords).collect();
+        let pairs = Pairs::contiguous(human.clone(), robot.clone()).unwrap();
+        let mapping = Mapping::Similarity(mapping);
+        let drawn = metric::mapped_path(&mapping, pairs.as_ref(), true);
+        let mut distances: Vec<f64> = drawn.iter().zip(&robot).map(|(d, r)| (d - r).norm()).collect();
+        let expected = metric::centred_median_error(&mapping, pairs.as_ref(), &mut metric::Scratch::default());
+        prop_assert!((metric::median_by_selection(&mut distances) - expected).abs() < TOL);
+        let centre = |p: &[Point]| p.iter().fold(nalgebra::Vector2::zeros(), |a, q| a + q.coords) / p.len() as f64;
+        prop_assert!((centre(&drawn) - centre(&robot)).norm() < TOL);
+        let raw = metric::mapped_path(&mapping, pairs.as_ref(), false);
+        prop_assert_eq!(raw, mapping.apply_all(&human));
+    }
+}

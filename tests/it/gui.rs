@@ -39,6 +39,8 @@ struct Bench {
     refit: Option<Refit>,
     validation: Option<Arc<Validation>>,
     refits: usize,
+    /// The other actions the panel asked for, in order.
+    requested: Vec<PanelAction>,
 }
 
 impl Bench {
@@ -53,6 +55,7 @@ impl Bench {
             refit: None,
             validation: None,
             refits: 0,
+            requested: Vec::new(),
         };
         bench.refit();
         bench
@@ -73,15 +76,21 @@ impl Bench {
             ..Default::default()
         };
         let actions = self.panel.ui(ui, &view);
-        if actions.contains(&PanelAction::Refit) {
-            self.refit();
+        for action in actions {
+            match action {
+                PanelAction::Refit => self.refit(),
+                other => self.requested.push(other),
+            }
         }
     }
 }
 
+/// Tall enough for the whole panel (clicks land on what is on screen).
+const PANEL_SIZE: [f32; 2] = [420.0, 1600.0];
+
 fn harness() -> Harness<'static, Bench> {
     Harness::builder()
-        .with_size([420.0, 1400.0])
+        .with_size(PANEL_SIZE)
         .build_ui_state(|ui, bench: &mut Bench| bench.ui(ui), Bench::new())
 }
 
@@ -214,12 +223,69 @@ fn centring_off_reports_the_uncentred_error() {
     }
 }
 
+/// "Export figure…" asks for the figure matching the view (Figs. 5–8 of the
+/// chosen split) or the one chosen, and the app's export of it (the same
+/// library call, on the refit's study and selection) writes that figure,
+/// named after the recording, into the folder.
+#[test]
+fn export_figure_writes_the_figure_matching_the_view() {
+    use warpbench::viz::figures::{self, FigureName, FigureOptions, Format};
+    let mut harness = harness();
+    harness.run();
+    harness
+        .get_by_label_contains("Test 2: trained on the first half of a recording")
+        .click();
+    harness.run();
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("exports");
+    harness.state_mut().panel.figure_folder_text = folder.display().to_string();
+    harness
+        .get_by_role_and_label(accesskit::Role::Button, "SVG")
+        .click();
+    harness.run();
+    harness
+        .get_by_role_and_label(accesskit::Role::Button, "Export figure…")
+        .click();
+    harness.run();
+    let state = harness.state();
+    assert_eq!(
+        state.requested,
+        vec![PanelAction::ExportFigure {
+            figure: FigureName::Fig6,
+            format: Format::Svg,
+            folder: folder.clone(),
+        }]
+    );
+    let refit = state.refit.as_ref().unwrap();
+    let options = FigureOptions {
+        subject: Some(refit.request.subject.clone()),
+        recording: Some(refit.request.recording.clone()),
+        segment_s: refit.request.segment_s,
+        ..FigureOptions::default()
+    };
+    let (path, bytes) = figures::export_to_folder(
+        &state.study,
+        options,
+        FigureName::Fig6,
+        Format::Svg,
+        &folder,
+    )
+    .unwrap();
+    assert_eq!(
+        path,
+        folder.join(format!("fig6-{}.svg", refit.request.recording))
+    );
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(svg.len(), bytes);
+    assert_eq!(svg.matches("class=\"panel\"").count(), 4);
+}
+
 /// A rendered snapshot of the panel (wgpu on software Vulkan): the numbers,
 /// the Fig. 4 bars and the ANOVA table are drawn.
 #[test]
 fn panel_snapshot() {
     let mut harness = Harness::builder()
-        .with_size([420.0, 1400.0])
+        .with_size(PANEL_SIZE)
         .wgpu()
         .build_ui_state(|ui, bench: &mut Bench| bench.ui(ui), Bench::new());
     harness.run();

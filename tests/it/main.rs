@@ -2,6 +2,8 @@
 //! under `tests/` would link its own copy of everything).
 
 mod cli_fit;
+#[cfg(feature = "figures")]
+mod figures;
 mod fit_degenerate;
 mod fit_properties;
 mod fit_reference;

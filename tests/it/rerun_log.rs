@@ -127,7 +127,7 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
 
     // The subject's own mappings, as the core fits them.
     let stats = eval::StudyStats::new(&study, 60).unwrap();
-    let mappings = rr::subject_mappings(&study, &stats, false).unwrap();
+    let mappings = eval::tests::subject_mappings(&study, &stats, false).unwrap();
     let subject = &study.subjects[1];
     let recording = &subject.recordings[3];
     let pairs = recording.prepared.pairs.as_ref();

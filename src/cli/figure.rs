@@ -1,0 +1,150 @@
+//! `warpbench figure`: paper figures as SVG, PDF and PNG.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use rayon::prelude::*;
+
+use super::{StudyArgs, parse_model};
+use crate::fit::{self, Model};
+use crate::io::atomic::write_atomic;
+use crate::study::{Study, progress_bar};
+use crate::viz::figures::{self, FigureData, FigureName, FigureOptions, Format, export};
+
+#[derive(Debug, Args)]
+pub struct FigureArgs {
+    #[command(flatten)]
+    pub study: StudyArgs,
+    /// table1, fig1, fig3, fig4, fig5 … fig8, fig9, fig10, fig11, or all.
+    #[arg(long, value_name = "NAME")]
+    pub figure: String,
+    /// FILE.svg, FILE.pdf or FILE.png; or a folder (DIR/) for the figure in
+    /// all three formats (with --figure all: every figure, NAME.svg|pdf|png).
+    #[arg(long, value_name = "FILE|DIR/")]
+    pub out: PathBuf,
+    /// Subject of Table I and Figs. 1, 5–8 (default: 06 as in the paper, else the first).
+    #[arg(long, value_name = "ID")]
+    pub subject: Option<String>,
+    /// Recording (file stem) of Figs. 5–8 (default: the subject's first of motion 3).
+    #[arg(long, value_name = "NAME")]
+    pub recording: Option<String>,
+    /// Figs. 5–8: only this model's panel (default: all four).
+    #[arg(long, value_parser = parse_model, value_name = "MODEL",
+          help = "traditional | similarity | affine | variable_similarity")]
+    pub model: Option<Model>,
+    /// Variable-similarity segment length, seconds.
+    #[arg(long, default_value_t = fit::DEFAULT_SEGMENT_S, value_name = "S")]
+    pub segment_s: f64,
+    /// Figure width, inches: 3.5 (one IEEE column) or 7.16 (two); default per
+    /// figure (Table I two columns, the others one).
+    #[arg(long, value_name = "IN")]
+    pub width_in: Option<f64>,
+    /// PNG resolution, dots per inch.
+    #[arg(long, default_value_t = export::DEFAULT_DPI, value_name = "DPI")]
+    pub dpi: f64,
+}
+
+/// One file to write.
+struct Output {
+    figure: FigureName,
+    format: Format,
+    path: PathBuf,
+}
+
+/// The files `--figure` and `--out` ask for.
+fn outputs(figures: &[FigureName], out: &Path, all: bool) -> Result<Vec<Output>> {
+    let is_dir = out.is_dir() || out.as_os_str().to_string_lossy().ends_with('/');
+    if !is_dir {
+        if all {
+            bail!(
+                "--figure all writes many files: --out must be a folder (e.g. {}/)",
+                out.display()
+            );
+        }
+        let format = Format::of_path(out)?;
+        return Ok(figures
+            .iter()
+            .map(|&figure| Output {
+                figure,
+                format,
+                path: out.to_path_buf(),
+            })
+            .collect());
+    }
+    Ok(figures
+        .iter()
+        .flat_map(|&figure| {
+            Format::ALL.into_iter().map(move |format| Output {
+                figure,
+                format,
+                path: out.join(format!("{}.{}", figure.name(), format.extension())),
+            })
+        })
+        .collect())
+}
+
+/// Draws `figures` of `study` and encodes every output, in memory.
+fn render(
+    study: &Study,
+    options: FigureOptions,
+    outputs: &[Output],
+    dpi: f64,
+) -> Result<Vec<Vec<u8>>> {
+    let data = FigureData::new(study, options)?;
+    let mut drawn = std::collections::BTreeMap::new();
+    let progress = progress_bar(outputs.len(), "figures");
+    for output in outputs {
+        if let std::collections::btree_map::Entry::Vacant(entry) = drawn.entry(output.figure) {
+            let figure = figures::draw(output.figure, &data).context(output.figure.label())?;
+            entry.insert(figure.svg);
+        }
+    }
+    let bytes = outputs
+        .par_iter()
+        .map(|output| {
+            let svg = &drawn[&output.figure];
+            let bytes = figures::encode(svg, output.format, dpi)
+                .with_context(|| format!("{}: {}", output.path.display(), output.figure.label()));
+            progress.inc(1);
+            bytes
+        })
+        .collect::<Result<Vec<_>>>()?;
+    progress.finish_and_clear();
+    Ok(bytes)
+}
+
+/// `warpbench figure`: renders everything first, then writes each file
+/// atomically and prints its path.
+pub fn figure_command(args: &FigureArgs) -> Result<()> {
+    let all = args.figure.eq_ignore_ascii_case("all");
+    let figures: Vec<FigureName> = if all {
+        FigureName::ALL.to_vec()
+    } else {
+        vec![FigureName::parse(&args.figure)?]
+    };
+    if !export::DPI_RANGE.contains(&args.dpi) {
+        return Err(figures::FigureError::Dpi(args.dpi).into());
+    }
+    let outputs = outputs(&figures, &args.out, all)?;
+    let study = super::load_study(&args.study)?.study;
+    let options = FigureOptions {
+        subject: args.subject.clone(),
+        recording: args.recording.clone(),
+        model: args.model,
+        segment_s: args.segment_s,
+        width_in: args.width_in,
+    };
+    let bytes = render(&study, options, &outputs, args.dpi)?;
+    if let Some(dir) = outputs.first().and_then(|o| o.path.parent())
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+    }
+    for (output, bytes) in outputs.iter().zip(bytes) {
+        write_atomic(&output.path, &bytes)
+            .with_context(|| format!("{}: cannot write", output.path.display()))?;
+        println!("{}", output.path.display());
+    }
+    Ok(())
+}

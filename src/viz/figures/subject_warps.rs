@@ -1,0 +1,34 @@
+//! Figs. 9–11: every subject's similarity, affine or variable-similarity
+//! mapping as a warp of the workspace grid, small multiples (3 × 3 for the
+//! paper's nine subjects) at one shared scale, so the subjects compare.
+
+use super::panels::{self, MAP_MARGINS};
+use super::svg::Svg;
+use super::{FigureData, FigureError, figure_grid};
+use crate::fit::Model;
+
+pub fn draw(data: &FigureData<'_>, model: Model, width_pt: f64) -> Result<Svg, FigureError> {
+    let grid = figure_grid(data.study)?;
+    let index = Model::ALL.iter().position(|&m| m == model).unwrap_or(0);
+    let mappings: Vec<_> = data
+        .subject_mappings()?
+        .iter()
+        .map(|four| &four[index])
+        .collect();
+    let count = mappings.len();
+    let (x, y) =
+        panels::warp_bounds(&grid, mappings.iter().copied()).ok_or(FigureError::EmptyStudy)?;
+    let cols = (count as f64).sqrt().ceil() as usize;
+    let (layout, height_pt) = panels::map_grid(width_pt, count, cols, x, y, &MAP_MARGINS);
+    let mut svg = Svg::new(width_pt, height_pt);
+    for (i, (subject, mapping)) in data.study.subjects.iter().zip(mappings).enumerate() {
+        let (axes, labels) = panels::map_panel_axes(&layout, i, count, x, y);
+        svg.group(&panels::panel_attrs(&subject.id), |svg| {
+            panels::warp_panel(svg, &axes, &grid, mapping);
+            axes.draw_frame(svg, &labels, (4, 4));
+            panels::panel_title(svg, &axes.area, &format!("Subject {}", subject.id));
+        });
+    }
+    panels::map_axis_labels(&mut svg, &layout, count, "m");
+    Ok(svg)
+}
