@@ -217,6 +217,14 @@ fn every_figure_is_byte_identical_when_drawn_again_and_parses_as_svg() {
         );
         assert!((first.width_in - figure.default_width_in()).abs() < 1e-9);
     }
+    let svg = figures::draw(FigureName::Fig4, &data).unwrap().svg;
+    for format in [Format::Pdf, Format::Png] {
+        assert_eq!(
+            encode(&svg, format, 300.0).unwrap(),
+            encode(&svg, format, 300.0).unwrap(),
+            "{format:?}"
+        );
+    }
 }
 
 #[test]
