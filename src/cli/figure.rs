@@ -134,6 +134,7 @@ pub fn figure_command(args: &FigureArgs) -> Result<()> {
         model: args.model,
         segment_s: args.segment_s,
         width_in: args.width_in,
+        centred: true,
     };
     let bytes = render(&study, options, &outputs, args.dpi)?;
     if let Some(dir) = outputs.first().and_then(|o| o.path.parent())

@@ -149,6 +149,17 @@ impl Model {
         Model::VariableSimilarity,
     ];
 
+    /// The position in [`Model::ALL`] (the paper's order): the index of
+    /// this model in every `[_; 4]` of per-model values.
+    pub fn index(self) -> usize {
+        match self {
+            Model::Traditional => 0,
+            Model::Similarity => 1,
+            Model::Affine => 2,
+            Model::VariableSimilarity => 3,
+        }
+    }
+
     /// The name used on the command line and in JSON.
     pub fn name(self) -> &'static str {
         match self {
@@ -433,5 +444,17 @@ impl Mapping {
             return Err(MappingJsonError::NonFinite(bad.name));
         }
         Ok(mapping)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Model;
+
+    #[test]
+    fn a_models_index_is_its_place_in_all() {
+        for (i, model) in Model::ALL.into_iter().enumerate() {
+            assert_eq!(model.index(), i, "{model:?}");
+        }
     }
 }

@@ -367,6 +367,7 @@ impl WorkbenchApp {
             model: None,
             segment_s: request.segment_s,
             width_in: None,
+            centred: request.centred,
         };
         self.notice = Some(format!("exporting {} …", figure.label()));
         self.in_background(move || {

@@ -333,7 +333,7 @@ fn numbers_ui(ui: &mut egui::Ui, settings: &Settings, view: &PanelView<'_>) {
         return;
     };
     let test = refit.request.test;
-    let m = model_index(settings.model);
+    let m = settings.model.index();
     ui.strong(format!(
         "Recording {}: error {} mm ({}, test {})",
         refit.request.recording,
@@ -411,10 +411,6 @@ fn numbers_ui(ui: &mut egui::Ui, settings: &Settings, view: &PanelView<'_>) {
         });
         ui.label(RichText::new(crate::eval::test_sentence(report)).small());
     }
-}
-
-fn model_index(model: Model) -> usize {
-    Model::ALL.iter().position(|&m| m == model).unwrap_or(0)
 }
 
 /// Grouped bars (test × model) with standard-error whiskers.

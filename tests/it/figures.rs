@@ -118,46 +118,58 @@ fn figs_5_to_8_draw_raw_mapped_and_robot_paths_per_model() {
     assert_eq!(one[0].0, "affine");
 }
 
-/// The panel titles of Figs. 5–8 carry the error the GUI shows: the centred
-/// median error of the test's mapping on the test's validation pairs.
+/// The panels of Figs. 5–8 carry the error the GUI shows: the (centred, or
+/// with centring off uncentred) median error of the test's mapping on the
+/// test's validation pairs.
 #[test]
 fn figs_5_to_8_errors_are_the_tests_errors() {
     use warpbench::eval::{metric, tests};
-    let data = FigureData::new(study(), FigureOptions::default()).unwrap();
-    let svg = figures::draw(FigureName::Fig7, &data).unwrap().svg;
-    let doc = roxmltree::Document::parse(&svg).unwrap();
-    let drawn: BTreeMap<String, f64> = doc
-        .descendants()
-        .filter(|n| n.attribute("class") == Some("panel"))
-        .map(|n| {
-            (
-                n.attribute("data-panel").unwrap().to_owned(),
-                n.attribute("data-error-m").unwrap().parse().unwrap(),
+    for centred in [true, false] {
+        let options = FigureOptions {
+            centred,
+            ..FigureOptions::default()
+        };
+        let data = FigureData::new(study(), options).unwrap();
+        let svg = figures::draw(FigureName::Fig7, &data).unwrap().svg;
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let drawn: BTreeMap<String, f64> = doc
+            .descendants()
+            .filter(|n| n.attribute("class") == Some("panel"))
+            .map(|n| {
+                (
+                    n.attribute("data-panel").unwrap().to_owned(),
+                    n.attribute("data-error-m").unwrap().parse().unwrap(),
+                )
+            })
+            .collect();
+        let recording = data.chosen_recording();
+        // The default recording is the paper's: motion 3 of subject 06, else the first subject's.
+        assert_eq!(recording.meta.motion, "3");
+        assert_eq!(recording.meta.subject, study().subjects[0].id);
+        let mut scratch = metric::Scratch::default();
+        for model in Model::ALL {
+            let test = tests::Test::OtherRecordings;
+            let mapping = tests::fit_unit(
+                study(),
+                &data.stats,
+                test,
+                (0, data.recording),
+                model,
+                false,
             )
-        })
-        .collect();
-    let recording = data.chosen_recording();
-    // The default recording is the paper's: motion 3 of subject 06, else the first subject's.
-    assert_eq!(recording.meta.motion, "3");
-    assert_eq!(recording.meta.subject, study().subjects[0].id);
-    let mut scratch = metric::Scratch::default();
-    for model in Model::ALL {
-        let test = tests::Test::OtherRecordings;
-        let mapping = tests::fit_unit(
-            study(),
-            &data.stats,
-            test,
-            (0, data.recording),
-            model,
-            false,
-        )
-        .unwrap();
-        let expected = metric::centred_median_error(
-            &mapping,
-            tests::validation_pairs(test, recording),
-            &mut scratch,
-        );
-        assert_eq!(drawn[model.name()], expected, "{model:?}");
+            .unwrap();
+            let pairs = tests::validation_pairs(test, recording);
+            let expected = if centred {
+                metric::centred_median_error(&mapping, pairs, &mut scratch)
+            } else {
+                metric::uncentred_median_error(&mapping, pairs, &mut scratch)
+            };
+            assert_eq!(
+                drawn[model.name()],
+                expected,
+                "{model:?}, centred {centred}"
+            );
+        }
     }
 }
 

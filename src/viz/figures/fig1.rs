@@ -61,10 +61,7 @@ fn head(tip: PagePoint, (ux, uy): (f64, f64)) -> Vec<PagePoint> {
 }
 
 pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
-    let mapping = data.subject_mappings()?[data.subject][Model::ALL
-        .iter()
-        .position(|&m| m == Model::VariableSimilarity)
-        .unwrap_or(3)];
+    let mapping = data.subject_mappings()?[data.subject][Model::VariableSimilarity.index()];
     let Mapping::VariableSimilarity(variable) = mapping else {
         return Err(FigureError::Render(
             "the subject's variable similarity is missing".to_owned(),

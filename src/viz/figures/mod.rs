@@ -249,6 +249,10 @@ pub struct FigureOptions {
     pub segment_s: f64,
     /// Default: [`FigureName::default_width_in`].
     pub width_in: Option<f64>,
+    /// Centre before measuring (DESIGN.md §2; the paper's metric). Off only
+    /// for a GUI export with "centring off", so the figure shows the
+    /// numbers the window shows.
+    pub centred: bool,
 }
 
 impl Default for FigureOptions {
@@ -259,6 +263,7 @@ impl Default for FigureOptions {
             model: None,
             segment_s: fit::DEFAULT_SEGMENT_S,
             width_in: None,
+            centred: true,
         }
     }
 }
@@ -421,6 +426,7 @@ impl<'a> FigureData<'a> {
         }
         let options = ValidateOptions {
             segment_s: self.options.segment_s,
+            centred: self.options.centred,
             ..ValidateOptions::default()
         };
         let (validation, _) = eval::validate(self.study, None, &options)?;

@@ -9,11 +9,10 @@ use crate::fit::Model;
 
 pub fn draw(data: &FigureData<'_>, model: Model, width_pt: f64) -> Result<Svg, FigureError> {
     let grid = figure_grid(data.study)?;
-    let index = Model::ALL.iter().position(|&m| m == model).unwrap_or(0);
     let mappings: Vec<_> = data
         .subject_mappings()?
         .iter()
-        .map(|four| &four[index])
+        .map(|four| &four[model.index()])
         .collect();
     let count = mappings.len();
     let (x, y) =

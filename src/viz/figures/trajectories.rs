@@ -4,8 +4,8 @@
 //! `--model`'s). Each mapping is the one the test validates on this
 //! recording ([`crate::eval::tests::fit_unit`]), drawn on the test's
 //! validation pairs and centred on the robot's path as the error measures it
-//! ([`crate::eval::metric::mapped_path`]); the panel title gives that error,
-//! the number the GUI shows.
+//! ([`crate::eval::metric::mapped_path`]; uncentred with centring off); each
+//! panel gives that error, the number the GUI shows.
 
 use super::axes::{self, TICK_PT};
 use super::panels::{self, DATA_WIDTH_PT, HUMAN_RAW_INK, MAP_MARGINS, Mark, ROBOT_INK};
@@ -50,8 +50,13 @@ pub fn draw(data: &FigureData<'_>, test: Test, width_pt: f64) -> Result<Svg, Fig
             model,
             false,
         )?;
-        let error_m = metric::centred_median_error(&mapping, pairs, &mut scratch);
-        panels_data.push((model, metric::mapped_path(&mapping, pairs, true), error_m));
+        let centred = data.options.centred;
+        let error_m = metric::median_error(&mapping, pairs, centred, &mut scratch);
+        panels_data.push((
+            model,
+            metric::mapped_path(&mapping, pairs, centred),
+            error_m,
+        ));
     }
     let everything = pairs
         .robot_m
@@ -72,7 +77,15 @@ pub fn draw(data: &FigureData<'_>, test: Test, width_pt: f64) -> Result<Svg, Fig
     let entries = [
         (Mark::Line(robot_stroke), "robot".to_owned()),
         (Mark::Line(human_stroke), "human, raw".to_owned()),
-        (mapped_mark, "human, mapped and centred".to_owned()),
+        (
+            mapped_mark,
+            if data.options.centred {
+                "human, mapped and centred"
+            } else {
+                "human, mapped"
+            }
+            .to_owned(),
+        ),
     ];
     let margins = panels::Margins {
         bottom: MAP_MARGINS.bottom + panels::legend_height_pt(&entries, width_pt - 8.0) + 2.0,
