@@ -138,23 +138,12 @@ impl FigureName {
         }
     }
 
-    /// `fig` for `name`, or an error listing the valid names.
+    /// The figure called `name` (any case), or an error listing the valid names.
     pub fn parse(name: &str) -> Result<Self, FigureError> {
         Self::ALL
             .into_iter()
             .find(|f| f.name().eq_ignore_ascii_case(name))
             .ok_or_else(|| FigureError::UnknownFigure(name.to_owned()))
-    }
-
-    /// The test of Figs. 5–8.
-    pub fn test(self) -> Option<Test> {
-        match self {
-            FigureName::Fig5 => Some(Test::SameRecording),
-            FigureName::Fig6 => Some(Test::SplitRecording),
-            FigureName::Fig7 => Some(Test::OtherRecordings),
-            FigureName::Fig8 => Some(Test::OtherSubjects),
-            _ => None,
-        }
     }
 
     /// Fig. 5–8 of `test`.
@@ -164,26 +153,6 @@ impl FigureName {
             Test::SplitRecording => FigureName::Fig6,
             Test::OtherRecordings => FigureName::Fig7,
             Test::OtherSubjects => FigureName::Fig8,
-        }
-    }
-
-    /// The model of Figs. 9–11.
-    pub fn warp_model(self) -> Option<Model> {
-        match self {
-            FigureName::Fig9 => Some(Model::Similarity),
-            FigureName::Fig10 => Some(Model::Affine),
-            FigureName::Fig11 => Some(Model::VariableSimilarity),
-            _ => None,
-        }
-    }
-
-    /// Fig. 9–11 of `model` (the traditional mapping has none: it is in Table I).
-    pub fn of_warp_model(model: Model) -> Option<Self> {
-        match model {
-            Model::Similarity => Some(FigureName::Fig9),
-            Model::Affine => Some(FigureName::Fig10),
-            Model::VariableSimilarity => Some(FigureName::Fig11),
-            Model::Traditional => None,
         }
     }
 
@@ -449,14 +418,13 @@ pub fn draw(figure: FigureName, data: &FigureData<'_>) -> Result<Figure, FigureE
         FigureName::Fig1 => fig1::draw(data, width_pt)?,
         FigureName::Fig3 => fig3::draw(data, width_pt)?,
         FigureName::Fig4 => fig4::draw(data, width_pt)?,
-        FigureName::Fig5 | FigureName::Fig6 | FigureName::Fig7 | FigureName::Fig8 => {
-            let test = figure.test().unwrap_or(Test::SameRecording);
-            trajectories::draw(data, test, width_pt)?
-        }
-        FigureName::Fig9 | FigureName::Fig10 | FigureName::Fig11 => {
-            let model = figure.warp_model().unwrap_or(Model::VariableSimilarity);
-            subject_warps::draw(data, model, width_pt)?
-        }
+        FigureName::Fig5 => trajectories::draw(data, Test::SameRecording, width_pt)?,
+        FigureName::Fig6 => trajectories::draw(data, Test::SplitRecording, width_pt)?,
+        FigureName::Fig7 => trajectories::draw(data, Test::OtherRecordings, width_pt)?,
+        FigureName::Fig8 => trajectories::draw(data, Test::OtherSubjects, width_pt)?,
+        FigureName::Fig9 => subject_warps::draw(data, Model::Similarity, width_pt)?,
+        FigureName::Fig10 => subject_warps::draw(data, Model::Affine, width_pt)?,
+        FigureName::Fig11 => subject_warps::draw(data, Model::VariableSimilarity, width_pt)?,
     };
     let (width_in, height_in) = (
         drawing.width_pt() / svg::PT_PER_IN,
