@@ -296,6 +296,32 @@ fn unknown_subjects_recordings_and_figures_name_the_valid_ones() {
     assert!(error.ends_with("fig11, all"), "{error}");
 }
 
+/// `--recording` alone picks that recording and its subject; the file stem
+/// names the selection.
+#[test]
+fn a_recording_picks_its_subject() {
+    let recording = &study().subjects[2].recordings[5];
+    let data = FigureData::new(
+        study(),
+        FigureOptions {
+            recording: Some(recording.name.clone()),
+            ..FigureOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(data.subject, 2);
+    assert_eq!(data.chosen_recording().name, recording.name);
+    assert_eq!(
+        figures::file_stem(FigureName::Fig6, &data),
+        format!("fig6-{}", recording.name)
+    );
+    assert_eq!(
+        figures::file_stem(FigureName::Table1, &data),
+        format!("table1-subject{}", study().subjects[2].id)
+    );
+    assert_eq!(figures::file_stem(FigureName::Fig4, &data), "fig4");
+}
+
 #[test]
 fn pdf_is_one_vector_page_of_the_figure_size_with_embedded_text() {
     let data = FigureData::new(study(), FigureOptions::default()).unwrap();
@@ -501,6 +527,29 @@ fn figure_all_writes_every_figure_in_three_formats() {
             .unwrap()
             .starts_with(b"%PDF-")
     );
+}
+
+#[test]
+fn one_figure_into_a_folder_comes_in_three_formats() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = format!("{}/", dir.path().display());
+    let out = warpbench([
+        "figure",
+        "--figure",
+        "fig3",
+        "--out",
+        &out_dir,
+        "--width-in",
+        "7.16",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for ext in ["svg", "pdf", "png"] {
+        assert!(dir.path().join(format!("fig3.{ext}")).is_file(), "{ext}");
+    }
+    let svg = std::fs::read_to_string(dir.path().join("fig3.svg")).unwrap();
+    assert!(svg.contains("width=\"7.16in\""));
+    // The eight motions, one panel each.
+    assert_eq!(panels(&svg).len(), 8);
 }
 
 #[test]
