@@ -1,5 +1,7 @@
 //! `warpbench figure`: paper figures as SVG, PDF and PNG.
 
+use std::collections::BTreeMap;
+use std::collections::btree_map::Entry;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
@@ -84,38 +86,65 @@ fn outputs(figures: &[FigureName], out: &Path, all: bool) -> Result<Vec<Output>>
         .collect())
 }
 
-/// Draws `figures` of `study` and encodes every output, in memory.
+/// What `render` made: every output's bytes, or why its figure could not be drawn.
+struct Rendered {
+    bytes: Vec<Option<Vec<u8>>>,
+    /// Figures the study cannot give (with `--figure all`), and why.
+    failed: Vec<(FigureName, String)>,
+}
+
+/// Draws the figures of `outputs` and encodes every output, in memory. A
+/// figure that cannot be drawn is an error — except with `keep_going`
+/// (`--figure all`), where it is left out and reported.
 fn render(
     study: &Study,
     options: FigureOptions,
     outputs: &[Output],
     dpi: f64,
-) -> Result<Vec<Vec<u8>>> {
+    keep_going: bool,
+) -> Result<Rendered> {
     let data = FigureData::new(study, options)?;
-    let mut drawn = std::collections::BTreeMap::new();
-    let progress = progress_bar(outputs.len(), "figures");
+    let mut drawn = BTreeMap::new();
+    let mut failed = Vec::new();
     for output in outputs {
-        if let std::collections::btree_map::Entry::Vacant(entry) = drawn.entry(output.figure) {
-            let figure = figures::draw(output.figure, &data).context(output.figure.label())?;
-            entry.insert(figure.svg);
+        if let Entry::Vacant(entry) = drawn.entry(output.figure) {
+            match figures::draw(output.figure, &data) {
+                Ok(figure) => {
+                    entry.insert(Some(figure.svg));
+                }
+                Err(error) if keep_going => {
+                    failed.push((output.figure, error.to_string()));
+                    entry.insert(None);
+                }
+                Err(error) => return Err(error).context(output.figure.label()),
+            }
         }
     }
+    let progress = progress_bar(outputs.len(), "figures");
     let bytes = outputs
         .par_iter()
         .map(|output| {
-            let svg = &drawn[&output.figure];
-            let bytes = figures::encode(svg, output.format, dpi)
-                .with_context(|| format!("{}: {}", output.path.display(), output.figure.label()));
+            let bytes = drawn
+                .get(&output.figure)
+                .and_then(Option::as_ref)
+                .map(|svg| {
+                    figures::encode(svg, output.format, dpi).with_context(|| {
+                        format!("{}: {}", output.path.display(), output.figure.label())
+                    })
+                })
+                .transpose();
             progress.inc(1);
             bytes
         })
         .collect::<Result<Vec<_>>>()?;
     progress.finish_and_clear();
-    Ok(bytes)
+    Ok(Rendered { bytes, failed })
 }
 
 /// `warpbench figure`: renders everything first, then writes each file
-/// atomically and prints its path.
+/// atomically and prints its path. With `--figure all`, figures the study
+/// cannot give (Fig. 4 and 8 need two subjects) are reported on stderr and
+/// the exit status is non-zero, after the others are written.
 pub fn figure_command(args: &FigureArgs) -> Result<()> {
     let all = args.figure.eq_ignore_ascii_case("all");
     let figures: Vec<FigureName> = if all {
@@ -136,16 +165,31 @@ pub fn figure_command(args: &FigureArgs) -> Result<()> {
         width_in: args.width_in,
         centred: true,
     };
-    let bytes = render(&study, options, &outputs, args.dpi)?;
+    let rendered = render(&study, options, &outputs, args.dpi, all)?;
     if let Some(dir) = outputs.first().and_then(|o| o.path.parent())
         && !dir.as_os_str().is_empty()
     {
         std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
     }
-    for (output, bytes) in outputs.iter().zip(bytes) {
-        write_atomic(&output.path, &bytes)
-            .with_context(|| format!("{}: cannot write", output.path.display()))?;
-        println!("{}", output.path.display());
+    for (output, bytes) in outputs.iter().zip(rendered.bytes) {
+        if let Some(bytes) = bytes {
+            write_atomic(&output.path, &bytes)
+                .with_context(|| format!("{}: cannot write", output.path.display()))?;
+            println!("{}", output.path.display());
+        }
+    }
+    if !rendered.failed.is_empty() {
+        let reasons: Vec<String> = rendered
+            .failed
+            .iter()
+            .map(|(figure, why)| format!("{} ({}): {why}", figure.label(), figure.name()))
+            .collect();
+        bail!(
+            "{} of {} figures could not be drawn from this study (the others were written):\n  {}",
+            reasons.len(),
+            figures.len(),
+            reasons.join("\n  ")
+        );
     }
     Ok(())
 }

@@ -552,6 +552,52 @@ fn one_figure_into_a_folder_comes_in_three_formats() {
     assert_eq!(panels(&svg).len(), 8);
 }
 
+/// A one-subject study has no Fig. 4 (no ANOVA) and no Fig. 8 (test 4 has
+/// no other subjects to train on): `--figure all` writes the other nine,
+/// says why those two are missing, and exits non-zero.
+#[test]
+fn figure_all_on_a_one_subject_study_writes_what_it_can() {
+    let dir = tempfile::tempdir().unwrap();
+    let study_dir = dir.path().join("study");
+    let out = warpbench([
+        "simulate",
+        "--out",
+        arg(&study_dir),
+        "--subjects",
+        "1",
+        "--only",
+        "s01_m1_v1",
+        "s01_m3_v1",
+        "--no-joint-states",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out_dir = dir.path().join("figs");
+    let out = warpbench([
+        "figure",
+        "--figure",
+        "all",
+        "--study",
+        arg(&study_dir),
+        "--out",
+        &format!("{}/", out_dir.display()),
+    ]);
+    assert!(!out.status.success());
+    let message = stderr(&out);
+    assert!(
+        message.contains("2 of 11 figures could not be drawn"),
+        "{message}"
+    );
+    assert!(
+        message.contains("Fig. 4 (fig4): the study has 1 subject"),
+        "{message}"
+    );
+    assert!(message.contains("Fig. 8 (fig8): test 4"), "{message}");
+    let written = std::fs::read_dir(&out_dir).unwrap().count();
+    assert_eq!(written, 9 * 3);
+    assert!(!out_dir.join("fig4.svg").exists() && !out_dir.join("fig8.png").exists());
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 27);
+}
+
 #[test]
 fn figure_refuses_bad_names_outputs_and_subjects_writing_nothing() {
     let dir = tempfile::tempdir().unwrap();

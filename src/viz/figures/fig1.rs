@@ -72,7 +72,8 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
         .recordings
         .iter()
         .flat_map(|r| r.prepared.pairs.human_m.iter().copied());
-    let (x, y) = axes::bounds(human).ok_or(FigureError::EmptyStudy)?;
+    let (x, y) =
+        axes::bounds(human).ok_or(FigureError::NothingToDraw("the subject's hand positions"))?;
     let (x, y) = (
         Range::new(x.min - MARGIN_M, x.max + MARGIN_M),
         Range::new(y.min - MARGIN_M, y.max + MARGIN_M),
@@ -104,7 +105,8 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
         let length = dx.hypot(dy).max(1e-9);
         heads.push(head(tip, (dx / length, dy / length)));
     }
-    let error_deg = Range::of(errors_deg).ok_or(FigureError::EmptyStudy)?;
+    let error_deg =
+        Range::of(errors_deg).ok_or(FigureError::NothingToDraw("the directional errors"))?;
     let mut attrs = panels::panel_attrs("directional-error");
     attrs.push(("data-subject", subject.id.clone()));
     attrs.push(("data-error-min-deg", format!("{:.2}", error_deg.min)));

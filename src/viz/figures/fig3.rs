@@ -103,7 +103,7 @@ fn start_marks(svg: &mut Svg, axes: &Axes, points_m: &[Point]) {
 pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
     let paths = paths(data);
     let (x, y) = axes::bounds(paths.iter().flat_map(|p| p.points_m.iter().copied()))
-        .ok_or(FigureError::EmptyStudy)?;
+        .ok_or(FigureError::NothingToDraw("the motions' paths"))?;
     // Square panels around the union, padded: every shape at one scale.
     let span = x.span().max(y.span()) * 1.1;
     let centre = |r: Range| 0.5 * (r.min + r.max);

@@ -132,7 +132,7 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
         .map(|s| (s.mean_m + s.standard_error_m) * 1000.0)
         .fold(0.0, f64::max);
     if highest_mm.is_nan() || highest_mm <= 0.0 {
-        return Err(FigureError::EmptyStudy);
+        return Err(FigureError::NothingToDraw("the mean errors"));
     }
     // The largest scale at which every bar, whisker and bracket fits.
     let mut pt_per_mm = 0.92 * plot_h / highest_mm;

@@ -180,6 +180,8 @@ pub enum FigureError {
     UnknownFigure(String),
     #[error("the study has no subjects")]
     EmptyStudy,
+    #[error("{0}: nothing finite to draw")]
+    NothingToDraw(&'static str),
     #[error("no subject '{id}' in the study; subjects: {valid}")]
     UnknownSubject { id: String, valid: String },
     #[error("no recording '{name}' in the study (subject {subject}); recordings: {valid}")]
@@ -271,7 +273,8 @@ pub fn figure_grid(study: &Study) -> Result<Grid, FigureError> {
     let human = study
         .recordings()
         .flat_map(|r| r.prepared.pairs.human_m.iter().copied());
-    let (x, y) = axes::bounds(human).ok_or(FigureError::EmptyStudy)?;
+    let (x, y) =
+        axes::bounds(human).ok_or(FigureError::NothingToDraw("the study's hand positions"))?;
     let out = |v: f64, up: bool| {
         let cells = v / FIGURE_GRID_PITCH_M;
         (if up { cells.ceil() } else { cells.floor() }) * FIGURE_GRID_PITCH_M

@@ -15,8 +15,8 @@ pub fn draw(data: &FigureData<'_>, model: Model, width_pt: f64) -> Result<Svg, F
         .map(|four| &four[model.index()])
         .collect();
     let count = mappings.len();
-    let (x, y) =
-        panels::warp_bounds(&grid, mappings.iter().copied()).ok_or(FigureError::EmptyStudy)?;
+    let (x, y) = panels::warp_bounds(&grid, mappings.iter().copied())
+        .ok_or(FigureError::NothingToDraw("the warp grids"))?;
     let cols = (count as f64).sqrt().ceil() as usize;
     let (layout, height_pt) = panels::map_grid(width_pt, count, cols, x, y, &MAP_MARGINS);
     let mut svg = Svg::new(width_pt, height_pt);

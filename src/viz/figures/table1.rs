@@ -13,7 +13,8 @@ const ONE_ROW_MIN_PT: f64 = 360.0;
 pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
     let grid = figure_grid(data.study)?;
     let four = &data.subject_mappings()?[data.subject];
-    let (x, y) = panels::warp_bounds(&grid, four.iter()).ok_or(FigureError::EmptyStudy)?;
+    let (x, y) = panels::warp_bounds(&grid, four.iter())
+        .ok_or(FigureError::NothingToDraw("the warp grids"))?;
     let cols = if width_pt < ONE_ROW_MIN_PT { 2 } else { 4 };
     let (layout, height_pt) = panels::map_grid(width_pt, 4, cols, x, y, &MAP_MARGINS);
     let mut svg = Svg::new(width_pt, height_pt);

@@ -64,7 +64,8 @@ pub fn draw(data: &FigureData<'_>, test: Test, width_pt: f64) -> Result<Svg, Fig
         .chain(pairs.human_m)
         .chain(panels_data.iter().flat_map(|(_, path, _)| path))
         .copied();
-    let (x, y) = axes::bounds(everything).ok_or(FigureError::EmptyStudy)?;
+    let (x, y) =
+        axes::bounds(everything).ok_or(FigureError::NothingToDraw("the recording's paths"))?;
     let (x, y) = (x.padded(0.04), y.padded(0.04));
     let count = panels_data.len();
     let cols = if count == 1 { 1 } else { 2 };
