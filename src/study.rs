@@ -33,6 +33,14 @@ pub struct Subject {
     pub recordings: Vec<Recording>,
 }
 
+impl Subject {
+    /// The recordings' names, comma-separated (for messages that list the valid ones).
+    pub fn recording_names(&self) -> String {
+        let names: Vec<&str> = self.recordings.iter().map(|r| r.name.as_str()).collect();
+        names.join(", ")
+    }
+}
+
 /// Subjects sorted by id.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Study {
@@ -66,6 +74,12 @@ impl Study {
 
     pub fn subject(&self, id: &str) -> Option<&Subject> {
         self.subjects.iter().find(|s| s.id == id)
+    }
+
+    /// The subjects' ids, comma-separated (for messages that list the valid ones).
+    pub fn subject_ids(&self) -> String {
+        let ids: Vec<&str> = self.subjects.iter().map(|s| s.id.as_str()).collect();
+        ids.join(", ")
     }
 
     /// The study with every recording trimmed anew (DESIGN.md §2, step 4) —

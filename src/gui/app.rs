@@ -110,7 +110,7 @@ impl WorkbenchApp {
             rec,
             panel: ControlPanel::new(settings),
             worker,
-            grid: Grid::regular(&GridSpec::default()).expect("the default grid is valid"),
+            grid: Grid::regular(&GridSpec::default()).map_err(std::io::Error::other)?,
             study: None,
             loading: true,
             generation: 0,

@@ -283,7 +283,7 @@ impl ControlPanel {
     /// its format and folder.
     fn figure_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<PanelAction>) {
         let settings = &mut self.settings;
-        let matching = FigureName::of_test(settings.test);
+        let matching = FigureChoice::MatchingView.figure(settings);
         let label = |choice: FigureChoice| match choice {
             FigureChoice::MatchingView => format!("{} (matches the view)", matching.label()),
             FigureChoice::Figure(figure) => {

@@ -428,12 +428,7 @@ fn selected_subjects(study: &Study, options: &LogOptions) -> Result<Vec<usize>, 
                 .position(|s| &s.id == wanted)
                 .ok_or_else(|| LogError::UnknownSubject {
                     wanted: wanted.clone(),
-                    known: study
-                        .subjects
-                        .iter()
-                        .map(|s| s.id.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
+                    known: study.subject_ids(),
                 })?;
             Ok(vec![s])
         }

@@ -260,6 +260,7 @@ pub struct FigureData<'a> {
     pub recording: usize,
     subject_mappings: OnceCell<Vec<[Mapping; 4]>>,
     validation: OnceCell<Validation>,
+    grid: OnceCell<Grid>,
 }
 
 /// Pitch of the figures' warp grids, metres.
@@ -307,12 +308,7 @@ fn choose_subject(study: &Study, id: Option<&str>) -> Result<usize, FigureError>
     match id {
         Some(id) => find(id).ok_or_else(|| FigureError::UnknownSubject {
             id: id.to_owned(),
-            valid: study
-                .subjects
-                .iter()
-                .map(|s| s.id.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
+            valid: study.subject_ids(),
         }),
         None => Ok(find(PAPER_SUBJECT).unwrap_or(0)),
     }
@@ -327,12 +323,7 @@ fn choose_recording(subject: &Subject, name: Option<&str>) -> Result<usize, Figu
             .ok_or_else(|| FigureError::UnknownRecording {
                 name: name.to_owned(),
                 subject: subject.id.clone(),
-                valid: subject
-                    .recordings
-                    .iter()
-                    .map(|r| r.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                valid: subject.recording_names(),
             }),
         None => Ok(subject
             .recordings
@@ -371,6 +362,7 @@ impl<'a> FigureData<'a> {
             recording,
             subject_mappings: OnceCell::new(),
             validation: OnceCell::new(),
+            grid: OnceCell::new(),
         })
     }
 
@@ -403,6 +395,15 @@ impl<'a> FigureData<'a> {
         };
         let (validation, _) = eval::validate(self.study, None, &options)?;
         Ok(self.validation.get_or_init(|| validation))
+    }
+
+    /// The warp grid of Table I and Figs. 9–11 ([`figure_grid`]), made once.
+    pub fn grid(&self) -> Result<&Grid, FigureError> {
+        if let Some(grid) = self.grid.get() {
+            return Ok(grid);
+        }
+        let grid = figure_grid(self.study)?;
+        Ok(self.grid.get_or_init(|| grid))
     }
 
     /// The width of `figure`: the option, or the figure's default.

@@ -6,8 +6,8 @@ use super::axes::{
     Axes, AxisLabels, LABEL_PT, PanelGrid, Range, Rect, TICK_LENGTH_PT, TICK_PT, text_width_pt,
 };
 use super::svg::{Anchor, PagePoint, Stroke, Svg, TextStyle};
+use crate::fit::Model;
 use crate::fit::grid::Grid;
-use crate::fit::{Mapping, Model};
 use crate::viz::palette;
 
 /// Data lines, points.
@@ -160,8 +160,8 @@ pub fn series_attrs(name: &str) -> Vec<(&'static str, String)> {
     ]
 }
 
-/// The workspace grid (faint) and its image under `mapping` (the model's colour).
-pub fn warp_panel(svg: &mut Svg, axes: &Axes, original: &Grid, mapping: &Mapping) {
+/// The workspace grid (faint) and `warped`, its image under `model`'s mapping, in the model's colour.
+pub fn warp_panel(svg: &mut Svg, axes: &Axes, original: &Grid, warped: &Grid, model: Model) {
     let page_lines = |grid: &Grid| -> Vec<Vec<PagePoint>> {
         grid.lines
             .iter()
@@ -173,27 +173,20 @@ pub fn warp_panel(svg: &mut Svg, axes: &Axes, original: &Grid, mapping: &Mapping
         &Stroke::solid(ORIGINAL_GRID_INK, GRID_WIDTH_PT),
         &series_attrs("grid/original"),
     );
-    let model = mapping.model();
     svg.polylines(
-        &page_lines(&original.warped(mapping)),
+        &page_lines(warped),
         &Stroke::solid(palette::model_colour(model), GRID_WIDTH_PT),
         &series_attrs(&format!("grid/{}", model.name())),
     );
 }
 
-/// The ranges holding a grid and its images under `mappings`, padded 3 %.
-pub fn warp_bounds<'m>(
-    original: &Grid,
-    mappings: impl IntoIterator<Item = &'m Mapping>,
-) -> Option<(Range, Range)> {
-    let mut all = super::axes::bounds(original.lines.iter().flatten().copied())?;
-    for mapping in mappings {
-        let warped = original.warped(mapping);
-        if let Some((x, y)) = super::axes::bounds(warped.lines.iter().flatten().copied()) {
-            all = (all.0.union(x), all.1.union(y));
-        }
-    }
-    Some((all.0.padded(0.03), all.1.padded(0.03)))
+/// The ranges holding a grid and its images `warped`, padded 3 %.
+pub fn warp_bounds(original: &Grid, warped: &[Grid]) -> Option<(Range, Range)> {
+    let vertices = std::iter::once(original)
+        .chain(warped)
+        .flat_map(|grid| grid.lines.iter().flatten().copied());
+    let (x, y) = super::axes::bounds(vertices)?;
+    Some((x.padded(0.03), y.padded(0.03)))
 }
 
 /// How a legend entry is marked.

@@ -4,26 +4,27 @@
 
 use super::panels::{self, MAP_MARGINS};
 use super::svg::Svg;
-use super::{FigureData, FigureError, figure_grid};
+use super::{FigureData, FigureError};
 use crate::fit::Model;
+use crate::fit::grid::Grid;
 
 pub fn draw(data: &FigureData<'_>, model: Model, width_pt: f64) -> Result<Svg, FigureError> {
-    let grid = figure_grid(data.study)?;
-    let mappings: Vec<_> = data
+    let grid = data.grid()?;
+    let warped: Vec<Grid> = data
         .subject_mappings()?
         .iter()
-        .map(|four| &four[model.index()])
+        .map(|four| grid.warped(&four[model.index()]))
         .collect();
-    let count = mappings.len();
-    let (x, y) = panels::warp_bounds(&grid, mappings.iter().copied())
-        .ok_or(FigureError::NothingToDraw("the warp grids"))?;
+    let count = warped.len();
+    let (x, y) =
+        panels::warp_bounds(grid, &warped).ok_or(FigureError::NothingToDraw("the warp grids"))?;
     let cols = (count as f64).sqrt().ceil() as usize;
     let (layout, height_pt) = panels::map_grid(width_pt, count, cols, x, y, &MAP_MARGINS);
     let mut svg = Svg::new(width_pt, height_pt);
-    for (i, (subject, mapping)) in data.study.subjects.iter().zip(mappings).enumerate() {
+    for (i, (subject, warped)) in data.study.subjects.iter().zip(&warped).enumerate() {
         let (axes, labels) = panels::map_panel_axes(&layout, i, count, x, y);
         svg.group(&panels::panel_attrs(&subject.id), |svg| {
-            panels::warp_panel(svg, &axes, &grid, mapping);
+            panels::warp_panel(svg, &axes, grid, warped, model);
             axes.draw_frame(svg, &labels, (4, 4));
             panels::panel_title(svg, &axes.area, &format!("Subject {}", subject.id));
         });

@@ -5,16 +5,18 @@
 
 use super::panels::{self, MAP_MARGINS};
 use super::svg::Svg;
-use super::{FigureData, FigureError, figure_grid};
+use super::{FigureData, FigureError};
+use crate::fit::grid::Grid;
 
 /// Below this width the four panels go 2 × 2 instead of 1 × 4, points.
 const ONE_ROW_MIN_PT: f64 = 360.0;
 
 pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
-    let grid = figure_grid(data.study)?;
+    let grid = data.grid()?;
     let four = &data.subject_mappings()?[data.subject];
-    let (x, y) = panels::warp_bounds(&grid, four.iter())
-        .ok_or(FigureError::NothingToDraw("the warp grids"))?;
+    let warped: Vec<Grid> = four.iter().map(|m| grid.warped(m)).collect();
+    let (x, y) =
+        panels::warp_bounds(grid, &warped).ok_or(FigureError::NothingToDraw("the warp grids"))?;
     let cols = if width_pt < ONE_ROW_MIN_PT { 2 } else { 4 };
     let (layout, height_pt) = panels::map_grid(width_pt, 4, cols, x, y, &MAP_MARGINS);
     let mut svg = Svg::new(width_pt, height_pt);
@@ -22,7 +24,7 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
         let model = mapping.model();
         let (axes, labels) = panels::map_panel_axes(&layout, i, 4, x, y);
         svg.group(&panels::panel_attrs(model.name()), |svg| {
-            panels::warp_panel(svg, &axes, &grid, mapping);
+            panels::warp_panel(svg, &axes, grid, &warped[i], model);
             axes.draw_frame(svg, &labels, (5, 5));
             panels::panel_title(svg, &axes.area, &super::model_title(model));
         });
