@@ -8,10 +8,11 @@
 //!
 //! ```text
 //! sessions/*.mcap ─► io::mcap ─► session::Session ─► prep (grid · resample · align · trim) ─► study::Study
-//! sim (PR2 + synthetic subjects) ─► Session ────────┘
+//! C3D / TRC / ROS 2 bags ─► io::import (prep::shoulder, prep::capture_rate) ─► Session (written as MCAP)
+//! sim (PR2 + synthetic subjects) ─► Session ────────┘   (sim::raw: the same as a lab's raw files)
 //!                                                      fit (pure: traditional · similarity · affine · variable similarity)
 //!                                                      eval (tests 1–4, ANOVA, Tukey-Kramer, recovery)
-//!                                                      cli (fit · simulate · inspect · validate)
+//!                                                      cli (fit · simulate · import · markers · inspect · validate · …)
 //! ```
 //!
 //! [`fit`] is the shared fitting core: pure math on arrays, no I/O, no threads,

@@ -4,12 +4,14 @@
 
 use crate::fit::Point;
 
-/// A planar position with its stamp (nanoseconds on the stream's own clock).
+/// A position with its stamp (nanoseconds on the stream's own clock).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StampedPoint {
     pub stamp_ns: i64,
-    /// x, y in metres (z is ignored).
+    /// x, y in metres: what the 2-D pipeline uses.
     pub position_m: Point,
+    /// z in metres: carried through files (imported captures keep it), ignored in 2-D.
+    pub z_m: f64,
 }
 
 /// Robot joint states (`sensor_msgs/msg/JointState`), positions only.

@@ -21,6 +21,7 @@ use crate::study::{self, LoadOptions};
 
 #[cfg(feature = "figures")]
 mod figure;
+pub mod import;
 #[cfg(feature = "rerun")]
 mod stream;
 
@@ -42,6 +43,10 @@ pub enum Command {
     Inspect(InspectArgs),
     /// The four validation tests, the ANOVA and Tukey-Kramer (and, with truth.json, the recovery).
     Validate(ValidateArgs),
+    /// Raw recordings (C3D/TRC capture + ROS 2 bag of the robot) into sessions.
+    Import(Box<import::ImportArgs>),
+    /// What a capture (C3D, TRC) or a ROS 2 bag holds: labels, rate, frames, topics.
+    Markers(import::MarkersArgs),
     /// Paper figures (Table I, Figs. 1, 3–11) as SVG, PDF or PNG.
     #[cfg(feature = "figures")]
     Figure(figure::FigureArgs),
@@ -105,6 +110,13 @@ pub struct SimulateArgs {
     /// Leave out the optional /robot/joint_states topic (smaller files).
     #[arg(long)]
     pub no_joint_states: bool,
+    /// Also write each recording as a lab would have it: a C3D capture and a
+    /// ROS 2 bag of the robot, plus manifest.csv for `warpbench import`.
+    #[arg(long, value_name = "DIR")]
+    pub raw: Option<PathBuf>,
+    /// The raw captures' frame rate, Hz (120: the round trip is exact to float32).
+    #[arg(long, default_value_t = 120.0, value_name = "HZ", requires = "raw")]
+    pub raw_rate_hz: f64,
 }
 
 /// Where a study comes from, and how it is pre-processed.
@@ -193,6 +205,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Simulate(args)) => simulate_command(&args),
         Some(Command::Inspect(args)) => inspect_command(&args),
         Some(Command::Validate(args)) => validate_command(&args),
+        Some(Command::Import(args)) => import::import_command(&args),
+        Some(Command::Markers(args)) => import::markers_command(&args),
         #[cfg(feature = "figures")]
         Some(Command::Figure(args)) => figure::figure_command(&args),
         #[cfg(feature = "rerun")]
@@ -302,9 +316,18 @@ fn simulate_command(args: &SimulateArgs) -> Result<()> {
         }
         plan.retain(|p| args.only.contains(&p.name));
     }
+    if !(args.raw_rate_hz.is_finite() && (1.0..=10_000.0).contains(&args.raw_rate_hz)) {
+        bail!(
+            "--raw-rate-hz {}: give a rate from 1 to 10000 Hz",
+            args.raw_rate_hz
+        );
+    }
     let bar = study::progress_bar(plan.len(), "simulating");
     plan.par_iter().try_for_each(|planned| -> Result<()> {
         let mut session = simulator.recording(planned);
+        if let Some(raw) = &args.raw {
+            import::write_raw_recording(raw, planned, &session, args.raw_rate_hz)?;
+        }
         if args.no_joint_states {
             session.joints = None;
         }
@@ -317,6 +340,9 @@ fn simulate_command(args: &SimulateArgs) -> Result<()> {
         Ok(())
     })?;
     bar.finish_and_clear();
+    if let Some(raw) = &args.raw {
+        import::write_raw_manifest(raw, &simulator, &plan)?;
+    }
     let truth = serde_json::to_string_pretty(&sim::truth(&options))? + "\n";
     write_output(&args.out.join("truth.json"), truth.as_bytes())?;
     eprintln!(

@@ -79,7 +79,39 @@ pub struct JointState {
     pub effort: Vec<f64>,
 }
 
+/// `geometry_msgs/msg/Vector3`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Vector3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+/// `geometry_msgs/msg/Transform`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Transform {
+    pub translation: Vector3,
+    pub rotation: Quaternion,
+}
+
+/// `geometry_msgs/msg/TransformStamped`: `header.frame_id` is the parent,
+/// `child_frame_id` the child; the transform maps child coordinates into the parent.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TransformStamped {
+    pub header: Header,
+    pub child_frame_id: String,
+    pub transform: Transform,
+}
+
+/// `tf2_msgs/msg/TFMessage` (`/tf`, `/tf_static`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TfMessage {
+    pub transforms: Vec<TransformStamped>,
+}
+
 pub const POINT_STAMPED: &str = "geometry_msgs/msg/PointStamped";
+pub const TRANSFORM_STAMPED: &str = "geometry_msgs/msg/TransformStamped";
+pub const TF_MESSAGE: &str = "tf2_msgs/msg/TFMessage";
 pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
 pub const JOINT_STATE: &str = "sensor_msgs/msg/JointState";
 
@@ -88,11 +120,49 @@ const SEPARATOR: &str =
 const HEADER_DEF: &str = "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n";
 const TIME_DEF: &str = "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n";
 const POINT_DEF: &str = "MSG: geometry_msgs/Point\nfloat64 x\nfloat64 y\nfloat64 z\n";
+const POSE_DEF: &str = "MSG: geometry_msgs/Pose\nPoint position\nQuaternion orientation\n";
+const QUATERNION_DEF: &str =
+    "MSG: geometry_msgs/Quaternion\nfloat64 x\nfloat64 y\nfloat64 z\nfloat64 w\n";
+const TRANSFORM_DEF: &str =
+    "MSG: geometry_msgs/Transform\nVector3 translation\nQuaternion rotation\n";
+const VECTOR3_DEF: &str = "MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n";
+const TRANSFORM_STAMPED_DEF: &str = "MSG: geometry_msgs/TransformStamped\nstd_msgs/Header header\nstring child_frame_id\nTransform transform\n";
 
 /// The full concatenated `ros2msg` definition of `geometry_msgs/msg/PointStamped`.
 pub fn point_stamped_schema() -> String {
     format!(
         "std_msgs/Header header\nPoint point\n{SEPARATOR}{HEADER_DEF}{SEPARATOR}{TIME_DEF}{SEPARATOR}{POINT_DEF}"
+    )
+}
+
+/// The full concatenated `ros2msg` definition of `geometry_msgs/msg/PoseStamped`.
+pub fn pose_stamped_schema() -> String {
+    format!(
+        "std_msgs/Header header\nPose pose\n{SEPARATOR}{HEADER_DEF}{SEPARATOR}{TIME_DEF}{SEPARATOR}{POSE_DEF}\
+         {SEPARATOR}{POINT_DEF}{SEPARATOR}{QUATERNION_DEF}"
+    )
+}
+
+/// The full concatenated `ros2msg` definition of `geometry_msgs/msg/TransformStamped`.
+pub fn transform_stamped_schema() -> String {
+    format!(
+        "std_msgs/Header header\nstring child_frame_id\nTransform transform\n{}",
+        transform_dependencies()
+    )
+}
+
+/// The full concatenated `ros2msg` definition of `tf2_msgs/msg/TFMessage`.
+pub fn tf_message_schema() -> String {
+    format!(
+        "geometry_msgs/TransformStamped[] transforms\n{SEPARATOR}{TRANSFORM_STAMPED_DEF}{}",
+        transform_dependencies()
+    )
+}
+
+fn transform_dependencies() -> String {
+    format!(
+        "{SEPARATOR}{HEADER_DEF}{SEPARATOR}{TIME_DEF}{SEPARATOR}{TRANSFORM_DEF}{SEPARATOR}{VECTOR3_DEF}\
+         {SEPARATOR}{QUATERNION_DEF}"
     )
 }
 
@@ -120,7 +190,7 @@ pub fn decode<'de, T: Deserialize<'de>>(bytes: &[u8]) -> Result<T, cdr::Error> {
 /// back to [`decode`], which reports the problem. Layout after the 4-byte
 /// encapsulation header: `sec: i32, nanosec: u32, frame_id: u32 length + bytes`,
 /// padding to 8, then `x, y, z: f64`.
-pub fn decode_point_stamped_le(bytes: &[u8]) -> Option<(Time, f64, f64)> {
+pub fn decode_point_stamped_le(bytes: &[u8]) -> Option<(Time, [f64; 3])> {
     let body = bytes.strip_prefix(&[0x00, 0x01, 0x00, 0x00])?;
     let u32_at = |at: usize| -> Option<u32> {
         Some(u32::from_le_bytes(body.get(at..at + 4)?.try_into().ok()?))
@@ -141,7 +211,10 @@ pub fn decode_point_stamped_le(bytes: &[u8]) -> Option<(Time, f64, f64)> {
     }
     Some((
         Time { sec, nanosec },
-        f64_at(point_at)?,
-        f64_at(point_at + 8)?,
+        [
+            f64_at(point_at)?,
+            f64_at(point_at + 8)?,
+            f64_at(point_at + 16)?,
+        ],
     ))
 }

@@ -196,10 +196,11 @@ impl Collector {
                 } else {
                     &mut self.robot
                 };
-                if let Some((stamp, x, y)) = cdr::decode_point_stamped_le(data) {
+                if let Some((stamp, [x, y, z])) = cdr::decode_point_stamped_le(data) {
                     target.push(StampedPoint {
                         stamp_ns: stamp.to_ns(),
                         position_m: Point::new(x, y),
+                        z_m: z,
                     });
                 } else {
                     let msg: PointStamped =
@@ -363,6 +364,7 @@ fn stamped(stamp: Time, point: Point3) -> StampedPoint {
     StampedPoint {
         stamp_ns: stamp.to_ns(),
         position_m: Point::new(point.x, point.y),
+        z_m: point.z,
     }
 }
 
@@ -484,7 +486,7 @@ pub fn session_bytes(
                 point: Point3 {
                     x: sample.position_m.x,
                     y: sample.position_m.y,
-                    z: 0.0,
+                    z: sample.z_m,
                 },
             };
             let data = cdr::encode(&message).map_err(|e| SessionProblem::Encode(e.to_string()))?;

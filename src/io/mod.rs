@@ -3,5 +3,6 @@
 
 pub mod atomic;
 pub mod cdr;
+pub mod import;
 pub mod mcap;
 pub mod pairs_csv;

@@ -3,7 +3,9 @@
 //! trim. Pure: a [`Session`] in, aligned and trimmed [`Pairs`] out.
 
 pub mod align;
+pub mod capture_rate;
 pub mod resample;
+pub mod shoulder;
 pub mod trim;
 
 use crate::fit::{Pairs, Point};

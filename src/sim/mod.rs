@@ -4,6 +4,7 @@
 
 pub mod motions;
 pub mod pr2;
+pub mod raw;
 pub mod subject;
 
 use rand::{Rng, SeedableRng};
@@ -275,6 +276,7 @@ pub fn simulate_recording(
         robot.push(StampedPoint {
             stamp_ns,
             position_m: track.hand_at(t_s),
+            z_m: 0.0,
         });
         if stamp_offset_ns >= end_ns {
             break;
@@ -341,6 +343,7 @@ pub fn simulate_recording(
         human.push(StampedPoint {
             stamp_ns: mocap_clock_ns + (i as i64 * 1_000_000_000 + 60) / 120,
             position_m: intended + drift + noise,
+            z_m: 0.0,
         });
     }
 

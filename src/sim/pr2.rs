@@ -18,13 +18,23 @@ pub const JOINT_NAMES: [&str; 2] = ["r_shoulder_pan_joint", "r_elbow_flex_joint"
 /// the elbow relative to the upper arm.
 pub type Joints = [f64; 2];
 
-/// Hand position for joint angles: `p = L1·u(q1) + L2·u(q1 + q2)`.
+/// The PR2's link lengths `[L1, L2]`, metres.
+pub const LINKS_M: [f64; 2] = [UPPER_ARM_M, FOREARM_M];
+
+/// Hand position for joint angles: `p = L1·u(q1) + L2·u(q1 + q2)`, the PR2's links.
 pub fn forward_kinematics(q: Joints) -> Point {
+    forward_kinematics_links(q, LINKS_M)
+}
+
+/// The planar two-link forward kinematics with links `[L1, L2]` (metres):
+/// `p = L1·u(q1) + L2·u(q1 + q2)`, `u(a) = (cos a, sin a)`; the importer's
+/// joint-state robots use it with `--robot-links-m`.
+pub fn forward_kinematics_links(q: Joints, links_m: [f64; 2]) -> Point {
     let (s1, c1) = q[0].sin_cos();
     let (s12, c12) = (q[0] + q[1]).sin_cos();
     Point::new(
-        UPPER_ARM_M * c1 + FOREARM_M * c12,
-        UPPER_ARM_M * s1 + FOREARM_M * s12,
+        links_m[0] * c1 + links_m[1] * c12,
+        links_m[0] * s1 + links_m[1] * s12,
     )
 }
 

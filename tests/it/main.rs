@@ -10,6 +10,7 @@ mod fit_reference;
 mod grid;
 #[cfg(feature = "gui")]
 mod gui;
+mod import;
 mod prep;
 #[cfg(feature = "rerun")]
 mod rerun_log;

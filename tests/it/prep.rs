@@ -10,6 +10,7 @@ fn stamped(stamp_ns: i64, x: f64, y: f64) -> StampedPoint {
     StampedPoint {
         stamp_ns,
         position_m: Point::new(x, y),
+        z_m: 0.0,
     }
 }
 

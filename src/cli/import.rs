@@ -1,0 +1,423 @@
+//! `warpbench import` (raw recordings → sessions), `warpbench markers`
+//! (what a capture or bag holds) and the raw files of `simulate --raw`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use rayon::prelude::*;
+
+use crate::io::atomic::write_atomic;
+use crate::io::cdr::{self, Header, JointState};
+use crate::io::import::bag::{PositionQuery, TopicWrite, bag_bytes, pose_topic};
+use crate::io::import::c3d::{C3dWrite, c3d_bytes};
+use crate::io::import::capture::LengthUnit;
+use crate::io::import::manifest::{ManifestRow, manifest_text, read_manifest};
+use crate::io::import::markers::{summarize, summary_text};
+use crate::io::import::{
+    HumanSpec, ImportRequest, MarkerRef, MetaSpec, RobotAxes, RobotSpec, import_session,
+    session_file_name,
+};
+use crate::io::mcap::{Compression, session_bytes};
+use crate::prep::shoulder::UpAxis;
+use crate::session::Session;
+use crate::sim::{self, pr2, raw};
+
+#[derive(Debug, Args)]
+pub struct ImportArgs {
+    /// The person: a C3D or TRC capture, or a ROS 2 bag (.mcap). Not with --manifest.
+    #[arg(
+        long,
+        value_name = "FILE",
+        required_unless_present = "manifest",
+        conflicts_with = "manifest"
+    )]
+    pub human: Option<PathBuf>,
+    /// In a bag: the hand's topic (PointStamped, PoseStamped, TransformStamped or TFMessage).
+    #[arg(long, value_name = "TOPIC")]
+    pub human_topic: Option<String>,
+    /// In a bag whose hand topic is a TFMessage: the hand's child frame.
+    #[arg(long, value_name = "CHILD")]
+    pub human_frame: Option<String>,
+    /// The hand marker(s); several are averaged (e.g. RWRA,RWRB).
+    #[arg(long, value_name = "L[,L…]", value_delimiter = ',')]
+    pub hand: Vec<String>,
+    /// The right shoulder marker, or a fixed point x,y,z in the file's units.
+    #[arg(long, value_name = "L|x,y,z", allow_hyphen_values = true)]
+    pub shoulder: MarkerRef,
+    /// A marker medial on the shoulder line (left shoulder, sternum, clavicle), or x,y,z.
+    #[arg(long, value_name = "L|x,y,z", allow_hyphen_values = true)]
+    pub medial: MarkerRef,
+    /// The elbow marker: measures the human arm when --human-arm-m is not given.
+    #[arg(long, value_name = "L")]
+    pub elbow: Option<String>,
+    /// The lab's up axis.
+    #[arg(
+        long,
+        default_value = "+z",
+        value_name = "±x|±y|±z",
+        allow_hyphen_values = true
+    )]
+    pub up: UpAxis,
+    /// The robot: a ROS 2 bag (.mcap). Not with --manifest.
+    #[arg(
+        long,
+        value_name = "FILE.mcap",
+        required_unless_present = "manifest",
+        conflicts_with = "manifest"
+    )]
+    pub robot: Option<PathBuf>,
+    /// The robot's topic: PointStamped, PoseStamped, TransformStamped, /tf (TFMessage) or JointState.
+    #[arg(long, value_name = "TOPIC")]
+    pub robot_topic: String,
+    /// TFMessage: the hand's frame (with --robot-base: composed along the TF tree).
+    #[arg(long, value_name = "CHILD")]
+    pub robot_frame: Option<String>,
+    /// TFMessage: the base frame the chain is composed from.
+    #[arg(long, value_name = "BASE", requires = "robot_frame")]
+    pub robot_base: Option<String>,
+    /// JointState: the shoulder and elbow joints, by name.
+    #[arg(long, value_name = "J1,J2", value_delimiter = ',')]
+    pub robot_joints: Vec<String>,
+    /// JointState: the two links' lengths, metres.
+    #[arg(long, value_name = "L1,L2", value_delimiter = ',',
+          default_values_t = pr2::LINKS_M.to_vec(), allow_hyphen_values = true)]
+    pub robot_links_m: Vec<f64>,
+    /// The robot's shoulder in the base frame, metres (subtracted first).
+    #[arg(long, value_name = "x,y,z", value_delimiter = ',',
+          default_values_t = vec![0.0, 0.0, 0.0], allow_hyphen_values = true)]
+    pub robot_origin_m: Vec<f64>,
+    /// rep103: ROS base frame (x forward, y left); xyz: already X right, Y forward.
+    #[arg(long, default_value = "rep103", value_name = "rep103|xyz")]
+    pub robot_axes: RobotAxes,
+    #[arg(long, value_name = "ID", required_unless_present = "manifest")]
+    pub subject: Option<String>,
+    #[arg(long, value_name = "N", required_unless_present = "manifest")]
+    pub motion: Option<String>,
+    #[arg(long, value_name = "V", required_unless_present = "manifest")]
+    pub viewing: Option<String>,
+    /// The person's arm length, metres (else measured with --elbow).
+    #[arg(long, value_name = "A")]
+    pub human_arm_m: Option<f64>,
+    /// The robot's arm length, metres (else L1 + L2 for joint states).
+    #[arg(long, value_name = "B")]
+    pub robot_arm_m: Option<f64>,
+    /// Many recordings: a CSV with columns subject,motion,viewing,human,robot[,human_arm_m].
+    #[arg(long, value_name = "FILE.csv")]
+    pub manifest: Option<PathBuf>,
+    /// The session file (one recording) or folder (--manifest).
+    #[arg(long, value_name = "FILE.mcap|DIR")]
+    pub out: PathBuf,
+    /// Overwrite existing sessions.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct MarkersArgs {
+    /// A C3D or TRC capture, or a ROS 2 bag (.mcap).
+    pub file: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl ImportArgs {
+    /// The request for one recording; `human`, `robot`, `meta` from the
+    /// flags or from a manifest row.
+    fn request(&self, human: &Path, robot: &Path, meta: MetaSpec) -> Result<ImportRequest> {
+        let joints = match self.robot_joints.as_slice() {
+            [] => None,
+            [a, b] => Some([a.clone(), b.clone()]),
+            _ => bail!("--robot-joints takes two joint names, J1,J2"),
+        };
+        let [l1, l2] = self.robot_links_m[..] else {
+            bail!("--robot-links-m takes two lengths, L1,L2");
+        };
+        let [ox, oy, oz] = self.robot_origin_m[..] else {
+            bail!("--robot-origin-m takes three numbers, x,y,z");
+        };
+        if !(l1 > 0.0 && l2 > 0.0 && l1.is_finite() && l2.is_finite()) {
+            bail!("--robot-links-m {l1},{l2}: lengths must be positive");
+        }
+        Ok(ImportRequest {
+            human: HumanSpec {
+                path: human.to_owned(),
+                topic: self.human_topic.clone(),
+                frame: self.human_frame.clone(),
+                hand: self.hand.clone(),
+                shoulder: self.shoulder.clone(),
+                medial: self.medial.clone(),
+                elbow: self.elbow.clone(),
+                up: self.up,
+            },
+            robot: RobotSpec {
+                path: robot.to_owned(),
+                query: PositionQuery {
+                    topic: self.robot_topic.clone(),
+                    frame: self.robot_frame.clone(),
+                    base: self.robot_base.clone(),
+                    joints,
+                    links_m: [l1, l2],
+                },
+                origin_m: [ox, oy, oz],
+                axes: self.robot_axes,
+            },
+            meta: MetaSpec {
+                robot_arm_m: self.robot_arm_m,
+                human_arm_m: meta.human_arm_m.or(self.human_arm_m),
+                ..meta
+            },
+        })
+    }
+}
+
+/// One imported recording as session bytes.
+fn import_bytes(request: &ImportRequest) -> Result<Vec<u8>> {
+    let session = import_session(request)?;
+    session_bytes(&session, Compression::Zstd).context("cannot encode the session")
+}
+
+/// `warpbench import`.
+pub fn import_command(args: &ImportArgs) -> Result<()> {
+    if args.hand.is_empty() && args.human_topic.is_none() {
+        bail!("name the hand: --hand L[,L…] (or, for a bag, --human-topic T)");
+    }
+    match &args.manifest {
+        None => {
+            let (Some(human), Some(robot), Some(subject), Some(motion), Some(viewing)) = (
+                &args.human,
+                &args.robot,
+                &args.subject,
+                &args.motion,
+                &args.viewing,
+            ) else {
+                bail!("give --human, --robot, --subject, --motion and --viewing (or --manifest)");
+            };
+            if args.out.exists() && !args.force {
+                bail!(
+                    "{}: exists already (use --force to overwrite)",
+                    args.out.display()
+                );
+            }
+            let meta = MetaSpec {
+                subject: subject.clone(),
+                motion: motion.clone(),
+                viewing: viewing.clone(),
+                human_arm_m: None,
+                robot_arm_m: None,
+            };
+            let bytes = import_bytes(&args.request(human, robot, meta)?)?;
+            write_atomic(&args.out, &bytes)
+                .with_context(|| format!("{}: cannot write", args.out.display()))?;
+            println!("{}", args.out.display());
+            Ok(())
+        }
+        Some(manifest) => import_manifest(args, manifest),
+    }
+}
+
+/// `import --manifest`: every row read and checked, then every session written.
+fn import_manifest(args: &ImportArgs, manifest: &Path) -> Result<()> {
+    let rows = read_manifest(manifest)?;
+    let outputs: Vec<PathBuf> = rows
+        .iter()
+        .map(|r| args.out.join(session_file_name(&r.meta)))
+        .collect();
+    if !args.force {
+        let existing: Vec<String> = outputs
+            .iter()
+            .filter(|p| p.exists())
+            .map(|p| p.display().to_string())
+            .collect();
+        if !existing.is_empty() {
+            bail!(
+                "{} session(s) exist already (use --force to overwrite): {}",
+                existing.len(),
+                existing.join(", ")
+            );
+        }
+    }
+    let bar = crate::study::progress_bar(rows.len(), "importing");
+    let encoded: Vec<Result<Vec<u8>>> = rows
+        .par_iter()
+        .map(|row| {
+            let result = args
+                .request(&row.human, &row.robot, row.meta.clone())
+                .and_then(|r| import_bytes(&r))
+                .with_context(|| format!("{}: line {}", manifest.display(), row.line));
+            bar.inc(1);
+            result
+        })
+        .collect();
+    bar.finish_and_clear();
+    let encoded = encoded.into_iter().collect::<Result<Vec<_>>>()?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create", args.out.display()))?;
+    for (path, bytes) in outputs.iter().zip(&encoded) {
+        write_atomic(path, bytes).with_context(|| format!("{}: cannot write", path.display()))?;
+        println!("{}", path.display());
+    }
+    Ok(())
+}
+
+/// `warpbench markers FILE`.
+pub fn markers_command(args: &MarkersArgs) -> Result<()> {
+    let summary = summarize(&args.file)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print!("{}", summary_text(&args.file, &summary));
+    }
+    Ok(())
+}
+
+/// The topic of the raw robot pose (`simulate --raw`).
+pub const RAW_POSE_TOPIC: &str = "/r_hand_pose";
+/// The topic of the raw joint states.
+pub const RAW_JOINTS_TOPIC: &str = "/joint_states";
+
+/// The import command that turns `simulate --raw DIR` back into a study.
+pub fn raw_import_command(raw_dir: &Path) -> String {
+    let [ox, oy, oz] = raw::ROBOT_ORIGIN_M;
+    format!(
+        "warpbench import --manifest {}/manifest.csv --hand {} --shoulder {} --medial {} --up {} \
+         --robot-topic {RAW_POSE_TOPIC} --robot-origin-m {ox},{oy},{oz} --robot-arm-m {} --out STUDY_DIR",
+        raw_dir.display(),
+        raw::MARKERS[2],
+        raw::MARKERS[0],
+        raw::MARKERS[1],
+        raw::LAB_UP,
+        pr2::ARM_M
+    )
+}
+
+/// The raw files of one simulated recording: its C3D capture and robot bag.
+pub fn raw_files(
+    session: &Session,
+    subject_index: usize,
+    rate_hz: f64,
+) -> Result<(Vec<u8>, Vec<u8>)> {
+    let frame = raw::lab_frame(subject_index);
+    let capture = raw::raw_capture(session, &frame, rate_hz);
+    let labels: Vec<String> = raw::MARKERS.iter().map(|s| s.to_string()).collect();
+    let c3d = c3d_bytes(&C3dWrite {
+        labels: &labels,
+        rate_hz: rate_hz as f32,
+        units: LengthUnit::Millimetre,
+        points: &capture.points_mm,
+    })
+    .map_err(|e| anyhow::anyhow!("cannot write the raw capture: {e}"))?;
+
+    let header = |stamp_ns: i64, frame_id: &str| -> Result<Header> {
+        Ok(Header {
+            stamp: cdr::Time::from_ns(stamp_ns).context("robot stamp out of range")?,
+            frame_id: frame_id.to_owned(),
+        })
+    };
+    let pose = pose_topic(
+        RAW_POSE_TOPIC,
+        raw::ROBOT_BASE_FRAME,
+        session.robot.iter().map(|s| {
+            let p = raw::robot_base_position(s.position_m.x, s.position_m.y, s.z_m);
+            (s.stamp_ns, p)
+        }),
+    )
+    .map_err(|e| anyhow::anyhow!("cannot write the raw robot bag: {e}"))?;
+    let mut topics = vec![pose];
+    if let Some(joints) = &session.joints {
+        let mut messages = Vec::with_capacity(joints.stamps_ns.len());
+        for (&stamp_ns, q) in joints.stamps_ns.iter().zip(&joints.positions_rad) {
+            // The arm's joints among others, not in the arm's order.
+            let (extra_a, extra_b) = (raw::EXTRA_JOINTS[0], raw::EXTRA_JOINTS[1]);
+            let message = JointState {
+                header: header(stamp_ns, "")?,
+                name: vec![
+                    extra_a.0.to_owned(),
+                    joints.names.get(1).cloned().unwrap_or_default(),
+                    extra_b.0.to_owned(),
+                    joints.names.first().cloned().unwrap_or_default(),
+                ],
+                position: vec![
+                    extra_a.1,
+                    q.get(1).copied().unwrap_or(f64::NAN),
+                    extra_b.1,
+                    q.first().copied().unwrap_or(f64::NAN),
+                ],
+                velocity: Vec::new(),
+                effort: Vec::new(),
+            };
+            messages.push((stamp_ns as u64, cdr::encode(&message)?));
+        }
+        topics.push(TopicWrite {
+            topic: RAW_JOINTS_TOPIC.to_owned(),
+            schema_name: cdr::JOINT_STATE,
+            schema_text: cdr::joint_state_schema(),
+            messages,
+        });
+    }
+    let bag = bag_bytes(&topics).context("cannot write the raw robot bag")?;
+    Ok((c3d, bag))
+}
+
+/// `simulate --raw DIR`, one recording: `capture/<name>.c3d`, `robot/<name>.mcap`.
+pub fn write_raw_recording(
+    dir: &Path,
+    planned: &sim::PlannedRecording,
+    session: &Session,
+    rate_hz: f64,
+) -> Result<()> {
+    let (c3d, bag) = raw_files(session, planned.subject, rate_hz)?;
+    for (sub, extension, bytes) in [("capture", "c3d", c3d), ("robot", "mcap", bag)] {
+        let folder = dir.join(sub);
+        std::fs::create_dir_all(&folder)
+            .with_context(|| format!("{}: cannot create", folder.display()))?;
+        let path = folder.join(format!("{}.{extension}", planned.name));
+        write_atomic(&path, &bytes).with_context(|| format!("{}: cannot write", path.display()))?;
+    }
+    Ok(())
+}
+
+/// `simulate --raw DIR`, after the recordings: `manifest.csv` and `IMPORT.txt`
+/// (the command that imports them).
+pub fn write_raw_manifest(
+    dir: &Path,
+    simulator: &sim::Simulator,
+    plan: &[sim::PlannedRecording],
+) -> Result<()> {
+    let rows: Vec<ManifestRow> = plan
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ManifestRow {
+            line: i as u64 + 2,
+            meta: MetaSpec {
+                subject: simulator.subjects[p.subject].id.clone(),
+                motion: p.motion.id.clone(),
+                viewing: p.viewing.to_string(),
+                human_arm_m: Some(simulator.subjects[p.subject].arm_m),
+                robot_arm_m: None,
+            },
+            human: PathBuf::from(format!("capture/{}.c3d", p.name)),
+            robot: PathBuf::from(format!("robot/{}.mcap", p.name)),
+        })
+        .collect();
+    let manifest = dir.join("manifest.csv");
+    write_atomic(&manifest, manifest_text(&rows).as_bytes())
+        .with_context(|| format!("{}: cannot write", manifest.display()))?;
+    let command = raw_import_command(dir);
+    let readme = dir.join("IMPORT.txt");
+    let text = format!(
+        "Raw recordings of a simulated study (warpbench simulate --raw): C3D captures\n\
+         (markers {}, lab frame y up, mm) and ROS 2 bags of the robot\n\
+         ({RAW_POSE_TOPIC} PoseStamped in {}, {RAW_JOINTS_TOPIC}). Import them with:\n\n{command}\n",
+        raw::MARKERS.join(", "),
+        raw::ROBOT_BASE_FRAME
+    );
+    write_atomic(&readme, text.as_bytes())
+        .with_context(|| format!("{}: cannot write", readme.display()))?;
+    eprintln!(
+        "raw recordings in {}; import them with:\n  {command}",
+        dir.display()
+    );
+    Ok(())
+}

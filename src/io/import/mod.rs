@@ -1,0 +1,612 @@
+//! Import (DESIGN.md §3 "Import"): a lab's raw recordings — a motion
+//! capture of the person (C3D, TRC, or a ROS 2 bag topic) and a ROS 2 bag of
+//! the robot — become one session in the format every other part reads.
+//!
+//! - [`capture`]: labelled markers on common frames; [`c3d`], [`trc`] read them.
+//! - [`bag`]: a ROS 2 bag's topics and positions decoded from one of them.
+//! - the shoulder frame and the 120 Hz stream: pure, in [`crate::prep::shoulder`]
+//!   and [`crate::prep::capture_rate`].
+//! - [`manifest`]: many recordings at once.
+//!
+//! [`import_session`] puts them together; every error names its file.
+
+pub mod bag;
+pub mod c3d;
+pub mod capture;
+pub mod manifest;
+pub mod markers;
+pub mod trc;
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+
+use crate::fit::Point;
+use crate::prep::capture_rate as resample;
+use crate::prep::shoulder::{DegenerateShoulder, ShoulderFrame, UpAxis};
+use crate::session::{Session, SessionMeta, StampedPoint};
+use bag::{Bag, BagProblem, PositionQuery, PositionType};
+use c3d::C3dProblem;
+use capture::{Capture, LabelError, Timing, find_label};
+use trc::TrcProblem;
+
+/// A marker: a label of the capture (a topic, for a bag), or a fixed point
+/// in the file's units (`x,y,z`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum MarkerRef {
+    Label(String),
+    Fixed([f64; 3]),
+}
+
+impl std::str::FromStr for MarkerRef {
+    type Err = String;
+
+    /// `x,y,z` (three numbers) is a fixed point; anything else a label.
+    fn from_str(text: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+        if parts.len() == 3 {
+            let numbers: Vec<f64> = parts.iter().filter_map(|p| p.parse().ok()).collect();
+            if let [x, y, z] = numbers[..]
+                && numbers.iter().all(|v| v.is_finite())
+            {
+                return Ok(Self::Fixed([x, y, z]));
+            }
+        }
+        if text.trim().is_empty() {
+            return Err("an empty marker name".to_owned());
+        }
+        Ok(Self::Label(text.trim().to_owned()))
+    }
+}
+
+impl std::fmt::Display for MarkerRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Label(label) => f.write_str(label),
+            Self::Fixed([x, y, z]) => write!(f, "{x},{y},{z}"),
+        }
+    }
+}
+
+/// The person's side of a recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HumanSpec {
+    /// A C3D or TRC capture, or a ROS 2 bag (MCAP).
+    pub path: PathBuf,
+    /// In a bag: the hand's topic.
+    pub topic: Option<String>,
+    /// In a bag whose hand topic is a TFMessage: the hand's child frame.
+    pub frame: Option<String>,
+    /// The hand: the mean of these markers (at least one).
+    pub hand: Vec<String>,
+    pub shoulder: MarkerRef,
+    /// A marker medial on the shoulder line (left shoulder, sternum, clavicle).
+    pub medial: MarkerRef,
+    /// To measure the arm when its length is not given.
+    pub elbow: Option<String>,
+    pub up: UpAxis,
+}
+
+/// How robot coordinates relate to the session's robot frame (X right, Y forward, Z up).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RobotAxes {
+    /// ROS base frames (REP 103: x forward, y left): `X = −y, Y = x, Z = z`.
+    #[default]
+    Rep103,
+    /// Already X right, Y forward.
+    Xyz,
+}
+
+impl std::str::FromStr for RobotAxes {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text.trim().to_ascii_lowercase().as_str() {
+            "rep103" => Ok(Self::Rep103),
+            "xyz" => Ok(Self::Xyz),
+            _ => Err(format!("{text:?}: robot axes are rep103 or xyz")),
+        }
+    }
+}
+
+impl RobotAxes {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rep103 => "rep103",
+            Self::Xyz => "xyz",
+        }
+    }
+
+    fn apply(self, p: [f64; 3]) -> [f64; 3] {
+        match self {
+            Self::Rep103 => [-p[1], p[0], p[2]],
+            Self::Xyz => p,
+        }
+    }
+}
+
+/// The robot's side of a recording: one topic of a ROS 2 bag.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotSpec {
+    pub path: PathBuf,
+    pub query: PositionQuery,
+    /// The robot's shoulder in the base frame, metres (subtracted first).
+    pub origin_m: [f64; 3],
+    pub axes: RobotAxes,
+}
+
+/// The session's metadata; arm lengths measured or derived when not given.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MetaSpec {
+    pub subject: String,
+    pub motion: String,
+    pub viewing: String,
+    pub human_arm_m: Option<f64>,
+    pub robot_arm_m: Option<f64>,
+}
+
+/// Everything one imported recording needs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImportRequest {
+    pub human: HumanSpec,
+    pub robot: RobotSpec,
+    pub meta: MetaSpec,
+}
+
+/// An import that failed: the file and the problem.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {problem}", path.display())]
+pub struct ImportError {
+    pub path: PathBuf,
+    pub problem: Box<ImportProblem>,
+}
+
+/// What went wrong in an import.
+#[derive(Debug, thiserror::Error)]
+pub enum ImportProblem {
+    #[error("cannot read: {0}")]
+    Read(std::io::Error),
+    #[error("not a C3D, TRC or MCAP file (by its name and its first bytes)")]
+    UnknownFormat,
+    #[error(transparent)]
+    C3d(#[from] C3dProblem),
+    #[error(transparent)]
+    Trc(#[from] TrcProblem),
+    #[error(transparent)]
+    Bag(#[from] BagProblem),
+    #[error(transparent)]
+    Label(#[from] LabelError),
+    #[error(transparent)]
+    Shoulder(#[from] DegenerateShoulder),
+    #[error("no hand marker named (give at least one)")]
+    NoHand,
+    #[error("marker {0:?} has no valid sample")]
+    NoValidSample(String),
+    #[error("the hand has {got} valid samples at 120 Hz; a session needs at least 2")]
+    TooShort { got: usize },
+    #[error("a bag holds topics, not markers: name the hand's topic")]
+    NoHandTopic,
+    #[error("in a bag the hand is one topic, not {0} markers")]
+    ManyHandTopics(usize),
+    #[error(
+        "the human arm length is unknown: give it (metres), or name an elbow marker to measure it"
+    )]
+    UnknownHumanArm,
+    #[error("the arm cannot be measured from a bag: give its length (metres)")]
+    ArmFromBag,
+    #[error(
+        "marker {0:?} is never valid together with the shoulder and the hand: cannot measure the arm"
+    )]
+    NoArmSample(String),
+    #[error(
+        "the robot arm length is unknown: give it (metres); only joint-state robots have link lengths"
+    )]
+    UnknownRobotArm,
+    #[error("{what} = {value} is not a positive length in metres")]
+    BadLength { what: &'static str, value: f64 },
+    #[error(
+        "{what} {value:?} is empty or holds a character a file name cannot (use letters, digits, - and _)"
+    )]
+    BadName { what: &'static str, value: String },
+    #[error("sample {index} is not finite (NaN or infinite)")]
+    NonFinite { index: usize },
+    #[error("the hand's valid samples span {span_s:.0} s; a recording may span at most a day")]
+    TooLong { span_s: f64 },
+}
+
+fn fail(path: &Path, problem: impl Into<ImportProblem>) -> ImportError {
+    ImportError {
+        path: path.to_owned(),
+        problem: Box::new(problem.into()),
+    }
+}
+
+/// What a human-side file holds.
+#[derive(Clone, Debug)]
+pub enum HumanData {
+    Capture(Capture),
+    Bag(Bag),
+}
+
+/// The kind of a file, by extension, else by its first bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FileKind {
+    C3d,
+    Trc,
+    Bag,
+}
+
+pub fn file_kind(path: &Path, bytes: &[u8]) -> Option<FileKind> {
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("c3d") => return Some(FileKind::C3d),
+        Some("trc") => return Some(FileKind::Trc),
+        Some("mcap") => return Some(FileKind::Bag),
+        _ => {}
+    }
+    if bytes.starts_with(mcap::MAGIC) {
+        Some(FileKind::Bag)
+    } else if bytes.starts_with(b"PathFileType") {
+        Some(FileKind::Trc)
+    } else if bytes.len() >= 512 && bytes[1] == 0x50 {
+        Some(FileKind::C3d)
+    } else {
+        None
+    }
+}
+
+fn read_bytes(path: &Path) -> Result<Vec<u8>, ImportError> {
+    std::fs::read(path).map_err(|e| fail(path, ImportProblem::Read(e)))
+}
+
+/// Reads a capture (C3D or TRC) or a bag; a bag keeps the messages of the
+/// topics `keep` accepts.
+pub fn read_human_file(path: &Path, keep: &dyn Fn(&str) -> bool) -> Result<HumanData, ImportError> {
+    let bytes = read_bytes(path)?;
+    match file_kind(path, &bytes) {
+        Some(FileKind::C3d) => c3d::parse_c3d(&bytes)
+            .map(HumanData::Capture)
+            .map_err(|e| fail(path, e)),
+        Some(FileKind::Trc) => {
+            let text = String::from_utf8_lossy(&bytes);
+            trc::parse_trc(&text)
+                .map(HumanData::Capture)
+                .map_err(|e| fail(path, e))
+        }
+        Some(FileKind::Bag) => bag::read_bag(&bytes, keep)
+            .map(HumanData::Bag)
+            .map_err(|e| fail(path, e)),
+        None => Err(fail(path, ImportProblem::UnknownFormat)),
+    }
+}
+
+/// The mean of a series' valid samples.
+fn mean_of(samples: impl Iterator<Item = Option<[f64; 3]>>) -> Option<Vector3<f64>> {
+    let (sum, n) = samples
+        .flatten()
+        .fold((Vector3::zeros(), 0usize), |(s, n), p| {
+            (s + Vector3::from(p), n + 1)
+        });
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// The person's hand, resampled at 120 Hz in the shoulder frame, and the
+/// measured arm length (when an elbow is named).
+struct HumanStream {
+    samples: Vec<resample::Resampled>,
+    arm_m: Option<f64>,
+}
+
+fn capture_stream(
+    path: &Path,
+    capture: &Capture,
+    spec: &HumanSpec,
+) -> Result<HumanStream, ImportError> {
+    let labels = &capture.labels;
+    let index = |name: &str| find_label(labels, name).map_err(|e| fail(path, e));
+    let hand: Vec<usize> = spec
+        .hand
+        .iter()
+        .map(|h| index(h))
+        .collect::<Result<_, _>>()?;
+    if hand.is_empty() {
+        return Err(fail(path, ImportProblem::NoHand));
+    }
+    let factor = capture.units.metres();
+    let marker_point = |marker: &MarkerRef| -> Result<(Vector3<f64>, Option<usize>), ImportError> {
+        match marker {
+            MarkerRef::Fixed(p) => Ok((Vector3::from(*p) * factor, None)),
+            MarkerRef::Label(label) => {
+                let i = index(label)?;
+                let mean = mean_of(capture.marker(i))
+                    .ok_or_else(|| fail(path, ImportProblem::NoValidSample(labels[i].clone())))?;
+                Ok((mean, Some(i)))
+            }
+        }
+    };
+    let (o, shoulder_index) = marker_point(&spec.shoulder)?;
+    let (m, _) = marker_point(&spec.medial)?;
+    let frame = ShoulderFrame::new(o, m, spec.up).map_err(|e| fail(path, e))?;
+    for &h in &hand {
+        if mean_of(capture.marker(h)).is_none() {
+            return Err(fail(path, ImportProblem::NoValidSample(labels[h].clone())));
+        }
+    }
+    let n = labels.len();
+    let row = |f: usize| &capture.points_m[f * n..(f + 1) * n];
+    let hand_lab = |f: usize| -> Option<Vector3<f64>> {
+        let r = row(f);
+        let mut sum = Vector3::zeros();
+        for &h in &hand {
+            sum += Vector3::from(r[h]?);
+        }
+        Some(sum / hand.len() as f64)
+    };
+    let hand_shoulder: Vec<Option<[f64; 3]>> = (0..capture.frames())
+        .map(|f| hand_lab(f).map(|p| frame.to_shoulder([p.x, p.y, p.z])))
+        .collect();
+    let first = hand_shoulder.iter().position(Option::is_some);
+    let last = hand_shoulder.iter().rposition(Option::is_some);
+    if let (Some(a), Some(b)) = (first, last) {
+        check_span(path, capture.time_s(b) - capture.time_s(a))?;
+    }
+    let samples = match &capture.timing {
+        Timing::Frames => {
+            resample::resample_frames(&hand_shoulder, capture.first_frame, capture.rate_hz)
+        }
+        Timing::Seconds(times) => {
+            let stamped: Vec<(i64, Option<[f64; 3]>)> = times
+                .iter()
+                .zip(&hand_shoulder)
+                .map(|(&t, &p)| ((t * 1e9).round() as i64, p))
+                .collect();
+            resample::resample_stamped(&stamped, resample::on_sample_tolerance_ns(&stamped))
+        }
+    };
+    let arm_m = match &spec.elbow {
+        None => None,
+        Some(elbow) => {
+            let e = index(elbow)?;
+            let mut lengths: Vec<f64> = (0..capture.frames())
+                .filter_map(|f| {
+                    let r = row(f);
+                    let s = match shoulder_index {
+                        Some(i) => Vector3::from(r[i]?),
+                        None => o,
+                    };
+                    let elbow = Vector3::from(r[e]?);
+                    let hand = hand_lab(f)?;
+                    Some((s - elbow).norm() + (elbow - hand).norm())
+                })
+                .collect();
+            if lengths.is_empty() {
+                return Err(fail(path, ImportProblem::NoArmSample(labels[e].clone())));
+            }
+            lengths.sort_by(f64::total_cmp);
+            let mid = lengths.len() / 2;
+            Some(if lengths.len().is_multiple_of(2) {
+                (lengths[mid - 1] + lengths[mid]) / 2.0
+            } else {
+                lengths[mid]
+            })
+        }
+    };
+    Ok(HumanStream { samples, arm_m })
+}
+
+fn bag_stream(path: &Path, bag: &Bag, spec: &HumanSpec) -> Result<HumanStream, ImportError> {
+    let topic = match (&spec.topic, spec.hand.as_slice()) {
+        (Some(topic), _) => topic.clone(),
+        (None, [one]) => one.clone(),
+        (None, []) => return Err(fail(path, ImportProblem::NoHandTopic)),
+        (None, many) => return Err(fail(path, ImportProblem::ManyHandTopics(many.len()))),
+    };
+    if spec.elbow.is_some() {
+        return Err(fail(path, ImportProblem::ArmFromBag));
+    }
+    let positions = |topic: &str, frame: Option<String>| {
+        bag.positions(&PositionQuery {
+            topic: topic.to_owned(),
+            frame,
+            ..PositionQuery::default()
+        })
+        .map_err(|e| fail(path, e))
+    };
+    let marker_point = |marker: &MarkerRef| -> Result<Vector3<f64>, ImportError> {
+        match marker {
+            MarkerRef::Fixed(p) => Ok(Vector3::from(*p)),
+            MarkerRef::Label(label) => {
+                let series = positions(label, None)?;
+                mean_of(series.iter().map(|p| Some(p.position_m)))
+                    .ok_or_else(|| fail(path, ImportProblem::NoValidSample(label.clone())))
+            }
+        }
+    };
+    let frame = ShoulderFrame::new(
+        marker_point(&spec.shoulder)?,
+        marker_point(&spec.medial)?,
+        spec.up,
+    )
+    .map_err(|e| fail(path, e))?;
+    let hand = positions(&topic, spec.frame.clone())?;
+    let stamped: Vec<(i64, Option<[f64; 3]>)> = hand
+        .iter()
+        .map(|p| {
+            let valid = p.position_m.iter().all(|c| c.is_finite());
+            (p.stamp_ns, valid.then(|| frame.to_shoulder(p.position_m)))
+        })
+        .collect();
+    if let (Some(a), Some(b)) = (
+        stamped.iter().find(|s| s.1.is_some()),
+        stamped.iter().rev().find(|s| s.1.is_some()),
+    ) {
+        check_span(path, (b.0 as f64 - a.0 as f64) / 1e9)?;
+    }
+    Ok(HumanStream {
+        samples: resample::resample_stamped(&stamped, resample::on_sample_tolerance_ns(&stamped)),
+        arm_m: None,
+    })
+}
+
+/// Longest hand stream accepted, seconds (a day: far beyond any recording).
+const MAX_SPAN_S: f64 = 86_400.0;
+
+/// The 120 Hz stream of a span longer than a day is refused before it is allocated.
+fn check_span(path: &Path, span_s: f64) -> Result<(), ImportError> {
+    if span_s.is_finite() && span_s <= MAX_SPAN_S {
+        Ok(())
+    } else {
+        Err(fail(path, ImportProblem::TooLong { span_s }))
+    }
+}
+
+/// The topics of a bag that a query reads (`/tf_static` too for a TF chain).
+fn wanted_topics(query: &PositionQuery) -> Vec<String> {
+    let mut topics = vec![query.topic.clone()];
+    if query.base.is_some() {
+        topics.push("/tf_static".to_owned());
+    }
+    topics
+}
+
+/// The robot's hand in its shoulder frame, and its type.
+pub fn robot_stream(spec: &RobotSpec) -> Result<(Vec<StampedPoint>, PositionType), ImportError> {
+    let path = &spec.path;
+    let bytes = read_bytes(path)?;
+    let wanted = wanted_topics(&spec.query);
+    let bag =
+        bag::read_bag(&bytes, &|t| wanted.iter().any(|w| w == t)).map_err(|e| fail(path, e))?;
+    let kind = bag
+        .position_type(&spec.query.topic)
+        .map_err(|e| fail(path, e))?;
+    let positions = bag.positions(&spec.query).map_err(|e| fail(path, e))?;
+    let mut out = Vec::with_capacity(positions.len());
+    for (index, p) in positions.iter().enumerate() {
+        let shifted = [
+            p.position_m[0] - spec.origin_m[0],
+            p.position_m[1] - spec.origin_m[1],
+            p.position_m[2] - spec.origin_m[2],
+        ];
+        let [x, y, z] = spec.axes.apply(shifted);
+        if !(x.is_finite() && y.is_finite() && z.is_finite()) {
+            return Err(fail(path, ImportProblem::NonFinite { index }));
+        }
+        out.push(StampedPoint {
+            stamp_ns: p.stamp_ns,
+            position_m: Point::new(x, y),
+            z_m: z,
+        });
+    }
+    Ok((out, kind))
+}
+
+/// Keys that become file names (`s<subject>_m<motion>_v<viewing>.mcap`).
+fn check_name(path: &Path, what: &'static str, value: &str) -> Result<(), ImportError> {
+    let ok = !value.is_empty()
+        && value
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.')
+        && value != "."
+        && value != "..";
+    if ok {
+        Ok(())
+    } else {
+        Err(fail(
+            path,
+            ImportProblem::BadName {
+                what,
+                value: value.to_owned(),
+            },
+        ))
+    }
+}
+
+fn check_length(path: &Path, what: &'static str, value: f64) -> Result<f64, ImportError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(fail(path, ImportProblem::BadLength { what, value }))
+    }
+}
+
+/// Imports one recording: reads both files, builds the session.
+pub fn import_session(request: &ImportRequest) -> Result<Session, ImportError> {
+    let ImportRequest { human, robot, meta } = request;
+    let hp = &human.path;
+    check_name(hp, "subject", &meta.subject)?;
+    check_name(hp, "motion", &meta.motion)?;
+    check_name(hp, "viewing", &meta.viewing)?;
+    let mut keep_topics: Vec<String> = human.topic.iter().cloned().collect();
+    keep_topics.extend(human.hand.iter().cloned());
+    for marker in [&human.shoulder, &human.medial] {
+        if let MarkerRef::Label(label) = marker {
+            keep_topics.push(label.clone());
+        }
+    }
+    let data = read_human_file(hp, &|t| keep_topics.iter().any(|k| k == t))?;
+    let stream = match &data {
+        HumanData::Capture(capture) => capture_stream(hp, capture, human)?,
+        HumanData::Bag(bag) => bag_stream(hp, bag, human)?,
+    };
+    if stream.samples.len() < 2 {
+        return Err(fail(
+            hp,
+            ImportProblem::TooShort {
+                got: stream.samples.len(),
+            },
+        ));
+    }
+    let human_arm_m = match (meta.human_arm_m, stream.arm_m) {
+        (Some(given), _) => check_length(hp, "the human arm length", given)?,
+        (None, Some(measured)) => check_length(hp, "the measured human arm length", measured)?,
+        (None, None) => return Err(fail(hp, ImportProblem::UnknownHumanArm)),
+    };
+    let (robot_points, kind) = robot_stream(robot)?;
+    let rp = &robot.path;
+    let robot_arm_m = match (meta.robot_arm_m, kind) {
+        (Some(given), _) => check_length(rp, "the robot arm length", given)?,
+        (None, PositionType::Joints) => check_length(
+            rp,
+            "the robot arm length L1 + L2",
+            robot.query.links_m[0] + robot.query.links_m[1],
+        )?,
+        (None, _) => return Err(fail(rp, ImportProblem::UnknownRobotArm)),
+    };
+    if robot_points.len() < 2 {
+        return Err(fail(
+            rp,
+            BagProblem::EmptyTopic {
+                topic: robot.query.topic.clone(),
+            },
+        ));
+    }
+    let human_points = stream
+        .samples
+        .iter()
+        .map(|&(stamp_ns, [x, y, z])| StampedPoint {
+            stamp_ns,
+            position_m: Point::new(x, y),
+            z_m: z,
+        })
+        .collect();
+    Ok(Session {
+        meta: SessionMeta {
+            subject: meta.subject.clone(),
+            motion: meta.motion.clone(),
+            viewing: meta.viewing.clone(),
+            human_arm_m,
+            robot_arm_m,
+        },
+        human: human_points,
+        robot: robot_points,
+        joints: None,
+    })
+}
+
+/// The file name of a session: `s<subject>_m<motion>_v<viewing>.mcap`.
+pub fn session_file_name(meta: &MetaSpec) -> String {
+    format!("s{}_m{}_v{}.mcap", meta.subject, meta.motion, meta.viewing)
+}

@@ -1,0 +1,120 @@
+//! An imported capture's hand at 120 Hz (DESIGN.md §3 "Import", *Times*):
+//! resample at `t_0 + k/120`, `k = 0 … floor((t_last − t_0)·120)`, `t_0` and
+//! `t_last` the first and last valid samples. A grid time on a valid sample
+//! takes it; one strictly between two consecutive (adjacent) source samples
+//! that are both valid interpolates them linearly; any other is a gap (not
+//! written). Stamps are `round(t·1e9)` ns. Pure.
+
+use crate::SAMPLE_RATE_HZ;
+
+/// A resampled point: stamp (ns) and position (metres).
+pub type Resampled = (i64, [f64; 3]);
+
+fn lerp(a: [f64; 3], b: [f64; 3], w: f64) -> [f64; 3] {
+    [
+        a[0] + (b[0] - a[0]) * w,
+        a[1] + (b[1] - a[1]) * w,
+        a[2] + (b[2] - a[2]) * w,
+    ]
+}
+
+/// Frames at `(F − 1 + i)/rate` (C3D). The source position of grid time `k`
+/// is computed as `i_0 + k·rate/120` (not from times), so grid and frames
+/// coincide exactly where they should.
+pub fn resample_frames(
+    samples: &[Option<[f64; 3]>],
+    first_frame: u32,
+    rate_hz: f64,
+) -> Vec<Resampled> {
+    let (Some(i0), Some(i_last)) = (
+        samples.iter().position(Option::is_some),
+        samples.iter().rposition(Option::is_some),
+    ) else {
+        return Vec::new();
+    };
+    let count = ((i_last - i0) as f64 * SAMPLE_RATE_HZ / rate_hz).floor() as usize;
+    let t0_s = (f64::from(first_frame) - 1.0 + i0 as f64) / rate_hz;
+    let mut out = Vec::with_capacity(count + 1);
+    for k in 0..=count {
+        let offset = k as f64 * rate_hz / SAMPLE_RATE_HZ;
+        let whole = offset.floor();
+        let a = i0 + whole as usize;
+        let point = if offset == whole {
+            samples.get(a).copied().flatten()
+        } else {
+            match (samples.get(a), samples.get(a + 1)) {
+                (Some(Some(p)), Some(Some(q))) => Some(lerp(*p, *q, offset - whole)),
+                _ => None,
+            }
+        };
+        if let Some(p) = point {
+            let t_s = t0_s + k as f64 / SAMPLE_RATE_HZ;
+            out.push(((t_s * 1e9).round() as i64, p));
+        }
+    }
+    out
+}
+
+/// How close a grid time must come to a stamp to be *on* that sample: a
+/// hundredth of the source's median sample period (at least half a
+/// nanosecond). Stamps are rounded — to whole nanoseconds in bags, to the
+/// printed decimals in TRC — so exact equality would turn the sample before
+/// every dropout into a gap; a hundredth of a period is far below the
+/// spacing of true near-coincidences at the common capture rates (1/6 of a
+/// period at 50 or 100 Hz, 1/3 at 1 kHz).
+pub fn on_sample_tolerance_ns(samples: &[(i64, Option<[f64; 3]>)]) -> f64 {
+    let mut steps: Vec<i64> = samples
+        .windows(2)
+        .map(|w| w[1].0 - w[0].0)
+        .filter(|&d| d > 0)
+        .collect();
+    if steps.is_empty() {
+        return 0.5;
+    }
+    let mid = steps.len() / 2;
+    let (_, median, _) = steps.select_nth_unstable(mid);
+    (*median as f64 * 0.01).max(0.5)
+}
+
+/// Samples with their own stamps (TRC, bags), sorted by stamp. A grid time
+/// within `on_tolerance_ns` of a stamp is on that sample
+/// ([`on_sample_tolerance_ns`] gives the usual tolerance).
+pub fn resample_stamped(
+    samples: &[(i64, Option<[f64; 3]>)],
+    on_tolerance_ns: f64,
+) -> Vec<Resampled> {
+    let (Some(first), Some(last)) = (
+        samples.iter().find(|s| s.1.is_some()),
+        samples.iter().rev().find(|s| s.1.is_some()),
+    ) else {
+        return Vec::new();
+    };
+    let t0 = first.0;
+    // A last grid time within the tolerance of `t_last` is on it.
+    let span_ns = (last.0 - t0) as f64 + on_tolerance_ns;
+    let count = (span_ns * SAMPLE_RATE_HZ / 1e9).floor() as usize;
+    let mut out = Vec::with_capacity(count + 1);
+    // `j`: the last source sample at or before the grid time.
+    let mut j = samples.iter().position(|s| s.0 == t0).unwrap_or(0);
+    for k in 0..=count {
+        let offset_ns = k as f64 * 1e9 / SAMPLE_RATE_HZ;
+        let at = |i: usize| (samples[i].0 - t0) as f64;
+        while j + 1 < samples.len() && at(j + 1) <= offset_ns + on_tolerance_ns {
+            j += 1;
+        }
+        let point = if (at(j) - offset_ns).abs() <= on_tolerance_ns {
+            samples[j].1
+        } else {
+            match (samples[j].1, samples.get(j + 1).and_then(|s| s.1)) {
+                (Some(p), Some(q)) if at(j + 1) > at(j) => {
+                    Some(lerp(p, q, (offset_ns - at(j)) / (at(j + 1) - at(j))))
+                }
+                _ => None,
+            }
+        };
+        if let Some(p) = point {
+            out.push((t0 + offset_ns.round() as i64, p));
+        }
+    }
+    out
+}
