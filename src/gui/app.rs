@@ -12,6 +12,7 @@ use rerun::RecordingStream;
 
 use crate::eval::Validation;
 use crate::fit::grid::{Grid, GridSpec};
+use crate::gui::import_form::{self, ImportAction, ImportUpdate};
 use crate::gui::panel::{ControlPanel, PanelAction, PanelView};
 use crate::gui::refit::Refit;
 use crate::gui::settings::{Settings, StudySource};
@@ -64,6 +65,8 @@ pub struct WorkbenchApp {
     /// Saves and exports running on their own threads: each sends its
     /// confirmation or error once.
     background: Vec<Receiver<Result<String, String>>>,
+    /// Reads and imports of the "Import…" form, each answering once.
+    imports: Vec<Receiver<ImportUpdate>>,
     screenshot: Option<ScreenshotPlan>,
     /// Set when `--screenshot-to` failed; `gui::run` then returns the error.
     screenshot_error: Arc<std::sync::Mutex<Option<String>>>,
@@ -125,6 +128,7 @@ impl WorkbenchApp {
             error: None,
             notice: None,
             background: Vec::new(),
+            imports: Vec::new(),
             screenshot: screenshot_to.map(|path| ScreenshotPlan {
                 path,
                 ready_at: None,
@@ -211,22 +215,23 @@ impl WorkbenchApp {
                 Outcome::Refit { .. } | Outcome::Validation { .. } => {}
             }
         }
-        let mut finished = Vec::new();
-        self.background.retain(|job| match job.try_recv() {
-            Ok(result) => {
-                finished.push(result);
-                false
-            }
-            Err(std::sync::mpsc::TryRecvError::Empty) => true,
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                finished.push(Err("a background job stopped without a result".to_owned()));
-                false
-            }
+        let finished = finished_jobs(&mut self.background, || {
+            Err("a background job stopped without a result".to_owned())
         });
         for result in finished {
             match result {
                 Ok(notice) => self.notice = Some(notice),
                 Err(message) => self.error = Some(message),
+            }
+        }
+        let updates = finished_jobs(&mut self.imports, || {
+            ImportUpdate::Imported(Err("the import stopped without a result".to_owned()))
+        });
+        for update in updates {
+            // A written session: its folder is reloaded so it shows up.
+            if let Some(reload) = self.panel.apply_import(update) {
+                self.notice = Some("imported; reloading the study".to_owned());
+                self.handle(vec![reload]);
             }
         }
     }
@@ -323,6 +328,7 @@ impl WorkbenchApp {
                     format,
                     folder,
                 } => self.export_figure(figure, format, folder),
+                PanelAction::Import(action) => self.import(action),
             }
         }
     }
@@ -383,16 +389,20 @@ impl WorkbenchApp {
         });
     }
 
+    /// The "Import…" form's reads and imports, on a thread each.
+    fn import(&mut self, action: ImportAction) {
+        match spawn_job("warpbench-import", move || import_form::run(&action)) {
+            Ok(rx) => self.imports.push(rx),
+            Err(e) => self.panel.import.apply(ImportUpdate::Imported(Err(format!(
+                "cannot start a thread: {e}"
+            )))),
+        }
+    }
+
     /// Runs `job` on its own thread; its result becomes the notice or the error.
     fn in_background(&mut self, job: impl FnOnce() -> Result<String, String> + Send + 'static) {
-        let (tx, rx) = channel();
-        let spawned = std::thread::Builder::new()
-            .name("warpbench-background".to_owned())
-            .spawn(move || {
-                let _ = tx.send(job());
-            });
-        match spawned {
-            Ok(_) => self.background.push(rx),
+        match spawn_job("warpbench-background", job) {
+            Ok(rx) => self.background.push(rx),
             Err(e) => self.error = Some(format!("cannot start a thread: {e}")),
         }
     }
@@ -455,6 +465,38 @@ impl WorkbenchApp {
 }
 
 /// Encodes the renderer's image as PNG and writes it atomically.
+/// Runs `job` on a thread of its own; its one result arrives on the receiver.
+fn spawn_job<T: Send + 'static>(
+    name: &str,
+    job: impl FnOnce() -> T + Send + 'static,
+) -> std::io::Result<Receiver<T>> {
+    let (tx, rx) = channel();
+    std::thread::Builder::new()
+        .name(name.to_owned())
+        .spawn(move || {
+            let _ = tx.send(job());
+        })?;
+    Ok(rx)
+}
+
+/// The results of the jobs that finished (each answers once and is then
+/// dropped); a job that ended without answering gives `lost()`.
+fn finished_jobs<T>(jobs: &mut Vec<Receiver<T>>, lost: impl Fn() -> T) -> Vec<T> {
+    let mut done = Vec::new();
+    jobs.retain(|job| match job.try_recv() {
+        Ok(result) => {
+            done.push(result);
+            false
+        }
+        Err(std::sync::mpsc::TryRecvError::Empty) => true,
+        Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+            done.push(lost());
+            false
+        }
+    });
+    done
+}
+
 fn save_png(path: &std::path::Path, image: &egui::ColorImage) -> Result<(), String> {
     let [w, h] = image.size;
     let mut rgba = Vec::with_capacity(w * h * 4);

@@ -3,6 +3,7 @@
 //! forwards every message into the viewer's own log channel.
 
 pub mod app;
+pub mod import_form;
 pub mod panel;
 pub mod refit;
 pub mod settings;

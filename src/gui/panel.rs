@@ -12,6 +12,7 @@ use egui::{Color32, RichText};
 
 use crate::eval::{Test, Validation};
 use crate::fit::Model;
+use crate::gui::import_form::{ImportAction, ImportForm, ImportUpdate};
 use crate::gui::refit::{Refit, RefitRequest};
 use crate::gui::settings::{FigureChoice, SEGMENT_RANGE_S, Settings, StudySource};
 use crate::study::Study;
@@ -46,6 +47,8 @@ pub enum PanelAction {
         format: Format,
         folder: PathBuf,
     },
+    /// From the "Import…" form.
+    Import(ImportAction),
 }
 
 /// The panel's state: the persisted settings and two text fields.
@@ -55,6 +58,8 @@ pub struct ControlPanel {
     pub folder_text: String,
     pub rrd_path_text: String,
     pub figure_folder_text: String,
+    /// "Import…": raw recordings into a session of the open study.
+    pub import: ImportForm,
 }
 
 impl ControlPanel {
@@ -68,6 +73,7 @@ impl ControlPanel {
             settings,
             folder_text,
             rrd_path_text: "warpbench-session.rrd".to_owned(),
+            import: ImportForm::default(),
         }
     }
 
@@ -84,6 +90,19 @@ impl ControlPanel {
             trim_end_s: s.trim_end_s,
             centred: s.centred,
         }
+    }
+
+    /// Shows the outcome of an import action; a written session asks for
+    /// its folder to be (re)loaded so it shows up.
+    pub fn apply_import(&mut self, update: ImportUpdate) -> Option<PanelAction> {
+        let reload = match &update {
+            ImportUpdate::Imported(Ok(path)) => path
+                .parent()
+                .map(|dir| PanelAction::Load(StudySource::Folder(dir.to_owned()))),
+            _ => None,
+        };
+        self.import.apply(update);
+        reload
     }
 
     /// Keeps the selected subject and recording if `study` has them, else the first.
@@ -164,6 +183,17 @@ impl ControlPanel {
                 actions.push(PanelAction::Load(StudySource::Folder(PathBuf::from(
                     self.folder_text.trim(),
                 ))));
+            }
+        });
+        ui.collapsing("Import…", |ui| {
+            if self.import.folder.is_empty() {
+                self.import.folder = match &self.settings.source {
+                    StudySource::Folder(dir) => dir.display().to_string(),
+                    StudySource::Demo => "imported".to_owned(),
+                };
+            }
+            if let Some(action) = self.import.ui(ui) {
+                actions.push(PanelAction::Import(action));
             }
         });
         if !self.settings.recent_folders.is_empty() {

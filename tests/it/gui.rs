@@ -11,6 +11,7 @@ use egui_kittest::kittest::{NodeT as _, Queryable as _};
 
 use warpbench::eval::{Test, Validation};
 use warpbench::fit::Model;
+use warpbench::gui::import_form::ImportAction;
 use warpbench::gui::panel::{ControlPanel, PanelAction, PanelView};
 use warpbench::gui::refit::{Refit, Refitter};
 use warpbench::gui::settings::Settings;
@@ -79,6 +80,14 @@ impl Bench {
         for action in actions {
             match action {
                 PanelAction::Refit => self.refit(),
+                // What the app does on a thread, done here directly.
+                PanelAction::Import(action) => {
+                    let update = warpbench::gui::import_form::run(&action);
+                    self.requested.push(PanelAction::Import(action));
+                    if let Some(reload) = self.panel.apply_import(update) {
+                        self.requested.push(reload);
+                    }
+                }
                 other => self.requested.push(other),
             }
         }
@@ -280,6 +289,199 @@ fn export_figure_writes_the_figure_matching_the_view() {
     assert_eq!(svg.matches("class=\"panel\"").count(), 4);
 }
 
+/// Types into the text field labelled `label` (replacing what it holds).
+fn type_into(harness: &mut Harness<'_, Bench>, label: &str, text: &str) {
+    harness
+        .get_by_role_and_label(accesskit::Role::TextInput, label)
+        .focus();
+    harness.run();
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    harness
+        .get_by_role_and_label(accesskit::Role::TextInput, label)
+        .type_text(text);
+    harness.run();
+}
+
+/// Opens the combo box labelled `label` and picks `option`.
+fn choose(harness: &mut Harness<'_, Bench>, label: &str, option: &str) {
+    harness
+        .get_by_role_and_label(accesskit::Role::ComboBox, label)
+        .click();
+    harness.run();
+    harness.get_by_label(option).click();
+    harness.run();
+}
+
+/// "Import…": a capture and a robot bag picked through the form become a
+/// session in the chosen folder — the same session `warpbench import`
+/// writes — and the study reloads from there; a missing choice is named.
+#[test]
+fn the_import_form_writes_a_session_and_reloads_its_folder() {
+    use warpbench::io::import::bag::{bag_bytes, pose_topic};
+    use warpbench::io::import::c3d::{C3dWrite, c3d_bytes};
+    use warpbench::io::import::capture::LengthUnit;
+    use warpbench::io::mcap::read_session;
+
+    let dir = tempfile::tempdir().unwrap();
+    let labels: Vec<String> = ["Lab:RSHO", "Lab:LSHO", "Lab:RFIN", "Lab:RELB"]
+        .map(String::from)
+        .to_vec();
+    let mut points = Vec::new();
+    for f in 0..600 {
+        let t = f64::from(f) / 120.0;
+        points.extend([
+            Some([0.0, 0.0, 1400.0]),
+            Some([-350.0, 0.0, 1400.0]),
+            Some([
+                150.0 * (1.1 * t).sin(),
+                400.0 + 100.0 * (0.6 * t).cos(),
+                1350.0,
+            ]),
+            Some([200.0, 50.0, 1150.0]),
+        ]);
+    }
+    let capture = dir.path().join("trial.c3d");
+    let c3d = C3dWrite {
+        labels: &labels,
+        rate_hz: 120.0,
+        units: LengthUnit::Millimetre,
+        points: &points,
+    };
+    std::fs::write(&capture, c3d_bytes(&c3d).unwrap()).unwrap();
+    let samples = (0..5000i64).map(|i| {
+        let t = i as f64 / 1000.0;
+        let stamp_ns = 1_700_000_000_000_000_000 + i * 1_000_000;
+        (
+            stamp_ns,
+            [0.5 + 0.1 * (0.6 * t).cos(), -0.2 * (1.1 * t).sin(), 0.9],
+        )
+    });
+    let bag = dir.path().join("robot.mcap");
+    let topic = pose_topic("/arm/pose", "base_link", samples).unwrap();
+    std::fs::write(&bag, bag_bytes(&[topic]).unwrap()).unwrap();
+    let folder = dir.path().join("study");
+
+    let mut harness = harness();
+    harness.run();
+    harness.get_by_label("Import…").click();
+    harness.run();
+    type_into(&mut harness, "Capture file", capture.to_str().unwrap());
+    harness.get_by_label("Read labels").click();
+    harness.run();
+    assert_eq!(
+        harness.state().panel.import.labels,
+        labels,
+        "the capture's labels"
+    );
+    assert!(
+        harness
+            .query_by_label_contains("4 markers, 600 frames at 120 Hz, mm")
+            .is_some()
+    );
+
+    // Nothing chosen yet: the form names what is missing, nothing is written.
+    harness
+        .get_by_role_and_label(accesskit::Role::Button, "Import")
+        .click();
+    harness.run();
+    assert!(
+        harness
+            .query_by_label_contains("choose a robot bag")
+            .is_some()
+    );
+    assert!(
+        !harness
+            .state()
+            .requested
+            .iter()
+            .any(|a| matches!(a, PanelAction::Import(ImportAction::Import { .. })))
+    );
+
+    choose(&mut harness, "Hand", "Lab:RFIN");
+    choose(&mut harness, "Shoulder", "Lab:RSHO");
+    choose(&mut harness, "Medial (left shoulder, sternum)", "Lab:LSHO");
+    choose(&mut harness, "Elbow (measures the arm)", "Lab:RELB");
+    type_into(&mut harness, "Robot bag", bag.to_str().unwrap());
+    harness.get_by_label("Read topics").click();
+    harness.run();
+    assert_eq!(
+        harness.state().panel.import.topic,
+        "/arm/pose",
+        "the one position topic, chosen"
+    );
+    type_into(&mut harness, "Subject", "07");
+    type_into(&mut harness, "Motion", "4");
+    type_into(&mut harness, "Viewing", "2");
+    type_into(&mut harness, "Robot arm (m)", "0.821");
+    type_into(&mut harness, "Into folder", folder.to_str().unwrap());
+    harness
+        .get_by_role_and_label(accesskit::Role::Button, "Import")
+        .click();
+    harness.run();
+
+    let out = folder.join("s07_m4_v2.mcap");
+    let state = harness.state();
+    // The import, then the reload of the folder it wrote into.
+    let [
+        ..,
+        PanelAction::Import(ImportAction::Import { request, .. }),
+        PanelAction::Load(source),
+    ] = state.requested.as_slice()
+    else {
+        panic!(
+            "no import and reload asked for: {:?}",
+            state.panel.import.message
+        );
+    };
+    assert_eq!(
+        source,
+        &warpbench::gui::settings::StudySource::Folder(folder.clone())
+    );
+    assert_eq!(
+        state.panel.import.message,
+        Some(Ok(format!("imported {}", out.display())))
+    );
+    let session = read_session(&out).expect("the form wrote a session");
+    assert_eq!(session.meta.subject, "07");
+    assert_eq!(session.human.len(), 600);
+    // The arm, measured: |shoulder − elbow| + |elbow − hand| in the first frame, say.
+    assert!(
+        session.meta.human_arm_m > 0.4 && session.meta.human_arm_m < 0.9,
+        "{}",
+        session.meta.human_arm_m
+    );
+    // The same session as the library import of the form's request.
+    let direct = warpbench::io::import::import_session(request).unwrap();
+    assert_eq!(session, direct);
+    // Hand at frame 0 in the shoulder frame: (0.15·sin 0 − 0, 0.4 + 0.1, −0.05) m.
+    let h = &session.human[0];
+    assert!(
+        (h.position_m.x - 0.0).abs() < 1e-6
+            && (h.position_m.y - 0.5).abs() < 1e-6
+            && (h.z_m + 0.05).abs() < 1e-6,
+        "{h:?}"
+    );
+    // The robot: REP 103 → X = −y, Y = x.
+    let r = &session.robot[0];
+    assert!(
+        (r.position_m.x - 0.0).abs() < 1e-12 && (r.position_m.y - 0.6).abs() < 1e-12,
+        "{r:?}"
+    );
+
+    // Again without "Overwrite": refused, the file untouched.
+    let before = std::fs::read(&out).unwrap();
+    harness
+        .get_by_role_and_label(accesskit::Role::Button, "Import")
+        .click();
+    harness.run();
+    let message = harness.state().panel.import.message.clone();
+    assert!(
+        matches!(&message, Some(Err(m)) if m.contains("exists already")),
+        "{message:?}"
+    );
+    assert_eq!(std::fs::read(&out).unwrap(), before);
+}
+
 /// A rendered snapshot of the panel (wgpu on software Vulkan): the numbers,
 /// the Fig. 4 bars and the ANOVA table are drawn.
 #[test]
@@ -290,6 +492,47 @@ fn panel_snapshot() {
         .build_ui_state(|ui, bench: &mut Bench| bench.ui(ui), Bench::new());
     harness.run();
     harness.snapshot("control_panel");
+}
+
+/// A rendered snapshot of the open "Import…" form with a capture's labels
+/// and a bag's topics read (what a user sees before "Import").
+#[test]
+fn import_form_snapshot() {
+    let mut harness = Harness::builder()
+        .with_size([420.0, 900.0])
+        .wgpu()
+        .build_ui_state(|ui, bench: &mut Bench| bench.ui(ui), Bench::new());
+    harness.run();
+    harness.get_by_label("Import…").click();
+    harness.run();
+    {
+        let form = &mut harness.state_mut().panel.import;
+        form.capture_path = "captures/trial07.c3d".to_owned();
+        form.labels = ["Sub:RSHO", "Sub:LSHO", "Sub:RELB", "Sub:RFIN"]
+            .map(String::from)
+            .to_vec();
+        form.capture_info = "4 markers, 10800 frames at 120 Hz, mm".to_owned();
+        form.hand = "Sub:RFIN".to_owned();
+        form.shoulder = "Sub:RSHO".to_owned();
+        form.medial = "Sub:LSHO".to_owned();
+        form.elbow = "Sub:RELB".to_owned();
+        form.bag_path = "robot/trial07.mcap".to_owned();
+        form.topics = vec![
+            (
+                "/joint_states".to_owned(),
+                "sensor_msgs/msg/JointState".to_owned(),
+            ),
+            ("/tf".to_owned(), "tf2_msgs/msg/TFMessage".to_owned()),
+        ];
+        form.topic = "/tf".to_owned();
+        form.robot_frame = "r_gripper_tool_frame".to_owned();
+        form.robot_base = "base_link".to_owned();
+        form.subject = "07".to_owned();
+        form.motion = "4".to_owned();
+        form.message = Some(Err("choose the robot's topic".to_owned()));
+    }
+    harness.run();
+    harness.snapshot("import_form");
 }
 
 /// The real binary in a real window under Xvfb: it loads the demo study,

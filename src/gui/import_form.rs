@@ -1,0 +1,489 @@
+//! "Import…" in the study panel: the fields of `warpbench import` for one
+//! recording — the capture (its markers picked from the file's labels), the
+//! robot bag (its topic picked from the bag's topics), the metadata — and
+//! the folder the session goes into. [`ImportForm::ui`] only edits the form
+//! and returns what the user asked for; [`run`] does it (the app on a
+//! thread, tests directly) and [`ImportForm::apply`] shows the outcome.
+
+use std::path::PathBuf;
+
+use egui::Color32;
+
+use crate::io::import::bag::PositionQuery;
+use crate::io::import::bag::PositionType;
+use crate::io::import::markers::{Summary, summarize};
+use crate::io::import::{
+    HumanSpec, ImportRequest, MarkerRef, MetaSpec, RobotAxes, RobotSpec, import_session,
+    session_file_name,
+};
+use crate::prep::shoulder::UpAxis;
+use crate::sim::pr2;
+
+/// What the form asks the app to do.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ImportAction {
+    /// Read a capture's labels.
+    ReadCapture(PathBuf),
+    /// Read a bag's topics.
+    ReadBag(PathBuf),
+    /// Import one recording into `out` (never over an existing file unless `overwrite`).
+    Import {
+        request: Box<ImportRequest>,
+        out: PathBuf,
+        overwrite: bool,
+    },
+}
+
+/// What came of an [`ImportAction`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum ImportUpdate {
+    /// The capture's labels and a one-line description.
+    Capture(Result<(Vec<String>, String), String>),
+    /// The bag's topics with their types.
+    Bag(Result<Vec<(String, String)>, String>),
+    /// The session written.
+    Imported(Result<PathBuf, String>),
+}
+
+/// Runs an action (blocking: the app calls it on a thread).
+pub fn run(action: &ImportAction) -> ImportUpdate {
+    match action {
+        ImportAction::ReadCapture(path) => ImportUpdate::Capture(match summarize(path) {
+            Ok(Summary::Capture(c)) => Ok((
+                c.markers.iter().map(|m| m.label.clone()).collect(),
+                format!(
+                    "{} markers, {} frames at {} Hz, {}",
+                    c.markers.len(),
+                    c.frames,
+                    c.rate_hz,
+                    c.units.symbol()
+                ),
+            )),
+            Ok(Summary::Bag { .. }) => Err(format!(
+                "{}: a bag, not a capture (give a C3D or TRC file)",
+                path.display()
+            )),
+            Err(e) => Err(e.to_string()),
+        }),
+        ImportAction::ReadBag(path) => ImportUpdate::Bag(match summarize(path) {
+            Ok(Summary::Bag { topics, .. }) => Ok(topics
+                .into_iter()
+                .map(|t| (t.info.topic, t.info.schema))
+                .collect()),
+            Ok(Summary::Capture(_)) => {
+                Err(format!("{}: a capture, not a ROS 2 bag", path.display()))
+            }
+            Err(e) => Err(e.to_string()),
+        }),
+        ImportAction::Import {
+            request,
+            out,
+            overwrite,
+        } => ImportUpdate::Imported(import_to(request, out, *overwrite)),
+    }
+}
+
+fn import_to(
+    request: &ImportRequest,
+    out: &std::path::Path,
+    overwrite: bool,
+) -> Result<PathBuf, String> {
+    if out.exists() && !overwrite {
+        return Err(format!(
+            "{}: exists already (tick \"Overwrite\" to replace it)",
+            out.display()
+        ));
+    }
+    let session = import_session(request).map_err(|e| e.to_string())?;
+    let bytes = crate::io::mcap::session_bytes(&session, crate::io::mcap::Compression::Zstd)
+        .map_err(|e| format!("{}: {e}", out.display()))?;
+    if let Some(dir) = out.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    crate::io::atomic::write_atomic(out, &bytes).map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(out.to_owned())
+}
+
+/// The form's fields (text as typed) and what was read from the files.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImportForm {
+    pub capture_path: String,
+    /// The capture's labels once read.
+    pub labels: Vec<String>,
+    pub capture_info: String,
+    pub hand: String,
+    /// A second hand marker, averaged with the first (empty: none).
+    pub hand2: String,
+    pub shoulder: String,
+    pub medial: String,
+    /// Empty: the arm length is typed in.
+    pub elbow: String,
+    pub up: UpAxis,
+    pub bag_path: String,
+    /// The bag's topics and types once read.
+    pub topics: Vec<(String, String)>,
+    pub topic: String,
+    pub robot_frame: String,
+    pub robot_base: String,
+    pub joints: [String; 2],
+    pub origin_m: String,
+    pub axes: RobotAxes,
+    pub subject: String,
+    pub motion: String,
+    pub viewing: String,
+    pub human_arm_m: String,
+    pub robot_arm_m: String,
+    /// Where the session goes (the open study's folder by default).
+    pub folder: String,
+    pub overwrite: bool,
+    /// The last problem (red) or confirmation (green).
+    pub message: Option<Result<String, String>>,
+    /// A read or an import is running.
+    pub busy: bool,
+}
+
+impl Default for ImportForm {
+    fn default() -> Self {
+        Self {
+            capture_path: String::new(),
+            labels: Vec::new(),
+            capture_info: String::new(),
+            hand: String::new(),
+            hand2: String::new(),
+            shoulder: String::new(),
+            medial: String::new(),
+            elbow: String::new(),
+            up: UpAxis::default(),
+            bag_path: String::new(),
+            topics: Vec::new(),
+            topic: String::new(),
+            robot_frame: String::new(),
+            robot_base: String::new(),
+            joints: pr2::JOINT_NAMES.map(String::from),
+            origin_m: "0, 0, 0".to_owned(),
+            axes: RobotAxes::default(),
+            subject: String::new(),
+            motion: String::new(),
+            viewing: "1".to_owned(),
+            human_arm_m: String::new(),
+            robot_arm_m: String::new(),
+            folder: String::new(),
+            overwrite: false,
+            message: None,
+            busy: false,
+        }
+    }
+}
+
+const RED: Color32 = Color32::from_rgb(0xE0, 0x60, 0x50);
+const GREEN: Color32 = Color32::from_rgb(0x50, 0xC0, 0x70);
+
+/// A labelled single-line text field.
+fn field(ui: &mut egui::Ui, label: &str, text: &mut String, hint: &str) {
+    ui.horizontal(|ui| {
+        let id = ui.label(label).id;
+        ui.add(
+            egui::TextEdit::singleline(text)
+                .hint_text(hint)
+                .desired_width(190.0),
+        )
+        .labelled_by(id);
+    });
+}
+
+/// A combo box over `options` (with "—" for none when `optional`).
+fn pick(ui: &mut egui::Ui, label: &str, value: &mut String, options: &[String], optional: bool) {
+    let shown = if value.is_empty() {
+        "—".to_owned()
+    } else {
+        value.clone()
+    };
+    egui::ComboBox::from_label(label)
+        .selected_text(shown)
+        .width(190.0)
+        .show_ui(ui, |ui| {
+            if optional {
+                ui.selectable_value(value, String::new(), "—");
+            }
+            for option in options {
+                ui.selectable_value(value, option.clone(), option);
+            }
+        });
+}
+
+impl ImportForm {
+    /// Shows the outcome of an action.
+    pub fn apply(&mut self, update: ImportUpdate) {
+        self.busy = false;
+        match update {
+            ImportUpdate::Capture(Ok((labels, info))) => {
+                // Keep choices the new file also has.
+                for choice in [
+                    &mut self.hand,
+                    &mut self.hand2,
+                    &mut self.shoulder,
+                    &mut self.medial,
+                    &mut self.elbow,
+                ] {
+                    if !labels.contains(choice) {
+                        choice.clear();
+                    }
+                }
+                self.labels = labels;
+                self.capture_info = info;
+                self.message = None;
+            }
+            ImportUpdate::Bag(Ok(topics)) => {
+                if !topics.iter().any(|(t, _)| *t == self.topic) {
+                    self.topic = topics
+                        .iter()
+                        .find(|(_, schema)| {
+                            PositionType::of_schema(schema).is_some_and(|k| k != PositionType::Tf)
+                        })
+                        .map(|(t, _)| t.clone())
+                        .unwrap_or_default();
+                }
+                self.topics = topics;
+                self.message = None;
+            }
+            ImportUpdate::Imported(Ok(path)) => {
+                self.message = Some(Ok(format!("imported {}", path.display())));
+            }
+            ImportUpdate::Capture(Err(e)) | ImportUpdate::Bag(Err(e)) => {
+                self.message = Some(Err(e))
+            }
+            ImportUpdate::Imported(Err(e)) => self.message = Some(Err(e)),
+        }
+    }
+
+    /// The request of the fields, or what is missing.
+    pub fn request(&self) -> Result<(ImportRequest, PathBuf), String> {
+        let need = |value: &str, what: &str| {
+            if value.trim().is_empty() {
+                Err(format!("choose {what}"))
+            } else {
+                Ok(value.trim().to_owned())
+            }
+        };
+        let capture = need(&self.capture_path, "a capture file")?;
+        let bag = need(&self.bag_path, "a robot bag")?;
+        let mut hand = vec![need(&self.hand, "the hand marker")?];
+        if !self.hand2.trim().is_empty() {
+            hand.push(self.hand2.trim().to_owned());
+        }
+        let marker =
+            |text: &str, what: &str| -> Result<MarkerRef, String> { need(text, what)?.parse() };
+        let length = |text: &str, what: &str| -> Result<Option<f64>, String> {
+            match text.trim() {
+                "" => Ok(None),
+                t => t
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite() && *v > 0.0)
+                    .map(Some)
+                    .ok_or_else(|| format!("{what} {t:?} is not a positive length in metres")),
+            }
+        };
+        let origin: Vec<f64> = self
+            .origin_m
+            .split(',')
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("robot origin {:?}: give x, y, z in metres", self.origin_m))?;
+        let [ox, oy, oz] = origin[..] else {
+            return Err(format!(
+                "robot origin {:?}: give x, y, z in metres",
+                self.origin_m
+            ));
+        };
+        let topic = need(&self.topic, "the robot's topic")?;
+        let kind = self
+            .topics
+            .iter()
+            .find(|(t, _)| *t == topic)
+            .and_then(|(_, schema)| PositionType::of_schema(schema));
+        let text = |s: &str| (!s.trim().is_empty()).then(|| s.trim().to_owned());
+        let meta = MetaSpec {
+            subject: need(&self.subject, "the subject")?,
+            motion: need(&self.motion, "the motion")?,
+            viewing: need(&self.viewing, "the viewing")?,
+            human_arm_m: length(&self.human_arm_m, "human arm")?,
+            robot_arm_m: length(&self.robot_arm_m, "robot arm")?,
+        };
+        let folder = need(&self.folder, "the folder the session goes into")?;
+        let out = PathBuf::from(folder).join(session_file_name(&meta));
+        let request = ImportRequest {
+            human: HumanSpec {
+                path: PathBuf::from(capture),
+                topic: None,
+                frame: None,
+                hand,
+                shoulder: marker(&self.shoulder, "the shoulder marker")?,
+                medial: marker(&self.medial, "the medial marker")?,
+                elbow: text(&self.elbow),
+                up: self.up,
+            },
+            robot: RobotSpec {
+                path: PathBuf::from(bag),
+                query: PositionQuery {
+                    topic,
+                    frame: text(&self.robot_frame),
+                    base: text(&self.robot_base),
+                    joints: (kind == Some(PositionType::Joints))
+                        .then(|| self.joints.clone().map(|j| j.trim().to_owned())),
+                    links_m: pr2::LINKS_M,
+                },
+                origin_m: [ox, oy, oz],
+                axes: self.axes,
+            },
+            meta,
+        };
+        Ok((request, out))
+    }
+
+    /// Draws the form; the action the user asked for, if any.
+    pub fn ui(&mut self, ui: &mut egui::Ui) -> Option<ImportAction> {
+        let mut action = None;
+        ui.label(egui::RichText::new("A capture (C3D, TRC) of the person and a ROS 2 bag of the robot become one session.").small().weak());
+        ui.strong("Person");
+        field(
+            ui,
+            "Capture file",
+            &mut self.capture_path,
+            "trial.c3d or .trc",
+        );
+        ui.horizontal(|ui| {
+            if ui.button("Read labels").clicked() && !self.capture_path.trim().is_empty() {
+                self.busy = true;
+                action = Some(ImportAction::ReadCapture(PathBuf::from(
+                    self.capture_path.trim(),
+                )));
+            }
+            ui.label(egui::RichText::new(&self.capture_info).small());
+        });
+        if !self.labels.is_empty() {
+            let labels = self.labels.clone();
+            pick(ui, "Hand", &mut self.hand, &labels, false);
+            pick(ui, "Second hand marker", &mut self.hand2, &labels, true);
+            pick(ui, "Shoulder", &mut self.shoulder, &labels, false);
+            pick(
+                ui,
+                "Medial (left shoulder, sternum)",
+                &mut self.medial,
+                &labels,
+                false,
+            );
+            pick(
+                ui,
+                "Elbow (measures the arm)",
+                &mut self.elbow,
+                &labels,
+                true,
+            );
+        }
+        egui::ComboBox::from_label("Up axis")
+            .selected_text(self.up.to_string())
+            .show_ui(ui, |ui| {
+                for text in ["+z", "-z", "+y", "-y", "+x", "-x"] {
+                    if let Ok(up) = text.parse::<UpAxis>() {
+                        ui.selectable_value(&mut self.up, up, text);
+                    }
+                }
+            });
+        ui.add_space(4.0);
+        ui.strong("Robot");
+        field(ui, "Robot bag", &mut self.bag_path, "robot.mcap");
+        if ui.button("Read topics").clicked() && !self.bag_path.trim().is_empty() {
+            self.busy = true;
+            action = Some(ImportAction::ReadBag(PathBuf::from(self.bag_path.trim())));
+        }
+        if !self.topics.is_empty() {
+            let topics: Vec<String> = self.topics.iter().map(|(t, _)| t.clone()).collect();
+            pick(ui, "Topic", &mut self.topic, &topics, false);
+            let kind = self
+                .topics
+                .iter()
+                .find(|(t, _)| *t == self.topic)
+                .and_then(|(_, schema)| PositionType::of_schema(schema));
+            match kind {
+                Some(PositionType::Tf) => {
+                    field(
+                        ui,
+                        "Hand frame",
+                        &mut self.robot_frame,
+                        "r_gripper_tool_frame",
+                    );
+                    field(ui, "Base frame", &mut self.robot_base, "base_link");
+                }
+                Some(PositionType::Joints) => {
+                    field(ui, "Shoulder joint", &mut self.joints[0], "");
+                    field(ui, "Elbow joint", &mut self.joints[1], "");
+                }
+                _ => {}
+            }
+        }
+        field(
+            ui,
+            "Robot shoulder in base (m)",
+            &mut self.origin_m,
+            "x, y, z",
+        );
+        ui.horizontal(|ui| {
+            ui.radio_value(&mut self.axes, RobotAxes::Rep103, "REP 103 (x forward)");
+            ui.radio_value(&mut self.axes, RobotAxes::Xyz, "x right, y forward");
+        });
+        ui.add_space(4.0);
+        ui.strong("Session");
+        field(ui, "Subject", &mut self.subject, "01");
+        field(ui, "Motion", &mut self.motion, "1");
+        field(ui, "Viewing", &mut self.viewing, "1");
+        field(
+            ui,
+            "Human arm (m)",
+            &mut self.human_arm_m,
+            "measured from the elbow",
+        );
+        field(
+            ui,
+            "Robot arm (m)",
+            &mut self.robot_arm_m,
+            "L1 + L2 for joint states",
+        );
+        field(
+            ui,
+            "Into folder",
+            &mut self.folder,
+            "the open study's folder",
+        );
+        ui.checkbox(&mut self.overwrite, "Overwrite");
+        ui.horizontal(|ui| {
+            if ui.button("Import").clicked() {
+                match self.request() {
+                    Ok((request, out)) => {
+                        self.busy = true;
+                        self.message = None;
+                        action = Some(ImportAction::Import {
+                            request: Box::new(request),
+                            out,
+                            overwrite: self.overwrite,
+                        });
+                    }
+                    Err(problem) => self.message = Some(Err(problem)),
+                }
+            }
+            if self.busy {
+                ui.add(egui::Spinner::new());
+            }
+        });
+        match &self.message {
+            Some(Ok(text)) => {
+                ui.colored_label(GREEN, text);
+            }
+            Some(Err(text)) => {
+                ui.colored_label(RED, text);
+            }
+            None => {}
+        }
+        action
+    }
+}
