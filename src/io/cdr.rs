@@ -184,6 +184,26 @@ pub fn decode<'de, T: Deserialize<'de>>(bytes: &[u8]) -> Result<T, cdr::Error> {
     cdr::deserialize(bytes)
 }
 
+/// Fast path for the hot loop of writing: `geometry_msgs/msg/PointStamped`
+/// encoded into `out` (cleared first) — the bytes [`encode`] gives, without
+/// serde or a fresh allocation per message. Layout as in
+/// [`decode_point_stamped_le`].
+pub fn encode_point_stamped_le(out: &mut Vec<u8>, stamp: Time, frame_id: &str, point: [f64; 3]) {
+    out.clear();
+    out.extend_from_slice(&[0x00, 0x01, 0x00, 0x00]);
+    out.extend_from_slice(&stamp.sec.to_le_bytes());
+    out.extend_from_slice(&stamp.nanosec.to_le_bytes());
+    // A CDR string: u32 length counting the terminating NUL, the bytes, NUL.
+    out.extend_from_slice(&(frame_id.len() as u32 + 1).to_le_bytes());
+    out.extend_from_slice(frame_id.as_bytes());
+    out.push(0);
+    // float64 aligned to 8 within the body (after the 4-byte header).
+    out.resize(4 + (out.len() - 4).next_multiple_of(8), 0);
+    for c in point {
+        out.extend_from_slice(&c.to_le_bytes());
+    }
+}
+
 /// Fast path for the hot loop of reading: a little-endian
 /// `geometry_msgs/msg/PointStamped` decoded in place, as `(stamp, x, y)`.
 /// `None` when the bytes are not exactly that layout — callers then fall

@@ -476,20 +476,11 @@ pub fn session_bytes(
         let channel = writer
             .add_channel(point_schema, topic, "cdr", &no_metadata)
             .map_err(encode_error)?;
+        let mut data = Vec::with_capacity(64);
         for sample in stream {
             let stamp = ros_time(sample.stamp_ns)?;
-            let message = PointStamped {
-                header: Header {
-                    stamp,
-                    frame_id: frame.to_owned(),
-                },
-                point: Point3 {
-                    x: sample.position_m.x,
-                    y: sample.position_m.y,
-                    z: sample.z_m,
-                },
-            };
-            let data = cdr::encode(&message).map_err(|e| SessionProblem::Encode(e.to_string()))?;
+            let point = [sample.position_m.x, sample.position_m.y, sample.z_m];
+            cdr::encode_point_stamped_le(&mut data, stamp, frame, point);
             write_message(&mut writer, channel, &mut sequence, sample.stamp_ns, &data)
                 .map_err(encode_error)?;
         }

@@ -843,7 +843,7 @@ fn bag_problems_name_the_file_and_what_is_wrong() {
 
     let mut joints = bag_spec("/joint_states", [0.0; 3], RobotAxes::Xyz);
     joints.query.joints = None;
-    assert!(problem(joints).contains("name the two joints"));
+    assert!(problem(joints).contains("name its shoulder and elbow joints"));
 
     let dir = tempfile::tempdir().unwrap();
     let not_mcap = dir.path().join("robot.mcap");

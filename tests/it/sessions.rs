@@ -530,3 +530,26 @@ fn studies_fail_on_a_bad_recording_unless_skipped() {
     assert!(!output.status.success());
     assert!(stderr(&output).contains("no session files"));
 }
+
+proptest::proptest! {
+    /// The writer's fast PointStamped encoder gives the bytes of the serde
+    /// CDR encoder, for any frame id (every padding length) and values.
+    #[test]
+    fn fast_point_stamped_encoding_is_the_cdr_encoding(
+        sec in 0i32..i32::MAX, nanosec in 0u32..1_000_000_000,
+        frame in "[a-z_]{0,17}", xyz in proptest::array::uniform3(proptest::num::f64::ANY),
+    ) {
+        use warpbench::io::cdr::{self, Header, Point3, PointStamped, Time};
+        let stamp = Time { sec, nanosec };
+        let mut fast = Vec::new();
+        cdr::encode_point_stamped_le(&mut fast, stamp, &frame, xyz);
+        let message = PointStamped {
+            header: Header { stamp, frame_id: frame.clone() },
+            point: Point3 { x: xyz[0], y: xyz[1], z: xyz[2] },
+        };
+        proptest::prop_assert_eq!(&fast, &cdr::encode(&message).unwrap());
+        let (t, p) = cdr::decode_point_stamped_le(&fast).unwrap();
+        proptest::prop_assert_eq!(t, stamp);
+        proptest::prop_assert_eq!(p.map(f64::to_bits), xyz.map(f64::to_bits));
+    }
+}

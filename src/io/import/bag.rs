@@ -88,7 +88,7 @@ pub enum BagProblem {
         joint: String,
         names: Vec<String>,
     },
-    #[error("topic {topic} is a JointState: name the two joints (--robot-joints J1,J2)")]
+    #[error("topic {topic} is a JointState: name its shoulder and elbow joints")]
     NoJoints { topic: String },
 }
 
