@@ -55,34 +55,47 @@ pub fn resample_frames(
     out
 }
 
-/// How close a grid time must come to a stamp to be *on* that sample: a
-/// hundredth of the source's median sample period (at least half a
-/// nanosecond). Stamps are rounded — to whole nanoseconds in bags, to the
-/// printed decimals in TRC — so exact equality would turn the sample before
-/// every dropout into a gap; a hundredth of a period is far below the
-/// spacing of true near-coincidences at the common capture rates (1/6 of a
-/// period at 50 or 100 Hz, 1/3 at 1 kHz).
-pub fn on_sample_tolerance_ns(samples: &[(i64, Option<[f64; 3]>)]) -> f64 {
-    let mut steps: Vec<i64> = samples
-        .windows(2)
-        .map(|w| w[1].0 - w[0].0)
-        .filter(|&d| d > 0)
-        .collect();
-    if steps.is_empty() {
-        return 0.5;
-    }
-    let mid = steps.len() / 2;
-    let (_, median, _) = steps.select_nth_unstable(mid);
-    (*median as f64 * 0.01).max(0.5)
+/// How a stamped source is sampled, from its median step `T` between
+/// consecutive stamps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spacing {
+    /// A grid time this close to a stamp is *on* that sample: `T/100`, at
+    /// least half a nanosecond. Stamps are rounded — to whole nanoseconds in
+    /// bags, to the printed decimals in TRC — so exact equality would turn
+    /// the sample before every dropout into a gap; `T/100` is far below the
+    /// spacing of true near-coincidences at the common capture rates (`T/6`
+    /// at 50 or 100 Hz, `T/3` at 1 kHz).
+    pub on_sample_ns: f64,
+    /// Two consecutive samples further apart than this (`1.5·T`) have a
+    /// dropout between them (a bag marks one by a missing message): the
+    /// grid times between them are gaps, not interpolated.
+    pub max_step_ns: f64,
 }
 
-/// Samples with their own stamps (TRC, bags), sorted by stamp. A grid time
-/// within `on_tolerance_ns` of a stamp is on that sample
-/// ([`on_sample_tolerance_ns`] gives the usual tolerance).
-pub fn resample_stamped(
-    samples: &[(i64, Option<[f64; 3]>)],
-    on_tolerance_ns: f64,
-) -> Vec<Resampled> {
+impl Spacing {
+    pub fn of(samples: &[(i64, Option<[f64; 3]>)]) -> Self {
+        let mut steps: Vec<i64> = samples
+            .windows(2)
+            .map(|w| w[1].0 - w[0].0)
+            .filter(|&d| d > 0)
+            .collect();
+        let median = if steps.is_empty() {
+            0.0
+        } else {
+            let mid = steps.len() / 2;
+            *steps.select_nth_unstable(mid).1 as f64
+        };
+        Self {
+            on_sample_ns: (median * 0.01).max(0.5),
+            max_step_ns: median * 1.5,
+        }
+    }
+}
+
+/// Samples with their own stamps (TRC, bags), sorted by stamp, on the grid
+/// as [`Spacing`] says (`Spacing::of(samples)` is the usual one).
+pub fn resample_stamped(samples: &[(i64, Option<[f64; 3]>)], spacing: Spacing) -> Vec<Resampled> {
+    let on = spacing.on_sample_ns;
     let (Some(first), Some(last)) = (
         samples.iter().find(|s| s.1.is_some()),
         samples.iter().rev().find(|s| s.1.is_some()),
@@ -91,7 +104,7 @@ pub fn resample_stamped(
     };
     let t0 = first.0;
     // A last grid time within the tolerance of `t_last` is on it.
-    let span_ns = (last.0 - t0) as f64 + on_tolerance_ns;
+    let span_ns = (last.0 - t0) as f64 + on;
     let count = (span_ns * SAMPLE_RATE_HZ / 1e9).floor() as usize;
     let mut out = Vec::with_capacity(count + 1);
     // `j`: the last source sample at or before the grid time.
@@ -99,14 +112,16 @@ pub fn resample_stamped(
     for k in 0..=count {
         let offset_ns = k as f64 * 1e9 / SAMPLE_RATE_HZ;
         let at = |i: usize| (samples[i].0 - t0) as f64;
-        while j + 1 < samples.len() && at(j + 1) <= offset_ns + on_tolerance_ns {
+        while j + 1 < samples.len() && at(j + 1) <= offset_ns + on {
             j += 1;
         }
-        let point = if (at(j) - offset_ns).abs() <= on_tolerance_ns {
+        let point = if (at(j) - offset_ns).abs() <= on {
             samples[j].1
         } else {
             match (samples[j].1, samples.get(j + 1).and_then(|s| s.1)) {
-                (Some(p), Some(q)) if at(j + 1) > at(j) => {
+                (Some(p), Some(q))
+                    if at(j + 1) > at(j) && at(j + 1) - at(j) <= spacing.max_step_ns =>
+                {
                     Some(lerp(p, q, (offset_ns - at(j)) / (at(j + 1) - at(j))))
                 }
                 _ => None,

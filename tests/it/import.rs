@@ -14,7 +14,7 @@ use warpbench::io::import::capture::{LengthUnit, find_label};
 use warpbench::io::import::trc::trc_text;
 use warpbench::io::import::{RobotAxes, RobotSpec, robot_stream};
 use warpbench::io::mcap::read_session;
-use warpbench::prep::capture_rate::{on_sample_tolerance_ns, resample_frames, resample_stamped};
+use warpbench::prep::capture_rate::{Spacing, resample_frames, resample_stamped};
 use warpbench::prep::shoulder::{ShoulderFrame, UpAxis};
 use warpbench::session::Session;
 
@@ -1205,6 +1205,56 @@ fn trc_capture_in_a_rotated_lab_frame_imports_to_the_built_path() {
     }
 }
 
+/// The person from a bag: a PoseStamped hand topic in a z-up lab frame,
+/// the shoulder and medial markers as fixed points (metres, the bag's unit).
+#[test]
+fn a_bag_topic_can_be_the_human_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let clock = 1_650_000_000_000_000_000i64;
+    let path = |k: i64| {
+        let t = k as f64 / 120.0;
+        [0.2 * (0.8 * t).sin(), 0.45 + 0.1 * (1.4 * t).cos(), 1.3]
+    };
+    // 120 Hz stamps rounded to the nanosecond, a dropout (no message) at 300..310.
+    let hand = (0..1200i64)
+        .filter(|k| !(300..310).contains(k))
+        .map(|k| (clock + (k as f64 * 1e9 / 120.0).round() as i64, path(k)));
+    let human_bag = dir.path().join("mocap.mcap");
+    let topic = pose_topic("/mocap/hand", "world", hand).unwrap();
+    std::fs::write(&human_bag, bag_bytes(&[topic]).unwrap()).unwrap();
+    let robot = dir.path().join("robot.mcap");
+    write_pose_bag(
+        &robot,
+        &[(1_000, [0.1, 0.4]), (2_000_000, [0.2, 0.5])],
+        ROBOT_ORIGIN,
+    );
+    let session = import(
+        &human_bag,
+        &robot,
+        &[
+            "--human-topic",
+            "/mocap/hand",
+            "--shoulder",
+            "0,0,1.4",
+            "--medial",
+            "-0.35,0,1.4",
+            "--human-arm-m",
+            "0.6",
+        ],
+        ["04", "1", "1"],
+        &dir.path().join("s.mcap"),
+    );
+    assert_eq!(session.human.len(), 1190, "every sample, the dropout a gap");
+    for s in &session.human {
+        let k = ((s.stamp_ns - clock) as f64 * 120.0 / 1e9).round() as i64;
+        assert!(!(300..310).contains(&k));
+        let p = path(k);
+        assert_near(s.position_m.x, p[0], 1e-12, "x");
+        assert_near(s.position_m.y, p[1], 1e-12, "y");
+        assert_near(s.z_m, p[2] - 1.4, 1e-12, "z");
+    }
+}
+
 /// `simulate --raw` writes what a lab would have; `import --manifest` of it
 /// gives back the sessions `simulate` writes directly.
 #[test]
@@ -1483,7 +1533,7 @@ proptest! {
             .enumerate()
             .map(|(i, &p)| (((f64::from(first_frame) - 1.0 + i as f64) / rate * 1e9).round() as i64, p))
             .collect();
-        let again = resample_stamped(&stamped, on_sample_tolerance_ns(&stamped));
+        let again = resample_stamped(&stamped, Spacing::of(&stamped));
         prop_assert_eq!(again.len(), out.len());
         for (a, b) in again.iter().zip(&out) {
             prop_assert!((a.0 - b.0).abs() <= 1);

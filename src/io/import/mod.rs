@@ -210,6 +210,8 @@ pub enum ImportProblem {
     BadName { what: &'static str, value: String },
     #[error("sample {index} is not finite (NaN or infinite)")]
     NonFinite { index: usize },
+    #[error("the robot's topic gives {got} samples; a session needs at least 2")]
+    TooFewRobotSamples { got: usize },
     #[error("the hand's valid samples span {span_s:.0} s; a recording may span at most a day")]
     TooLong { span_s: f64 },
 }
@@ -363,7 +365,7 @@ fn capture_stream(
                 .zip(&hand_shoulder)
                 .map(|(&t, &p)| ((t * 1e9).round() as i64, p))
                 .collect();
-            resample::resample_stamped(&stamped, resample::on_sample_tolerance_ns(&stamped))
+            resample::resample_stamped(&stamped, resample::Spacing::of(&stamped))
         }
     };
     let arm_m = match &spec.elbow {
@@ -446,7 +448,7 @@ fn bag_stream(path: &Path, bag: &Bag, spec: &HumanSpec) -> Result<HumanStream, I
         check_span(path, (b.0 as f64 - a.0 as f64) / 1e9)?;
     }
     Ok(HumanStream {
-        samples: resample::resample_stamped(&stamped, resample::on_sample_tolerance_ns(&stamped)),
+        samples: resample::resample_stamped(&stamped, resample::Spacing::of(&stamped)),
         arm_m: None,
     })
 }
@@ -578,8 +580,8 @@ pub fn import_session(request: &ImportRequest) -> Result<Session, ImportError> {
     if robot_points.len() < 2 {
         return Err(fail(
             rp,
-            BagProblem::EmptyTopic {
-                topic: robot.query.topic.clone(),
+            ImportProblem::TooFewRobotSamples {
+                got: robot_points.len(),
             },
         ));
     }
