@@ -18,41 +18,59 @@ fn lerp(a: [f64; 3], b: [f64; 3], w: f64) -> [f64; 3] {
     ]
 }
 
-/// Frames at `(F − 1 + i)/rate` (C3D). The source position of grid time `k`
-/// is computed as `i_0 + k·rate/120` (not from times), so grid and frames
-/// coincide exactly where they should.
+/// Regular frames at `source_rate_hz` on a grid at `target_rate_hz`, from
+/// the first valid frame `i_0` to the last `i_last`: grid point `k` (`0 …
+/// floor((i_last − i_0)·target/source)`) at source position
+/// `i_0 + k·source/target`, computed in frames (not from times) so grid and
+/// frames coincide exactly where they should; on a frame it takes that frame,
+/// between two adjacent valid frames it interpolates them, else `None`.
+/// Returns `i_0` and the grid.
+pub fn frames_on_grid(
+    samples: &[Option<[f64; 3]>],
+    source_rate_hz: f64,
+    target_rate_hz: f64,
+) -> (usize, Vec<Option<[f64; 3]>>) {
+    let (Some(i0), Some(i_last)) = (
+        samples.iter().position(Option::is_some),
+        samples.iter().rposition(Option::is_some),
+    ) else {
+        return (0, Vec::new());
+    };
+    let count = ((i_last - i0) as f64 * target_rate_hz / source_rate_hz).floor() as usize;
+    let grid = (0..=count)
+        .map(|k| {
+            let offset = k as f64 * source_rate_hz / target_rate_hz;
+            let whole = offset.floor();
+            let a = i0 + whole as usize;
+            if offset == whole {
+                samples.get(a).copied().flatten()
+            } else {
+                match (samples.get(a), samples.get(a + 1)) {
+                    (Some(Some(p)), Some(Some(q))) => Some(lerp(*p, *q, offset - whole)),
+                    _ => None,
+                }
+            }
+        })
+        .collect();
+    (i0, grid)
+}
+
+/// Frames at `(F − 1 + i)/rate` (C3D) at 120 Hz ([`frames_on_grid`]), stamped
+/// `round(t·1e9)` with `t = (F − 1 + i_0)/rate + k/120`; gaps left out.
 pub fn resample_frames(
     samples: &[Option<[f64; 3]>],
     first_frame: u32,
     rate_hz: f64,
 ) -> Vec<Resampled> {
-    let (Some(i0), Some(i_last)) = (
-        samples.iter().position(Option::is_some),
-        samples.iter().rposition(Option::is_some),
-    ) else {
-        return Vec::new();
-    };
-    let count = ((i_last - i0) as f64 * SAMPLE_RATE_HZ / rate_hz).floor() as usize;
+    let (i0, grid) = frames_on_grid(samples, rate_hz, SAMPLE_RATE_HZ);
     let t0_s = (f64::from(first_frame) - 1.0 + i0 as f64) / rate_hz;
-    let mut out = Vec::with_capacity(count + 1);
-    for k in 0..=count {
-        let offset = k as f64 * rate_hz / SAMPLE_RATE_HZ;
-        let whole = offset.floor();
-        let a = i0 + whole as usize;
-        let point = if offset == whole {
-            samples.get(a).copied().flatten()
-        } else {
-            match (samples.get(a), samples.get(a + 1)) {
-                (Some(Some(p)), Some(Some(q))) => Some(lerp(*p, *q, offset - whole)),
-                _ => None,
-            }
-        };
-        if let Some(p) = point {
+    grid.into_iter()
+        .enumerate()
+        .filter_map(|(k, point)| {
             let t_s = t0_s + k as f64 / SAMPLE_RATE_HZ;
-            out.push(((t_s * 1e9).round() as i64, p));
-        }
-    }
-    out
+            point.map(|p| ((t_s * 1e9).round() as i64, p))
+        })
+        .collect()
 }
 
 /// How a stamped source is sampled, from its median step `T` between

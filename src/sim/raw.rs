@@ -6,6 +6,8 @@
 
 use nalgebra::Vector3;
 
+use crate::SAMPLE_RATE_HZ;
+use crate::prep::capture_rate::frames_on_grid;
 use crate::prep::shoulder::{ShoulderFrame, UpAxis};
 use crate::session::Session;
 
@@ -49,7 +51,8 @@ pub fn lab_frame(subject_index: usize) -> ShoulderFrame {
 /// The session's human stream as a capture at `rate_hz`, frame 0 at the
 /// first recorded sample. At 120 Hz each frame is a sample (or a dropout);
 /// at other rates a frame interpolates the two 120 Hz samples around it
-/// (invalid when either is missing).
+/// (invalid when either is missing) — the importer's resampling run the
+/// other way ([`frames_on_grid`]).
 pub fn raw_capture(session: &Session, frame: &ShoulderFrame, rate_hz: f64) -> RawCapture {
     let Some(first) = session.human.first() else {
         return RawCapture {
@@ -64,30 +67,16 @@ pub fn raw_capture(session: &Session, frame: &ShoulderFrame, rate_hz: f64) -> Ra
     for s in &session.human {
         at_tick[tick(s.stamp_ns)] = Some([s.position_m.x, s.position_m.y, s.z_m]);
     }
-    let duration_s = (ticks - 1) as f64 / 120.0;
-    let frames = (duration_s * rate_hz + 1e-9).floor() as usize + 1;
+    // Frame 0 is tick 0 (a sample): the capture's frames from the 120 Hz ticks.
+    let (_, hand) = frames_on_grid(&at_tick, SAMPLE_RATE_HZ, rate_hz);
     let to_mm = |p: [f64; 3]| p.map(|c| c * 1e3);
     let shoulder = to_mm(frame.to_lab([0.0; 3]));
     let medial = to_mm(frame.to_lab([-SHOULDER_WIDTH_M, 0.0, 0.0]));
-    let mut points_mm = Vec::with_capacity(frames * MARKERS.len());
-    for j in 0..frames {
-        let position = j as f64 * 120.0 / rate_hz;
-        let whole = position.floor();
-        let a = whole as usize;
-        let hand = if position == whole {
-            at_tick.get(a).copied().flatten()
-        } else {
-            match (at_tick.get(a), at_tick.get(a + 1)) {
-                (Some(Some(p)), Some(Some(q))) => {
-                    let w = position - whole;
-                    Some([0, 1, 2].map(|i| p[i] + (q[i] - p[i]) * w))
-                }
-                _ => None,
-            }
-        };
+    let mut points_mm = Vec::with_capacity(hand.len() * MARKERS.len());
+    for h in hand {
         points_mm.push(Some(shoulder));
         points_mm.push(Some(medial));
-        points_mm.push(hand.map(|h| to_mm(frame.to_lab(h))));
+        points_mm.push(h.map(|h| to_mm(frame.to_lab(h))));
     }
     RawCapture { rate_hz, points_mm }
 }

@@ -387,13 +387,8 @@ fn capture_stream(
             if lengths.is_empty() {
                 return Err(fail(path, ImportProblem::NoArmSample(labels[e].clone())));
             }
-            lengths.sort_by(f64::total_cmp);
-            let mid = lengths.len() / 2;
-            Some(if lengths.len().is_multiple_of(2) {
-                (lengths[mid - 1] + lengths[mid]) / 2.0
-            } else {
-                lengths[mid]
-            })
+            // The median as numpy has it (the mean of the two middle values).
+            Some(crate::eval::metric::median_by_selection(&mut lengths))
         }
     };
     Ok(HumanStream { samples, arm_m })
