@@ -117,7 +117,7 @@ fn bench_import(c: &mut Criterion) {
         b.iter(|| parse_c3d(black_box(&capture_bytes)).expect("parses"))
     });
     group.bench_function("read_bag", |b| {
-        b.iter(|| read_bag(black_box(&bag_bytes), &|t| t == "/arm/pose").expect("reads"))
+        b.iter(|| read_bag(black_box(&bag_bytes), &|t, _| t == "/arm/pose").expect("reads"))
     });
     group.finish();
 }

@@ -39,8 +39,9 @@ pub enum ImportAction {
 pub enum ImportUpdate {
     /// The capture's labels and a one-line description.
     Capture(Result<(Vec<String>, String), String>),
-    /// The bag's topics with their types.
-    Bag(Result<Vec<(String, String)>, String>),
+    /// The bag's topics: name, type, and what it offers to choose (a TF
+    /// topic's `parent → child` links, a JointState topic's joints).
+    Bag(Result<Vec<(String, String, Vec<String>)>, String>),
     /// The session written.
     Imported(Result<PathBuf, String>),
 }
@@ -68,7 +69,7 @@ pub fn run(action: &ImportAction) -> ImportUpdate {
         ImportAction::ReadBag(path) => ImportUpdate::Bag(match summarize(path) {
             Ok(Summary::Bag { topics, .. }) => Ok(topics
                 .into_iter()
-                .map(|t| (t.info.topic, t.info.schema))
+                .map(|t| (t.info.topic, t.info.schema, t.choices))
                 .collect()),
             Ok(Summary::Capture(_)) => {
                 Err(format!("{}: a capture, not a ROS 2 bag", path.display()))
@@ -120,8 +121,8 @@ pub struct ImportForm {
     pub elbow: String,
     pub up: UpAxis,
     pub bag_path: String,
-    /// The bag's topics and types once read.
-    pub topics: Vec<(String, String)>,
+    /// The bag's topics, types and choices once read.
+    pub topics: Vec<(String, String, Vec<String>)>,
     pub topic: String,
     pub robot_frame: String,
     pub robot_base: String,
@@ -234,13 +235,13 @@ impl ImportForm {
                 self.message = None;
             }
             ImportUpdate::Bag(Ok(topics)) => {
-                if !topics.iter().any(|(t, _)| *t == self.topic) {
+                if !topics.iter().any(|(t, _, _)| *t == self.topic) {
                     self.topic = topics
                         .iter()
-                        .find(|(_, schema)| {
+                        .find(|(_, schema, _)| {
                             PositionType::of_schema(schema).is_some_and(|k| k != PositionType::Tf)
                         })
-                        .map(|(t, _)| t.clone())
+                        .map(|(t, _, _)| t.clone())
                         .unwrap_or_default();
                 }
                 self.topics = topics;
@@ -300,8 +301,8 @@ impl ImportForm {
         let kind = self
             .topics
             .iter()
-            .find(|(t, _)| *t == topic)
-            .and_then(|(_, schema)| PositionType::of_schema(schema));
+            .find(|(t, _, _)| *t == topic)
+            .and_then(|(_, schema, _)| PositionType::of_schema(schema));
         let text = |s: &str| (!s.trim().is_empty()).then(|| s.trim().to_owned());
         let meta = MetaSpec {
             subject: need(&self.subject, "the subject")?,
@@ -398,14 +399,23 @@ impl ImportForm {
             action = Some(ImportAction::ReadBag(PathBuf::from(self.bag_path.trim())));
         }
         if !self.topics.is_empty() {
-            let topics: Vec<String> = self.topics.iter().map(|(t, _)| t.clone()).collect();
+            let topics: Vec<String> = self.topics.iter().map(|(t, _, _)| t.clone()).collect();
             pick(ui, "Topic", &mut self.topic, &topics, false);
-            let kind = self
-                .topics
-                .iter()
-                .find(|(t, _)| *t == self.topic)
-                .and_then(|(_, schema)| PositionType::of_schema(schema));
+            let chosen = self.topics.iter().find(|(t, _, _)| *t == self.topic);
+            let kind = chosen.and_then(|(_, schema, _)| PositionType::of_schema(schema));
+            let choices = chosen.map(|(_, _, c)| c.clone()).unwrap_or_default();
             match kind {
+                Some(PositionType::Tf) if !choices.is_empty() => {
+                    // Every frame of the links `parent → child`.
+                    let mut frames: Vec<String> = choices
+                        .iter()
+                        .flat_map(|link| link.split(" → ").map(str::to_owned))
+                        .collect();
+                    frames.sort();
+                    frames.dedup();
+                    pick(ui, "Hand frame", &mut self.robot_frame, &frames, false);
+                    pick(ui, "Base frame", &mut self.robot_base, &frames, false);
+                }
                 Some(PositionType::Tf) => {
                     field(
                         ui,
@@ -414,6 +424,10 @@ impl ImportForm {
                         "r_gripper_tool_frame",
                     );
                     field(ui, "Base frame", &mut self.robot_base, "base_link");
+                }
+                Some(PositionType::Joints) if !choices.is_empty() => {
+                    pick(ui, "Shoulder joint", &mut self.joints[0], &choices, false);
+                    pick(ui, "Elbow joint", &mut self.joints[1], &choices, false);
                 }
                 Some(PositionType::Joints) => {
                     field(ui, "Shoulder joint", &mut self.joints[0], "");

@@ -521,8 +521,22 @@ fn import_form_snapshot() {
             (
                 "/joint_states".to_owned(),
                 "sensor_msgs/msg/JointState".to_owned(),
+                vec![
+                    "r_shoulder_pan_joint".to_owned(),
+                    "r_elbow_flex_joint".to_owned(),
+                ],
             ),
-            ("/tf".to_owned(), "tf2_msgs/msg/TFMessage".to_owned()),
+            (
+                "/tf".to_owned(),
+                "tf2_msgs/msg/TFMessage".to_owned(),
+                [
+                    "base_link → torso",
+                    "torso → r_shoulder",
+                    "r_shoulder → r_gripper_tool_frame",
+                ]
+                .map(String::from)
+                .to_vec(),
+            ),
         ];
         form.topic = "/tf".to_owned();
         form.robot_frame = "r_gripper_tool_frame".to_owned();

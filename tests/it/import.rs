@@ -1411,8 +1411,41 @@ fn markers_lists_a_capture_and_a_bag() {
     assert_eq!(tf["type"], "tf2_msgs/msg/TFMessage");
     assert_eq!(tf["messages"], 200);
     assert_near(tf["span_s"].as_f64().unwrap(), 1.990027263, 1e-9, "span");
+    // The frames a TF chain can name and the joints a JointState has.
+    let links: Vec<&str> = tf["choices"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        links,
+        [
+            "odom → base_link",
+            "r_shoulder → r_forearm",
+            "torso → r_shoulder"
+        ],
+        "/tf's links (the static ones are /tf_static's)"
+    );
+    let joints = topics
+        .iter()
+        .find(|t| t["topic"] == "/joint_states")
+        .unwrap();
+    assert_eq!(
+        joints["choices"],
+        serde_json::json!([
+            "torso_lift_joint",
+            "r_shoulder_pan_joint",
+            "head_pan_joint",
+            "r_elbow_flex_joint"
+        ])
+    );
     let output = warpbench(["markers", arg(&bag)]);
     let text = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        text.contains("/tf_static:\n  base_link → torso\n  r_forearm → r_hand\n"),
+        "{text}"
+    );
     assert!(
         text.contains("/joint_states  sensor_msgs/msg/JointState"),
         "{text}"

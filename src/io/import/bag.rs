@@ -92,8 +92,9 @@ pub enum BagProblem {
     NoJoints { topic: String },
 }
 
-/// Reads a bag's topic list and keeps the messages of topics `keep` accepts.
-pub fn read_bag(bytes: &[u8], keep: &dyn Fn(&str) -> bool) -> Result<Bag, BagProblem> {
+/// Reads a bag's topic list and keeps the messages of the topics that
+/// `keep(topic, schema name)` accepts.
+pub fn read_bag(bytes: &[u8], keep: &dyn Fn(&str, &str) -> bool) -> Result<Bag, BagProblem> {
     if !bytes.starts_with(mcap::MAGIC) {
         return Err(BagProblem::NotMcap);
     }
@@ -126,7 +127,8 @@ pub fn read_bag(bytes: &[u8], keep: &dyn Fn(&str) -> bool) -> Result<Bag, BagPro
             info.last_ns
                 .map_or(message.log_time, |t| t.max(message.log_time)),
         );
-        if keep(&channel.topic) {
+        let schema = channel.schema.as_ref().map_or("", |s| s.name.as_str());
+        if keep(&channel.topic, schema) {
             kept.entry(channel.topic.clone())
                 .or_default()
                 .push((message.log_time, message.data.into_owned()));
@@ -318,6 +320,33 @@ impl Bag {
         }
         out.sort_by_key(|p| p.stamp_ns);
         Ok(out)
+    }
+
+    /// What a topic offers to choose from: a TFMessage topic's links
+    /// (`parent → child`, sorted), a JointState topic's joint names (of its
+    /// first message); empty for other types or undecodable messages.
+    pub fn choices(&self, topic: &str) -> Vec<String> {
+        match self.position_type(topic) {
+            Ok(PositionType::Tf) => {
+                let mut links: Vec<String> = self
+                    .tf_messages(topic)
+                    .unwrap_or_default()
+                    .iter()
+                    .flat_map(|(_, m)| &m.transforms)
+                    .map(|t| format!("{} → {}", t.header.frame_id, t.child_frame_id))
+                    .collect();
+                links.sort();
+                links.dedup();
+                links
+            }
+            Ok(PositionType::Joints) => self
+                .messages(topic)
+                .first()
+                .and_then(|(_, data)| cdr::decode::<JointState>(data).ok())
+                .map(|m| m.name)
+                .unwrap_or_default(),
+            _ => Vec::new(),
+        }
     }
 
     fn tf_messages(&self, topic: &str) -> Result<Vec<(u64, TfMessage)>, BagProblem> {

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::bag::TopicInfo;
+use super::bag::{PositionType, TopicInfo};
 use super::capture::{CaptureSource, LengthUnit};
 use super::{HumanData, ImportError, read_human_file};
 
@@ -38,6 +38,10 @@ pub struct TopicSummary {
     #[serde(flatten)]
     pub info: TopicInfo,
     pub span_s: f64,
+    /// A TFMessage topic's links (`parent → child`), a JointState topic's
+    /// joints: what `--robot-frame`/`--robot-base` and `--robot-joints` name.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub choices: Vec<String>,
 }
 
 /// What `markers` prints.
@@ -53,7 +57,14 @@ pub enum Summary {
 
 /// Reads a file and summarises it.
 pub fn summarize(path: &Path) -> Result<Summary, ImportError> {
-    Ok(match read_human_file(path, &|_| false)? {
+    // TF and joint-state topics are decoded for their frames and joints.
+    let keep = |_: &str, schema: &str| {
+        matches!(
+            PositionType::of_schema(schema),
+            Some(PositionType::Tf | PositionType::Joints)
+        )
+    };
+    Ok(match read_human_file(path, &keep)? {
         HumanData::Capture(c) => {
             let frames = c.frames();
             let duration_s = if frames > 1 {
@@ -80,13 +91,14 @@ pub fn summarize(path: &Path) -> Result<Summary, ImportError> {
             format: "mcap",
             topics: bag
                 .topics
-                .into_iter()
+                .iter()
                 .map(|info| TopicSummary {
                     span_s: match (info.first_ns, info.last_ns) {
                         (Some(a), Some(b)) => b.saturating_sub(a) as f64 / 1e9,
                         _ => 0.0,
                     },
-                    info,
+                    choices: bag.choices(&info.topic),
+                    info: info.clone(),
                 })
                 .collect(),
         },
@@ -162,6 +174,12 @@ pub fn summary_text(path: &Path, summary: &Summary) -> String {
                     "{:<width$}  {:<type_width$}  {:>8}  {:>9.3}\n",
                     t.info.topic, t.info.schema, t.info.messages, t.span_s
                 ));
+            }
+            for t in topics.iter().filter(|t| !t.choices.is_empty()) {
+                out.push_str(&format!("\n{}:\n", t.info.topic));
+                for choice in &t.choices {
+                    out.push_str(&format!("  {choice}\n"));
+                }
             }
         }
     }

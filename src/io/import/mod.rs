@@ -265,8 +265,11 @@ fn read_bytes(path: &Path) -> Result<Vec<u8>, ImportError> {
 }
 
 /// Reads a capture (C3D or TRC) or a bag; a bag keeps the messages of the
-/// topics `keep` accepts.
-pub fn read_human_file(path: &Path, keep: &dyn Fn(&str) -> bool) -> Result<HumanData, ImportError> {
+/// topics `keep(topic, schema name)` accepts.
+pub fn read_human_file(
+    path: &Path,
+    keep: &dyn Fn(&str, &str) -> bool,
+) -> Result<HumanData, ImportError> {
     let bytes = read_bytes(path)?;
     match file_kind(path, &bytes) {
         Some(FileKind::C3d) => c3d::parse_c3d(&bytes)
@@ -475,7 +478,7 @@ pub fn robot_stream(spec: &RobotSpec) -> Result<(Vec<StampedPoint>, PositionType
     let bytes = read_bytes(path)?;
     let wanted = wanted_topics(&spec.query);
     let bag =
-        bag::read_bag(&bytes, &|t| wanted.iter().any(|w| w == t)).map_err(|e| fail(path, e))?;
+        bag::read_bag(&bytes, &|t, _| wanted.iter().any(|w| w == t)).map_err(|e| fail(path, e))?;
     let kind = bag
         .position_type(&spec.query.topic)
         .map_err(|e| fail(path, e))?;
@@ -543,7 +546,7 @@ pub fn import_session(request: &ImportRequest) -> Result<Session, ImportError> {
             keep_topics.push(label.clone());
         }
     }
-    let data = read_human_file(hp, &|t| keep_topics.iter().any(|k| k == t))?;
+    let data = read_human_file(hp, &|t, _| keep_topics.iter().any(|k| k == t))?;
     let stream = match &data {
         HumanData::Capture(capture) => capture_stream(hp, capture, human)?,
         HumanData::Bag(bag) => bag_stream(hp, bag, human)?,
