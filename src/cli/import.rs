@@ -210,7 +210,7 @@ pub fn import_command(args: &ImportArgs) -> Result<()> {
             let bytes = import_bytes(&args.request(human, robot, meta)?)?;
             write_atomic(&args.out, &bytes)
                 .with_context(|| format!("{}: cannot write", args.out.display()))?;
-            println!("{}", args.out.display());
+            print_paths(std::slice::from_ref(&args.out));
             Ok(())
         }
         Some(manifest) => import_manifest(args, manifest),
@@ -256,9 +256,21 @@ fn import_manifest(args: &ImportArgs, manifest: &Path) -> Result<()> {
         .with_context(|| format!("{}: cannot create", args.out.display()))?;
     for (path, bytes) in outputs.iter().zip(&encoded) {
         write_atomic(path, bytes).with_context(|| format!("{}: cannot write", path.display()))?;
-        println!("{}", path.display());
     }
+    print_paths(&outputs);
     Ok(())
+}
+
+/// The written paths on stdout, one a line, once every file is written; a
+/// closed stdout (`| head`) is no error — the files are there.
+fn print_paths(paths: &[PathBuf]) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    for path in paths {
+        if writeln!(out, "{}", path.display()).is_err() {
+            return;
+        }
+    }
 }
 
 /// `warpbench markers FILE`.
