@@ -93,12 +93,18 @@ impl ControlPanel {
     }
 
     /// Shows the outcome of an import action; a written session asks for
-    /// its folder to be (re)loaded so it shows up.
+    /// its folder to be (re)loaded and is selected.
     pub fn apply_import(&mut self, update: ImportUpdate) -> Option<PanelAction> {
         let reload = match &update {
-            ImportUpdate::Imported(Ok(path)) => path
-                .parent()
-                .map(|dir| PanelAction::Load(StudySource::Folder(dir.to_owned()))),
+            ImportUpdate::Imported(Ok(path)) => {
+                // Show the new recording once the folder has loaded.
+                if let Some(stem) = path.file_stem() {
+                    self.settings.subject = self.import.subject.trim().to_owned();
+                    self.settings.recording = stem.to_string_lossy().into_owned();
+                }
+                path.parent()
+                    .map(|dir| PanelAction::Load(StudySource::Folder(dir.to_owned())))
+            }
             _ => None,
         };
         self.import.apply(update);

@@ -437,6 +437,9 @@ fn the_import_form_writes_a_session_and_reloads_its_folder() {
         source,
         &warpbench::gui::settings::StudySource::Folder(folder.clone())
     );
+    // … and the new recording is the one selected once it has loaded.
+    assert_eq!(state.panel.settings.subject, "07");
+    assert_eq!(state.panel.settings.recording, "s07_m4_v2");
     assert_eq!(
         state.panel.import.message,
         Some(Ok(format!("imported {}", out.display())))
