@@ -5,12 +5,13 @@
 //! Prints each figure's sizes once.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use warpbench::io::study_folder::demo_study;
+use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
-use warpbench::study::demo_study;
 use warpbench::viz::figures::{self, FigureData, FigureName, FigureOptions, Format, encode};
 
 fn figures(c: &mut Criterion) {
-    let study = demo_study(&SimOptions::default(), &Default::default())
+    let study = demo_study(&SimOptions::default(), &Default::default(), &NoProgress)
         .expect("demo study")
         .study;
     let data = FigureData::new(&study, FigureOptions::default()).expect("figure data");

@@ -3,15 +3,16 @@
 //! after the study is loaded. Prints the encoded size once.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use warpbench::io::study_folder::demo_study;
+use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
-use warpbench::study::demo_study;
 use warpbench::viz::rerun::{LogOptions, study_rrd};
 
 fn log_study(c: &mut Criterion) {
-    let study = demo_study(&SimOptions::default(), &Default::default())
+    let study = demo_study(&SimOptions::default(), &Default::default(), &NoProgress)
         .expect("demo study")
         .study;
-    let hidden = indicatif::ProgressBar::hidden();
+    let hidden = NoProgress;
     let (bytes, summary) = study_rrd(&study, &LogOptions::default(), &hidden).expect("logs");
     println!(
         "demo study .rrd at the default 10 Hz: {:.1} MB, {} recordings",

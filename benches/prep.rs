@@ -8,9 +8,10 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use warpbench::io::mcap::{Compression, parse_session, session_bytes};
+use warpbench::io::study_folder::{self as study, LoadOptions};
 use warpbench::prep::{self, PrepOptions};
+use warpbench::progress::NoProgress;
 use warpbench::sim::{self, SimOptions};
-use warpbench::study::{self, LoadOptions};
 
 fn bench_one_recording(c: &mut Criterion) {
     let options = SimOptions::default();
@@ -57,10 +58,14 @@ fn bench_study(c: &mut Criterion) {
     let mut group = c.benchmark_group("study_9x14");
     group.sample_size(10);
     group.bench_function("read_and_prepare", |b| {
-        b.iter(|| study::load_study(dir.path(), &LoadOptions::default()).expect("loads"))
+        b.iter(|| {
+            study::load_study(dir.path(), &LoadOptions::default(), &NoProgress).expect("loads")
+        })
     });
     group.bench_function("demo_in_memory", |b| {
-        b.iter(|| study::demo_study(&options, &PrepOptions::default()).expect("simulates"))
+        b.iter(|| {
+            study::demo_study(&options, &PrepOptions::default(), &NoProgress).expect("simulates")
+        })
     });
     group.finish();
 }

@@ -8,18 +8,19 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use warpbench::eval::metric::{Scratch, centred_median_error};
-use warpbench::eval::tests::{StudyStats, Test, options_for, run_one, validation_pairs};
+use warpbench::eval::protocol::{StudyStats, Test, options_for, run_one, validation_pairs};
 use warpbench::eval::{ValidateOptions, validate};
 use warpbench::fit::{self, Model};
+use warpbench::io::study_folder::demo_study;
 use warpbench::prep::PrepOptions;
+use warpbench::progress::NoProgress;
 use warpbench::sim::{self, SimOptions};
-use warpbench::study::demo_study;
 
 fn bench_validate(c: &mut Criterion) {
-    let study = demo_study(&SimOptions::default(), &PrepOptions::default())
+    let study = demo_study(&SimOptions::default(), &PrepOptions::default(), &NoProgress)
         .expect("demo study")
         .study;
-    let truth = sim::truth(&SimOptions::default());
+    let truth = sim::truth(&SimOptions::default()).warps();
     let mut group = c.benchmark_group("validate_demo_9x14");
     group.sample_size(20);
     group.bench_function("full_4_tests_x_4_models", |b| {

@@ -4,22 +4,44 @@
 //! Kuchenbecker, *A Data-Driven Method for Determining Natural Human-Robot
 //! Motion Mappings in Teleoperation* (IEEE BioRob 2012).
 //!
-//! Data flow (DESIGN.md §1):
+//! Data flow (DESIGN.md §1, as built):
 //!
 //! ```text
-//! sessions/*.mcap ─► io::mcap ─► session::Session ─► prep (grid · resample · align · trim) ─► study::Study
-//! C3D / TRC / ROS 2 bags ─► io::import (prep::shoulder, prep::capture_rate) ─► Session (written as MCAP)
-//! sim (PR2 + synthetic subjects) ─► Session ────────┘   (sim::raw: the same as a lab's raw files)
-//!                                                      fit (pure: traditional · similarity · affine · variable similarity)
-//!                                                      eval (tests 1–4, ANOVA, Tukey-Kramer, recovery)
-//!                                                      cli (fit · simulate · import · markers · inspect · validate · …)
+//! sessions/*.mcap ─► io::mcap ─► Session ─► prep (grid · resample · align · trim) ─► study::Study
+//! C3D / TRC / ROS 2 bags ─► io::import ─► Session        ▲   (io::study_folder loads a folder)
+//! sim (PR2 + synthetic subjects) ─► Session ─────────────┘   (sim::raw: the same as a lab's raw files)
+//!                       fit  (pure: traditional · similarity · affine · variable similarity)
+//!                       eval (protocol: tests 1–4 · metric · stats: ANOVA, Tukey-Kramer ·
+//!                             warps: each subject's own mappings · recovery vs a truth::TrueWarp)
+//!        ┌──────────────────────┬──────────────────────┬──────────────────────┐
+//!   gui (eframe window,    viz::rerun (+ entities,  viz::figures          cli (clap: fit · simulate ·
+//!   worker, workbench)     blueprint: .rrd, serve)  (SVG/PDF/PNG)         import · validate · bench …)
 //! ```
 //!
-//! [`fit`] is the shared fitting core: pure math on arrays, no I/O, no threads,
-//! no UI; [`prep`] and [`sim`] are pure too, and so is [`eval`] but for one
-//! departure from DESIGN.md §1 that issue 4 asks for: it runs subjects and
-//! tests in parallel (rayon iterators over independent work; the numbers do
-//! not depend on it). Everything else gets its numbers from them.
+//! The module map:
+//!
+//! | module | holds |
+//! |---|---|
+//! | [`fit`] | the shared fitting core: `Model`, `Mapping`, `PerModel`, one model a file, moments, warp grids. Pure. |
+//! | [`prep`] | resample, align, trim; shoulder frames and capture rates for imports. Pure. |
+//! | [`eval`] | `protocol` (the four tests, `Test`, `PerTest`, `ValidationError`), `metric`, `stats`, `warps`, `recovery`, `validate`. Pure but for rayon over independent work. |
+//! | [`sim`] | the PR2 arm, the eight motions, synthetic subjects, raw-file export. Pure. |
+//! | [`study`] | the data model: `Study`, `Subject`, `Recording`. |
+//! | [`truth`] | a known warp to measure fits against (written by `sim`, read by `eval`). |
+//! | [`session`] | one recording as read or simulated (`Session`, `SessionMeta`). |
+//! | [`io`] | files: MCAP sessions, CDR, pairs CSV, imports (C3D, TRC, bags), the study loader, atomic writes. |
+//! | [`progress`] | the `Progress` trait the library reports through (only `cli` draws bars). |
+//! | [`viz`] | `entities` (paths, views), `rerun` (the logger), `blueprint`, `palette`, `figures`. |
+//! | `gui` | the window: `workbench` (state, messages), `app` (viewer shell), `panel`, `refit`, `worker`, `import_form`, `settings`. |
+//! | [`cli`] | clap arguments and one handler a command; flag names and progress bars live only here. |
+//!
+//! Departures from DESIGN.md §1, kept because they read better: the study
+//! loader is `io::study_folder` (beside the readers it calls) and the data
+//! model alone is `study`; the entity paths and view selection have their own
+//! module (`viz::entities`) so the logger and the blueprint share them
+//! without importing each other; `eval` runs subjects and tests in parallel
+//! (rayon iterators over independent work; the numbers do not depend on it);
+//! `teleop/` and `web/` come with their issues.
 
 pub mod cli;
 pub mod eval;
@@ -28,9 +50,11 @@ pub mod fit;
 pub mod gui;
 pub mod io;
 pub mod prep;
+pub mod progress;
 pub mod session;
 pub mod sim;
 pub mod study;
+pub mod truth;
 pub mod viz;
 
 /// Sample rate of the paired streams after pre-processing (DESIGN.md §2), in Hz.

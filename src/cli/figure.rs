@@ -8,10 +8,12 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use rayon::prelude::*;
 
+use super::progress::Bar;
 use super::{StudyArgs, parse_model};
 use crate::fit::{self, Model};
 use crate::io::atomic::write_atomic;
-use crate::study::{Study, progress_bar};
+use crate::progress::Progress as _;
+use crate::study::Study;
 use crate::viz::figures::{self, FigureData, FigureName, FigureOptions, Format, export};
 
 #[derive(Debug, Args)]
@@ -120,7 +122,7 @@ fn render(
             }
         }
     }
-    let progress = progress_bar(outputs.len(), "figures");
+    let progress = Bar::new("figures", outputs.len() as u64);
     let bytes = outputs
         .par_iter()
         .map(|output| {
@@ -133,11 +135,11 @@ fn render(
                     })
                 })
                 .transpose();
-            progress.inc(1);
+            progress.advance(1);
             bytes
         })
         .collect::<Result<Vec<_>>>()?;
-    progress.finish_and_clear();
+    progress.finish();
     Ok(Rendered { bytes, failed })
 }
 
@@ -153,8 +155,14 @@ pub fn figure_command(args: &FigureArgs) -> Result<()> {
         vec![FigureName::parse(&args.figure)?]
     };
     if !export::DPI_RANGE.contains(&args.dpi) {
-        return Err(figures::FigureError::Dpi(args.dpi).into());
+        return Err(figures::FigureError::Dpi(args.dpi)).context("--dpi");
     }
+    if let Some(width_in) = args.width_in
+        && !figures::WIDTH_RANGE_IN.contains(&width_in)
+    {
+        return Err(figures::FigureError::Width(width_in)).context("--width-in");
+    }
+    fit::segment_samples(args.segment_s).context("--segment-s")?;
     let outputs = outputs(&figures, &args.out, all)?;
     let study = super::load_study(&args.study)?.study;
     let options = FigureOptions {

@@ -238,7 +238,7 @@ fn import_manifest(args: &ImportArgs, manifest: &Path) -> Result<()> {
             );
         }
     }
-    let bar = crate::study::progress_bar(rows.len(), "importing");
+    let bar = super::progress::Bar::new("importing", rows.len() as u64);
     let encoded: Vec<Result<Vec<u8>>> = rows
         .par_iter()
         .map(|row| {
@@ -246,11 +246,11 @@ fn import_manifest(args: &ImportArgs, manifest: &Path) -> Result<()> {
                 .request(&row.human, &row.robot, row.meta.clone())
                 .and_then(|r| import_bytes(&r))
                 .with_context(|| format!("{}: line {}", manifest.display(), row.line));
-            bar.inc(1);
+            crate::progress::Progress::advance(&bar, 1);
             result
         })
         .collect();
-    bar.finish_and_clear();
+    crate::progress::Progress::finish(&bar);
     let encoded = encoded.into_iter().collect::<Result<Vec<_>>>()?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create", args.out.display()))?;

@@ -15,13 +15,19 @@ use crate::fit::{self, ArmLengths, FitOptions, FitStats, Model};
 use crate::io::atomic::write_atomic;
 use crate::io::mcap::{Compression, write_session};
 use crate::io::pairs_csv::read_pairs_csv;
+use crate::io::study_folder::{self, LoadOptions, Loaded, StudyError};
 use crate::prep::PrepOptions;
+use crate::progress::Progress as _;
 use crate::sim::{self, SimOptions};
-use crate::study::{self, LoadOptions};
+use crate::truth::TrueWarps;
+use progress::Bar;
 
+#[cfg(feature = "gui")]
+mod bench;
 #[cfg(feature = "figures")]
 mod figure;
 pub mod import;
+pub mod progress;
 #[cfg(feature = "rerun")]
 mod stream;
 
@@ -59,6 +65,9 @@ pub enum Command {
     /// The same stream live to Rerun's web viewer; prints the URL to open.
     #[cfg(feature = "rerun")]
     Serve(stream::ServeArgs),
+    /// DESIGN.md §5's targets measured by this binary: load, validation, sliders, apply.
+    #[cfg(feature = "gui")]
+    Bench(bench::BenchArgs),
 }
 
 #[cfg(feature = "gui")]
@@ -74,8 +83,19 @@ pub struct GuiArgs {
     #[arg(long, value_name = "WxH", value_parser = crate::gui::parse_window_size)]
     pub window_size: Option<[f32; 2]>,
     /// The viewer tab in front on the right.
-    #[arg(long, value_enum, default_value_t = crate::viz::blueprint::FrontTab::TableI)]
-    pub view: crate::viz::blueprint::FrontTab,
+    #[arg(long, value_enum, default_value_t = crate::viz::entities::FrontTab::TableI)]
+    pub view: crate::viz::entities::FrontTab,
+}
+
+/// `--view`: the tabs by their command-line names.
+impl clap::ValueEnum for crate::viz::entities::FrontTab {
+    fn value_variants<'a>() -> &'a [Self] {
+        &Self::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()).help(self.description()))
+    }
 }
 
 #[derive(Debug, Args)]
@@ -192,10 +212,28 @@ pub fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            eprintln!("error: {}", error_text(&error));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes, `: `-separated, each once: a cause whose text
+/// its wrapper already printed (thiserror's `{0}` beside `#[source]`) is
+/// not repeated.
+pub fn error_text(error: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
 }
 
 /// Runs a parsed command line.
@@ -213,6 +251,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Log(args)) => stream::log_command(&args),
         #[cfg(feature = "rerun")]
         Some(Command::Serve(args)) => stream::serve_command(&args),
+        #[cfg(feature = "gui")]
+        Some(Command::Bench(args)) => bench::bench_command(&args),
         #[cfg(feature = "gui")]
         Some(Command::Gui(args)) => crate::gui::run(crate::gui::GuiOptions {
             study: args.study,
@@ -241,7 +281,13 @@ fn fit_command(args: &FitArgs) -> Result<()> {
     };
     let mut stats = FitStats::default();
     let source = if let (Some(dir), Some(id)) = (&args.study, &args.subject) {
-        let study = study::load_study(dir, &LoadOptions::default())?.study;
+        let study = study_folder::load_study(
+            dir,
+            &LoadOptions::default(),
+            &Bar::hidden_until_started("loading"),
+        )
+        .map_err(with_skip_bad_hint)?
+        .study;
         let Some(subject) = study.subject(id) else {
             let known: Vec<&str> = study.subjects.iter().map(|s| s.id.as_str()).collect();
             bail!(
@@ -322,7 +368,7 @@ fn simulate_command(args: &SimulateArgs) -> Result<()> {
             args.raw_rate_hz
         );
     }
-    let bar = study::progress_bar(plan.len(), "simulating");
+    let bar = Bar::new("simulating", plan.len() as u64);
     plan.par_iter().try_for_each(|planned| -> Result<()> {
         let mut session = simulator.recording(planned);
         if let Some(raw) = &args.raw {
@@ -336,10 +382,10 @@ fn simulate_command(args: &SimulateArgs) -> Result<()> {
             &session,
             Compression::Zstd,
         )?;
-        bar.inc(1);
+        bar.advance(1);
         Ok(())
     })?;
-    bar.finish_and_clear();
+    bar.finish();
     if let Some(raw) = &args.raw {
         import::write_raw_manifest(raw, &simulator, &plan)?;
     }
@@ -355,9 +401,9 @@ fn simulate_command(args: &SimulateArgs) -> Result<()> {
 
 /// The ground truth of a simulated study: `truth.json` in the study folder,
 /// or the demo study's own.
-pub fn load_truth(args: &StudyArgs) -> Result<Option<sim::Truth>> {
+pub fn load_truth(args: &StudyArgs) -> Result<Option<TrueWarps>> {
     let Some(dir) = &args.study else {
-        return Ok(Some(sim::truth(&SimOptions::default())));
+        return Ok(Some(sim::truth(&SimOptions::default()).warps()));
     };
     let path = dir.join("truth.json");
     if !path.is_file() {
@@ -365,13 +411,13 @@ pub fn load_truth(args: &StudyArgs) -> Result<Option<sim::Truth>> {
     }
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("{}: cannot read", path.display()))?;
-    let truth = serde_json::from_str(&text)
+    let truth: sim::Truth = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a warpbench truth file", path.display()))?;
-    Ok(Some(truth))
+    Ok(Some(truth.warps()))
 }
 
 /// Loads the study of `--study`, or the built-in demo study.
-pub fn load_study(args: &StudyArgs) -> Result<study::Loaded> {
+pub fn load_study(args: &StudyArgs) -> Result<Loaded> {
     let prep = PrepOptions {
         trim_start_s: args.trim_start_s,
         trim_end_s: args.trim_end_s,
@@ -379,22 +425,35 @@ pub fn load_study(args: &StudyArgs) -> Result<study::Loaded> {
     };
     match &args.study {
         Some(dir) => {
-            let loaded = study::load_study(
-                dir,
-                &LoadOptions {
-                    prep,
-                    skip_bad: args.skip_bad,
-                },
-            )?;
+            let options = LoadOptions {
+                prep,
+                skip_bad: args.skip_bad,
+            };
+            let loaded =
+                study_folder::load_study(dir, &options, &Bar::hidden_until_started("loading"))
+                    .map_err(with_skip_bad_hint)?;
             for skipped in &loaded.skipped {
                 eprintln!("skipped: {skipped}");
             }
             Ok(loaded)
         }
-        None => {
-            Ok(study::demo_study(&SimOptions::default(), &prep)
-                .context("the built-in demo study")?)
-        }
+        None => Ok(study_folder::demo_study(
+            &SimOptions::default(),
+            &prep,
+            &Bar::hidden_until_started("simulating"),
+        )
+        .context("the built-in demo study")?),
+    }
+}
+
+/// A bad recording stopped the load: say how to skip it.
+fn with_skip_bad_hint(error: StudyError) -> anyhow::Error {
+    match error {
+        StudyError::Recording(_) => anyhow::anyhow!(
+            "{} (use --skip-bad to report and skip bad recordings)",
+            error_text(&error.into())
+        ),
+        other => other.into(),
     }
 }
 
@@ -469,6 +528,7 @@ fn inspect_command(args: &InspectArgs) -> Result<()> {
 /// `warpbench validate`: tests 1–4, ANOVA, Tukey-Kramer, recovery.
 fn validate_command(args: &ValidateArgs) -> Result<()> {
     let start = std::time::Instant::now();
+    fit::segment_samples(args.segment_s).context("--segment-s")?;
     let loaded = load_study(&args.study)?;
     let truth = load_truth(&args.study)?;
     let load_wall = start.elapsed();

@@ -8,10 +8,11 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use super::StudyArgs;
+use super::progress::Bar;
 use crate::fit;
 use crate::io::atomic::write_atomic;
-use crate::study::progress_bar;
 use crate::viz::blueprint::blueprint;
+use crate::viz::entities::APPLICATION_ID;
 use crate::viz::rerun::{self as rr, LogOptions};
 
 /// What goes into the stream (shared by `log` and `serve`).
@@ -31,13 +32,17 @@ pub struct StreamArgs {
 }
 
 impl StreamArgs {
-    fn options(&self) -> LogOptions {
-        LogOptions {
+    /// The logger's options; a bad value is named by its flag.
+    fn options(&self) -> Result<LogOptions> {
+        let options = LogOptions {
             segment_s: self.segment_s,
             subject: self.subject.clone(),
             rate_hz: self.rate_hz,
             allow_reflection: false,
-        }
+        };
+        options.step().context("--rate-hz")?;
+        fit::segment_samples(self.segment_s).context("--segment-s")?;
+        Ok(options)
     }
 }
 
@@ -68,9 +73,8 @@ pub struct ServeArgs {
 /// `warpbench log`: the study, its fits and grids to an `.rrd` file.
 pub fn log_command(args: &LogArgs) -> Result<()> {
     let loaded = super::load_study(&args.stream.study)?;
-    let progress = progress_bar(0, "logging");
-    let (bytes, summary) = rr::study_rrd(&loaded.study, &args.stream.options(), &progress)?;
-    progress.finish_and_clear();
+    let progress = Bar::hidden_until_started("logging");
+    let (bytes, summary) = rr::study_rrd(&loaded.study, &args.stream.options()?, &progress)?;
     write_atomic(&args.rrd, &bytes).with_context(|| format!("writing {}", args.rrd.display()))?;
     eprintln!(
         "wrote {} ({:.1} MB): {} recordings, warps of {} subjects, validation {}",
@@ -97,9 +101,9 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     .context("installing the Ctrl-C handler")?;
     let loaded = super::load_study(&args.stream.study)?;
     let bind = args.bind.to_string();
-    let options = args.stream.options();
+    let options = args.stream.options()?;
     let selection = rr::default_selection(&loaded.study, &options)?;
-    let rec = rerun::RecordingStreamBuilder::new(rr::APPLICATION_ID)
+    let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .with_blueprint(blueprint(&selection))
         .serve_grpc_opts(&bind, args.grpc_port, rerun::ServerOptions::default())
         .with_context(|| format!("starting the gRPC server on {bind}:{}", args.grpc_port))?;
@@ -132,9 +136,12 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     use std::io::Write as _;
     std::io::stdout().flush().ok();
 
-    let progress = progress_bar(0, "logging");
-    let summary = rr::log_study(&rec, &loaded.study, &options, &progress)?;
-    progress.finish_and_clear();
+    let summary = rr::log_study(
+        &rec,
+        &loaded.study,
+        &options,
+        &Bar::hidden_until_started("logging"),
+    )?;
     rec.flush_blocking().ok();
     eprintln!(
         "serving {} recordings of {} subjects at {url} — Ctrl-C stops",

@@ -3,20 +3,22 @@
 //! study in, numbers out; [`validate`] runs it all.
 
 pub mod metric;
+pub mod protocol;
 pub mod recovery;
 pub mod stats;
-pub mod tests;
+pub mod warps;
 
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
-use crate::fit::{self, Model};
-use crate::sim::Truth;
+use crate::fit::{self, Model, PerModel};
 use crate::study::Study;
+use crate::truth::TrueWarps;
+pub use protocol::{FitUnit, PerTest, StudyStats, Test, ValidationError};
 pub use stats::{Anova, StatsError, TukeyPair};
-pub use tests::{StudyStats, Test, ValidationError};
+pub use warps::{fit_subject, subject_mappings};
 
 /// Options of a validation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,12 +42,12 @@ impl Default for ValidateOptions {
 /// Why a validation could not be completed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum EvalError {
-    #[error("--segment-s: {0}")]
+    #[error(transparent)]
     Segment(fit::FitError),
     #[error(transparent)]
     Fit(#[from] ValidationError),
-    #[error("test {test}: {error}")]
-    Stats { test: u8, error: StatsError },
+    #[error("{test}: {error}")]
+    Stats { test: Test, error: StatsError },
     #[error("{0}")]
     StudyTooSmall(String),
 }
@@ -61,13 +63,13 @@ pub struct RecordingSummary {
 /// One test in the validation JSON.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TestReport {
-    pub test: u8,
+    pub test: Test,
     /// `mean_error_m[subject][model]`.
-    pub mean_error_m: BTreeMap<String, BTreeMap<&'static str, f64>>,
+    pub mean_error_m: BTreeMap<String, PerModel<f64>>,
     pub anova: Anova,
     /// Per recording and model, metres (not in the JSON).
     #[serde(skip)]
-    pub recording_errors_m: BTreeMap<String, [f64; 4]>,
+    pub recording_errors_m: BTreeMap<String, PerModel<f64>>,
 }
 
 /// Mean and standard error over subjects of one model's error in a test, metres (Fig. 4).
@@ -80,13 +82,9 @@ pub struct ModelSummary {
 
 impl TestReport {
     /// Fig. 4's bars: per model (paper order), the mean of the subjects' errors and its standard error.
-    pub fn model_summary(&self) -> [ModelSummary; 4] {
-        Model::ALL.map(|model| {
-            let values: Vec<f64> = self
-                .mean_error_m
-                .values()
-                .map(|m| m[model.name()])
-                .collect();
+    pub fn model_summary(&self) -> PerModel<ModelSummary> {
+        PerModel::from_fn(|model| {
+            let values: Vec<f64> = self.mean_error_m.values().map(|m| m[model]).collect();
             let n = values.len() as f64;
             let mean_m = values.iter().sum::<f64>() / n;
             let variance =
@@ -104,9 +102,9 @@ impl TestReport {
 pub struct Validation {
     pub segment_s: f64,
     pub recordings: BTreeMap<String, RecordingSummary>,
-    pub tests: Vec<TestReport>,
+    pub tests: PerTest<TestReport>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub recovery_mm: Option<BTreeMap<String, BTreeMap<&'static str, f64>>>,
+    pub recovery_mm: Option<BTreeMap<String, PerModel<f64>>>,
 }
 
 /// Time spent in each phase of [`validate`].
@@ -118,15 +116,10 @@ pub struct Timings {
     pub statistics: Duration,
 }
 
-/// Model names in the paper's order.
-pub fn model_names() -> [&'static str; 4] {
-    Model::ALL.map(Model::name)
-}
-
 /// Runs tests 1–4 for the four models, their statistics, and (with a truth) the recovery.
 pub fn validate(
     study: &Study,
-    truth: Option<&Truth>,
+    truth: Option<&TrueWarps>,
     options: &ValidateOptions,
 ) -> Result<(Validation, Timings), EvalError> {
     let mut timings = Timings::default();
@@ -151,7 +144,7 @@ pub fn validate(
     let start = Instant::now();
     let mappings = Test::ALL
         .iter()
-        .map(|&test| tests::fit_test(study, &stats, test, options.allow_reflection))
+        .map(|&test| protocol::fit_test(study, &stats, test, options.allow_reflection))
         .collect::<Result<Vec<_>, _>>()?;
     let recovery = truth
         .map(|t| recovery::recovery_mm(study, &stats, t, options.allow_reflection))
@@ -164,31 +157,22 @@ pub fn validate(
         Test::ALL
             .par_iter()
             .zip(&mappings)
-            .map(|(&test, m)| tests::evaluate_test(study, test, m, options.centred))
+            .map(|(&test, m)| protocol::evaluate_test(study, test, m, options.centred))
             .collect()
     };
     timings.evaluate = start.elapsed();
 
     let start = Instant::now();
-    let names = model_names();
-    let mut reports = Vec::new();
-    for (&test, errors) in Test::ALL.iter().zip(&errors) {
-        let means = tests::subject_means(errors);
-        let table: Vec<Vec<f64>> = means.iter().map(|m| m.to_vec()).collect();
-        let anova = stats::anova_two_way(&table, &names).map_err(|error| EvalError::Stats {
-            test: test.number(),
-            error,
-        })?;
+    let report = |test: Test| -> Result<TestReport, EvalError> {
+        let errors = &errors[test.index()];
+        let means = protocol::subject_means(errors);
+        let anova =
+            stats::anova_two_way(&means).map_err(|error| EvalError::Stats { test, error })?;
         let mean_error_m = study
             .subjects
             .iter()
             .zip(&means)
-            .map(|(s, m)| {
-                (
-                    s.id.clone(),
-                    names.iter().copied().zip(m.iter().copied()).collect(),
-                )
-            })
+            .map(|(s, m)| (s.id.clone(), *m))
             .collect();
         let recording_errors_m = study
             .subjects
@@ -201,13 +185,15 @@ pub fn validate(
                     .map(|(r, e)| (r.name.clone(), *e))
             })
             .collect();
-        reports.push(TestReport {
-            test: test.number(),
+        Ok(TestReport {
+            test,
             mean_error_m,
             anova,
             recording_errors_m,
-        });
-    }
+        })
+    };
+    let [t1, t2, t3, t4] = Test::ALL.map(report);
+    let reports = PerTest([t1?, t2?, t3?, t4?]);
     timings.statistics = start.elapsed();
 
     let recordings = study
@@ -230,11 +216,6 @@ pub fn validate(
         },
         timings,
     ))
-}
-
-/// "traditional" → "traditional", "variable_similarity" → "variable similarity".
-fn spoken(name: &str) -> String {
-    name.replace('_', " ")
 }
 
 fn join_and(items: &[String]) -> String {
@@ -264,29 +245,28 @@ pub fn test_sentence(report: &TestReport) -> String {
         p_text(a.p),
         a.eta_squared
     );
-    let test = Test::ALL[usize::from(report.test) - 1];
+    let test = report.test;
     if a.p >= stats::ALPHA {
         return format!(
             "Test {} ({}): the four mappings did not differ significantly ({stats}).",
-            report.test,
+            test.number(),
             test.description()
         );
     }
     // Group the significant differences by the worse model.
-    let names = model_names();
     let mut clauses = Vec::new();
-    for (worse_index, worse) in names.iter().enumerate() {
+    for worse in Model::ALL {
         let better: Vec<String> = a
             .tukey
             .iter()
             .filter(|t| t.significant)
             .filter_map(|t| {
                 let (lower, higher) = if t.diff_m < 0.0 {
-                    (&t.a, &t.b)
+                    (t.a, t.b)
                 } else {
-                    (&t.b, &t.a)
+                    (t.b, t.a)
                 };
-                (higher == worse).then(|| spoken(lower))
+                (higher == worse).then(|| lower.label().to_owned())
             })
             .collect();
         if !better.is_empty() {
@@ -295,13 +275,10 @@ pub fn test_sentence(report: &TestReport) -> String {
             } else {
                 "mappings"
             };
-            clauses.push((
-                worse_index,
-                format!(
-                    "the {} {noun} produced significantly lower error than the {} mapping",
-                    join_and(&better),
-                    spoken(worse)
-                ),
+            clauses.push(format!(
+                "the {} {noun} produced significantly lower error than the {} mapping",
+                join_and(&better),
+                worse.label()
             ));
         }
     }
@@ -309,15 +286,11 @@ pub fn test_sentence(report: &TestReport) -> String {
         "the mappings differed overall, but no pair differed significantly in the Tukey-Kramer test"
             .to_owned()
     } else {
-        clauses
-            .iter()
-            .map(|(_, c)| c.clone())
-            .collect::<Vec<_>>()
-            .join("; ")
+        clauses.join("; ")
     };
     format!(
         "Test {} ({}): {body} ({stats}).",
-        report.test,
+        test.number(),
         test.description()
     )
 }
@@ -326,29 +299,28 @@ pub fn test_sentence(report: &TestReport) -> String {
 /// over subjects, like Fig. 4), a sentence per test, and the recovery.
 pub fn report_text(validation: &Validation) -> String {
     use std::fmt::Write;
-    let names = model_names();
     let mut out = String::new();
     let _ = writeln!(
         out,
         "Validation errors, mm (mean ± s.e. over {} subjects; segment {} s)",
-        validation.tests.first().map_or(0, |t| t.mean_error_m.len()),
+        validation.tests[Test::SameRecording].mean_error_m.len(),
         validation.segment_s
     );
     let _ = write!(out, "{:<8}", "test");
-    for name in names {
-        let _ = write!(out, " {:>21}", spoken(name));
+    for model in Model::ALL {
+        let _ = write!(out, " {:>21}", model.label());
     }
     let _ = writeln!(out);
-    for report in &validation.tests {
-        let _ = write!(out, "{:<8}", format!("Test {}", report.test));
-        for summary in report.model_summary() {
+    for report in validation.tests.values() {
+        let _ = write!(out, "{:<8}", format!("Test {}", report.test.number()));
+        for summary in report.model_summary().values() {
             let (mean, se) = (summary.mean_m * 1000.0, summary.standard_error_m * 1000.0);
             let _ = write!(out, " {:>21}", format!("{mean:.2} ± {se:.2}"));
         }
         let _ = writeln!(out);
     }
     let _ = writeln!(out);
-    for report in &validation.tests {
+    for report in validation.tests.values() {
         let _ = writeln!(out, "{}", test_sentence(report));
     }
     if let Some(recovery) = &validation.recovery_mm {
@@ -357,14 +329,14 @@ pub fn report_text(validation: &Validation) -> String {
             "\nRecovery of the true warp: RMS distance to the truth over the subject's workspace, mm"
         );
         let _ = write!(out, "{:<8}", "subject");
-        for name in names {
-            let _ = write!(out, " {:>21}", spoken(name));
+        for model in Model::ALL {
+            let _ = write!(out, " {:>21}", model.label());
         }
         let _ = writeln!(out);
         for (subject, per_model) in recovery {
             let _ = write!(out, "{subject:<8}");
-            for name in names {
-                let _ = write!(out, " {:>21.2}", per_model[name]);
+            for value in per_model.values() {
+                let _ = write!(out, " {value:>21.2}");
             }
             let _ = writeln!(out);
         }

@@ -9,6 +9,8 @@
 //! `q = |x̄_a − x̄_b| / √(MS_error / n)`, `p = P(Q_{k, df_error} > q)`.
 
 use serde::Serialize;
+
+use crate::fit::{Model, PerModel};
 use statrs::distribution::{ContinuousCDF, FisherSnedecor};
 use statrs::function::erf::erfc;
 use statrs::function::gamma::ln_gamma;
@@ -19,17 +21,17 @@ pub const ALPHA: f64 = 0.05;
 /// A table that cannot be analysed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum StatsError {
-    #[error("the ANOVA needs at least 2 subjects and 2 models, got {subjects} × {models}")]
-    TooSmall { subjects: usize, models: usize },
-    #[error("the table is ragged or has a non-finite entry")]
-    BadTable,
+    #[error("the ANOVA needs at least 2 subjects, got {subjects}")]
+    TooSmall { subjects: usize },
+    #[error("the table has a non-finite entry")]
+    NonFinite,
 }
 
 /// One pairwise Tukey-Kramer comparison.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TukeyPair {
-    pub a: String,
-    pub b: String,
+    pub a: Model,
+    pub b: Model,
     /// `mean_a − mean_b`, metres.
     pub diff_m: f64,
     pub q: f64,
@@ -50,37 +52,34 @@ pub struct Anova {
     pub tukey: Vec<TukeyPair>,
     /// Model means over subjects, metres (not in the JSON: the table shows them).
     #[serde(skip)]
-    pub model_means_m: Vec<f64>,
+    pub model_means_m: PerModel<f64>,
     #[serde(skip)]
     pub ms_error: f64,
 }
 
-/// The ANOVA and Tukey-Kramer tests of `table[subject][model]` (`names` the models).
-pub fn anova_two_way(table: &[Vec<f64>], names: &[&str]) -> Result<Anova, StatsError> {
+/// The ANOVA and Tukey-Kramer tests of `table[subject][model]`; the pairs
+/// in the paper's model order (`traditional`–`similarity` first).
+pub fn anova_two_way(table: &[PerModel<f64>]) -> Result<Anova, StatsError> {
     let n = table.len();
-    let k = names.len();
-    if n < 2 || k < 2 {
-        return Err(StatsError::TooSmall {
-            subjects: n,
-            models: k,
-        });
+    let k = Model::ALL.len();
+    if n < 2 {
+        return Err(StatsError::TooSmall { subjects: n });
     }
-    if table
-        .iter()
-        .any(|row| row.len() != k || row.iter().any(|v| !v.is_finite()))
-    {
-        return Err(StatsError::BadTable);
+    if table.iter().any(|row| row.values().any(|v| !v.is_finite())) {
+        return Err(StatsError::NonFinite);
     }
     let (nf, kf) = (n as f64, k as f64);
-    let grand = table.iter().flatten().sum::<f64>() / (nf * kf);
-    let model_means: Vec<f64> = (0..k)
-        .map(|m| table.iter().map(|row| row[m]).sum::<f64>() / nf)
-        .collect();
+    let grand = table.iter().flat_map(PerModel::values).sum::<f64>() / (nf * kf);
+    let model_means = PerModel::from_fn(|m| table.iter().map(|row| row[m]).sum::<f64>() / nf);
     let subject_means: Vec<f64> = table
         .iter()
-        .map(|row| row.iter().sum::<f64>() / kf)
+        .map(|row| row.values().sum::<f64>() / kf)
         .collect();
-    let ss_model = nf * model_means.iter().map(|m| (m - grand).powi(2)).sum::<f64>();
+    let ss_model = nf
+        * model_means
+            .values()
+            .map(|m| (m - grand).powi(2))
+            .sum::<f64>();
     let ss_subject = kf
         * subject_means
             .iter()
@@ -88,7 +87,7 @@ pub fn anova_two_way(table: &[Vec<f64>], names: &[&str]) -> Result<Anova, StatsE
             .sum::<f64>();
     let ss_total = table
         .iter()
-        .flatten()
+        .flat_map(PerModel::values)
         .map(|v| (v - grand).powi(2))
         .sum::<f64>();
     let ss_error = (ss_total - ss_model - ss_subject).max(0.0);
@@ -98,14 +97,14 @@ pub fn anova_two_way(table: &[Vec<f64>], names: &[&str]) -> Result<Anova, StatsE
     let f = ms_model / ms_error;
     let p = f_survival(f, df_model as f64, df_error as f64);
     let mut tukey = Vec::new();
-    for a in 0..k {
-        for b in a + 1..k {
+    for (i, a) in Model::ALL.into_iter().enumerate() {
+        for b in Model::ALL.into_iter().skip(i + 1) {
             let diff_m = model_means[a] - model_means[b];
             let q = diff_m.abs() / (ms_error / nf).sqrt();
             let p = studentized_range_survival(q, k as f64, df_error as f64);
             tukey.push(TukeyPair {
-                a: names[a].to_owned(),
-                b: names[b].to_owned(),
+                a,
+                b,
                 diff_m,
                 q,
                 p,

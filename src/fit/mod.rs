@@ -13,6 +13,7 @@ mod affine;
 pub mod grid;
 mod moments;
 mod pairs;
+mod per_model;
 mod similarity;
 mod traditional;
 mod variable;
@@ -26,6 +27,7 @@ use serde::{Deserialize, Serialize};
 pub use affine::Affine;
 pub use moments::{HX, HY, Moments, RX, RY};
 pub use pairs::{Pairs, PairsRef};
+pub use per_model::PerModel;
 pub use similarity::Similarity;
 pub use traditional::{ArmLengths, Traditional};
 pub use variable::{
@@ -76,9 +78,11 @@ pub enum FitError {
     )]
     CollinearSegments { segments: u64 },
     #[error(
-        "segment length {segment_s} s gives {samples} samples at 120 Hz; it must give at least {MIN_PAIRS}"
+        "segment length {segment_s} s: must be in {}..={} s",
+        SEGMENT_RANGE_S.start(),
+        SEGMENT_RANGE_S.end()
     )]
-    InvalidSegmentLength { segment_s: f64, samples: f64 },
+    InvalidSegmentLength { segment_s: f64 },
     #[error("{what} arm length must be a positive finite number of metres, got {value}")]
     InvalidArmLength { what: &'static str, value: f64 },
     #[error("the traditional mapping needs the human and robot arm lengths")]
@@ -121,13 +125,18 @@ fn check_fit_input(moments: &Moments) -> Result<(), FitError> {
     Ok(())
 }
 
-/// Grid samples per variable-similarity segment: `n = round(segment_s · 120)`.
+/// The segment lengths a variable similarity accepts, seconds: from 6
+/// samples at 120 Hz (a segment's similarity needs at least [`MIN_PAIRS`])
+/// to 5 s (longer segments leave too few of them for the planes).
+pub const SEGMENT_RANGE_S: std::ops::RangeInclusive<f64> = 0.05..=5.0;
+
+/// Grid samples per variable-similarity segment: `n = round(segment_s · 120)`,
+/// for `segment_s` in [`SEGMENT_RANGE_S`].
 pub fn segment_samples(segment_s: f64) -> Result<usize, FitError> {
-    let samples = (segment_s * SAMPLE_RATE_HZ).round();
-    if !(samples.is_finite() && samples >= MIN_PAIRS as f64 && samples <= u32::MAX as f64) {
-        return Err(FitError::InvalidSegmentLength { segment_s, samples });
+    if !SEGMENT_RANGE_S.contains(&segment_s) {
+        return Err(FitError::InvalidSegmentLength { segment_s });
     }
-    Ok(samples as usize)
+    Ok((segment_s * SAMPLE_RATE_HZ).round() as usize)
 }
 
 /// The kind of a mapping.

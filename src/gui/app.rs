@@ -1,10 +1,10 @@
 //! The workbench window: the control panel on the left, the Rerun viewer
-//! (in-process) filling the rest. Refits run on the worker; their results
-//! are logged here, on the UI thread, into the viewer's channel.
+//! (in-process) filling the rest. The state is [`Workbench`]'s; refits run
+//! on its worker, and their results are logged here, on the UI thread, into
+//! the viewer's channel.
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
 use re_viewer::external::re_viewer_context::{SystemCommand, SystemCommandSender as _};
@@ -12,15 +12,12 @@ use rerun::RecordingStream;
 
 use crate::eval::Validation;
 use crate::fit::grid::{Grid, GridSpec};
-use crate::gui::import_form::{self, ImportAction, ImportUpdate};
-use crate::gui::panel::{ControlPanel, PanelAction, PanelView};
 use crate::gui::refit::Refit;
-use crate::gui::settings::{Settings, StudySource};
-use crate::gui::worker::{Job, Outcome, Worker};
-use crate::study::Study;
-use crate::viz::blueprint::{FrontTab, ViewSelection, blueprint};
-use crate::viz::figures::{self, FigureName, FigureOptions, Format};
-use crate::viz::rerun::{self as rr, LogOptions};
+use crate::gui::settings::Settings;
+use crate::gui::workbench::Workbench;
+use crate::viz::blueprint::blueprint;
+use crate::viz::entities::{self, FrontTab, ViewSelection};
+use crate::viz::rerun as rr;
 
 /// eframe storage key of the panel settings.
 pub const SETTINGS_KEY: &str = "warpbench_settings";
@@ -39,34 +36,19 @@ struct ScreenshotPlan {
     first_frame_reported: bool,
 }
 
-/// The app.
+/// The app: the workbench's state and the viewer it logs into.
 pub struct WorkbenchApp {
     viewer: re_viewer::App,
     rec: RecordingStream,
-    panel: ControlPanel,
-    worker: Worker,
+    pub workbench: Workbench,
     grid: Grid,
-    study: Option<Arc<Study>>,
-    loading: bool,
-    generation: u64,
-    refit_in_flight: bool,
-    refit: Option<Arc<Refit>>,
-    validation: Option<Arc<Validation>>,
-    /// Logged after the viewer's next `logic` (so an entity drop runs first).
-    to_log: Option<Arc<Refit>>,
-    validation_to_log: Option<Arc<Validation>>,
     /// The recording whose time series are in the viewer now.
     logged_recording: Option<String>,
     logged_selection: Option<ViewSelection>,
-    /// The axis flip and the subjects' unwarped grids are in the viewer (static, once per study).
-    statics_logged: bool,
-    error: Option<String>,
-    notice: Option<String>,
-    /// Saves and exports running on their own threads: each sends its
-    /// confirmation or error once.
-    background: Vec<Receiver<Result<String, String>>>,
-    /// Reads and imports of the "Import…" form, each answering once.
-    imports: Vec<Receiver<ImportUpdate>>,
+    /// A refit taken from the workbench, logged after the viewer's next
+    /// `logic` (so the drop of the previous recording's entities runs first).
+    pending: Option<Arc<Refit>>,
+    pending_validation: Option<Arc<Validation>>,
     screenshot: Option<ScreenshotPlan>,
     /// Set when `--screenshot-to` failed; `gui::run` then returns the error.
     screenshot_error: Arc<std::sync::Mutex<Option<String>>>,
@@ -105,30 +87,16 @@ impl WorkbenchApp {
             front,
         } = options;
         let wake_ctx = ctx.clone();
-        let worker = Worker::spawn(move || wake_ctx.request_repaint())?;
-        let source = settings.source.clone();
-        worker.send(Job::Load(source));
+        let workbench = Workbench::new(settings, move || wake_ctx.request_repaint())?;
         Ok(Self {
             viewer,
             rec,
-            panel: ControlPanel::new(settings),
-            worker,
+            workbench,
             grid: Grid::regular(&GridSpec::default()).map_err(std::io::Error::other)?,
-            study: None,
-            loading: true,
-            generation: 0,
-            refit_in_flight: false,
-            refit: None,
-            validation: None,
-            to_log: None,
-            validation_to_log: None,
             logged_recording: None,
             logged_selection: None,
-            statics_logged: false,
-            error: None,
-            notice: None,
-            background: Vec::new(),
-            imports: Vec::new(),
+            pending: None,
+            pending_validation: None,
             screenshot: screenshot_to.map(|path| ScreenshotPlan {
                 path,
                 ready_at: None,
@@ -142,105 +110,16 @@ impl WorkbenchApp {
         })
     }
 
-    fn request_refit(&mut self) {
-        if self.study.is_none() {
-            return;
-        }
-        self.generation += 1;
-        self.refit_in_flight = true;
-        self.worker.send(Job::Refit {
-            generation: self.generation,
-            request: self.panel.request(),
-        });
-    }
-
-    fn poll_worker(&mut self) {
-        while let Ok(outcome) = self.worker.outcomes.try_recv() {
-            match outcome {
-                Outcome::Loaded {
-                    source,
-                    study,
-                    skipped,
-                } => {
-                    self.loading = false;
-                    self.error = (!skipped.is_empty()).then(|| {
-                        format!(
-                            "skipped {} bad recording(s):\n{}",
-                            skipped.len(),
-                            skipped.join("\n")
-                        )
-                    });
-                    if let StudySource::Folder(dir) = &source {
-                        self.panel.settings.remember_folder(dir.clone());
-                    }
-                    self.panel.settings.source = source;
-                    self.panel.select_valid(&study);
-                    self.study = Some(study);
-                    self.statics_logged = false;
-                    self.validation = None;
-                    self.request_refit();
-                }
-                Outcome::LoadFailed { source, message } => {
-                    self.loading = false;
-                    let kept = if self.study.is_some() {
-                        "; the current study stays open"
-                    } else {
-                        ""
-                    };
-                    self.error = Some(format!(
-                        "could not open {}: {message}{kept}",
-                        source.label()
-                    ));
-                }
-                Outcome::Refit { generation, result } if generation == self.generation => {
-                    self.refit_in_flight = false;
-                    match result {
-                        Ok(refit) => {
-                            self.to_log = Some(refit.clone());
-                            self.refit = Some(refit);
-                        }
-                        Err(message) => self.error = Some(message),
-                    }
-                }
-                Outcome::Validation { generation, result } if generation == self.generation => {
-                    match result {
-                        Ok(validation) => {
-                            self.validation_to_log = Some(validation.clone());
-                            self.validation = Some(validation);
-                        }
-                        Err(message) => self.error = Some(message),
-                    }
-                }
-                // A stale refit or validation: a newer request supersedes it.
-                Outcome::Refit { .. } | Outcome::Validation { .. } => {}
-            }
-        }
-        let finished = finished_jobs(&mut self.background, || {
-            Err("a background job stopped without a result".to_owned())
-        });
-        for result in finished {
-            match result {
-                Ok(notice) => self.notice = Some(notice),
-                Err(message) => self.error = Some(message),
-            }
-        }
-        let updates = finished_jobs(&mut self.imports, || {
-            ImportUpdate::Imported(Err("the import stopped without a result".to_owned()))
-        });
-        for update in updates {
-            // A written session: its folder is reloaded so it shows up.
-            if let Some(reload) = self.panel.apply_import(update) {
-                self.notice = Some("imported; reloading the study".to_owned());
-                self.handle(vec![reload]);
-            }
-        }
-    }
-
     /// Before the viewer ingests: drop the time series about to be re-logged.
     fn drop_stale_entities(&mut self) {
-        if self.to_log.is_none() {
+        let (refit, validation) = self.workbench.take_to_log();
+        if validation.is_some() {
+            self.pending_validation = validation;
+        }
+        if refit.is_none() {
             return;
         }
+        self.pending = refit;
         let Some(store_id) = self.rec.store_info().map(|info| info.store_id) else {
             return;
         };
@@ -253,48 +132,28 @@ impl WorkbenchApp {
 
     /// After the viewer ingested: log the new refit and validation.
     fn log_pending(&mut self) {
-        if let Some(refit) = self.to_log.take()
+        if let Some(refit) = self.pending.take()
             && let Err(e) = self.log_refit(&refit)
         {
-            self.error = Some(format!("logging to the viewer: {e}"));
+            self.workbench.messages.action_error = Some(format!("logging to the viewer: {e}"));
         }
-        if let Some(validation) = self.validation_to_log.take()
+        if let Some(validation) = self.pending_validation.take()
             && let Err(e) = rr::log_errors_table(&self.rec, Ok(&validation))
         {
-            self.error = Some(format!("logging to the viewer: {e}"));
+            self.workbench.messages.action_error = Some(format!("logging to the viewer: {e}"));
         }
     }
 
     fn log_refit(&mut self, refit: &Refit) -> Result<(), rr::LogError> {
-        if !self.statics_logged {
+        if std::mem::take(&mut self.workbench.study_changed) {
             rr::log_view_flip(&self.rec)?;
             for subject in &refit.study.subjects {
                 rr::log_original_grid(&self.rec, &subject.id, &self.grid)?;
             }
-            self.statics_logged = true;
         }
+        self.logged_recording = Some(log_refit_views(&self.rec, refit, &self.grid)?);
         let subject = refit.subject_id();
         let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
-        rr::log_recording(
-            &self.rec,
-            subject,
-            recording,
-            &refit.recording_mappings,
-            GUI_STEP,
-            refit.request.centred,
-        )?;
-        self.logged_recording = Some(rr::recording_path(subject, &recording.name));
-        rr::log_subject_warps(&self.rec, subject, &refit.subject_mappings, &self.grid)?;
-        for (other, mapping) in refit.study.subjects.iter().zip(&refit.model_mappings) {
-            if other.id != subject {
-                rr::log_subject_warps(
-                    &self.rec,
-                    &other.id,
-                    std::slice::from_ref(mapping),
-                    &self.grid,
-                )?;
-            }
-        }
         let selection = ViewSelection {
             subject: subject.to_owned(),
             recording: recording.name.clone(),
@@ -310,103 +169,6 @@ impl WorkbenchApp {
         Ok(())
     }
 
-    fn handle(&mut self, actions: Vec<PanelAction>) {
-        for action in actions {
-            match action {
-                PanelAction::Load(source) => {
-                    self.loading = true;
-                    self.error = None;
-                    self.worker.send(Job::Load(source));
-                }
-                PanelAction::Refit => {
-                    self.error = None;
-                    self.request_refit();
-                }
-                PanelAction::SaveRrd(path) => self.save_rrd(path),
-                PanelAction::ExportFigure {
-                    figure,
-                    format,
-                    folder,
-                } => self.export_figure(figure, format, folder),
-                PanelAction::Import(action) => self.import(action),
-            }
-        }
-    }
-
-    /// "Save session as .rrd": what `warpbench log` writes, on a thread.
-    fn save_rrd(&mut self, path: PathBuf) {
-        let Some(refit) = &self.refit else {
-            self.error = Some("nothing to save yet: the study is still loading".to_owned());
-            return;
-        };
-        let study = refit.study.clone();
-        let options = LogOptions {
-            segment_s: refit.request.segment_s,
-            ..LogOptions::default()
-        };
-        self.notice = Some(format!("saving {} …", path.display()));
-        self.in_background(move || {
-            let (bytes, _) = rr::study_rrd(&study, &options, &indicatif::ProgressBar::hidden())
-                .map_err(|e| e.to_string())?;
-            crate::io::atomic::write_atomic(&path, &bytes)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
-            Ok(format!(
-                "saved {} ({:.1} MB)",
-                path.display(),
-                bytes.len() as f64 / 1e6
-            ))
-        });
-    }
-
-    /// "Export figure…": `figure` of the current study, selection, segment
-    /// length and trim (the refit's), drawn and written on a thread.
-    fn export_figure(&mut self, figure: FigureName, format: Format, folder: PathBuf) {
-        let Some(refit) = &self.refit else {
-            self.error = Some("nothing to export yet: the study is still loading".to_owned());
-            return;
-        };
-        let study = refit.study.clone();
-        let request = &refit.request;
-        let options = FigureOptions {
-            subject: Some(request.subject.clone()),
-            recording: Some(request.recording.clone()),
-            model: None,
-            segment_s: request.segment_s,
-            width_in: None,
-            centred: request.centred,
-        };
-        self.notice = Some(format!("exporting {} …", figure.label()));
-        self.in_background(move || {
-            let (path, bytes) = figures::export_to_folder(&study, options, figure, format, &folder)
-                .map_err(|e| format!("{}: {e}", figure.label()))?;
-            let path = std::fs::canonicalize(&path).unwrap_or(path);
-            Ok(format!(
-                "exported {} to {} ({:.0} kB)",
-                figure.label(),
-                path.display(),
-                bytes as f64 / 1e3
-            ))
-        });
-    }
-
-    /// The "Import…" form's reads and imports, on a thread each.
-    fn import(&mut self, action: ImportAction) {
-        match spawn_job("warpbench-import", move || import_form::run(&action)) {
-            Ok(rx) => self.imports.push(rx),
-            Err(e) => self.panel.import.apply(ImportUpdate::Imported(Err(format!(
-                "cannot start a thread: {e}"
-            )))),
-        }
-    }
-
-    /// Runs `job` on its own thread; its result becomes the notice or the error.
-    fn in_background(&mut self, job: impl FnOnce() -> Result<String, String> + Send + 'static) {
-        match spawn_job("warpbench-background", job) {
-            Ok(rx) => self.background.push(rx),
-            Err(e) => self.error = Some(format!("cannot start a thread: {e}")),
-        }
-    }
-
     /// The screenshot plan: request once everything is drawn, save, close.
     fn screenshot_ui(&mut self, ui: &egui::Ui) {
         let Some(plan) = &mut self.screenshot else {
@@ -414,10 +176,12 @@ impl WorkbenchApp {
         };
         let ctx = ui.ctx();
         ctx.request_repaint();
-        let drawn = self.refit.is_some()
-            && self.validation.is_some()
-            && self.to_log.is_none()
-            && self.validation_to_log.is_none();
+        let wb = &self.workbench;
+        let drawn = wb.refit.is_some()
+            && wb.validation.is_some()
+            && wb.all_logged()
+            && self.pending.is_none()
+            && self.pending_validation.is_none();
         if !plan.first_frame_reported {
             plan.first_frame_reported = true;
             eprintln!(
@@ -425,7 +189,7 @@ impl WorkbenchApp {
                 plan.started.elapsed().as_secs_f64() * 1e3
             );
         }
-        if (drawn || self.error.is_some() && !self.loading) && plan.ready_at.is_none() {
+        if (drawn || wb.messages.has_error() && wb.is_idle()) && plan.ready_at.is_none() {
             plan.ready_at = Some(Instant::now());
             eprintln!(
                 "study loaded, first refit and validation logged after {:.0} ms",
@@ -464,39 +228,35 @@ impl WorkbenchApp {
     }
 }
 
+/// Logs what a refit changes in the views: the selected recording's paths
+/// and error series under its four mappings, the subject's four warps, the
+/// selected model's warp of every other subject. Returns the recording's
+/// entity path (its time series are dropped before the next refit's).
+pub fn log_refit_views(
+    rec: &RecordingStream,
+    refit: &Refit,
+    grid: &Grid,
+) -> Result<String, rr::LogError> {
+    let subject = refit.subject_id();
+    let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
+    rr::log_recording(
+        rec,
+        subject,
+        recording,
+        &refit.recording_mappings.0,
+        GUI_STEP,
+        refit.request.centred,
+    )?;
+    rr::log_subject_warps(rec, subject, &refit.subject_mappings.0, grid)?;
+    for (other, mapping) in refit.study.subjects.iter().zip(&refit.model_mappings) {
+        if other.id != subject {
+            rr::log_subject_warps(rec, &other.id, std::slice::from_ref(mapping), grid)?;
+        }
+    }
+    Ok(entities::recording_path(subject, &recording.name))
+}
+
 /// Encodes the renderer's image as PNG and writes it atomically.
-/// Runs `job` on a thread of its own; its one result arrives on the receiver.
-fn spawn_job<T: Send + 'static>(
-    name: &str,
-    job: impl FnOnce() -> T + Send + 'static,
-) -> std::io::Result<Receiver<T>> {
-    let (tx, rx) = channel();
-    std::thread::Builder::new()
-        .name(name.to_owned())
-        .spawn(move || {
-            let _ = tx.send(job());
-        })?;
-    Ok(rx)
-}
-
-/// The results of the jobs that finished (each answers once and is then
-/// dropped); a job that ended without answering gives `lost()`.
-fn finished_jobs<T>(jobs: &mut Vec<Receiver<T>>, lost: impl Fn() -> T) -> Vec<T> {
-    let mut done = Vec::new();
-    jobs.retain(|job| match job.try_recv() {
-        Ok(result) => {
-            done.push(result);
-            false
-        }
-        Err(std::sync::mpsc::TryRecvError::Empty) => true,
-        Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-            done.push(lost());
-            false
-        }
-    });
-    done
-}
-
 fn save_png(path: &std::path::Path, image: &egui::ColorImage) -> Result<(), String> {
     let [w, h] = image.size;
     let mut rgba = Vec::with_capacity(w * h * 4);
@@ -514,36 +274,23 @@ use image::ImageEncoder as _;
 
 impl eframe::App for WorkbenchApp {
     fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
-        self.poll_worker();
+        self.workbench.poll();
         self.drop_stale_entities();
         self.viewer.logic(ctx, frame);
         self.log_pending();
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
-        let view = PanelView {
-            study: self.study.as_deref(),
-            refit: self.refit.as_deref(),
-            validation: self.validation.as_deref(),
-            loading: self.loading,
-            refitting: self.refit_in_flight,
-            error: self.error.as_deref(),
-            notice: self.notice.as_deref(),
-        };
-        let mut actions = Vec::new();
         egui::Panel::left("warpbench_panel")
             .default_size(370.0)
-            .show(ui, |ui| {
-                actions = self.panel.ui(ui, &view);
-            });
+            .show(ui, |ui| self.workbench.panel_ui(ui));
         self.viewer.ui(ui, frame);
-        self.handle(actions);
         self.screenshot_ui(ui);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         if self.persist {
-            eframe::set_value(storage, SETTINGS_KEY, &self.panel.settings);
+            eframe::set_value(storage, SETTINGS_KEY, &self.workbench.panel.settings);
             self.viewer.save(storage);
         }
     }

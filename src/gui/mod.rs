@@ -7,6 +7,7 @@ pub mod import_form;
 pub mod panel;
 pub mod refit;
 pub mod settings;
+pub mod workbench;
 pub mod worker;
 
 use std::path::PathBuf;
@@ -14,7 +15,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, anyhow};
 
 use crate::gui::settings::{Settings, StudySource};
-use crate::viz::rerun::APPLICATION_ID;
+use crate::viz::entities::APPLICATION_ID;
 
 /// Window title and eframe app id.
 pub const WINDOW_TITLE: &str = "warpbench";
@@ -29,7 +30,7 @@ pub struct GuiOptions {
     /// Inner window size, points.
     pub window_size: Option<[f32; 2]>,
     /// The viewer tab in front on the right.
-    pub front: crate::viz::blueprint::FrontTab,
+    pub front: crate::viz::entities::FrontTab,
 }
 
 /// Parses `WxH` (e.g. `1600x1000`).

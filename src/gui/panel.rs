@@ -15,6 +15,7 @@ use crate::fit::Model;
 use crate::gui::import_form::{ImportAction, ImportForm, ImportUpdate};
 use crate::gui::refit::{Refit, RefitRequest};
 use crate::gui::settings::{FigureChoice, SEGMENT_RANGE_S, Settings, StudySource};
+use crate::gui::workbench::Messages;
 use crate::study::Study;
 use crate::viz::figures::{FigureName, Format};
 use crate::viz::palette;
@@ -28,10 +29,9 @@ pub struct PanelView<'a> {
     pub validation: Option<&'a Validation>,
     pub loading: bool,
     pub refitting: bool,
-    /// The last problem (bad folder, failed refit), shown in red.
-    pub error: Option<&'a str>,
-    /// The last confirmation (file saved), shown in green.
-    pub notice: Option<&'a str>,
+    /// The workbench's messages (problems in red, skipped files in amber,
+    /// confirmations in green).
+    pub messages: Option<&'a Messages>,
 }
 
 /// A request from the panel to the app.
@@ -137,11 +137,8 @@ impl ControlPanel {
                 ui.label("The natural mapping from a person's arm motion to a robot's.");
                 ui.separator();
                 self.source_ui(ui, view, &mut actions);
-                if let Some(error) = view.error {
-                    ui.colored_label(Color32::from_rgb(0xE0, 0x60, 0x50), error);
-                }
-                if let Some(notice) = view.notice {
-                    ui.colored_label(Color32::from_rgb(0x50, 0xC0, 0x70), notice);
+                if let Some(messages) = view.messages {
+                    messages_ui(ui, messages);
                 }
                 ui.separator();
                 if self.selection_ui(ui, view) {
@@ -358,6 +355,30 @@ impl ControlPanel {
     }
 }
 
+const ERROR_RED: Color32 = Color32::from_rgb(0xE0, 0x60, 0x50);
+const REPORT_AMBER: Color32 = Color32::from_rgb(0xE0, 0xA0, 0x40);
+const NOTICE_GREEN: Color32 = Color32::from_rgb(0x50, 0xC0, 0x70);
+
+/// The load, refit and action messages (the validation's stands with its numbers).
+fn messages_ui(ui: &mut egui::Ui, messages: &Messages) {
+    for error in [
+        &messages.load_error,
+        &messages.refit_error,
+        &messages.action_error,
+    ]
+    .into_iter()
+    .flatten()
+    {
+        ui.colored_label(ERROR_RED, error);
+    }
+    if let Some(report) = &messages.load_report {
+        ui.colored_label(REPORT_AMBER, report);
+    }
+    if let Some(notice) = &messages.notice {
+        ui.colored_label(NOTICE_GREEN, notice);
+    }
+}
+
 fn mm(value_m: f64) -> String {
     format!("{:.2}", value_m * 1e3)
 }
@@ -369,28 +390,34 @@ fn numbers_ui(ui: &mut egui::Ui, settings: &Settings, view: &PanelView<'_>) {
         return;
     };
     let test = refit.request.test;
-    let m = settings.model.index();
     ui.strong(format!(
         "Recording {}: error {} mm ({}, test {})",
         refit.request.recording,
-        mm(refit.recording_errors_m[m]),
+        mm(refit.recording_errors_m[settings.model]),
         settings.model.label(),
         test.number()
     ));
     egui::Grid::new("recording_errors")
         .striped(true)
         .show(ui, |ui| {
-            for (i, model) in Model::ALL.into_iter().enumerate() {
+            for (model, error_m) in refit.recording_errors_m.iter() {
                 ui.label(model.label());
-                ui.label(format!("{} mm", mm(refit.recording_errors_m[i])));
+                ui.label(format!("{} mm", mm(*error_m)));
                 ui.end_row();
             }
         });
     let Some(validation) = view.validation else {
-        ui.horizontal(|ui| {
-            ui.add(egui::Spinner::new());
-            ui.label("validating…");
-        });
+        match view.messages.and_then(|m| m.validation_error.as_deref()) {
+            Some(why) => {
+                ui.colored_label(REPORT_AMBER, format!("Not validated: {why}"));
+            }
+            None => {
+                ui.horizontal(|ui| {
+                    ui.add(egui::Spinner::new());
+                    ui.label("validating…");
+                });
+            }
+        }
         return;
     };
     ui.add_space(4.0);
@@ -406,11 +433,11 @@ fn numbers_ui(ui: &mut egui::Ui, settings: &Settings, view: &PanelView<'_>) {
                 ui.label(RichText::new(model.label()).small());
             }
             ui.end_row();
-            for report in &validation.tests {
-                ui.label(format!("Test {}", report.test));
+            for (test, report) in validation.tests.iter() {
+                ui.label(format!("Test {}", test.number()));
                 if let Some(per_model) = report.mean_error_m.get(refit.subject_id()) {
-                    for model in Model::ALL {
-                        ui.label(mm(per_model[model.name()]));
+                    for error_m in per_model.values() {
+                        ui.label(mm(*error_m));
                     }
                 }
                 ui.end_row();
@@ -419,9 +446,10 @@ fn numbers_ui(ui: &mut egui::Ui, settings: &Settings, view: &PanelView<'_>) {
     ui.add_space(4.0);
     ui.strong("Fig. 4: error per test, mean ± s.e. over subjects");
     fig4_ui(ui, validation);
-    if let Some(report) = validation.tests.get(usize::from(test.number()) - 1) {
+    {
+        let report = &validation.tests[test];
         ui.add_space(4.0);
-        ui.strong(format!("Test {}: ANOVA and Tukey-Kramer", report.test));
+        ui.strong(format!("Test {}: ANOVA and Tukey-Kramer", test.number()));
         let a = &report.anova;
         ui.label(format!(
             "F({},{}) = {:.2}, p = {:.4}, η² = {:.3}, partial η² = {:.3}",
@@ -433,11 +461,7 @@ fn numbers_ui(ui: &mut egui::Ui, settings: &Settings, view: &PanelView<'_>) {
             }
             ui.end_row();
             for t in &a.tukey {
-                ui.label(format!(
-                    "{} – {}",
-                    t.a.replace('_', " "),
-                    t.b.replace('_', " ")
-                ));
+                ui.label(format!("{} – {}", t.a.label(), t.b.label()));
                 ui.label(mm(t.diff_m));
                 ui.label(format!("{:.2}", t.q));
                 ui.label(format!("{:.4}", t.p));
@@ -472,9 +496,9 @@ fn fig4_ui(ui: &mut egui::Ui, validation: &Validation) {
                 let [r, g, b] = palette::model_colour(model);
                 let colour = Color32::from_rgb(r, g, b);
                 let mut bars = Vec::new();
-                for report in &validation.tests {
-                    let summary = report.model_summary()[m];
-                    let x = f64::from(report.test) + (m as f64 - 1.5) * width;
+                for (test, report) in validation.tests.iter() {
+                    let summary = report.model_summary()[model];
+                    let x = f64::from(test.number()) + (m as f64 - 1.5) * width;
                     bars.push(Bar::new(x, summary.mean_m * 1e3).width(width * 0.9));
                     let (lo, hi) = (
                         (summary.mean_m - summary.standard_error_m) * 1e3,

@@ -11,7 +11,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use crate::eval::{self, StudyStats, Test, Validation};
-use crate::fit::{self, Mapping, Model};
+use crate::fit::{self, Mapping, Model, PerModel};
 use crate::prep::PrepOptions;
 use crate::study::Study;
 
@@ -44,11 +44,11 @@ pub struct Refit {
     pub subject: usize,
     pub recording: usize,
     /// The four mappings validated on the selected recording in the selected test (paper order).
-    pub recording_mappings: [Mapping; 4],
+    pub recording_mappings: PerModel<Mapping>,
     /// Their errors on the test's validation pairs of that recording, metres.
-    pub recording_errors_m: [f64; 4],
+    pub recording_errors_m: PerModel<f64>,
     /// The subject's own four mappings (all its recordings combined): Table I.
-    pub subject_mappings: [Mapping; 4],
+    pub subject_mappings: PerModel<Mapping>,
     /// The selected model fitted to each subject's recordings combined: Figs. 9–11.
     pub model_mappings: Vec<Mapping>,
 }
@@ -144,21 +144,24 @@ impl Refitter {
                 )
             })?;
         let text = |e: eval::ValidationError| e.to_string();
-        let recording_mappings = eval::tests::four_models(|model| {
-            eval::tests::fit_unit(&study, &stats, request.test, (s, r), model, false).map_err(text)
-        })?;
-        let pairs = eval::tests::validation_pairs(request.test, &study.subjects[s].recordings[r]);
+        let recording_mappings = PerModel::from_fn(|model| {
+            eval::protocol::fit_unit(&study, &stats, request.test, (s, r), model, false)
+                .map_err(text)
+        })
+        .transpose()?;
+        let pairs =
+            eval::protocol::validation_pairs(request.test, &study.subjects[s].recordings[r]);
         let mut scratch = eval::metric::Scratch::default();
-        let recording_errors_m = std::array::from_fn(|m| {
+        let recording_errors_m = PerModel::from_fn(|m| {
             eval::metric::median_error(&recording_mappings[m], pairs, request.centred, &mut scratch)
         });
-        let subject_mappings = eval::tests::four_models(|model| {
-            eval::tests::fit_subject(&study, &stats, s, model, false).map_err(text)
-        })?;
+        let subject_mappings = PerModel::from_fn(|model| {
+            eval::fit_subject(&study, &stats, s, model, false).map_err(text)
+        })
+        .transpose()?;
         let model_mappings = (0..study.subjects.len())
             .map(|subject| {
-                eval::tests::fit_subject(&study, &stats, subject, request.model, false)
-                    .map_err(text)
+                eval::fit_subject(&study, &stats, subject, request.model, false).map_err(text)
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Refit {
@@ -199,8 +202,7 @@ impl Refitter {
             allow_reflection: false,
             centred: request.centred,
         };
-        let (validation, _) =
-            eval::validate(&study, None, &options).map_err(|e| format!("validation: {e}"))?;
+        let (validation, _) = eval::validate(&study, None, &options).map_err(|e| e.to_string())?;
         let validation = Arc::new(validation);
         self.validations
             .insert(Self::validation_key(request), validation.clone());

@@ -10,9 +10,11 @@ use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use crate::eval::Validation;
 use crate::gui::refit::{Refit, RefitRequest, Refitter};
 use crate::gui::settings::StudySource;
+use crate::io::study_folder::{self, LoadOptions};
 use crate::prep::PrepOptions;
+use crate::progress::NoProgress;
 use crate::sim::SimOptions;
-use crate::study::{self, LoadOptions, Study};
+use crate::study::Study;
 
 /// A request to the worker.
 pub enum Job {
@@ -56,15 +58,18 @@ pub struct Worker {
 /// Loads a study: the demo in memory, or a folder (bad recordings skipped and reported).
 pub fn load(source: &StudySource) -> Result<(Study, Vec<String>), String> {
     match source {
-        StudySource::Demo => study::demo_study(&SimOptions::default(), &PrepOptions::default())
-            .map(|loaded| (loaded.study, Vec::new()))
-            .map_err(|e| format!("the built-in demo study: {e}")),
+        StudySource::Demo => {
+            study_folder::demo_study(&SimOptions::default(), &PrepOptions::default(), &NoProgress)
+                .map(|loaded| (loaded.study, Vec::new()))
+                .map_err(|e| format!("the built-in demo study: {e}"))
+        }
         StudySource::Folder(dir) => {
             let options = LoadOptions {
                 prep: PrepOptions::default(),
                 skip_bad: true,
             };
-            let loaded = study::load_study(dir, &options).map_err(|e| e.to_string())?;
+            let loaded =
+                study_folder::load_study(dir, &options, &NoProgress).map_err(|e| e.to_string())?;
             let skipped = loaded.skipped.iter().map(|e| e.to_string()).collect();
             Ok((loaded.study, skipped))
         }

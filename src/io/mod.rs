@@ -6,3 +6,4 @@ pub mod cdr;
 pub mod import;
 pub mod mcap;
 pub mod pairs_csv;
+pub mod study_folder;

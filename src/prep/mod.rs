@@ -79,13 +79,24 @@ pub struct Prepared {
     pub alignment: Alignment,
     /// Trimmed pairs; `sample_index` is the robot sample index `k` (time `k/120` s).
     pub pairs: Pairs,
-    /// The robot stream resampled at 120 Hz (M samples).
-    pub robot_m: Vec<Point>,
-    /// The human stream on its 120 Hz grid.
-    pub human: HumanGrid,
+    /// The robot stream resampled at 120 Hz (M samples); shared, so a
+    /// re-trimmed study (a trim slider move) does not copy it.
+    pub robot_m: std::sync::Arc<[Point]>,
+    /// The human stream on its 120 Hz grid (shared likewise).
+    pub human: std::sync::Arc<HumanGrid>,
 }
 
 impl Prepared {
+    /// The same streams and alignment (shared, not copied) with no pairs.
+    pub fn clone_streams(&self) -> Self {
+        Self {
+            alignment: self.alignment,
+            pairs: Pairs::default(),
+            robot_m: self.robot_m.clone(),
+            human: self.human.clone(),
+        }
+    }
+
     /// Robot motion time covered, seconds: `(M − 1)/120`.
     pub fn duration_s(&self) -> f64 {
         self.robot_m.len().saturating_sub(1) as f64 / crate::SAMPLE_RATE_HZ
@@ -111,7 +122,7 @@ pub fn prepare(session: &Session, options: &PrepOptions) -> Result<Prepared, Pre
     Ok(Prepared {
         alignment,
         pairs,
-        robot_m,
-        human,
+        robot_m: robot_m.into(),
+        human: std::sync::Arc::new(human),
     })
 }

@@ -17,6 +17,10 @@ pub fn trim_pairs(
     let k_first = (options.trim_start_s * SAMPLE_RATE_HZ).round() as i64;
     let k_last = (m - 1) - (options.trim_end_s * SAMPLE_RATE_HZ).round() as i64;
     let mut pairs = Pairs::default();
+    let most = (k_last.min(m - 1) - k_first.max(0) + 1).max(0) as usize;
+    pairs.human_m.reserve_exact(most);
+    pairs.robot_m.reserve_exact(most);
+    pairs.sample_index.reserve_exact(most);
     for k in k_first.max(0)..=k_last.min(m - 1) {
         let g = k + offset_samples;
         if g < 0 || g >= human.len() as i64 || !human.valid[g as usize] {

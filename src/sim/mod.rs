@@ -15,6 +15,7 @@ use serde::Serialize;
 use crate::fit::Point;
 use crate::fit::grid::{Grid, GridSpec};
 use crate::session::{JointStates, Session, SessionMeta, StampedPoint};
+use crate::truth::{TrueWarp, TrueWarps};
 pub use motions::{Motion, MotionPath, Speed, motions, recorded_motions};
 pub use subject::SubjectParams;
 
@@ -368,14 +369,23 @@ pub struct Truth {
     pub subjects: std::collections::BTreeMap<String, SubjectTruth>,
 }
 
-/// One subject's parameters and its true warp sampled on the 5 cm lattice.
+/// One subject's parameters and its true warp sampled on the 5 cm lattice
+/// of the default workspace (in the JSON: `params`, `human_m`, `robot_m`).
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct SubjectTruth {
     pub params: SubjectParams,
-    /// Lattice points of the default workspace, human frame, metres.
-    pub human_m: Vec<[f64; 2]>,
-    /// Their images under the true mapping, robot frame, metres.
-    pub robot_m: Vec<[f64; 2]>,
+    #[serde(flatten)]
+    pub warp: TrueWarp,
+}
+
+impl Truth {
+    /// The subjects' true warps, what the evaluation measures fits against.
+    pub fn warps(&self) -> TrueWarps {
+        self.subjects
+            .iter()
+            .map(|(id, subject)| (id.clone(), subject.warp.clone()))
+            .collect()
+    }
 }
 
 /// The truth of a study's subjects.
@@ -401,8 +411,7 @@ pub fn truth(options: &SimOptions) -> Truth {
                 params.id.clone(),
                 SubjectTruth {
                     params,
-                    human_m,
-                    robot_m,
+                    warp: TrueWarp { human_m, robot_m },
                 },
             )
         })

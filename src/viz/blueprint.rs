@@ -8,8 +8,9 @@
 //! └────────────────────────────────────────┘└───────────────────────────────────┘
 //! ```
 //!
-//! Every 2D view has the root as origin (so the `subject` axis flip of
-//! [`super::rerun::log_view_flip`] applies) and picks its entities by query.
+//! Every 2D view has the root as origin (so the axis flip logged on
+//! `subject` applies) and picks its entities by query; the paths are
+//! [`super::entities`]'.
 
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
@@ -18,31 +19,9 @@ use rerun::blueprint::{
 };
 
 use crate::fit::Model;
-use crate::viz::rerun::{ERRORS_PATH, ORIGINAL_GRID, TIMELINE, recording_path, warp_path};
-
-/// The tab that opens in front on the right.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum FrontTab {
-    /// Table I: the subject's four warps.
-    #[default]
-    TableI,
-    /// Figs. 9–11: the model's warps of every subject.
-    Subjects,
-    /// The validation table.
-    Validation,
-}
-
-/// What the views show: one recording, one subject's four warps, one model's
-/// warps of all subjects.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ViewSelection {
-    pub subject: String,
-    pub recording: String,
-    pub model: Model,
-    /// Every subject, for the small multiples.
-    pub subjects: Vec<String>,
-    pub front: FrontTab,
-}
+use crate::viz::entities::{
+    ERRORS_PATH, FrontTab, ORIGINAL_GRID, TIMELINE, ViewSelection, recording_path, warp_path,
+};
 
 fn warp_view(name: String, subject: &str, model: Model) -> ContainerLike {
     let base = warp_path(subject);

@@ -2,6 +2,7 @@
 //! the paper figures.
 //! Numbers come from the fitting core and `eval`; nothing here fits.
 
+pub mod entities;
 pub mod palette;
 
 #[cfg(feature = "figures")]

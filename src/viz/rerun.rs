@@ -1,15 +1,6 @@
 //! Rerun logging of a study (DESIGN.md §3): the one code path behind
-//! `warpbench log`, `warpbench serve` and the GUI's embedded viewer.
-//!
-//! Entities (one timeline, [`TIMELINE`], in seconds of robot time `k/120`):
-//! - `subject/<id>/<recording>/robot`, `…/human_raw`, `…/human_mapped/<model>`:
-//!   the whole path as a static LineStrips2D and a Points2D cursor over time;
-//! - `subject/<id>/<recording>/error/<model>`: Scalars over time, the per-pair
-//!   distance after centring (eval::metric), styled by a static SeriesLines;
-//! - `subject/<id>/warp/<model>`: the subject's warp of the workspace grid
-//!   (mapping fitted to all its recordings combined), `…/warp/original` the
-//!   unwarped grid, faint; all static;
-//! - `study/errors`: the validation table as a markdown TextDocument.
+//! `warpbench log`, `warpbench serve` and the GUI's embedded viewer. What
+//! goes where is [`super::entities`].
 //!
 //! Positions are logged in metres as measured. Rerun's 2D views draw +y
 //! downwards; a static flip `diag(1, −1)` on `subject` makes the chest's
@@ -27,31 +18,18 @@ use rerun::{
 use crate::eval::{self, EvalError, Validation, ValidationError};
 use crate::fit::grid::{Grid, GridError, GridSpec};
 use crate::fit::{self, Mapping, Model, Point};
+use crate::progress::Progress;
 use crate::study::{Recording, Study};
+use crate::viz::entities::{
+    APPLICATION_ID, ERRORS_PATH, ORIGINAL_GRID, SUBJECTS_PATH, TIMELINE, ViewSelection,
+    recording_path, warp_path,
+};
 use crate::viz::palette::{self, Rgb};
 
-/// Application id of every recording warpbench writes or streams.
-pub const APPLICATION_ID: &str = "warpbench";
-/// The one timeline: seconds of robot time after resampling (`k/120`).
-pub const TIMELINE: &str = "time";
 /// Default rate of the logged paths, cursors and error series, Hz (every 12th
 /// pair): keeps the demo study's `.rrd` near 35 MB, since every logged
 /// sample of a time series costs a row id and a time besides its value.
 pub const DEFAULT_RATE_HZ: f64 = 10.0;
-/// The validation table.
-pub const ERRORS_PATH: &str = "study/errors";
-/// The unwarped grid under each subject's warps.
-pub const ORIGINAL_GRID: &str = "original";
-
-/// `subject/<id>/<recording>`.
-pub fn recording_path(subject: &str, recording: &str) -> String {
-    format!("subject/{subject}/{recording}")
-}
-
-/// `subject/<id>/warp`.
-pub fn warp_path(subject: &str) -> String {
-    format!("subject/{subject}/warp")
-}
 
 /// What to log.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,10 +58,7 @@ impl LogOptions {
     /// Every `step`-th pair is logged: `round(120 / rate_hz)`, at least 1.
     pub fn step(&self) -> Result<usize, LogError> {
         if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
-            return Err(LogError::Option(format!(
-                "--rate-hz must be a positive number of samples per second, got {}",
-                self.rate_hz
-            )));
+            return Err(LogError::Rate(self.rate_hz));
         }
         Ok(((crate::SAMPLE_RATE_HZ / self.rate_hz).round() as usize).max(1))
     }
@@ -94,8 +69,12 @@ impl LogOptions {
 pub enum LogError {
     #[error("no subject {wanted:?} in the study (subjects: {known})")]
     UnknownSubject { wanted: String, known: String },
-    #[error("{0}")]
-    Option(String),
+    #[error("logging rate {0} Hz: must be a positive number of samples per second")]
+    Rate(f64),
+    #[error(transparent)]
+    Segment(fit::FitError),
+    #[error("the study has no subjects")]
+    EmptyStudy,
     #[error(transparent)]
     Fit(#[from] ValidationError),
     #[error(transparent)]
@@ -118,7 +97,7 @@ pub struct LogSummary {
     /// The validation shown in `study/errors` (None when the study is too small for it).
     pub validation: Option<Validation>,
     /// The view the blueprint opens on.
-    pub selection: super::blueprint::ViewSelection,
+    pub selection: ViewSelection,
 }
 
 fn xy(points: impl IntoIterator<Item = Point>) -> Vec<[f32; 2]> {
@@ -134,7 +113,7 @@ fn colour(rgb: Rgb) -> Color {
 
 /// Static axis flip so that +y (forward) points up in Rerun's 2D views.
 pub fn log_view_flip(rec: &RecordingStream) -> Result<(), LogError> {
-    rec.log_static("subject", &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
+    rec.log_static(SUBJECTS_PATH, &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
     Ok(())
 }
 
@@ -300,7 +279,9 @@ pub fn validation_markdown(validation: &Validation) -> String {
         let _ = writeln!(out);
         let _ = writeln!(out, "|---|---:|---:|---:|---:|");
     };
-    let subjects = validation.tests.first().map_or(0, |t| t.mean_error_m.len());
+    let subjects = validation.tests[eval::Test::SameRecording]
+        .mean_error_m
+        .len();
     let _ = writeln!(
         out,
         "# Validation errors\n\nMedian error after centring, mm: mean ± s.e. over {subjects} subjects \
@@ -308,9 +289,9 @@ pub fn validation_markdown(validation: &Validation) -> String {
         validation.segment_s
     );
     header(&mut out, "test");
-    for report in &validation.tests {
-        let _ = write!(out, "| Test {} |", report.test);
-        for s in report.model_summary() {
+    for report in validation.tests.values() {
+        let _ = write!(out, "| Test {} |", report.test.number());
+        for s in report.model_summary().values() {
             let _ = write!(
                 out,
                 " {:.2} ± {:.2} |",
@@ -321,17 +302,16 @@ pub fn validation_markdown(validation: &Validation) -> String {
         let _ = writeln!(out);
     }
     let _ = writeln!(out);
-    for report in &validation.tests {
+    for report in validation.tests.values() {
         let _ = writeln!(out, "- {}", eval::test_sentence(report));
     }
-    for report in &validation.tests {
-        let test = eval::Test::ALL[usize::from(report.test) - 1];
-        let _ = writeln!(out, "\n## Test {}: {}\n", report.test, test.description());
+    for (test, report) in validation.tests.iter() {
+        let _ = writeln!(out, "\n## Test {}: {}\n", test.number(), test.description());
         header(&mut out, "subject");
         for (subject, per_model) in &report.mean_error_m {
             let _ = write!(out, "| {subject} |");
-            for model in Model::ALL {
-                let _ = write!(out, " {:.2} |", per_model[model.name()] * 1e3);
+            for value in per_model.values() {
+                let _ = write!(out, " {:.2} |", value * 1e3);
             }
             let _ = writeln!(out);
         }
@@ -360,38 +340,38 @@ pub fn log_study(
     rec: &RecordingStream,
     study: &Study,
     options: &LogOptions,
-    progress: &indicatif::ProgressBar,
+    progress: &dyn Progress,
 ) -> Result<LogSummary, LogError> {
     let step = options.step()?;
-    let segment_samples = fit::segment_samples(options.segment_s)
-        .map_err(|e| LogError::Option(format!("--segment-s: {e}")))?;
+    let segment_samples = fit::segment_samples(options.segment_s).map_err(LogError::Segment)?;
     let selected = selected_subjects(study, options)?;
     let stats = eval::StudyStats::new(study, segment_samples)?;
-    let mappings = eval::tests::subject_mappings(study, &stats, options.allow_reflection)?;
+    let mappings = eval::subject_mappings(study, &stats, options.allow_reflection)?;
     let grid = Grid::regular(&GridSpec::default())?;
 
     log_view_flip(rec)?;
     for (subject, four) in study.subjects.iter().zip(&mappings) {
         log_original_grid(rec, &subject.id, &grid)?;
-        log_subject_warps(rec, &subject.id, four, &grid)?;
+        log_subject_warps(rec, &subject.id, &four.0, &grid)?;
     }
     let units: Vec<(usize, &Recording)> = selected
         .iter()
         .flat_map(|&s| study.subjects[s].recordings.iter().map(move |r| (s, r)))
         .collect();
-    progress.set_length(units.len() as u64);
+    progress.start("logging", units.len() as u64);
     units.par_iter().try_for_each(|&(s, recording)| {
         log_recording(
             rec,
             &study.subjects[s].id,
             recording,
-            &mappings[s],
+            &mappings[s].0,
             step,
             true,
         )?;
-        progress.inc(1);
+        progress.advance(1);
         Ok::<_, LogError>(())
     })?;
+    progress.finish();
 
     let validate_options = eval::ValidateOptions {
         segment_s: options.segment_s,
@@ -437,25 +417,12 @@ fn selected_subjects(study: &Study, options: &LogOptions) -> Result<Vec<usize>, 
 
 /// The view a logged study opens on: the first logged subject's first
 /// recording, the variable similarity for the nine-subject grids.
-pub fn default_selection(
-    study: &Study,
-    options: &LogOptions,
-) -> Result<super::blueprint::ViewSelection, LogError> {
+pub fn default_selection(study: &Study, options: &LogOptions) -> Result<ViewSelection, LogError> {
     let first = selected_subjects(study, options)?
         .first()
         .map(|&s| &study.subjects[s])
-        .ok_or_else(|| LogError::Option("the study has no subjects".to_owned()))?;
-    Ok(super::blueprint::ViewSelection {
-        subject: first.id.clone(),
-        recording: first
-            .recordings
-            .first()
-            .map(|r| r.name.clone())
-            .unwrap_or_default(),
-        model: Model::VariableSimilarity,
-        subjects: study.subjects.iter().map(|s| s.id.clone()).collect(),
-        front: Default::default(),
-    })
+        .ok_or(LogError::EmptyStudy)?;
+    Ok(ViewSelection::opening(study, first))
 }
 
 /// The whole `.rrd` of a study, in memory: its blueprint first (so the
@@ -465,7 +432,7 @@ pub fn default_selection(
 pub fn study_rrd(
     study: &Study,
     options: &LogOptions,
-    progress: &indicatif::ProgressBar,
+    progress: &dyn Progress,
 ) -> Result<(Vec<u8>, LogSummary), LogError> {
     let selection = default_selection(study, options)?;
     let (rec, storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID)

@@ -206,6 +206,14 @@ fn missing_file_and_unknown_model() {
         "{}",
         stderr(&output)
     );
+    // Each cause of the chain once (the reader's message already names the
+    // OS error that is also its source).
+    assert_eq!(
+        stderr(&output).matches("No such file or directory").count(),
+        1,
+        "{}",
+        stderr(&output)
+    );
 
     let pairs = data_path("similarity_pairs.csv");
     let output = warpbench([
@@ -233,7 +241,7 @@ fn missing_file_and_unknown_model() {
     ]);
     assert!(!output.status.success());
     assert!(
-        stderr(&output).contains("--segment-s") && stderr(&output).contains("at least 3"),
+        stderr(&output).contains("--segment-s: segment length 0 s: must be in 0.05..=5 s"),
         "{}",
         stderr(&output)
     );
@@ -272,7 +280,12 @@ fn missing_file_and_unknown_model() {
 #[test]
 fn fit_on_a_study_subject_combines_its_recordings() {
     let sessions = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sessions");
-    let loaded = warpbench::study::load_study(&sessions, &Default::default()).unwrap();
+    let loaded = warpbench::io::study_folder::load_study(
+        &sessions,
+        &Default::default(),
+        &warpbench::progress::NoProgress,
+    )
+    .unwrap();
     let subject = loaded.study.subject("01").unwrap();
     assert_eq!(subject.recordings.len(), 2);
     let stats: fit::FitStats = subject

@@ -6,8 +6,10 @@ use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
 use warpbench::fit::Model;
+use warpbench::io::study_folder::demo_study;
+use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
-use warpbench::study::{Study, demo_study};
+use warpbench::study::Study;
 use warpbench::viz::figures::{
     self, FigureData, FigureName, FigureOptions, Format, encode, export,
 };
@@ -22,7 +24,9 @@ fn study() -> &'static Study {
             seed: 11,
             subjects: 3,
         };
-        demo_study(&options, &Default::default()).unwrap().study
+        demo_study(&options, &Default::default(), &NoProgress)
+            .unwrap()
+            .study
     })
 }
 
@@ -123,7 +127,7 @@ fn figs_5_to_8_draw_raw_mapped_and_robot_paths_per_model() {
 /// test's validation pairs.
 #[test]
 fn figs_5_to_8_errors_are_the_tests_errors() {
-    use warpbench::eval::{metric, tests};
+    use warpbench::eval::{metric, protocol};
     for centred in [true, false] {
         let options = FigureOptions {
             centred,
@@ -148,8 +152,8 @@ fn figs_5_to_8_errors_are_the_tests_errors() {
         assert_eq!(recording.meta.subject, study().subjects[0].id);
         let mut scratch = metric::Scratch::default();
         for model in Model::ALL {
-            let test = tests::Test::OtherRecordings;
-            let mapping = tests::fit_unit(
+            let test = protocol::Test::OtherRecordings;
+            let mapping = protocol::fit_unit(
                 study(),
                 &data.stats,
                 test,
@@ -158,7 +162,7 @@ fn figs_5_to_8_errors_are_the_tests_errors() {
                 false,
             )
             .unwrap();
-            let pairs = tests::validation_pairs(test, recording);
+            let pairs = protocol::validation_pairs(test, recording);
             let expected = if centred {
                 metric::centred_median_error(&mapping, pairs, &mut scratch)
             } else {
@@ -262,7 +266,12 @@ fn widths_follow_the_option_and_bad_widths_are_refused() {
         )
         .err()
         .expect("a bad width is refused");
-        assert!(error.to_string().contains("--width-in"), "{error}");
+        assert!(
+            error
+                .to_string()
+                .contains(&format!("figure width {bad} in: must be between 2 and 10")),
+            "{error}"
+        );
     }
 }
 

@@ -167,7 +167,7 @@ fn bad_layouts_and_options() {
         Pairs::contiguous(lissajous(3, 0.0), lissajous(4, 0.0)),
         Err(FitError::LengthMismatch { .. })
     ));
-    for bad in [0.0, 0.01, -1.0, f64::NAN, f64::INFINITY] {
+    for bad in [0.0, 0.01, 0.049, 5.01, -1.0, f64::NAN, f64::INFINITY] {
         assert!(
             matches!(
                 fit::segment_samples(bad),
@@ -178,6 +178,8 @@ fn bad_layouts_and_options() {
     }
     assert_eq!(fit::segment_samples(0.5), Ok(60));
     assert_eq!(fit::segment_samples(0.1), Ok(12));
+    assert_eq!(fit::segment_samples(0.05), Ok(6));
+    assert_eq!(fit::segment_samples(5.0), Ok(600));
     for bad in [0.0, -0.6, f64::NAN] {
         assert!(matches!(
             ArmLengths::new(bad, 0.8),

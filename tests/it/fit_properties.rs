@@ -156,18 +156,58 @@ proptest! {
         };
         prop_assert!((constant.apply(p) - truth.apply(p)).norm() < 1e-12);
     }
+}
 
-    #[test]
-    fn fits_never_return_nan(
-        lattice in prop::collection::vec((0i32..3, 0i32..3, 0i32..3, 0i32..3), 0..8),
-        model in prop::sample::select(Model::ALL.to_vec()),
-    ) {
-        let human: Vec<Point> = lattice.iter().map(|&(a, b, _, _)| Point::new(a.into(), b.into())).collect();
-        let robot: Vec<Point> = lattice.iter().map(|&(_, _, c, d)| Point::new(c.into(), d.into())).collect();
-        let options = FitOptions { arms: Some(fit::ArmLengths::new(0.6, 0.8).unwrap()), ..FitOptions::default() };
-        if let Ok(mapping) = fit::fit(model, &stats_of(&human, &robot), &options) {
-            prop_assert!(mapping.parameters().iter().all(|p| p.value.is_finite()), "{:?}", mapping);
-        }
+/// Small integer lattices (repeated, collinear, equal points): every fit
+/// either fails with a typed error or returns finite parameters — and a fair
+/// share of the cases do fit, per model, so the finite check is exercised.
+#[test]
+fn fits_never_return_nan() {
+    use proptest::test_runner::{Config, TestRunner};
+    use std::cell::Cell;
+    const CASES: u32 = 2000;
+    let fitted = Model::ALL.map(|_| Cell::new(0u32));
+    let tried = Model::ALL.map(|_| Cell::new(0u32));
+    let mut runner = TestRunner::new(Config {
+        cases: CASES,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let strategy = (
+        prop::collection::vec((0i32..3, 0i32..3, 0i32..3, 0i32..3), 0..8),
+        prop::sample::select(Model::ALL.to_vec()),
+    );
+    runner
+        .run(&strategy, |(lattice, model)| {
+            let human: Vec<Point> = lattice
+                .iter()
+                .map(|&(a, b, _, _)| Point::new(a.into(), b.into()))
+                .collect();
+            let robot: Vec<Point> = lattice
+                .iter()
+                .map(|&(_, _, c, d)| Point::new(c.into(), d.into()))
+                .collect();
+            let options = FitOptions {
+                arms: Some(fit::ArmLengths::new(0.6, 0.8).unwrap()),
+                ..FitOptions::default()
+            };
+            tried[model.index()].set(tried[model.index()].get() + 1);
+            if let Ok(mapping) = fit::fit(model, &stats_of(&human, &robot), &options) {
+                fitted[model.index()].set(fitted[model.index()].get() + 1);
+                prop_assert!(
+                    mapping.parameters().iter().all(|p| p.value.is_finite()),
+                    "{:?}",
+                    mapping
+                );
+            }
+            Ok(())
+        })
+        .unwrap();
+    // The global models fit most lattices of ≥ 3 distinct points; the
+    // variable similarity (≥ 3 segments of 60 samples) never fits 8 points.
+    for model in [Model::Traditional, Model::Similarity, Model::Affine] {
+        let (ok, all) = (fitted[model.index()].get(), tried[model.index()].get());
+        assert!(ok * 5 >= all, "{model}: {ok} of {all} cases fitted");
     }
 }
 
@@ -282,7 +322,27 @@ proptest! {
         prop_assert!((metric::median_by_selection(&mut distances) - expected).abs() < TOL);
         let centre = |p: &[Point]| p.iter().fold(nalgebra::Vector2::zeros(), |a, q| a + q.coords) / p.len() as f64;
         prop_assert!((centre(&drawn) - centre(&robot)).norm() < TOL);
+        // Uncentred, the path is the mapped points; centring moves them all
+        // by the one vector that takes their centre onto the robot's, and
+        // the uncentred error is the median distance of the raw path.
         let raw = metric::mapped_path(&mapping, pairs.as_ref(), false);
-        prop_assert_eq!(raw, mapping.apply_all(&human));
+        prop_assert_eq!(raw.len(), human.len());
+        let shift = centre(&robot) - centre(&raw);
+        for (d, r) in drawn.iter().zip(&raw) {
+            prop_assert!((d - r - shift).norm() < TOL);
+        }
+        let mut raw_distances: Vec<f64> = raw.iter().zip(&robot).map(|(d, r)| (d - r).norm()).collect();
+        let uncentred = metric::uncentred_median_error(&mapping, pairs.as_ref(), &mut metric::Scratch::default());
+        prop_assert!((metric::median_by_selection(&mut raw_distances) - uncentred).abs() < TOL);
+        // And the similarity's own formula, by hand: s·R(θ)·h + γ.
+        let Mapping::Similarity(s) = &mapping else { unreachable!() };
+        let (sin, cos) = s.theta_rad.sin_cos();
+        let flip = if s.reflection { -1.0 } else { 1.0 };
+        let h = human[0];
+        let by_hand = Point::new(
+            s.scale * (cos * h.x - sin * flip * h.y) + s.offset_m[0],
+            s.scale * (sin * h.x + cos * flip * h.y) + s.offset_m[1],
+        );
+        prop_assert!((raw[0] - by_hand).norm() < TOL, "{:?} vs {:?}", raw[0], by_hand);
     }
 }

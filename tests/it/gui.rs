@@ -15,8 +15,10 @@ use warpbench::gui::import_form::ImportAction;
 use warpbench::gui::panel::{ControlPanel, PanelAction, PanelView};
 use warpbench::gui::refit::{Refit, Refitter};
 use warpbench::gui::settings::Settings;
+use warpbench::io::study_folder::demo_study;
+use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
-use warpbench::study::{Study, demo_study};
+use warpbench::study::Study;
 
 /// A three-subject study, simulated once for all tests of this module.
 fn study() -> Arc<Study> {
@@ -27,7 +29,11 @@ fn study() -> Arc<Study> {
                 seed: 7,
                 subjects: 3,
             };
-            Arc::new(demo_study(&options, &Default::default()).unwrap().study)
+            Arc::new(
+                demo_study(&options, &Default::default(), &NoProgress)
+                    .unwrap()
+                    .study,
+            )
         })
         .clone()
 }
@@ -149,7 +155,7 @@ fn changing_the_model_refits_the_model_grids() {
     // The panel reports this recording's affine error.
     let label = format!(
         "error {:.2} mm (affine, test 3)",
-        after.recording_errors_m[2] * 1e3
+        after.recording_errors_m[Model::Affine] * 1e3
     );
     assert!(harness.query_by_label_contains(&label).is_some(), "{label}");
 }
@@ -170,10 +176,10 @@ fn changing_the_split_changes_the_recordings_fits_and_errors() {
     // Trained on the validation recording itself: a fit at least as good in
     // least squares, and different mappings.
     assert_ne!(after.recording_mappings, before.recording_mappings);
-    for m in 1..3 {
+    for m in [Model::Similarity, Model::Affine] {
         assert!(
             after.recording_errors_m[m] < before.recording_errors_m[m],
-            "model {m}: {} vs {}",
+            "{m}: {} vs {}",
             after.recording_errors_m[m],
             before.recording_errors_m[m]
         );
@@ -197,7 +203,7 @@ fn the_segment_slider_refits_variable_similarity_only() {
     assert_eq!(after.request.segment_s, bench.panel.settings.segment_s);
     // Segments change only the variable similarity (index 3); the other
     // three agree to rounding (their moments are summed segment-wise).
-    for m in 0..3 {
+    for m in [Model::Traditional, Model::Similarity, Model::Affine] {
         let (a, b) = (&after.subject_mappings[m], &before.subject_mappings[m]);
         for (p, q) in a.parameters().iter().zip(b.parameters()) {
             assert!(
@@ -206,7 +212,10 @@ fn the_segment_slider_refits_variable_similarity_only() {
             );
         }
     }
-    assert_ne!(after.subject_mappings[3], before.subject_mappings[3]);
+    assert_ne!(
+        after.subject_mappings[Model::VariableSimilarity],
+        before.subject_mappings[Model::VariableSimilarity]
+    );
     // And the validation followed the segment length.
     assert_eq!(
         bench.validation.as_ref().unwrap().segment_s,
@@ -227,18 +236,16 @@ fn centring_off_reports_the_uncentred_error() {
     assert!(!after.request.centred);
     // Same fits, another metric: every error changes.
     assert_eq!(after.recording_mappings, before.recording_mappings);
-    for m in 0..4 {
+    for m in Model::ALL {
         assert_ne!(after.recording_errors_m[m], before.recording_errors_m[m]);
     }
 }
 
 /// "Export figure…" asks for the figure matching the view (Figs. 5–8 of the
-/// chosen split) or the one chosen, and the app's export of it (the same
-/// library call, on the refit's study and selection) writes that figure,
-/// named after the recording, into the folder.
+/// chosen split) in the chosen format and folder.
 #[test]
 fn export_figure_writes_the_figure_matching_the_view() {
-    use warpbench::viz::figures::{self, FigureName, FigureOptions, Format};
+    use warpbench::viz::figures::{FigureName, Format};
     let mut harness = harness();
     harness.run();
     harness
@@ -265,28 +272,7 @@ fn export_figure_writes_the_figure_matching_the_view() {
             folder: folder.clone(),
         }]
     );
-    let refit = state.refit.as_ref().unwrap();
-    let options = FigureOptions {
-        subject: Some(refit.request.subject.clone()),
-        recording: Some(refit.request.recording.clone()),
-        segment_s: refit.request.segment_s,
-        ..FigureOptions::default()
-    };
-    let (path, bytes) = figures::export_to_folder(
-        &state.study,
-        options,
-        FigureName::Fig6,
-        Format::Svg,
-        &folder,
-    )
-    .unwrap();
-    assert_eq!(
-        path,
-        folder.join(format!("fig6-{}.svg", refit.request.recording))
-    );
-    let svg = std::fs::read_to_string(&path).unwrap();
-    assert_eq!(svg.len(), bytes);
-    assert_eq!(svg.matches("class=\"panel\"").count(), 4);
+    // The workbench runs that action itself: `workbench::the_panels_export_button_…`.
 }
 
 /// Types into the text field labelled `label` (replacing what it holds).
@@ -584,10 +570,37 @@ fn the_window_opens_and_screenshots_itself_under_xvfb() {
         String::from_utf8_lossy(&output.stderr)
     );
     let bytes = std::fs::read(&png).unwrap();
-    assert_eq!(&bytes[1..4], b"PNG");
-    let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
-    let height = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
-    assert_eq!((width, height), (1200, 800));
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let frame = reader.next_frame(&mut pixels).unwrap();
+    assert_eq!((frame.width, frame.height), (1200, 800));
+    assert_eq!(frame.color_type, png::ColorType::Rgba);
+    // The viewer (right of the ~370 pt panel) drew something: the paths, the
+    // grids and the plots give many colours, no single one (a black or
+    // uniform fill) covering nearly all of it.
+    let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
+    let (w, h) = (frame.width as usize, frame.height as usize);
+    for y in 0..h {
+        for x in 450..w {
+            let i = (y * w + x) * 4;
+            *counts
+                .entry([pixels[i], pixels[i + 1], pixels[i + 2]])
+                .or_default() += 1;
+        }
+    }
+    let total = (w - 450) * h;
+    let commonest = counts.values().copied().max().unwrap_or(0);
+    assert!(
+        counts.len() >= 64,
+        "the viewer region has only {} colours",
+        counts.len()
+    );
+    assert!(
+        commonest * 100 < total * 90,
+        "one colour covers {commonest} of {total} viewer pixels"
+    );
 }
 
 /// Saved settings load back; a saved state from an older version (fields

@@ -2,6 +2,7 @@
 //! under `tests/` would link its own copy of everything).
 
 mod cli_fit;
+mod determinism;
 #[cfg(feature = "figures")]
 mod figures;
 mod fit_degenerate;
@@ -17,3 +18,5 @@ mod rerun_log;
 mod sessions;
 mod support;
 mod validate;
+#[cfg(feature = "gui")]
+mod workbench;

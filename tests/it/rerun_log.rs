@@ -11,8 +11,10 @@ use rerun::{LineStrips2D, Points2D, Scalars, TextDocument};
 use warpbench::eval::{self, metric};
 use warpbench::fit::Model;
 use warpbench::fit::grid::{Grid, GridSpec};
+use warpbench::io::study_folder::demo_study;
+use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
-use warpbench::study::{Study, demo_study};
+use warpbench::study::Study;
 use warpbench::viz::rerun::{self as rr, LogOptions};
 
 use crate::support::{arg, stderr, warpbench};
@@ -22,7 +24,9 @@ fn small_study() -> Study {
         seed: 5,
         subjects: 2,
     };
-    demo_study(&options, &Default::default()).unwrap().study
+    demo_study(&options, &Default::default(), &NoProgress)
+        .unwrap()
+        .study
 }
 
 /// The data chunks of a stream, by entity path (blueprint stores left out).
@@ -79,7 +83,11 @@ fn scalars(chunks: &[Chunk]) -> Vec<f64> {
 fn times_s(chunks: &[Chunk]) -> Vec<f64> {
     chunks
         .iter()
-        .filter_map(|c| c.timelines().get(&rerun::TimelineName::from(rr::TIMELINE)))
+        .filter_map(|c| {
+            c.timelines().get(&rerun::TimelineName::from(
+                warpbench::viz::entities::TIMELINE,
+            ))
+        })
         .flat_map(|t| t.times_raw().iter().map(|&ns| ns as f64 * 1e-9))
         .collect()
 }
@@ -92,10 +100,11 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
     let options = LogOptions::default();
     let step = options.step().unwrap();
     assert_eq!(step, 12, "10 Hz of 120 Hz pairs");
-    let (rec, storage) = rerun::RecordingStreamBuilder::new(rr::APPLICATION_ID)
-        .memory()
-        .unwrap();
-    let summary = rr::log_study(&rec, &study, &options, &indicatif::ProgressBar::hidden()).unwrap();
+    let (rec, storage) =
+        rerun::RecordingStreamBuilder::new(warpbench::viz::entities::APPLICATION_ID)
+            .memory()
+            .unwrap();
+    let summary = rr::log_study(&rec, &study, &options, &NoProgress).unwrap();
     let chunks = recording_chunks(storage.take());
     assert_eq!(summary.recordings, study.recordings().count());
     assert_eq!(summary.subjects, 2);
@@ -127,7 +136,7 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
 
     // The subject's own mappings, as the core fits them.
     let stats = eval::StudyStats::new(&study, 60).unwrap();
-    let mappings = eval::tests::subject_mappings(&study, &stats, false).unwrap();
+    let mappings = eval::subject_mappings(&study, &stats, false).unwrap();
     let subject = &study.subjects[1];
     let recording = &subject.recordings[3];
     let pairs = recording.prepared.pairs.as_ref();
@@ -157,8 +166,8 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
         t[0]
     );
 
-    for (m, model) in Model::ALL.into_iter().enumerate() {
-        let mapping = &mappings[1][m];
+    for model in Model::ALL {
+        let mapping = &mappings[1][model];
         assert_eq!(mapping.model(), model);
         let mapped = positions(&chunks[&format!("{base}/human_mapped/{}", model.name())]);
         assert_eq!(mapped.len(), rows);
@@ -184,7 +193,7 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
     let original = strips(&chunks[&format!("subject/{}/warp/original", subject.id)]);
     assert_eq!(original.len(), grid.lines.len());
     let warped = strips(&chunks[&format!("subject/{}/warp/affine", subject.id)]);
-    let truth = grid.warped(&mappings[1][2]);
+    let truth = grid.warped(&mappings[1][Model::Affine]);
     assert_eq!(warped.len(), truth.lines.len());
     let (p, q) = (warped[7][5], truth.lines[7][5]);
     assert_eq!(p, [q.x as f32, q.y as f32]);
@@ -198,8 +207,8 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
         .collect();
     assert_eq!(doc.len(), 1);
     let validation = summary.validation.expect("2 subjects validate");
-    let test4 = &validation.tests[3];
-    let mean_mm = test4.model_summary()[1].mean_m * 1e3;
+    let test4 = &validation.tests[eval::Test::OtherSubjects];
+    let mean_mm = test4.model_summary()[Model::Similarity].mean_m * 1e3;
     assert!(doc[0].contains(&format!("{mean_mm:.2} ±")), "{}", doc[0]);
     assert!(doc[0].contains(&eval::test_sentence(test4)));
 }

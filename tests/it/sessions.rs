@@ -220,7 +220,7 @@ fn simulation_is_deterministic_and_plausible() {
         subjects: 2,
     });
     assert_eq!(truth.subjects.len(), 2);
-    assert_eq!(truth.subjects["01"].human_m.len(), 21 * 17);
+    assert_eq!(truth.subjects["01"].warp.human_m.len(), 21 * 17);
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Validation and statistics against independent implementations.
 
 use warpbench::eval::{self, stats};
-use warpbench::fit::{Mapping, Point, Similarity};
+use warpbench::fit::{Mapping, Model, PerModel, Point, Similarity};
 use warpbench::io::mcap::{Compression, write_session};
 use warpbench::sim::{self, SimOptions};
 
@@ -50,24 +50,34 @@ fn f_distribution_matches_scipy() {
 /// statsmodels AnovaRM on a 5 subjects × 4 models table.
 #[test]
 fn anova_matches_statsmodels() {
-    let table = vec![
-        vec![0.041, 0.024, 0.022, 0.019],
-        vec![0.036, 0.027, 0.025, 0.024],
-        vec![0.052, 0.031, 0.030, 0.026],
-        vec![0.047, 0.030, 0.028, 0.031],
-        vec![0.039, 0.022, 0.021, 0.020],
-    ];
-    let a = stats::anova_two_way(&table, &eval::model_names()).unwrap();
+    let table = [
+        [0.041, 0.024, 0.022, 0.019],
+        [0.036, 0.027, 0.025, 0.024],
+        [0.052, 0.031, 0.030, 0.026],
+        [0.047, 0.030, 0.028, 0.031],
+        [0.039, 0.022, 0.021, 0.020],
+    ]
+    .map(PerModel);
+    let a = stats::anova_two_way(&table).unwrap();
     assert_eq!((a.df_model, a.df_error), (3, 12));
     assert_close(a.f, 60.56743002544526, 1e-9);
     assert_close(a.p, 1.6131795010865426e-07, 1e-7);
     assert_eq!(a.tukey.len(), 6);
     assert_eq!(
-        (a.tukey[0].a.as_str(), a.tukey[0].b.as_str()),
-        ("traditional", "similarity")
+        (a.tukey[0].a, a.tukey[0].b),
+        (Model::Traditional, Model::Similarity)
     );
     assert!(a.tukey[0].significant && a.tukey[0].diff_m > 0.0);
-    assert!(stats::anova_two_way(&table[..1], &eval::model_names()).is_err());
+    assert_eq!(
+        stats::anova_two_way(&table[..1]),
+        Err(stats::StatsError::TooSmall { subjects: 1 })
+    );
+    let mut with_nan = table;
+    with_nan[2][Model::Affine] = f64::NAN;
+    assert_eq!(
+        stats::anova_two_way(&with_nan),
+        Err(stats::StatsError::NonFinite)
+    );
 }
 
 #[test]
@@ -246,20 +256,24 @@ fn run_one_agrees_with_the_full_validation() {
         seed: 5,
         subjects: 2,
     };
-    let study = warpbench::study::demo_study(&options, &Default::default())
-        .unwrap()
-        .study;
+    let study = warpbench::io::study_folder::demo_study(
+        &options,
+        &Default::default(),
+        &warpbench::progress::NoProgress,
+    )
+    .unwrap()
+    .study;
     assert_eq!(study.subjects.len(), 2);
     let (validation, _) = eval::validate(&study, None, &Default::default()).unwrap();
     let stats = eval::StudyStats::new(&study, 60).unwrap();
-    for (t, test) in eval::Test::ALL.into_iter().enumerate() {
-        for (m, model) in warpbench::fit::Model::ALL.into_iter().enumerate() {
-            let one = eval::tests::run_one(&study, &stats, test, model, false, true).unwrap();
+    for test in eval::Test::ALL {
+        for model in Model::ALL {
+            let one = eval::protocol::run_one(&study, &stats, test, model, false, true).unwrap();
             for (subject, results) in study.subjects.iter().zip(&one) {
                 for (recording, (mapping, error)) in subject.recordings.iter().zip(results) {
                     assert_eq!(mapping.model(), model);
                     assert_eq!(
-                        *error, validation.tests[t].recording_errors_m[&recording.name][m],
+                        *error, validation.tests[test].recording_errors_m[&recording.name][model],
                         "{test:?} {model}"
                     );
                 }

@@ -61,9 +61,7 @@ pub enum BagProblem {
         index: usize,
         reason: String,
     },
-    #[error(
-        "topic {topic} is a TFMessage: name the frame to follow (--robot-frame / --human-frame)"
-    )]
+    #[error("topic {topic} is a TFMessage: name the child frame to follow (the hand's frame)")]
     NoFrame { topic: String },
     #[error("no transform on {topic} has the child frame {frame:?}; child frames: {}", known.join(", "))]
     UnknownFrame {

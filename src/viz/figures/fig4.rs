@@ -50,15 +50,14 @@ fn stack_brackets(report: &TestReport, bar_tops_pt: &[f64; 4]) -> Vec<Bracket> {
     if !anova_significant(report) {
         return Vec::new();
     }
-    let index = |name: &str| Model::ALL.iter().position(|m| m.name() == name);
     let mut pairs: Vec<(usize, usize, f64)> = report
         .anova
         .tukey
         .iter()
         .filter(|pair| pair.significant)
-        .filter_map(|pair| {
-            let (a, b) = (index(&pair.a)?, index(&pair.b)?);
-            Some((a.min(b), a.max(b), pair.p))
+        .map(|pair| {
+            let (a, b) = (pair.a.index(), pair.b.index());
+            (a.min(b), a.max(b), pair.p)
         })
         .collect();
     pairs.sort_by_key(|a| (a.1 - a.0, a.0));
@@ -106,8 +105,8 @@ fn bar_tops_pt(summary: &[ModelSummary; 4], pt_per_mm: f64) -> [f64; 4] {
 
 pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
     let validation = data.validation()?;
-    let reports = &validation.tests;
-    let summaries: Vec<[ModelSummary; 4]> = reports.iter().map(TestReport::model_summary).collect();
+    let reports: Vec<&TestReport> = validation.tests.values().collect();
+    let summaries: Vec<[ModelSummary; 4]> = reports.iter().map(|r| r.model_summary().0).collect();
     let entries: Vec<(Mark, String)> = Model::ALL
         .iter()
         .map(|&m| {
@@ -158,15 +157,18 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
     for (t, (report, summary)) in reports.iter().zip(&summaries).enumerate() {
         let bar_x = |m: usize| area.x_pt + (t as f64 + 0.1) * group_w + m as f64 * bar_w;
         svg.group(
-            &panels::panel_attrs(&format!("test{}", report.test)),
+            &panels::panel_attrs(&format!("test{}", report.test.number())),
             |svg| {
                 for (m, (model, s)) in Model::ALL.iter().zip(summary).enumerate() {
                     let (mean_mm, se_mm) = (s.mean_m * 1000.0, s.standard_error_m * 1000.0);
                     let top_y = axes.page_y(mean_mm);
-                    let mut attrs =
-                        panels::series_attrs(&format!("bar/test{}/{}", report.test, model.name()));
+                    let mut attrs = panels::series_attrs(&format!(
+                        "bar/test{}/{}",
+                        report.test.number(),
+                        model.name()
+                    ));
                     attrs.extend([
-                        ("data-test", report.test.to_string()),
+                        ("data-test", report.test.number().to_string()),
                         ("data-model", model.name().to_owned()),
                         ("data-mean-m", format!("{:?}", s.mean_m)),
                         ("data-standard-error-m", format!("{:?}", s.standard_error_m)),
@@ -245,7 +247,7 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
                         area.x_pt + (t as f64 + 0.5) * group_w,
                         area.bottom() + axes::TICK_LENGTH_PT + LABEL_PT + 0.5,
                     ),
-                    &format!("Test {}", report.test),
+                    &format!("Test {}", report.test.number()),
                     TextStyle::new(LABEL_PT, Anchor::Middle),
                     &[],
                 );

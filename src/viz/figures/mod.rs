@@ -18,10 +18,10 @@ mod trajectories;
 
 use std::cell::OnceCell;
 
-use crate::eval::tests::{StudyStats, Test};
 use crate::eval::{self, EvalError, ValidateOptions, Validation, ValidationError};
+use crate::eval::{StudyStats, Test};
 use crate::fit::grid::{Grid, GridSpec};
-use crate::fit::{self, Mapping, Model};
+use crate::fit::{self, Mapping, Model, PerModel};
 use crate::study::{Recording, Study, Subject};
 
 pub use export::{Format, encode};
@@ -39,17 +39,7 @@ pub const PAPER_MOTION: &str = "3";
 
 /// The figures, in the paper's order.
 #[derive(
-    Clone,
-    Copy,
-    Debug,
-    PartialEq,
-    Eq,
-    PartialOrd,
-    Ord,
-    Hash,
-    clap::ValueEnum,
-    serde::Serialize,
-    serde::Deserialize,
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
 )]
 #[serde(rename_all = "lowercase")]
 pub enum FigureName {
@@ -190,11 +180,13 @@ pub enum FigureError {
         subject: String,
         valid: String,
     },
-    #[error("--width-in {0}: must be between 2 and 10 inches (one column 3.5, two columns 7.16)")]
+    #[error(
+        "figure width {0} in: must be between 2 and 10 inches (one column 3.5, two columns 7.16)"
+    )]
     Width(f64),
-    #[error("--dpi {0}: must be between 10 and 2400")]
+    #[error("PNG resolution {0} dpi: must be between 10 and 2400")]
     Dpi(f64),
-    #[error("--segment-s: {0}")]
+    #[error(transparent)]
     Segment(fit::FitError),
     #[error(transparent)]
     Fit(#[from] ValidationError),
@@ -258,7 +250,7 @@ pub struct FigureData<'a> {
     /// Index of the chosen subject and of its chosen recording.
     pub subject: usize,
     pub recording: usize,
-    subject_mappings: OnceCell<Vec<[Mapping; 4]>>,
+    subject_mappings: OnceCell<Vec<PerModel<Mapping>>>,
     validation: OnceCell<Validation>,
     grid: OnceCell<Grid>,
 }
@@ -375,11 +367,11 @@ impl<'a> FigureData<'a> {
     }
 
     /// Each subject's four mappings, fitted to all its recordings (Table I, Figs. 1, 9–11).
-    pub fn subject_mappings(&self) -> Result<&Vec<[Mapping; 4]>, FigureError> {
+    pub fn subject_mappings(&self) -> Result<&Vec<PerModel<Mapping>>, FigureError> {
         if let Some(mappings) = self.subject_mappings.get() {
             return Ok(mappings);
         }
-        let mappings = eval::tests::subject_mappings(self.study, &self.stats, false)?;
+        let mappings = eval::subject_mappings(self.study, &self.stats, false)?;
         Ok(self.subject_mappings.get_or_init(|| mappings))
     }
 

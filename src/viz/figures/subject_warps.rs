@@ -13,7 +13,7 @@ pub fn draw(data: &FigureData<'_>, model: Model, width_pt: f64) -> Result<Svg, F
     let warped: Vec<Grid> = data
         .subject_mappings()?
         .iter()
-        .map(|four| grid.warped(&four[model.index()]))
+        .map(|four| grid.warped(&four[model]))
         .collect();
     let count = warped.len();
     let (x, y) =

@@ -2,7 +2,7 @@
 //! over the robot's (black, dashed) and the raw human motion (light grey),
 //! for the mappings of test 1, 2, 3 or 4 — one panel a model (or only
 //! `--model`'s). Each mapping is the one the test validates on this
-//! recording ([`crate::eval::tests::fit_unit`]), drawn on the test's
+//! recording ([`crate::eval::protocol::fit_unit`]), drawn on the test's
 //! validation pairs and centred on the robot's path as the error measures it
 //! ([`crate::eval::metric::mapped_path`]; uncentred with centring off); each
 //! panel gives that error, the number the GUI shows.
@@ -12,7 +12,7 @@ use super::panels::{self, DATA_WIDTH_PT, HUMAN_RAW_INK, MAP_MARGINS, Mark, ROBOT
 use super::svg::{Anchor, Stroke, Svg, TextStyle};
 use super::{FigureData, FigureError};
 use crate::eval::metric::{self, Scratch};
-use crate::eval::tests::{self, Test};
+use crate::eval::{Test, protocol};
 use crate::fit::{Model, Point};
 
 /// The robot's path over one loop of its motion (the robot repeats it, and
@@ -34,7 +34,7 @@ fn one_loop<'p>(robot_m: &'p [Point], motion_id: &str) -> &'p [Point] {
 
 pub fn draw(data: &FigureData<'_>, test: Test, width_pt: f64) -> Result<Svg, FigureError> {
     let recording = data.chosen_recording();
-    let pairs = tests::validation_pairs(test, recording);
+    let pairs = protocol::validation_pairs(test, recording);
     let models: Vec<Model> = match data.options.model {
         Some(model) => vec![model],
         None => Model::ALL.to_vec(),
@@ -42,7 +42,7 @@ pub fn draw(data: &FigureData<'_>, test: Test, width_pt: f64) -> Result<Svg, Fig
     let mut scratch = Scratch::default();
     let mut panels_data = Vec::with_capacity(models.len());
     for &model in &models {
-        let mapping = tests::fit_unit(
+        let mapping = protocol::fit_unit(
             data.study,
             &data.stats,
             test,

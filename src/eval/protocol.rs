@@ -1,4 +1,5 @@
-//! The four validation tests of the paper (§V, DESIGN.md §2). The unit of
+//! The validation protocol of the paper (§V, DESIGN.md §2): the four tests'
+//! training and validation sets, their fits and errors. The unit of
 //! validation is one recording; a subject's error in a test is the mean over
 //! its validation recordings.
 //!
@@ -8,7 +9,14 @@
 
 use rayon::prelude::*;
 
-use crate::fit::{self, ArmLengths, FitError, FitOptions, FitStats, Mapping, Model, PairsRef};
+use std::fmt;
+use std::ops::Index;
+
+use serde::ser::{Serialize, SerializeSeq, Serializer};
+
+use crate::fit::{
+    self, ArmLengths, FitError, FitOptions, FitStats, Mapping, Model, PairsRef, PerModel,
+};
 use crate::study::{Recording, Study};
 
 use super::metric::median_error;
@@ -34,8 +42,19 @@ impl Test {
         Test::OtherSubjects,
     ];
 
+    /// 1–4, as the paper numbers the tests.
     pub fn number(self) -> u8 {
         self as u8
+    }
+
+    /// The test numbered `number` (1–4).
+    pub fn from_number(number: u8) -> Option<Test> {
+        Test::ALL.into_iter().find(|t| t.number() == number)
+    }
+
+    /// The position in [`Test::ALL`].
+    pub fn index(self) -> usize {
+        usize::from(self.number()) - 1
     }
 
     /// How the paper describes the training set.
@@ -51,14 +70,93 @@ impl Test {
     }
 }
 
-/// A fit that failed inside a test, with where.
+impl fmt::Display for Test {
+    /// "test 3".
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "test {}", self.number())
+    }
+}
+
+/// In JSON a test is its number.
+impl Serialize for Test {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_u8(self.number())
+    }
+}
+
+/// One value per test, in the paper's order; serialised as a JSON array.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PerTest<T>(pub [T; 4]);
+
+impl<T> PerTest<T> {
+    /// `(test, value)` for tests 1–4.
+    pub fn iter(&self) -> impl Iterator<Item = (Test, &T)> {
+        Test::ALL.into_iter().zip(&self.0)
+    }
+
+    /// The values for tests 1–4.
+    pub fn values(&self) -> impl Iterator<Item = &T> {
+        self.0.iter()
+    }
+}
+
+impl<T> Index<Test> for PerTest<T> {
+    type Output = T;
+    fn index(&self, test: Test) -> &T {
+        &self.0[test.index()]
+    }
+}
+
+impl<T: Serialize> Serialize for PerTest<T> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut seq = serializer.serialize_seq(Some(4))?;
+        for value in &self.0 {
+            seq.serialize_element(value)?;
+        }
+        seq.end()
+    }
+}
+
+/// What a fit that failed was fitted for.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum FitUnit {
+    /// One recording (its statistics, or a test's fit validated on it).
+    Recording(String),
+    /// A subject's recordings combined (its own mapping, its warp).
+    Subject(String),
+}
+
+impl fmt::Display for FitUnit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FitUnit::Recording(name) => write!(f, "recording {name}"),
+            FitUnit::Subject(id) => write!(f, "subject {id}"),
+        }
+    }
+}
+
+/// A fit that failed, with where: the test (none for a subject's own
+/// mapping), the recording or subject, the model (none when the recording's
+/// statistics themselves failed).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("test {test}, recording {recording}, {model} mapping: {error}")]
+#[error("{}", validation_error_message(self))]
 pub struct ValidationError {
-    pub test: u8,
-    pub recording: String,
-    pub model: Model,
+    pub test: Option<Test>,
+    pub unit: FitUnit,
+    pub model: Option<Model>,
     pub error: FitError,
+}
+
+fn validation_error_message(e: &ValidationError) -> String {
+    let mut out = String::new();
+    if let Some(test) = e.test {
+        out.push_str(&format!("{test}, "));
+    }
+    out.push_str(&e.unit.to_string());
+    if let Some(model) = e.model {
+        out.push_str(&format!(", {model} mapping"));
+    }
+    format!("{out}: {}", e.error)
 }
 
 /// Sufficient statistics of every recording, its first half, each subject and the study.
@@ -77,9 +175,9 @@ fn recording_stats(
 ) -> Result<(FitStats, FitStats), ValidationError> {
     let pairs = recording.prepared.pairs.as_ref();
     let wrap = |error| ValidationError {
-        test: 0,
-        recording: recording.name.clone(),
-        model: Model::Similarity,
+        test: None,
+        unit: FitUnit::Recording(recording.name.clone()),
+        model: None,
         error,
     };
     let full = FitStats::from_pairs(pairs, segment_samples).map_err(wrap)?;
@@ -89,18 +187,19 @@ fn recording_stats(
 }
 
 impl StudyStats {
-    /// One pass over every recording (in parallel), then sums.
+    /// One pass over every recording (recordings in parallel), then sums.
     pub fn new(study: &Study, segment_samples: usize) -> Result<Self, ValidationError> {
-        let recordings = study
-            .subjects
+        let all: Vec<&Recording> = study.recordings().collect();
+        let mut stats = all
             .par_iter()
-            .map(|s| {
-                s.recordings
-                    .iter()
-                    .map(|r| recording_stats(r, segment_samples))
-                    .collect::<Result<Vec<_>, _>>()
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+            .map(|r| recording_stats(r, segment_samples))
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter();
+        let recordings: Vec<Vec<(FitStats, FitStats)>> = study
+            .subjects
+            .iter()
+            .map(|s| stats.by_ref().take(s.recordings.len()).collect())
+            .collect();
         let subjects: Vec<FitStats> = recordings
             .iter()
             .map(|rs| rs.iter().map(|(full, _)| *full).sum())
@@ -158,64 +257,17 @@ pub fn fit_unit(
 ) -> Result<Mapping, ValidationError> {
     let recording = &study.subjects[s].recordings[r];
     let fail = |error| ValidationError {
-        test: test.number(),
-        recording: recording.name.clone(),
-        model,
+        test: Some(test),
+        unit: FitUnit::Recording(recording.name.clone()),
+        model: Some(model),
         error,
     };
     let options = options_for(recording, allow_reflection).map_err(fail)?;
     fit::fit(model, &stats.training(test, s, r), &options).map_err(fail)
 }
 
-/// Fits `model` to all recordings of subject `s` combined (the subject's own
-/// mapping, drawn as its warp grid), with that subject's arm lengths.
-pub fn fit_subject(
-    study: &Study,
-    stats: &StudyStats,
-    s: usize,
-    model: Model,
-    allow_reflection: bool,
-) -> Result<Mapping, ValidationError> {
-    let subject = &study.subjects[s];
-    let fail = |error| ValidationError {
-        test: 0,
-        recording: format!("subject {}", subject.id),
-        model,
-        error,
-    };
-    let first = subject
-        .recordings
-        .first()
-        .ok_or(FitError::TooFewPairs { needed: 1, got: 0 })
-        .map_err(fail)?;
-    let options = options_for(first, allow_reflection).map_err(fail)?;
-    fit::fit(model, &stats.subjects[s], &options).map_err(fail)
-}
-
-/// The four models' mappings, in the paper's order, from `fit_one(model)`;
-/// the first failure is returned.
-pub fn four_models<E>(
-    mut fit_one: impl FnMut(Model) -> Result<Mapping, E>,
-) -> Result<[Mapping; 4], E> {
-    let [a, b, c, d] = Model::ALL.map(&mut fit_one);
-    Ok([a?, b?, c?, d?])
-}
-
-/// The four mappings of each subject, fitted to all its recordings combined
-/// (the warps of Table I and Figs. 9–11), subjects in parallel.
-pub fn subject_mappings(
-    study: &Study,
-    stats: &StudyStats,
-    allow_reflection: bool,
-) -> Result<Vec<[Mapping; 4]>, ValidationError> {
-    (0..study.subjects.len())
-        .into_par_iter()
-        .map(|s| four_models(|model| fit_subject(study, stats, s, model, allow_reflection)))
-        .collect()
-}
-
 /// The mappings of one test: `[subject][recording][model]`.
-pub type TestMappings = Vec<Vec<[Mapping; 4]>>;
+pub type TestMappings = Vec<Vec<PerModel<Mapping>>>;
 
 /// Fits the four models for every validation recording of `test`.
 pub fn fit_test(
@@ -234,9 +286,10 @@ pub fn fit_test(
                 .iter()
                 .enumerate()
                 .map(|(r, _)| {
-                    four_models(|model| {
+                    PerModel::from_fn(|model| {
                         fit_unit(study, stats, test, (s, r), model, allow_reflection)
                     })
+                    .transpose()
                 })
                 .collect()
         })
@@ -244,7 +297,7 @@ pub fn fit_test(
 }
 
 /// Errors of one test, metres: `[subject][recording][model]`.
-pub type TestErrors = Vec<Vec<[f64; 4]>>;
+pub type TestErrors = Vec<Vec<PerModel<f64>>>;
 
 /// The centred median error of every mapping on its validation recording.
 pub fn evaluate_test(
@@ -265,7 +318,7 @@ pub fn evaluate_test(
                 .zip(subject_mappings)
                 .map(|(recording, four)| {
                     let pairs = validation_pairs(test, recording);
-                    std::array::from_fn(|m| median_error(&four[m], pairs, centred, &mut scratch))
+                    PerModel::from_fn(|m| median_error(&four[m], pairs, centred, &mut scratch))
                 })
                 .collect()
         })
@@ -273,12 +326,12 @@ pub fn evaluate_test(
 }
 
 /// A subject's error per model: the mean over its validation recordings.
-pub fn subject_means(errors: &TestErrors) -> Vec<[f64; 4]> {
+pub fn subject_means(errors: &TestErrors) -> Vec<PerModel<f64>> {
     errors
         .iter()
         .map(|recordings| {
             let n = recordings.len() as f64;
-            std::array::from_fn(|m| recordings.iter().map(|e| e[m]).sum::<f64>() / n)
+            PerModel::from_fn(|m| recordings.iter().map(|e| e[m]).sum::<f64>() / n)
         })
         .collect()
 }

@@ -1,0 +1,396 @@
+//! The workbench's state without the window: the panel, the worker, the
+//! current study, refit and validation, the jobs in flight and the messages.
+//! [`super::app::WorkbenchApp`] wraps it with the Rerun viewer (and logs
+//! what [`Workbench::take_to_log`] hands over); tests drive it directly.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, channel};
+use std::time::{Duration, Instant};
+
+use crate::eval::Validation;
+use crate::gui::import_form::{self, ImportAction, ImportUpdate};
+use crate::gui::panel::{ControlPanel, PanelAction, PanelView};
+use crate::gui::refit::Refit;
+use crate::gui::settings::{Settings, StudySource};
+use crate::gui::worker::{Job, Outcome, Worker};
+use crate::progress::NoProgress;
+use crate::study::Study;
+use crate::viz::figures::{self, FigureName, FigureOptions, Format};
+use crate::viz::rerun::{self as rr, LogOptions};
+
+/// What the panel tells the user, one slot per cause; each stays until its
+/// cause changes (a new load, refit, validation or action).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Messages {
+    /// The study could not be opened.
+    pub load_error: Option<String>,
+    /// The study opened, but some files were skipped: which and why.
+    pub load_report: Option<String>,
+    /// The current selection could not be refitted.
+    pub refit_error: Option<String>,
+    /// Why the validation (Fig. 4, the ANOVA) cannot run on this study.
+    pub validation_error: Option<String>,
+    /// A save, export, import or viewer log failed.
+    pub action_error: Option<String>,
+    /// The last confirmation (file saved, exported).
+    pub notice: Option<String>,
+}
+
+impl Messages {
+    /// Any problem at all (the screenshot stops waiting for a refit).
+    pub fn has_error(&self) -> bool {
+        self.load_error.is_some()
+            || self.refit_error.is_some()
+            || self.validation_error.is_some()
+            || self.action_error.is_some()
+    }
+}
+
+/// The panel, its worker and what they produced.
+pub struct Workbench {
+    pub panel: ControlPanel,
+    worker: Worker,
+    pub study: Option<Arc<Study>>,
+    pub loading: bool,
+    generation: u64,
+    /// The generation whose validation (or its failure) arrived last.
+    validated_generation: u64,
+    pub refit_in_flight: bool,
+    pub refit: Option<Arc<Refit>>,
+    pub validation: Option<Arc<Validation>>,
+    pub messages: Messages,
+    /// A new study arrived (the viewer's static entities must be re-logged).
+    pub study_changed: bool,
+    /// Results not yet logged to the viewer.
+    to_log: Option<Arc<Refit>>,
+    validation_to_log: Option<Arc<Validation>>,
+    /// Saves and exports running on their own threads: each sends its
+    /// confirmation or error once.
+    background: Vec<Receiver<Result<String, String>>>,
+    /// Reads and imports of the "Import…" form, each answering once.
+    imports: Vec<Receiver<ImportUpdate>>,
+}
+
+impl Workbench {
+    /// Starts the worker and the load of `settings.source`; `wake` is
+    /// called whenever a result arrives (a repaint request).
+    pub fn new(settings: Settings, wake: impl Fn() + Send + 'static) -> std::io::Result<Self> {
+        let worker = Worker::spawn(wake)?;
+        worker.send(Job::Load(settings.source.clone()));
+        Ok(Self {
+            panel: ControlPanel::new(settings),
+            worker,
+            study: None,
+            loading: true,
+            generation: 0,
+            validated_generation: 0,
+            refit_in_flight: false,
+            refit: None,
+            validation: None,
+            messages: Messages::default(),
+            study_changed: false,
+            to_log: None,
+            validation_to_log: None,
+            background: Vec::new(),
+            imports: Vec::new(),
+        })
+    }
+
+    /// Nothing in flight: no load, refit, save, export or import.
+    pub fn is_idle(&self) -> bool {
+        !self.loading
+            && !self.refit_in_flight
+            && self.background.is_empty()
+            && self.imports.is_empty()
+    }
+
+    /// Polls until idle and the current request's validation (or the
+    /// reason it cannot run) has arrived, or `timeout`; true when settled.
+    pub fn wait_idle(&mut self, timeout: Duration) -> bool {
+        let start = Instant::now();
+        loop {
+            self.poll();
+            let validated = self.refit.is_none()
+                || self.messages.refit_error.is_some()
+                || self.validated_generation == self.generation;
+            if self.is_idle() && validated {
+                return true;
+            }
+            if start.elapsed() > timeout {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    /// Draws the panel and runs what the user asked for.
+    pub fn panel_ui(&mut self, ui: &mut egui::Ui) {
+        let view = PanelView {
+            study: self.study.as_deref(),
+            refit: self.refit.as_deref(),
+            validation: self.validation.as_deref(),
+            loading: self.loading,
+            refitting: self.refit_in_flight,
+            messages: Some(&self.messages),
+        };
+        let actions = self.panel.ui(ui, &view);
+        self.handle(actions);
+    }
+
+    /// The refit and validation that arrived since the last call, for the viewer.
+    pub fn take_to_log(&mut self) -> (Option<Arc<Refit>>, Option<Arc<Validation>>) {
+        (self.to_log.take(), self.validation_to_log.take())
+    }
+
+    /// A refit is waiting to be logged.
+    pub fn has_refit_to_log(&self) -> bool {
+        self.to_log.is_some()
+    }
+
+    /// Everything arrived is logged.
+    pub fn all_logged(&self) -> bool {
+        self.to_log.is_none() && self.validation_to_log.is_none()
+    }
+
+    fn request_refit(&mut self) {
+        if self.study.is_none() {
+            return;
+        }
+        self.generation += 1;
+        self.refit_in_flight = true;
+        self.worker.send(Job::Refit {
+            generation: self.generation,
+            request: self.panel.request(),
+        });
+    }
+
+    /// Takes what the worker and the jobs finished.
+    pub fn poll(&mut self) {
+        while let Ok(outcome) = self.worker.outcomes.try_recv() {
+            self.apply(outcome);
+        }
+        let finished = finished_jobs(&mut self.background, || {
+            Err("a background job stopped without a result".to_owned())
+        });
+        for result in finished {
+            match result {
+                Ok(notice) => {
+                    self.messages.notice = Some(notice);
+                    self.messages.action_error = None;
+                }
+                Err(message) => self.messages.action_error = Some(message),
+            }
+        }
+        let updates = finished_jobs(&mut self.imports, || {
+            ImportUpdate::Imported(Err("the import stopped without a result".to_owned()))
+        });
+        for update in updates {
+            // A written session: its folder is reloaded so it shows up.
+            if let Some(reload) = self.panel.apply_import(update) {
+                self.messages.notice = Some("imported; reloading the study".to_owned());
+                self.handle(vec![reload]);
+            }
+        }
+    }
+
+    fn apply(&mut self, outcome: Outcome) {
+        match outcome {
+            Outcome::Loaded {
+                source,
+                study,
+                skipped,
+            } => {
+                self.loading = false;
+                self.messages.load_error = None;
+                self.messages.load_report = (!skipped.is_empty()).then(|| {
+                    format!(
+                        "opened {}, skipping {} bad file(s):\n{}",
+                        source.label(),
+                        skipped.len(),
+                        skipped.join("\n")
+                    )
+                });
+                self.messages.refit_error = None;
+                self.messages.validation_error = None;
+                if let StudySource::Folder(dir) = &source {
+                    self.panel.settings.remember_folder(dir.clone());
+                }
+                self.panel.settings.source = source;
+                self.panel.select_valid(&study);
+                self.study = Some(study);
+                self.study_changed = true;
+                self.refit = None;
+                self.validation = None;
+                self.request_refit();
+            }
+            Outcome::LoadFailed { source, message } => {
+                self.loading = false;
+                let kept = if self.study.is_some() {
+                    "; the current study stays open"
+                } else {
+                    ""
+                };
+                self.messages.load_error = Some(format!(
+                    "could not open {}: {message}{kept}",
+                    source.label()
+                ));
+            }
+            Outcome::Refit { generation, result } if generation == self.generation => {
+                self.refit_in_flight = false;
+                match result {
+                    Ok(refit) => {
+                        self.messages.refit_error = None;
+                        self.to_log = Some(refit.clone());
+                        self.refit = Some(refit);
+                    }
+                    Err(message) => self.messages.refit_error = Some(message),
+                }
+            }
+            Outcome::Validation { generation, result } if generation == self.generation => {
+                self.validated_generation = generation;
+                match result {
+                    Ok(validation) => {
+                        self.messages.validation_error = None;
+                        self.validation_to_log = Some(validation.clone());
+                        self.validation = Some(validation);
+                    }
+                    Err(message) => {
+                        self.validation = None;
+                        self.messages.validation_error = Some(message);
+                    }
+                }
+            }
+            // A stale refit or validation: a newer request supersedes it.
+            Outcome::Refit { .. } | Outcome::Validation { .. } => {}
+        }
+    }
+
+    /// Runs the panel's requests.
+    pub fn handle(&mut self, actions: Vec<PanelAction>) {
+        for action in actions {
+            match action {
+                PanelAction::Load(source) => {
+                    self.loading = true;
+                    self.worker.send(Job::Load(source));
+                }
+                PanelAction::Refit => self.request_refit(),
+                PanelAction::SaveRrd(path) => self.save_rrd(path),
+                PanelAction::ExportFigure {
+                    figure,
+                    format,
+                    folder,
+                } => self.export_figure(figure, format, folder),
+                PanelAction::Import(action) => self.import(action),
+            }
+        }
+    }
+
+    /// "Save session as .rrd": what `warpbench log` writes, on a thread.
+    pub fn save_rrd(&mut self, path: PathBuf) {
+        let Some(refit) = &self.refit else {
+            self.messages.action_error =
+                Some("nothing to save yet: the study is still loading".to_owned());
+            return;
+        };
+        let study = refit.study.clone();
+        let options = LogOptions {
+            segment_s: refit.request.segment_s,
+            ..LogOptions::default()
+        };
+        self.messages.notice = Some(format!("saving {} …", path.display()));
+        self.in_background(move || {
+            let (bytes, _) =
+                rr::study_rrd(&study, &options, &NoProgress).map_err(|e| e.to_string())?;
+            crate::io::atomic::write_atomic(&path, &bytes)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            Ok(format!(
+                "saved {} ({:.1} MB)",
+                path.display(),
+                bytes.len() as f64 / 1e6
+            ))
+        });
+    }
+
+    /// "Export figure…": `figure` of the current study, selection, segment
+    /// length and trim (the refit's), drawn and written on a thread.
+    pub fn export_figure(&mut self, figure: FigureName, format: Format, folder: PathBuf) {
+        let Some(refit) = &self.refit else {
+            self.messages.action_error =
+                Some("nothing to export yet: the study is still loading".to_owned());
+            return;
+        };
+        let study = refit.study.clone();
+        let request = &refit.request;
+        let options = FigureOptions {
+            subject: Some(request.subject.clone()),
+            recording: Some(request.recording.clone()),
+            model: None,
+            segment_s: request.segment_s,
+            width_in: None,
+            centred: request.centred,
+        };
+        self.messages.notice = Some(format!("exporting {} …", figure.label()));
+        self.in_background(move || {
+            let (path, bytes) = figures::export_to_folder(&study, options, figure, format, &folder)
+                .map_err(|e| format!("{}: {e}", figure.label()))?;
+            let path = std::fs::canonicalize(&path).unwrap_or(path);
+            Ok(format!(
+                "exported {} to {} ({:.0} kB)",
+                figure.label(),
+                path.display(),
+                bytes as f64 / 1e3
+            ))
+        });
+    }
+
+    /// The "Import…" form's reads and imports, on a thread each.
+    fn import(&mut self, action: ImportAction) {
+        match spawn_job("warpbench-import", move || import_form::run(&action)) {
+            Ok(rx) => self.imports.push(rx),
+            Err(e) => self.panel.import.apply(ImportUpdate::Imported(Err(format!(
+                "cannot start a thread: {e}"
+            )))),
+        }
+    }
+
+    /// Runs `job` on its own thread; its result becomes the notice or the error.
+    fn in_background(&mut self, job: impl FnOnce() -> Result<String, String> + Send + 'static) {
+        match spawn_job("warpbench-background", job) {
+            Ok(rx) => self.background.push(rx),
+            Err(e) => self.messages.action_error = Some(format!("cannot start a thread: {e}")),
+        }
+    }
+}
+
+/// Runs `job` on a thread of its own; its one result arrives on the receiver.
+fn spawn_job<T: Send + 'static>(
+    name: &str,
+    job: impl FnOnce() -> T + Send + 'static,
+) -> std::io::Result<Receiver<T>> {
+    let (tx, rx) = channel();
+    std::thread::Builder::new()
+        .name(name.to_owned())
+        .spawn(move || {
+            let _ = tx.send(job());
+        })?;
+    Ok(rx)
+}
+
+/// The results of the jobs that finished (each answers once and is then
+/// dropped); a job that ended without answering gives `lost()`.
+fn finished_jobs<T>(jobs: &mut Vec<Receiver<T>>, lost: impl Fn() -> T) -> Vec<T> {
+    let mut done = Vec::new();
+    jobs.retain(|job| match job.try_recv() {
+        Ok(result) => {
+            done.push(result);
+            false
+        }
+        Err(std::sync::mpsc::TryRecvError::Empty) => true,
+        Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+            done.push(lost());
+            false
+        }
+    });
+    done
+}

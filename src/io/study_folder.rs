@@ -1,0 +1,206 @@
+//! Where a study comes from: a folder of session files, searched
+//! recursively (read, pre-processed, bad recordings skipped or not), or the
+//! built-in demo study simulated in memory. Recordings are named by file
+//! stem; the [`Study`] sorts them.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use crate::io::mcap::{SessionError, read_session};
+use crate::prep::{PrepError, PrepOptions};
+use crate::progress::Progress;
+use crate::sim::{self, SimOptions};
+use crate::study::{Recording, Study};
+
+/// Why one recording of a study could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    #[error(transparent)]
+    Session(#[from] SessionError),
+    #[error("{}: {error}", path.display())]
+    Prep { path: PathBuf, error: PrepError },
+}
+
+/// Why a study could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    #[error("{}: not a folder", .0.display())]
+    NotAFolder(PathBuf),
+    #[error("{}: no session files (*.mcap) in this folder or below", .0.display())]
+    NoSessions(PathBuf),
+    #[error("{}: cannot list: {source}", path.display())]
+    Walk {
+        path: PathBuf,
+        source: walkdir::Error,
+    },
+    #[error("{}: recordings are named by file stem, and {} has the same stem {name:?}", first.display(), second.display())]
+    DuplicateName {
+        name: String,
+        first: PathBuf,
+        second: PathBuf,
+    },
+    #[error(transparent)]
+    Recording(RecordingError),
+    #[error("{}: every recording was bad; the first: {first}", path.display())]
+    AllBad {
+        path: PathBuf,
+        first: RecordingError,
+    },
+}
+
+/// How to load a study.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadOptions {
+    pub prep: PrepOptions,
+    /// Report and skip bad recordings instead of failing.
+    pub skip_bad: bool,
+}
+
+/// A loaded study and the recordings that were skipped (with `skip_bad`).
+#[derive(Debug, Default)]
+pub struct Loaded {
+    pub study: Study,
+    pub skipped: Vec<RecordingError>,
+    /// Time spent reading (or simulating) and pre-processing, summed over
+    /// the worker threads (CPU time, not wall-clock).
+    pub read_cpu: std::time::Duration,
+    pub prepare_cpu: std::time::Duration,
+}
+
+/// Nanoseconds summed across threads.
+#[derive(Default)]
+struct CpuClock(std::sync::atomic::AtomicU64);
+
+impl CpuClock {
+    fn time<T>(&self, work: impl FnOnce() -> T) -> T {
+        let start = std::time::Instant::now();
+        let out = work();
+        let nanos = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        self.0
+            .fetch_add(nanos, std::sync::atomic::Ordering::Relaxed);
+        out
+    }
+
+    fn total(&self) -> std::time::Duration {
+        std::time::Duration::from_nanos(self.0.load(std::sync::atomic::Ordering::Relaxed))
+    }
+}
+
+/// Session files under `dir`, sorted by path.
+pub fn session_files(dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+    if !dir.is_dir() {
+        return Err(StudyError::NotAFolder(dir.to_owned()));
+    }
+    let mut files = Vec::new();
+    for entry in walkdir::WalkDir::new(dir).sort_by_file_name() {
+        let entry = entry.map_err(|source| StudyError::Walk {
+            path: dir.to_owned(),
+            source,
+        })?;
+        if entry.file_type().is_file() && entry.path().extension().is_some_and(|e| e == "mcap") {
+            files.push(entry.into_path());
+        }
+    }
+    if files.is_empty() {
+        return Err(StudyError::NoSessions(dir.to_owned()));
+    }
+    files.sort();
+    Ok(files)
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Reads and pre-processes every session under `dir`, in parallel;
+/// `progress` counts the files.
+pub fn load_study(
+    dir: &Path,
+    options: &LoadOptions,
+    progress: &dyn Progress,
+) -> Result<Loaded, StudyError> {
+    let files = session_files(dir)?;
+    let mut names: BTreeMap<String, &PathBuf> = BTreeMap::new();
+    for file in &files {
+        if let Some(first) = names.insert(stem(file), file) {
+            return Err(StudyError::DuplicateName {
+                name: stem(file),
+                first: first.clone(),
+                second: file.clone(),
+            });
+        }
+    }
+    progress.start("loading", files.len() as u64);
+    let (read_clock, prepare_clock) = (CpuClock::default(), CpuClock::default());
+    let results: Vec<Result<Recording, RecordingError>> = files
+        .par_iter()
+        .map(|path| {
+            let session = read_clock.time(|| read_session(path))?;
+            let prepared =
+                prepare_clock.time(|| Recording::prepare(stem(path), &session, &options.prep));
+            let result = prepared.map_err(|error| RecordingError::Prep {
+                path: path.clone(),
+                error,
+            });
+            progress.advance(1);
+            result
+        })
+        .collect();
+    progress.finish();
+    let mut recordings = Vec::new();
+    let mut skipped = Vec::new();
+    for result in results {
+        match result {
+            Ok(recording) => recordings.push(recording),
+            Err(error) if options.skip_bad => skipped.push(error),
+            Err(error) => return Err(StudyError::Recording(error)),
+        }
+    }
+    if recordings.is_empty() {
+        let first = skipped.remove(0);
+        return Err(StudyError::AllBad {
+            path: dir.to_owned(),
+            first,
+        });
+    }
+    Ok(Loaded {
+        study: Study::from_recordings(recordings),
+        skipped,
+        read_cpu: read_clock.total(),
+        prepare_cpu: prepare_clock.total(),
+    })
+}
+
+/// The built-in demo study: the simulator run in memory, pre-processed.
+/// `read_cpu` of the result is the simulation's time.
+pub fn demo_study(
+    sim_options: &SimOptions,
+    prep: &PrepOptions,
+    progress: &dyn Progress,
+) -> Result<Loaded, PrepError> {
+    let (simulate_clock, prepare_clock) = (CpuClock::default(), CpuClock::default());
+    let simulator = simulate_clock.time(|| sim::Simulator::new(*sim_options));
+    let plan = simulator.plan();
+    progress.start("simulating", plan.len() as u64);
+    let recordings: Result<Vec<Recording>, PrepError> = plan
+        .par_iter()
+        .map(|planned| {
+            let session = simulate_clock.time(|| simulator.recording(planned));
+            let recording =
+                prepare_clock.time(|| Recording::prepare(planned.name.clone(), &session, prep));
+            progress.advance(1);
+            recording
+        })
+        .collect();
+    progress.finish();
+    Ok(Loaded {
+        study: Study::from_recordings(recordings?),
+        skipped: Vec::new(),
+        read_cpu: simulate_clock.total(),
+        prepare_cpu: prepare_clock.total(),
+    })
+}

@@ -1,0 +1,231 @@
+//! The workbench as the window runs it — its worker, its messages, its own
+//! export path — driven without the viewer (`gui::workbench::Workbench`).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Duration;
+
+use egui::accesskit;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use warpbench::gui::refit::RefitRequest;
+use warpbench::gui::settings::{Settings, StudySource};
+use warpbench::gui::workbench::Workbench;
+use warpbench::gui::worker::{Job, Outcome, Worker};
+
+use crate::support::{arg, stderr, warpbench};
+
+const WAIT: Duration = Duration::from_secs(120);
+
+/// `simulate` of `stems` (one subject unless the stems say otherwise) into `dir`.
+fn simulated_folder(dir: &Path, subjects: u16, stems: &[&str]) {
+    let output = warpbench(
+        [
+            "simulate",
+            "--out",
+            arg(dir),
+            "--subjects",
+            &subjects.to_string(),
+            "--no-joint-states",
+            "--only",
+        ]
+        .into_iter()
+        .chain(stems.iter().copied()),
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+}
+
+fn folder_settings(dir: &Path) -> Settings {
+    Settings {
+        source: StudySource::Folder(dir.to_owned()),
+        ..Settings::default()
+    }
+}
+
+fn workbench_harness(settings: Settings) -> Harness<'static, Workbench> {
+    let workbench = Workbench::new(settings, || {}).expect("worker starts");
+    Harness::builder()
+        .with_size([420.0, 1600.0])
+        .build_ui_state(|ui, wb: &mut Workbench| wb.panel_ui(ui), workbench)
+}
+
+fn settle(harness: &mut Harness<'_, Workbench>) {
+    assert!(harness.state_mut().wait_idle(WAIT), "the workbench settles");
+    harness.run_steps(2);
+}
+
+/// Two good sessions of one subject and a broken file: the window opens the
+/// two, says which file it skipped and why, and says why it cannot validate
+/// (one subject) instead of spinning — each message in its own place.
+#[test]
+fn a_one_subject_folder_with_a_broken_file_reports_each_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(dir.path(), 1, &["s01_m1_v1", "s01_m2_v1"]);
+    std::fs::write(dir.path().join("s01_m3_v1.mcap"), b"not an mcap file").unwrap();
+
+    let mut harness = workbench_harness(folder_settings(dir.path()));
+    settle(&mut harness);
+    let wb = harness.state();
+    let study = wb.study.as_ref().expect("the good sessions open");
+    assert_eq!(study.recordings().count(), 2);
+    assert!(wb.refit.is_some(), "{:?}", wb.messages);
+    let report = wb.messages.load_report.as_deref().expect("a load report");
+    assert!(
+        report.contains("s01_m3_v1.mcap") && report.contains("1 bad file"),
+        "{report}"
+    );
+    let why = wb
+        .messages
+        .validation_error
+        .as_deref()
+        .expect("why not validated");
+    assert!(why.contains("1 subject(s)"), "{why}");
+    assert_eq!(wb.messages.refit_error, None);
+    assert_eq!(wb.messages.load_error, None);
+
+    // On screen: the skipped file, the reason, and no spinner.
+    assert!(harness.query_by_label_contains("s01_m3_v1.mcap").is_some());
+    assert!(
+        harness
+            .query_by_label_contains("Not validated: the study has 1 subject(s)")
+            .is_some()
+    );
+    assert!(harness.query_by_label_contains("validating…").is_none());
+    // The recording's own numbers are there all the same.
+    assert!(
+        harness
+            .query_by_label_contains("Recording s01_m1_v1: error")
+            .is_some()
+    );
+
+    // A refit that fails (a trim longer than the recordings) is reported in
+    // its own slot; the load report stays.
+    harness.state_mut().panel.settings.trim_start_s = 500.0;
+    harness
+        .state_mut()
+        .handle(vec![warpbench::gui::panel::PanelAction::Refit]);
+    settle(&mut harness);
+    let messages = &harness.state().messages;
+    assert!(
+        messages
+            .refit_error
+            .as_deref()
+            .is_some_and(|e| e.contains("trim")),
+        "{messages:?}"
+    );
+    assert!(messages.load_report.is_some());
+}
+
+/// "Export figure…" in the panel runs the workbench's own export: the file
+/// lands in the folder, named after the recording, and the panel confirms.
+#[test]
+fn the_panels_export_button_writes_the_figure_through_the_workbench() {
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(dir.path(), 1, &["s01_m1_v1", "s01_m2_v1"]);
+    let out = tempfile::tempdir().unwrap();
+    let folder: PathBuf = out.path().join("exports");
+    let mut harness = workbench_harness(folder_settings(dir.path()));
+    settle(&mut harness);
+    harness
+        .get_by_label_contains("Test 2: trained on the first half of a recording")
+        .click();
+    harness.run_steps(2);
+    settle(&mut harness);
+    harness.state_mut().panel.figure_folder_text = folder.display().to_string();
+    harness
+        .get_by_role_and_label(accesskit::Role::Button, "SVG")
+        .click();
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(accesskit::Role::Button, "Export figure…")
+        .click();
+    harness.run_steps(2);
+    settle(&mut harness);
+    let path = folder.join("fig6-s01_m1_v1.svg");
+    let svg = std::fs::read_to_string(&path).expect("the export wrote the file");
+    assert_eq!(svg.matches("class=\"panel\"").count(), 4);
+    let notice = harness.state().messages.notice.clone().unwrap_or_default();
+    assert!(notice.contains("fig6-s01_m1_v1.svg"), "{notice}");
+    assert_eq!(harness.state().messages.action_error, None);
+}
+
+fn request(study: &warpbench::study::Study, segment_s: f64) -> RefitRequest {
+    let subject = &study.subjects[0];
+    RefitRequest {
+        subject: subject.id.clone(),
+        recording: subject.recordings[0].name.clone(),
+        model: warpbench::fit::Model::Affine,
+        test: warpbench::eval::Test::OtherSubjects,
+        segment_s,
+        trim_start_s: 20.0,
+        trim_end_s: 2.0,
+        centred: true,
+    }
+}
+
+/// Requests queued while the worker is busy: only the newest refit runs,
+/// and only its validation is computed.
+#[test]
+fn the_worker_runs_only_the_newest_of_queued_refits() {
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(
+        dir.path(),
+        2,
+        &["s01_m1_v1", "s01_m2_v1", "s02_m1_v1", "s02_m2_v1"],
+    );
+    let worker = Worker::spawn(|| {}).unwrap();
+    worker.send(Job::Load(StudySource::Folder(dir.path().to_owned())));
+    let study = match worker.outcomes.recv_timeout(WAIT).unwrap() {
+        Outcome::Loaded { study, .. } => study,
+        _ => panic!("the load answers first"),
+    };
+    // Five refits sent at once: all queued before the worker looks.
+    let segments = [0.3, 0.4, 0.6, 0.8, 1.0];
+    for (generation, segment_s) in (1..).zip(segments) {
+        worker.send(Job::Refit {
+            generation,
+            request: request(&study, segment_s),
+        });
+    }
+    let mut refits = Vec::new();
+    let mut validations = Vec::new();
+    while validations.is_empty() {
+        match worker.outcomes.recv_timeout(WAIT).unwrap() {
+            Outcome::Refit { generation, result } => {
+                refits.push((generation, result.unwrap().request.segment_s))
+            }
+            Outcome::Validation { generation, result } => {
+                validations.push((generation, result.unwrap().segment_s))
+            }
+            _ => panic!("no other outcome"),
+        }
+    }
+    assert!(refits.len() < segments.len(), "{refits:?}");
+    assert_eq!(refits.last(), Some(&(5, 1.0)), "{refits:?}");
+    assert_eq!(validations, vec![(5, 1.0)]);
+}
+
+/// The workbench keeps the newest request's results: a refit answered after
+/// a newer one was asked for is dropped, and so is its validation.
+#[test]
+fn the_workbench_drops_stale_refits() {
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(
+        dir.path(),
+        2,
+        &["s01_m1_v1", "s01_m2_v1", "s02_m1_v1", "s02_m2_v1"],
+    );
+    let mut wb = Workbench::new(folder_settings(dir.path()), || {}).unwrap();
+    assert!(wb.wait_idle(WAIT));
+    for segment_s in [0.7, 1.2, 2.5] {
+        wb.panel.settings.segment_s = segment_s;
+        wb.handle(vec![warpbench::gui::panel::PanelAction::Refit]);
+    }
+    assert!(wb.wait_idle(WAIT));
+    let refit = wb.refit.clone().unwrap();
+    assert_eq!(refit.request.segment_s, 2.5, "{:?}", wb.messages);
+    assert_eq!(wb.validation.as_ref().unwrap().segment_s, 2.5);
+    let (logged, validation) = wb.take_to_log();
+    assert!(Arc::ptr_eq(&logged.unwrap(), &refit));
+    assert_eq!(validation.unwrap().segment_s, 2.5);
+}
