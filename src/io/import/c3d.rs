@@ -183,7 +183,10 @@ fn parse_parameters(section: &[u8], processor: Processor) -> Result<Parameters, 
         let offset = usize::from(processor.u16([offset[0], offset[1]]));
         let body = name_end + 2;
         if id < 0 {
-            groups.insert(-id, name);
+            // Group ids are 1..=127; -128 names no group a parameter can refer to.
+            if let Some(group) = id.checked_neg() {
+                groups.insert(group, name);
+            }
         } else {
             let value = parse_value(section, body, processor).ok_or_else(|| {
                 parameter_error(&name, "its data runs past the parameter section")
