@@ -96,8 +96,10 @@ impl Study {
                     name: r.name.clone(),
                     meta: r.meta.clone(),
                     prepared: Prepared {
+                        alignment: p.alignment,
                         pairs,
-                        ..p.clone_streams()
+                        robot_m: p.robot_m.clone(),
+                        human: p.human.clone(),
                     },
                 })
             })

@@ -2,7 +2,7 @@
 //! (no criterion build needed), on the paper-sized demo study (9 × 14
 //! recordings). Each slider is moved through the window's own refit path
 //! (`gui::refit::Refitter`) and re-logged the way the window logs it
-//! (`gui::app::log_refit_views`) into an in-memory Rerun stream feeding a
+//! (`gui::app::LoggedViews`) into an in-memory Rerun stream feeding a
 //! viewer log channel, then flushed — everything between a slider move and
 //! the viewer's next ingest, without a window.
 
@@ -17,7 +17,7 @@ use serde::Serialize;
 use crate::eval::{self, StudyStats, Test, ValidateOptions};
 use crate::fit::grid::{Grid, GridSpec};
 use crate::fit::{Mapping, Model, Point};
-use crate::gui::app::log_refit_views;
+use crate::gui::app::LoggedViews;
 use crate::gui::refit::{RefitRequest, Refitter};
 use crate::io::mcap::{Compression, write_session};
 use crate::io::study_folder::{self, LoadOptions};
@@ -39,23 +39,82 @@ pub struct BenchArgs {
     pub study: Option<PathBuf>,
 }
 
-/// One measured target.
+/// One measured target: what was measured, against its limit.
 #[derive(Clone, Debug, Serialize)]
 struct Target {
     name: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    p50_ms: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    p95_ms: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ms: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    target_ms: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ns_per_point: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    target_ns: Option<f64>,
+    #[serde(flatten)]
+    measured: Measured,
     holds: bool,
+}
+
+/// A measurement and its limit, in the units DESIGN.md §5 states it in.
+#[derive(Clone, Debug, Serialize)]
+#[serde(untagged)]
+enum Measured {
+    /// Repeated moves: the p95 must hold.
+    Spread {
+        p50_ms: f64,
+        p95_ms: f64,
+        target_ms: f64,
+    },
+    /// The best of a few runs.
+    Best {
+        ms: f64,
+        target_ms: f64,
+    },
+    PerPoint {
+        ns_per_point: f64,
+        target_ns: f64,
+    },
+}
+
+impl Target {
+    fn new(name: &str, measured: Measured) -> Self {
+        let holds = match measured {
+            Measured::Spread {
+                p95_ms, target_ms, ..
+            } => p95_ms <= target_ms,
+            Measured::Best { ms, target_ms } => ms <= target_ms,
+            Measured::PerPoint {
+                ns_per_point,
+                target_ns,
+            } => ns_per_point <= target_ns,
+        };
+        Self {
+            name: name.to_owned(),
+            measured,
+            holds,
+        }
+    }
+
+    /// Measured, p95 and target columns of the table.
+    fn columns(&self) -> [String; 3] {
+        match self.measured {
+            Measured::Spread {
+                p50_ms,
+                p95_ms,
+                target_ms,
+            } => [
+                format!("{p50_ms:.2} ms"),
+                format!("{p95_ms:.2} ms"),
+                format!("{target_ms:.0} ms"),
+            ],
+            Measured::Best { ms, target_ms } => [
+                format!("{ms:.2} ms"),
+                String::new(),
+                format!("{target_ms:.0} ms"),
+            ],
+            Measured::PerPoint {
+                ns_per_point,
+                target_ns,
+            } => [
+                format!("{ns_per_point:.1} ns/pt"),
+                String::new(),
+                format!("{target_ns:.0} ns/pt"),
+            ],
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -72,20 +131,17 @@ fn percentile(sorted: &[Duration], p: f64) -> Duration {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
-/// p50/p95 of `times` against `target_ms` (the p95 must hold).
+/// p50/p95 of `times` against `target_ms`.
 fn spread(name: &str, mut times: Vec<Duration>, target_ms: f64) -> Target {
     times.sort();
-    let (p50, p95) = (ms(percentile(&times, 0.5)), ms(percentile(&times, 0.95)));
-    Target {
-        name: name.to_owned(),
-        p50_ms: Some(p50),
-        p95_ms: Some(p95),
-        ms: None,
-        target_ms: Some(target_ms),
-        ns_per_point: None,
-        target_ns: None,
-        holds: p95 <= target_ms,
-    }
+    Target::new(
+        name,
+        Measured::Spread {
+            p50_ms: ms(percentile(&times, 0.5)),
+            p95_ms: ms(percentile(&times, 0.95)),
+            target_ms,
+        },
+    )
 }
 
 /// The best of `runs` wall times of `work`, against `target_ms`.
@@ -98,16 +154,13 @@ fn best_of(name: &str, runs: usize, target_ms: f64, mut work: impl FnMut()) -> T
         })
         .min()
         .unwrap_or_default();
-    Target {
-        name: name.to_owned(),
-        p50_ms: None,
-        p95_ms: None,
-        ms: Some(ms(best)),
-        target_ms: Some(target_ms),
-        ns_per_point: None,
-        target_ns: None,
-        holds: ms(best) <= target_ms,
-    }
+    Target::new(
+        name,
+        Measured::Best {
+            ms: ms(best),
+            target_ms,
+        },
+    )
 }
 
 /// A request that changes one slider, move `i`.
@@ -187,13 +240,18 @@ fn slider_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
     let mut targets = Vec::new();
     for (name, change) in sliders() {
         let mut refitter = Refitter::new(study.clone());
-        refitter.refit(&base).map_err(anyhow::Error::msg)?;
+        let mut views = LoggedViews::default();
+        views.log_refit(
+            &rec,
+            &refitter.refit(&base).map_err(anyhow::Error::msg)?,
+            &grid,
+        )?;
         let mut times = Vec::with_capacity(moves);
         for i in 0..moves {
             let request = change(&base, study, i + 1);
             let start = Instant::now();
             let refit = refitter.refit(&request).map_err(anyhow::Error::msg)?;
-            log_refit_views(&rec, &refit, &grid)?;
+            views.log_refit(&rec, &refit, &grid)?;
             rec.flush_blocking()?;
             times.push(start.elapsed());
         }
@@ -294,22 +352,17 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     let mappings = eval::subject_mappings(&study, &stats, false)?;
     let points = &study.subjects[0].recordings[0].prepared.pairs.human_m;
     for (model, mapping) in mappings[0].iter() {
-        let ns = apply_ns(mapping, points);
-        let target_ns = if model == Model::VariableSimilarity {
-            60.0
-        } else {
-            20.0
-        };
-        targets.push(Target {
-            name: format!("apply/{}", model.name()),
-            p50_ms: None,
-            p95_ms: None,
-            ms: None,
-            target_ms: None,
-            ns_per_point: Some(ns),
-            target_ns: Some(target_ns),
-            holds: ns <= target_ns,
-        });
+        targets.push(Target::new(
+            &format!("apply/{}", model.name()),
+            Measured::PerPoint {
+                ns_per_point: apply_ns(mapping, points),
+                target_ns: if model == Model::VariableSimilarity {
+                    60.0
+                } else {
+                    20.0
+                },
+            },
+        ));
     }
 
     let report = Report { profile, targets };
@@ -321,24 +374,7 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
             "target", "measured", "p95", "target", report.profile
         );
         for t in &report.targets {
-            let (measured, p95, target) = match (t.ms, t.p50_ms, t.ns_per_point) {
-                (Some(v), _, _) => (
-                    format!("{v:.2} ms"),
-                    String::new(),
-                    format!("{:.0} ms", t.target_ms.unwrap_or(0.0)),
-                ),
-                (_, Some(p50), _) => (
-                    format!("{p50:.2} ms"),
-                    format!("{:.2} ms", t.p95_ms.unwrap_or(0.0)),
-                    format!("{:.0} ms", t.target_ms.unwrap_or(0.0)),
-                ),
-                (_, _, Some(ns)) => (
-                    format!("{ns:.1} ns/pt"),
-                    String::new(),
-                    format!("{:.0} ns/pt", t.target_ns.unwrap_or(0.0)),
-                ),
-                _ => Default::default(),
-            };
+            let [measured, p95, target] = t.columns();
             println!(
                 "{:<32} {measured:>10} {p95:>10} {target:>10}  {}",
                 t.name,

@@ -18,7 +18,7 @@ use crate::io::import::{
     HumanSpec, ImportRequest, MarkerRef, MetaSpec, RobotAxes, RobotSpec, import_session,
     session_file_name,
 };
-use crate::io::mcap::{Compression, session_bytes};
+use crate::io::mcap::{Compression, session_bytes, write_session};
 use crate::prep::shoulder::UpAxis;
 use crate::session::Session;
 use crate::sim::{self, pr2, raw};
@@ -207,9 +207,8 @@ pub fn import_command(args: &ImportArgs) -> Result<()> {
                 human_arm_m: None,
                 robot_arm_m: None,
             };
-            let bytes = import_bytes(&args.request(human, robot, meta)?)?;
-            write_atomic(&args.out, &bytes)
-                .with_context(|| format!("{}: cannot write", args.out.display()))?;
+            let session = import_session(&args.request(human, robot, meta)?)?;
+            write_session(&args.out, &session, Compression::Zstd)?;
             print_paths(std::slice::from_ref(&args.out));
             Ok(())
         }

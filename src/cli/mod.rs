@@ -281,13 +281,9 @@ fn fit_command(args: &FitArgs) -> Result<()> {
     };
     let mut stats = FitStats::default();
     let source = if let (Some(dir), Some(id)) = (&args.study, &args.subject) {
-        let study = study_folder::load_study(
-            dir,
-            &LoadOptions::default(),
-            &Bar::hidden_until_started("loading"),
-        )
-        .map_err(with_skip_bad_hint)?
-        .study;
+        let study = study_folder::load_study(dir, &LoadOptions::default(), &Bar::new("loading", 0))
+            .map_err(with_skip_bad_hint)?
+            .study;
         let Some(subject) = study.subject(id) else {
             let known: Vec<&str> = study.subjects.iter().map(|s| s.id.as_str()).collect();
             bail!(
@@ -429,20 +425,19 @@ pub fn load_study(args: &StudyArgs) -> Result<Loaded> {
                 prep,
                 skip_bad: args.skip_bad,
             };
-            let loaded =
-                study_folder::load_study(dir, &options, &Bar::hidden_until_started("loading"))
-                    .map_err(with_skip_bad_hint)?;
+            let loaded = study_folder::load_study(dir, &options, &Bar::new("loading", 0))
+                .map_err(with_skip_bad_hint)?;
             for skipped in &loaded.skipped {
                 eprintln!("skipped: {skipped}");
             }
             Ok(loaded)
         }
-        None => Ok(study_folder::demo_study(
-            &SimOptions::default(),
-            &prep,
-            &Bar::hidden_until_started("simulating"),
-        )
-        .context("the built-in demo study")?),
+        None => {
+            Ok(
+                study_folder::demo_study(&SimOptions::default(), &prep, &Bar::new("simulating", 0))
+                    .context("the built-in demo study")?,
+            )
+        }
     }
 }
 

@@ -11,7 +11,7 @@ use crate::progress::Progress;
 pub struct Bar(ProgressBar);
 
 impl Bar {
-    /// A bar of `total` items called `what`.
+    /// A bar of `total` items called `what` (0: the work sets it when it starts).
     pub fn new(what: &str, total: u64) -> Self {
         let bar = ProgressBar::with_draw_target(
             Some(total),
@@ -26,11 +26,6 @@ impl Bar {
         }
         bar.set_message(what.to_owned());
         Self(bar)
-    }
-
-    /// A bar whose length the work sets when it starts (`Progress::start`).
-    pub fn hidden_until_started(what: &str) -> Self {
-        Self::new(what, 0)
     }
 }
 

@@ -73,7 +73,7 @@ pub struct ServeArgs {
 /// `warpbench log`: the study, its fits and grids to an `.rrd` file.
 pub fn log_command(args: &LogArgs) -> Result<()> {
     let loaded = super::load_study(&args.stream.study)?;
-    let progress = Bar::hidden_until_started("logging");
+    let progress = Bar::new("logging", 0);
     let (bytes, summary) = rr::study_rrd(&loaded.study, &args.stream.options()?, &progress)?;
     write_atomic(&args.rrd, &bytes).with_context(|| format!("writing {}", args.rrd.display()))?;
     eprintln!(
@@ -136,12 +136,7 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     use std::io::Write as _;
     std::io::stdout().flush().ok();
 
-    let summary = rr::log_study(
-        &rec,
-        &loaded.study,
-        &options,
-        &Bar::hidden_until_started("logging"),
-    )?;
+    let summary = rr::log_study(&rec, &loaded.study, &options, &Bar::new("logging", 0))?;
     rec.flush_blocking().ok();
     eprintln!(
         "serving {} recordings of {} subjects at {url} — Ctrl-C stops",

@@ -107,6 +107,13 @@ pub struct Validation {
     pub recovery_mm: Option<BTreeMap<String, PerModel<f64>>>,
 }
 
+impl Validation {
+    /// The subjects validated (every test has each of them).
+    pub fn subject_count(&self) -> usize {
+        self.tests[Test::SameRecording].mean_error_m.len()
+    }
+}
+
 /// Time spent in each phase of [`validate`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Timings {
@@ -303,7 +310,7 @@ pub fn report_text(validation: &Validation) -> String {
     let _ = writeln!(
         out,
         "Validation errors, mm (mean ± s.e. over {} subjects; segment {} s)",
-        validation.tests[Test::SameRecording].mean_error_m.len(),
+        validation.subject_count(),
         validation.segment_s
     );
     let _ = write!(out, "{:<8}", "test");

@@ -3,6 +3,7 @@
 //! on its worker, and their results are logged here, on the UI thread, into
 //! the viewer's channel.
 
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -12,6 +13,7 @@ use rerun::RecordingStream;
 
 use crate::eval::Validation;
 use crate::fit::grid::{Grid, GridSpec};
+use crate::fit::{Mapping, Model};
 use crate::gui::refit::Refit;
 use crate::gui::settings::Settings;
 use crate::gui::workbench::Workbench;
@@ -44,6 +46,7 @@ pub struct WorkbenchApp {
     grid: Grid,
     /// The recording whose time series are in the viewer now.
     logged_recording: Option<String>,
+    views: LoggedViews,
     logged_selection: Option<ViewSelection>,
     /// A refit taken from the workbench, logged after the viewer's next
     /// `logic` (so the drop of the previous recording's entities runs first).
@@ -94,6 +97,7 @@ impl WorkbenchApp {
             workbench,
             grid: Grid::regular(&GridSpec::default()).map_err(std::io::Error::other)?,
             logged_recording: None,
+            views: LoggedViews::default(),
             logged_selection: None,
             pending: None,
             pending_validation: None,
@@ -146,12 +150,13 @@ impl WorkbenchApp {
 
     fn log_refit(&mut self, refit: &Refit) -> Result<(), rr::LogError> {
         if std::mem::take(&mut self.workbench.study_changed) {
+            self.views = LoggedViews::default();
             rr::log_view_flip(&self.rec)?;
             for subject in &refit.study.subjects {
                 rr::log_original_grid(&self.rec, &subject.id, &self.grid)?;
             }
         }
-        self.logged_recording = Some(log_refit_views(&self.rec, refit, &self.grid)?);
+        self.logged_recording = Some(self.views.log_refit(&self.rec, refit, &self.grid)?);
         let subject = refit.subject_id();
         let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
         let selection = ViewSelection {
@@ -228,32 +233,56 @@ impl WorkbenchApp {
     }
 }
 
-/// Logs what a refit changes in the views: the selected recording's paths
-/// and error series under its four mappings, the subject's four warps, the
-/// selected model's warp of every other subject. Returns the recording's
-/// entity path (its time series are dropped before the next refit's).
-pub fn log_refit_views(
-    rec: &RecordingStream,
-    refit: &Refit,
-    grid: &Grid,
-) -> Result<String, rr::LogError> {
-    let subject = refit.subject_id();
-    let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
-    rr::log_recording(
-        rec,
-        subject,
-        recording,
-        &refit.recording_mappings.0,
-        GUI_STEP,
-        refit.request.centred,
-    )?;
-    rr::log_subject_warps(rec, subject, &refit.subject_mappings.0, grid)?;
-    for (other, mapping) in refit.study.subjects.iter().zip(&refit.model_mappings) {
-        if other.id != subject {
-            rr::log_subject_warps(rec, &other.id, std::slice::from_ref(mapping), grid)?;
+/// What of the refits is in the viewer: the warp each (subject, model)
+/// shows, so a refit re-logs only the warps that changed (a split, centring
+/// or recording change changes none of them).
+#[derive(Clone, Debug, Default)]
+pub struct LoggedViews {
+    warps: HashMap<(String, Model), Mapping>,
+}
+
+impl LoggedViews {
+    /// Logs what a refit changes in the views: the selected recording's
+    /// paths and error series under its four mappings, the subject's four
+    /// warps, the selected model's warp of every other subject (those that
+    /// differ from what is shown). Returns the recording's entity path (its
+    /// time series are dropped before the next refit's).
+    pub fn log_refit(
+        &mut self,
+        rec: &RecordingStream,
+        refit: &Refit,
+        grid: &Grid,
+    ) -> Result<String, rr::LogError> {
+        let subject = refit.subject_id();
+        let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
+        rr::log_recording(
+            rec,
+            subject,
+            recording,
+            &refit.recording_mappings.0,
+            GUI_STEP,
+            refit.request.centred,
+        )?;
+        let others = refit
+            .study
+            .subjects
+            .iter()
+            .zip(&refit.model_mappings)
+            .filter(|(other, _)| other.id != subject);
+        let warps = refit
+            .subject_mappings
+            .values()
+            .map(|m| (subject, m))
+            .chain(others.map(|(other, m)| (other.id.as_str(), m)));
+        for (id, mapping) in warps {
+            let key = (id.to_owned(), mapping.model());
+            if self.warps.get(&key) != Some(mapping) {
+                rr::log_subject_warps(rec, id, std::slice::from_ref(mapping), grid)?;
+                self.warps.insert(key, *mapping);
+            }
         }
+        Ok(entities::recording_path(subject, &recording.name))
     }
-    Ok(entities::recording_path(subject, &recording.name))
 }
 
 /// Encodes the renderer's image as PNG and writes it atomically.

@@ -7,15 +7,14 @@
 
 use std::path::PathBuf;
 
-use egui::Color32;
-
-use crate::io::import::bag::PositionQuery;
-use crate::io::import::bag::PositionType;
+use crate::gui::{ERROR_RED, NOTICE_GREEN};
+use crate::io::import::bag::{PositionQuery, PositionType};
 use crate::io::import::markers::{Summary, summarize};
 use crate::io::import::{
     HumanSpec, ImportRequest, MarkerRef, MetaSpec, RobotAxes, RobotSpec, import_session,
     session_file_name,
 };
+use crate::io::mcap::{Compression, write_session};
 use crate::prep::shoulder::UpAxis;
 use crate::sim::pr2;
 
@@ -96,12 +95,10 @@ fn import_to(
         ));
     }
     let session = import_session(request).map_err(|e| e.to_string())?;
-    let bytes = crate::io::mcap::session_bytes(&session, crate::io::mcap::Compression::Zstd)
-        .map_err(|e| format!("{}: {e}", out.display()))?;
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    crate::io::atomic::write_atomic(out, &bytes).map_err(|e| format!("{}: {e}", out.display()))?;
+    write_session(out, &session, Compression::Zstd).map_err(|e| e.to_string())?;
     Ok(out.to_owned())
 }
 
@@ -175,9 +172,6 @@ impl Default for ImportForm {
         }
     }
 }
-
-const RED: Color32 = Color32::from_rgb(0xE0, 0x60, 0x50);
-const GREEN: Color32 = Color32::from_rgb(0x50, 0xC0, 0x70);
 
 /// A labelled single-line text field.
 fn field(ui: &mut egui::Ui, label: &str, text: &mut String, hint: &str) {
@@ -491,10 +485,10 @@ impl ImportForm {
         });
         match &self.message {
             Some(Ok(text)) => {
-                ui.colored_label(GREEN, text);
+                ui.colored_label(NOTICE_GREEN, text);
             }
             Some(Err(text)) => {
-                ui.colored_label(RED, text);
+                ui.colored_label(ERROR_RED, text);
             }
             None => {}
         }

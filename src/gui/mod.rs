@@ -17,6 +17,12 @@ use anyhow::{Context, Result, anyhow};
 use crate::gui::settings::{Settings, StudySource};
 use crate::viz::entities::APPLICATION_ID;
 
+/// Text colours of the panel's messages: problems, reports (files skipped,
+/// why validation cannot run), confirmations.
+pub const ERROR_RED: egui::Color32 = egui::Color32::from_rgb(0xE0, 0x60, 0x50);
+pub const REPORT_AMBER: egui::Color32 = egui::Color32::from_rgb(0xE0, 0xA0, 0x40);
+pub const NOTICE_GREEN: egui::Color32 = egui::Color32::from_rgb(0x50, 0xC0, 0x70);
+
 /// Window title and eframe app id.
 pub const WINDOW_TITLE: &str = "warpbench";
 

@@ -16,6 +16,7 @@ use crate::gui::import_form::{ImportAction, ImportForm, ImportUpdate};
 use crate::gui::refit::{Refit, RefitRequest};
 use crate::gui::settings::{FigureChoice, SEGMENT_RANGE_S, Settings, StudySource};
 use crate::gui::workbench::Messages;
+use crate::gui::{ERROR_RED, NOTICE_GREEN, REPORT_AMBER};
 use crate::study::Study;
 use crate::viz::figures::{FigureName, Format};
 use crate::viz::palette;
@@ -354,10 +355,6 @@ impl ControlPanel {
         });
     }
 }
-
-const ERROR_RED: Color32 = Color32::from_rgb(0xE0, 0x60, 0x50);
-const REPORT_AMBER: Color32 = Color32::from_rgb(0xE0, 0xA0, 0x40);
-const NOTICE_GREEN: Color32 = Color32::from_rgb(0x50, 0xC0, 0x70);
 
 /// The load, refit and action messages (the validation's stands with its numbers).
 fn messages_ui(ui: &mut egui::Ui, messages: &Messages) {

@@ -143,11 +143,6 @@ impl Workbench {
         (self.to_log.take(), self.validation_to_log.take())
     }
 
-    /// A refit is waiting to be logged.
-    pub fn has_refit_to_log(&self) -> bool {
-        self.to_log.is_some()
-    }
-
     /// Everything arrived is logged.
     pub fn all_logged(&self) -> bool {
         self.to_log.is_none() && self.validation_to_log.is_none()

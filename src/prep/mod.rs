@@ -87,16 +87,6 @@ pub struct Prepared {
 }
 
 impl Prepared {
-    /// The same streams and alignment (shared, not copied) with no pairs.
-    pub fn clone_streams(&self) -> Self {
-        Self {
-            alignment: self.alignment,
-            pairs: Pairs::default(),
-            robot_m: self.robot_m.clone(),
-            human: self.human.clone(),
-        }
-    }
-
     /// Robot motion time covered, seconds: `(M − 1)/120`.
     pub fn duration_s(&self) -> f64 {
         self.robot_m.len().saturating_sub(1) as f64 / crate::SAMPLE_RATE_HZ

@@ -61,7 +61,9 @@ pub fn raw_capture(session: &Session, frame: &ShoulderFrame, rate_hz: f64) -> Ra
         };
     };
     // Sample ticks on the 120 Hz motion-capture clock.
-    let tick = |stamp_ns: i64| ((stamp_ns - first.stamp_ns) as f64 * 120.0 / 1e9).round() as usize;
+    let tick = |stamp_ns: i64| {
+        ((stamp_ns - first.stamp_ns) as f64 * SAMPLE_RATE_HZ / 1e9).round() as usize
+    };
     let ticks = session.human.last().map_or(0, |l| tick(l.stamp_ns)) + 1;
     let mut at_tick: Vec<Option<[f64; 3]>> = vec![None; ticks];
     for s in &session.human {

@@ -279,9 +279,7 @@ pub fn validation_markdown(validation: &Validation) -> String {
         let _ = writeln!(out);
         let _ = writeln!(out, "|---|---:|---:|---:|---:|");
     };
-    let subjects = validation.tests[eval::Test::SameRecording]
-        .mean_error_m
-        .len();
+    let subjects = validation.subject_count();
     let _ = writeln!(
         out,
         "# Validation errors\n\nMedian error after centring, mm: mean ± s.e. over {subjects} subjects \

@@ -138,6 +138,14 @@ pub fn read_bag(bytes: &[u8], keep: &dyn Fn(&str, &str) -> bool) -> Result<Bag, 
     })
 }
 
+fn bad_message(topic: &str, index: usize, error: &::cdr::Error) -> BagProblem {
+    BagProblem::BadMessage {
+        topic: topic.to_owned(),
+        index,
+        reason: error.to_string(),
+    }
+}
+
 fn corrupt(error: mcap::McapError) -> BagProblem {
     match error {
         mcap::McapError::BadMagic => BagProblem::NotMcap,
@@ -247,47 +255,25 @@ impl Bag {
                 topic: topic.to_owned(),
             });
         }
-        let bad = |index: usize, e: ::cdr::Error| BagProblem::BadMessage {
-            topic: topic.to_owned(),
-            index,
-            reason: e.to_string(),
-        };
-        let mut out = Vec::with_capacity(self.messages(topic).len());
-        let mut push = |stamp: cdr::Time, p: [f64; 3]| {
-            out.push(StampedPosition {
-                stamp_ns: stamp.to_ns(),
-                position_m: p,
-            })
-        };
-        match kind {
-            PositionType::Point => {
-                for (i, (_, data)) in self.messages(topic).iter().enumerate() {
-                    let m: PointStamped = cdr::decode(data).map_err(|e| bad(i, e))?;
-                    push(m.header.stamp, [m.point.x, m.point.y, m.point.z]);
-                }
-            }
-            PositionType::Pose => {
-                for (i, (_, data)) in self.messages(topic).iter().enumerate() {
-                    let m: PoseStamped = cdr::decode(data).map_err(|e| bad(i, e))?;
-                    let p = m.pose.position;
-                    push(m.header.stamp, [p.x, p.y, p.z]);
-                }
-            }
-            PositionType::Transform => {
-                for (i, (_, data)) in self.messages(topic).iter().enumerate() {
-                    let m: TransformStamped = cdr::decode(data).map_err(|e| bad(i, e))?;
-                    let t = m.transform.translation;
-                    push(m.header.stamp, [t.x, t.y, t.z]);
-                }
-            }
+        let mut out = match kind {
+            PositionType::Point => self.decoded(topic, |_, m: PointStamped| {
+                Ok((m.header.stamp, [m.point.x, m.point.y, m.point.z]))
+            })?,
+            PositionType::Pose => self.decoded(topic, |_, m: PoseStamped| {
+                let p = m.pose.position;
+                Ok((m.header.stamp, [p.x, p.y, p.z]))
+            })?,
+            PositionType::Transform => self.decoded(topic, |_, m: TransformStamped| {
+                let t = m.transform.translation;
+                Ok((m.header.stamp, [t.x, t.y, t.z]))
+            })?,
             PositionType::Joints => {
                 let Some(joints) = &query.joints else {
                     return Err(BagProblem::NoJoints {
                         topic: topic.to_owned(),
                     });
                 };
-                for (i, (_, data)) in self.messages(topic).iter().enumerate() {
-                    let m: JointState = cdr::decode(data).map_err(|e| bad(i, e))?;
+                self.decoded(topic, |index, m: JointState| {
                     let mut q = [0.0; 2];
                     for (slot, joint) in q.iter_mut().zip(joints) {
                         let at = m.name.iter().position(|n| n == joint);
@@ -295,14 +281,14 @@ impl Bag {
                             .and_then(|at| m.position.get(at).copied())
                             .ok_or_else(|| BagProblem::MissingJoint {
                                 topic: topic.to_owned(),
-                                index: i,
+                                index,
                                 joint: joint.clone(),
                                 names: m.name.clone(),
                             })?;
                     }
                     let hand = crate::sim::pr2::forward_kinematics_links(q, query.links_m);
-                    push(m.header.stamp, [hand.x, hand.y, 0.0]);
-                }
+                    Ok((m.header.stamp, [hand.x, hand.y, 0.0]))
+                })?
             }
             PositionType::Tf => {
                 let Some(frame) = &query.frame else {
@@ -310,14 +296,35 @@ impl Bag {
                         topic: topic.to_owned(),
                     });
                 };
-                out = match &query.base {
+                match &query.base {
                     Some(base) => self.tf_chain(topic, base, frame)?,
                     None => self.tf_child(topic, frame)?,
-                };
+                }
             }
-        }
+        };
         out.sort_by_key(|p| p.stamp_ns);
         Ok(out)
+    }
+
+    /// Every message of `topic` decoded as `T` and turned into a stamped
+    /// position by `position(message index, message)`.
+    fn decoded<T: serde::de::DeserializeOwned>(
+        &self,
+        topic: &str,
+        position: impl Fn(usize, T) -> Result<(cdr::Time, [f64; 3]), BagProblem>,
+    ) -> Result<Vec<StampedPosition>, BagProblem> {
+        self.messages(topic)
+            .iter()
+            .enumerate()
+            .map(|(index, (_, data))| {
+                let message = cdr::decode(data).map_err(|e| bad_message(topic, index, &e))?;
+                let (stamp, position_m) = position(index, message)?;
+                Ok(StampedPosition {
+                    stamp_ns: stamp.to_ns(),
+                    position_m,
+                })
+            })
+            .collect()
     }
 
     /// What a topic offers to choose from: a TFMessage topic's links
@@ -354,11 +361,7 @@ impl Bag {
             .map(|(i, (log_ns, data))| {
                 cdr::decode::<TfMessage>(data)
                     .map(|m| (*log_ns, m))
-                    .map_err(|e| BagProblem::BadMessage {
-                        topic: topic.to_owned(),
-                        index: i,
-                        reason: e.to_string(),
-                    })
+                    .map_err(|e| bad_message(topic, i, &e))
             })
             .collect()
     }
