@@ -84,14 +84,11 @@ impl Study {
             .par_iter()
             .map(|r| {
                 let p = &r.prepared;
-                let pairs = crate::prep::trim_pairs(
-                    &p.human,
-                    &p.robot_m,
-                    p.alignment.offset_samples,
-                    options,
-                )
-                .map_err(|e| (r.name.clone(), e))?;
-                // The streams are shared (`Arc`); only the pairs are new.
+                let pairs = p
+                    .pairs
+                    .retrim(p.robot_m.len(), options)
+                    .map_err(|e| (r.name.clone(), e))?;
+                // The streams and the untrimmed pairs are shared (`Arc`); only the range is new.
                 Ok(Recording {
                     name: r.name.clone(),
                     meta: r.meta.clone(),

@@ -350,7 +350,11 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
 
     // apply: ns per point on a recording's human path.
     let mappings = eval::subject_mappings(&study, &stats, false)?;
-    let points = &study.subjects[0].recordings[0].prepared.pairs.human_m;
+    let points = &study.subjects[0].recordings[0]
+        .prepared
+        .pairs
+        .as_ref()
+        .human_m;
     for (model, mapping) in mappings[0].iter() {
         targets.push(Target::new(
             &format!("apply/{}", model.name()),

@@ -199,7 +199,12 @@ pub fn validate(
             recording_errors_m,
         })
     };
-    let [t1, t2, t3, t4] = Test::ALL.map(report);
+    // The four tests' statistics (their Tukey p-values are quadratures) in parallel.
+    let [one, two, three, four] = Test::ALL;
+    let ((t1, t2), (t3, t4)) = rayon::join(
+        || rayon::join(|| report(one), || report(two)),
+        || rayon::join(|| report(three), || report(four)),
+    );
     let reports = PerTest([t1?, t2?, t3?, t4?]);
     timings.statistics = start.elapsed();
 

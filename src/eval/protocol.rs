@@ -180,10 +180,7 @@ fn recording_stats(
         model: None,
         error,
     };
-    let full = FitStats::from_pairs(pairs, segment_samples).map_err(wrap)?;
-    let (first, _) = pairs.split_at(pairs.len() / 2);
-    let half = FitStats::from_pairs(first, segment_samples).map_err(wrap)?;
-    Ok((full, half))
+    FitStats::from_pairs_and_prefix(pairs, pairs.len() / 2, segment_samples).map_err(wrap)
 }
 
 impl StudyStats {

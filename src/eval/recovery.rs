@@ -46,7 +46,7 @@ fn lattice_inside(subject: &Subject, true_warp: &TrueWarp) -> Vec<(Point, Point)
     for p in subject
         .recordings
         .iter()
-        .flat_map(|r| r.prepared.pairs.human_m.iter())
+        .flat_map(|r| r.prepared.pairs.as_ref().human_m.iter())
     {
         lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
         hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));

@@ -96,22 +96,31 @@ pub fn anova_two_way(table: &[PerModel<f64>]) -> Result<Anova, StatsError> {
     let ms_error = ss_error / df_error as f64;
     let f = ms_model / ms_error;
     let p = f_survival(f, df_model as f64, df_error as f64);
-    let mut tukey = Vec::new();
-    for (i, a) in Model::ALL.into_iter().enumerate() {
-        for b in Model::ALL.into_iter().skip(i + 1) {
-            let diff_m = model_means[a] - model_means[b];
-            let q = diff_m.abs() / (ms_error / nf).sqrt();
-            let p = studentized_range_survival(q, k as f64, df_error as f64);
-            tukey.push(TukeyPair {
-                a,
-                b,
-                diff_m,
-                q,
-                p,
-                significant: p < ALPHA,
-            });
-        }
-    }
+    // The pairs' p-values (a quadrature each, the slow part) in parallel.
+    let pairs: Vec<(Model, Model)> = Model::ALL
+        .into_iter()
+        .enumerate()
+        .flat_map(|(i, a)| Model::ALL.into_iter().skip(i + 1).map(move |b| (a, b)))
+        .collect();
+    let tukey = {
+        use rayon::prelude::*;
+        pairs
+            .par_iter()
+            .map(|&(a, b)| {
+                let diff_m = model_means[a] - model_means[b];
+                let q = diff_m.abs() / (ms_error / nf).sqrt();
+                let p = studentized_range_survival(q, k as f64, df_error as f64);
+                TukeyPair {
+                    a,
+                    b,
+                    diff_m,
+                    q,
+                    p,
+                    significant: p < ALPHA,
+                }
+            })
+            .collect()
+    };
     Ok(Anova {
         f,
         df_model,

@@ -237,8 +237,52 @@ impl FitStats {
     /// Checks the layout and rejects non-finite coordinates, naming the pair.
     pub fn from_pairs(pairs: PairsRef<'_>, segment_samples: usize) -> Result<Self, FitError> {
         pairs.validate_layout()?;
-        let (moments, segments, counts) = variable::scan_segments(pairs, segment_samples);
-        let planes = PlaneMoments::from_segments(&segments, counts, segment_samples);
+        let scan = variable::scan_segments(pairs, segment_samples);
+        Self::checked(
+            pairs,
+            scan.moments,
+            &scan.fits,
+            scan.counts,
+            segment_samples,
+        )
+    }
+
+    /// The statistics of one recording and of its first `prefix` pairs (test 2's
+    /// training half), in one pass: equal, bit for bit, to two [`FitStats::from_pairs`].
+    pub fn from_pairs_and_prefix(
+        pairs: PairsRef<'_>,
+        prefix: usize,
+        segment_samples: usize,
+    ) -> Result<(Self, Self), FitError> {
+        pairs.validate_layout()?;
+        let prefix = prefix.min(pairs.len());
+        let (scan, (moments, fits, counts)) =
+            variable::scan_segments_with_prefix(pairs, segment_samples, prefix);
+        let whole = Self::checked(
+            pairs,
+            scan.moments,
+            &scan.fits,
+            scan.counts,
+            segment_samples,
+        )?;
+        let first = Self::checked(
+            pairs.slice(0..prefix),
+            moments,
+            &scan.fits[..fits],
+            counts,
+            segment_samples,
+        )?;
+        Ok((whole, first))
+    }
+
+    fn checked(
+        pairs: PairsRef<'_>,
+        moments: Moments,
+        segments: &[SegmentFit],
+        counts: SegmentCounts,
+        segment_samples: usize,
+    ) -> Result<Self, FitError> {
+        let planes = PlaneMoments::from_segments(segments, counts, segment_samples);
         if !(moments.is_finite() && planes.is_finite()) {
             return Err(FitError::NonFinite {
                 pair: pairs.first_non_finite(),

@@ -66,28 +66,60 @@ pub fn segment_fits(
     pairs: PairsRef<'_>,
     segment_samples: usize,
 ) -> (Vec<SegmentFit>, SegmentCounts) {
-    let (_, fits, counts) = scan_segments(pairs, segment_samples);
-    (fits, counts)
+    let scan = scan_segments(pairs, segment_samples);
+    (scan.fits, scan.counts)
 }
 
-/// One pass over a recording: the moments of all its pairs (merged window by
-/// window) and the segment fits. Shared by [`segment_fits`] and
+/// What one pass over a recording yields: the moments of all its pairs
+/// (merged window by window), the segment fits and their counts.
+pub(crate) struct SegmentScan {
+    pub moments: Moments,
+    pub fits: Vec<SegmentFit>,
+    pub counts: SegmentCounts,
+}
+
+/// One pass over a recording. Shared by [`segment_fits`] and
 /// [`super::FitStats::from_pairs`] so a recording is read once.
-pub(crate) fn scan_segments(
+pub(crate) fn scan_segments(pairs: PairsRef<'_>, segment_samples: usize) -> SegmentScan {
+    scan_segments_with_prefix(pairs, segment_samples, pairs.len()).0
+}
+
+/// As [`scan_segments`], and the scan of the first `prefix` pairs
+/// (`prefix ≤ len`) taken on the way: its windows are the whole scan's
+/// windows that end by the prefix's last sample, so both scans come out of
+/// one pass, bit for bit what two passes give. The prefix's fits are the
+/// first `prefix_fits` of the whole scan's.
+pub(crate) fn scan_segments_with_prefix(
     pairs: PairsRef<'_>,
     segment_samples: usize,
-) -> (Moments, Vec<SegmentFit>, SegmentCounts) {
+    prefix: usize,
+) -> (SegmentScan, (Moments, usize, SegmentCounts)) {
     let mut total = Moments::empty();
     let mut fits = Vec::new();
     let mut counts = SegmentCounts::default();
     let (Some(&first_k), Some(&last_k)) = (pairs.sample_index.first(), pairs.sample_index.last())
     else {
-        return (total, fits, counts);
+        let empty = SegmentScan {
+            moments: total,
+            fits,
+            counts,
+        };
+        return (empty, (Moments::empty(), 0, counts));
     };
+    let prefix = prefix.min(pairs.len());
+    let prefix_last_k = prefix
+        .checked_sub(1)
+        .map(|i| u64::from(pairs.sample_index[i]));
+    // Taken when the first window past the prefix's last sample comes (or at the end).
+    let mut prefix_scan = (prefix == 0).then(|| (Moments::empty(), 0, SegmentCounts::default()));
     let n = segment_samples as u64;
     let mut pair = 0usize;
     let mut window_start = u64::from(first_k);
     while n > 0 && window_start + n - 1 <= u64::from(last_k) {
+        if prefix_scan.is_none() && prefix_last_k.is_some_and(|k| window_start + n - 1 > k) {
+            let rest = Moments::from_pairs(pairs.slice(pair..prefix));
+            prefix_scan = Some((total + rest, fits.len(), counts));
+        }
         let window_end = window_start + n;
         let first_pair = pair;
         while pair < pairs.len() && u64::from(pairs.sample_index[pair]) < window_end {
@@ -115,9 +147,18 @@ pub(crate) fn scan_segments(
             offset_m: similarity.offset_m,
         });
     }
+    let prefix_scan = prefix_scan.unwrap_or_else(|| {
+        let rest = Moments::from_pairs(pairs.slice(pair.min(prefix)..prefix));
+        (total + rest, fits.len(), counts)
+    });
     // The trailing remainder: no segment, but part of the recording.
     total += Moments::from_pairs(pairs.slice(pair..pairs.len()));
-    (total, fits, counts)
+    let scan = SegmentScan {
+        moments: total,
+        fits,
+        counts,
+    };
+    (scan, prefix_scan)
 }
 
 /// Sums for the four least-squares planes over segment start points `u = (x, y, 1)`:

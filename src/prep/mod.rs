@@ -1,6 +1,6 @@
 //! Pre-processing of one recording (DESIGN.md §2): human samples onto the
 //! 120 Hz grid, robot stream resampled to 120 Hz, exhaustive time alignment,
-//! trim. Pure: a [`Session`] in, aligned and trimmed [`Pairs`] out.
+//! trim. Pure: a [`Session`] in, aligned and trimmed pairs ([`TrimmedPairs`]) out.
 
 pub mod align;
 pub mod capture_rate;
@@ -8,12 +8,12 @@ pub mod resample;
 pub mod shoulder;
 pub mod trim;
 
-use crate::fit::{Pairs, Point};
+use crate::fit::Point;
 use crate::session::Session;
 
 pub use align::{Alignment, align, align_direct, alignment_cost};
 pub use resample::{HumanGrid, human_grid, resample_robot};
-pub use trim::trim_pairs;
+pub use trim::{TrimmedPairs, trim_pairs};
 
 /// Options of the pre-processing; the defaults are the paper's.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,7 +78,8 @@ pub enum PrepError {
 pub struct Prepared {
     pub alignment: Alignment,
     /// Trimmed pairs; `sample_index` is the robot sample index `k` (time `k/120` s).
-    pub pairs: Pairs,
+    /// A range of the recording's untrimmed pairs, shared by every re-trim.
+    pub pairs: TrimmedPairs,
     /// The robot stream resampled at 120 Hz (M samples); shared, so a
     /// re-trimmed study (a trim slider move) does not copy it.
     pub robot_m: std::sync::Arc<[Point]>,

@@ -1,10 +1,106 @@
 //! Trim (DESIGN.md §2, step 4): keep pairs whose robot index satisfies
 //! `round(trim_start_s·120) ≤ k ≤ (M−1) − round(trim_end_s·120)` and whose
 //! human sample is not a gap.
+//!
+//! The pairs of every trim window are one contiguous run of the untrimmed
+//! pairs (those with `0 ≤ k ≤ M−1`), so a recording keeps its untrimmed
+//! pairs once, shared, and a trim is a range found by binary search: a trim
+//! slider move copies no points.
+
+use std::ops::Range;
+use std::sync::Arc;
 
 use super::{HumanGrid, PrepError, PrepOptions};
 use crate::SAMPLE_RATE_HZ;
-use crate::fit::{MIN_PAIRS, Pairs, Point};
+use crate::fit::{MIN_PAIRS, Pairs, PairsRef, Point};
+
+/// The trimmed pairs of one recording: a range of its shared untrimmed pairs.
+#[derive(Clone, Debug)]
+pub struct TrimmedPairs {
+    untrimmed: Arc<Pairs>,
+    range: Range<usize>,
+}
+
+impl PartialEq for TrimmedPairs {
+    fn eq(&self, other: &Self) -> bool {
+        let (a, b) = (self.as_ref(), other.as_ref());
+        a.human_m == b.human_m && a.robot_m == b.robot_m && a.sample_index == b.sample_index
+    }
+}
+
+impl TrimmedPairs {
+    /// The untrimmed pairs for offset `offset_samples` (human index of robot sample 0).
+    pub fn untrimmed(human: &HumanGrid, robot_m: &[Point], offset_samples: i64) -> Arc<Pairs> {
+        let mut pairs = Pairs::default();
+        for (k, &robot) in robot_m.iter().enumerate() {
+            let g = k as i64 + offset_samples;
+            if g < 0 || g >= human.len() as i64 || !human.valid[g as usize] {
+                continue;
+            }
+            pairs.human_m.push(human.positions_m[g as usize]);
+            pairs.robot_m.push(robot);
+            pairs.sample_index.push(k as u32);
+        }
+        Arc::new(pairs)
+    }
+
+    /// The pairs of `untrimmed` (of a robot stream of `robot_samples` samples) inside the
+    /// trim window of `options`; too few left is an error.
+    pub fn trim(
+        untrimmed: Arc<Pairs>,
+        robot_samples: usize,
+        options: &PrepOptions,
+    ) -> Result<Self, PrepError> {
+        let m = robot_samples as i64;
+        let k_first = (options.trim_start_s * SAMPLE_RATE_HZ).round() as i64;
+        let k_last = (m - 1) - (options.trim_end_s * SAMPLE_RATE_HZ).round() as i64;
+        let index = &untrimmed.sample_index;
+        let start = index.partition_point(|&k| i64::from(k) < k_first);
+        let end = index
+            .partition_point(|&k| i64::from(k) <= k_last)
+            .max(start);
+        let trimmed = Self {
+            untrimmed,
+            range: start..end,
+        };
+        if (trimmed.len() as u64) < MIN_PAIRS {
+            return Err(PrepError::TooShortForTrim {
+                pairs: trimmed.len(),
+                duration_s: (m - 1).max(0) as f64 / SAMPLE_RATE_HZ,
+                trim_start_s: options.trim_start_s,
+                trim_end_s: options.trim_end_s,
+            });
+        }
+        Ok(trimmed)
+    }
+
+    /// The same recording trimmed anew (shares the untrimmed pairs).
+    pub fn retrim(&self, robot_samples: usize, options: &PrepOptions) -> Result<Self, PrepError> {
+        Self::trim(self.untrimmed.clone(), robot_samples, options)
+    }
+
+    pub fn as_ref(&self) -> PairsRef<'_> {
+        Pairs::as_ref(&self.untrimmed).slice(self.range.clone())
+    }
+
+    pub fn len(&self) -> usize {
+        self.range.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.range.is_empty()
+    }
+
+    /// The trimmed pairs, owned (a copy).
+    pub fn to_pairs(&self) -> Pairs {
+        let p = self.as_ref();
+        Pairs {
+            human_m: p.human_m.to_vec(),
+            robot_m: p.robot_m.to_vec(),
+            sample_index: p.sample_index.to_vec(),
+        }
+    }
+}
 
 /// The aligned, trimmed pairs for offset `offset_samples` (human index of robot sample 0).
 pub fn trim_pairs(
@@ -12,31 +108,10 @@ pub fn trim_pairs(
     robot_m: &[Point],
     offset_samples: i64,
     options: &PrepOptions,
-) -> Result<Pairs, PrepError> {
-    let m = robot_m.len() as i64;
-    let k_first = (options.trim_start_s * SAMPLE_RATE_HZ).round() as i64;
-    let k_last = (m - 1) - (options.trim_end_s * SAMPLE_RATE_HZ).round() as i64;
-    let mut pairs = Pairs::default();
-    let most = (k_last.min(m - 1) - k_first.max(0) + 1).max(0) as usize;
-    pairs.human_m.reserve_exact(most);
-    pairs.robot_m.reserve_exact(most);
-    pairs.sample_index.reserve_exact(most);
-    for k in k_first.max(0)..=k_last.min(m - 1) {
-        let g = k + offset_samples;
-        if g < 0 || g >= human.len() as i64 || !human.valid[g as usize] {
-            continue;
-        }
-        pairs.human_m.push(human.positions_m[g as usize]);
-        pairs.robot_m.push(robot_m[k as usize]);
-        pairs.sample_index.push(k as u32);
-    }
-    if (pairs.len() as u64) < MIN_PAIRS {
-        return Err(PrepError::TooShortForTrim {
-            pairs: pairs.len(),
-            duration_s: (m - 1).max(0) as f64 / SAMPLE_RATE_HZ,
-            trim_start_s: options.trim_start_s,
-            trim_end_s: options.trim_end_s,
-        });
-    }
-    Ok(pairs)
+) -> Result<TrimmedPairs, PrepError> {
+    TrimmedPairs::trim(
+        TrimmedPairs::untrimmed(human, robot_m, offset_samples),
+        robot_m.len(),
+        options,
+    )
 }

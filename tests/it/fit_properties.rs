@@ -346,3 +346,27 @@ proptest! {
         prop_assert!((raw[0] - by_hand).norm() < TOL, "{:?} vs {:?}", raw[0], by_hand);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+    /// One pass for a recording and its training half (test 2) gives, bit for
+    /// bit, what two separate passes give — with gaps and any prefix length.
+    #[test]
+    fn one_pass_prefix_statistics_equal_two_passes(
+        human in points(0, 400),
+        steps in prop::collection::vec(prop::sample::select(vec![1u32, 1, 1, 1, 1, 2, 7]), 400),
+        prefix_fraction in 0.0f64..=1.0,
+        segment_samples in prop::sample::select(vec![3usize, 10, 60]),
+    ) {
+        let robot: Vec<Point> = human.iter().map(|h| Point::new(0.9 * h.y + 0.1, 1.1 * h.x)).collect();
+        let mut k = 5u32;
+        let index: Vec<u32> = steps.iter().take(human.len()).map(|s| { k += s; k }).collect();
+        let pairs = Pairs::new(human.clone(), robot, index).unwrap();
+        let prefix = (prefix_fraction * human.len() as f64) as usize;
+        let (whole, first) = FitStats::from_pairs_and_prefix(pairs.as_ref(), prefix, segment_samples).unwrap();
+        let expected_whole = FitStats::from_pairs(pairs.as_ref(), segment_samples).unwrap();
+        let expected_first = FitStats::from_pairs(pairs.as_ref().slice(0..prefix), segment_samples).unwrap();
+        prop_assert_eq!(whole, expected_whole);
+        prop_assert_eq!(first, expected_first);
+    }
+}

@@ -63,7 +63,8 @@ fn trim_keeps_the_documented_index_range() {
         valid: vec![true; 3000],
     };
     let robot = vec![Point::new(0.0, 0.0); 2900];
-    let pairs = prep::trim_pairs(&human, &robot, 10, &PrepOptions::default()).unwrap();
+    let trimmed = prep::trim_pairs(&human, &robot, 10, &PrepOptions::default()).unwrap();
+    let pairs = trimmed.as_ref();
     // 20·120 ≤ k ≤ 2899 − 240.
     assert_eq!(pairs.sample_index[0], 2400);
     assert_eq!(*pairs.sample_index.last().unwrap(), 2659);
@@ -130,6 +131,49 @@ proptest! {
         prop_assert_eq!(fast.offsets_searched, plain.offsets_searched);
         let expected = prep::alignment_cost(&human, &robot, fast.offset_samples).unwrap();
         prop_assert!((fast.cost_m - expected).abs() <= 1e-12 * expected.max(1e-6));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// A re-trim (a range of the shared untrimmed pairs) keeps exactly the
+    /// pairs the definition keeps: `round(a·120) ≤ k ≤ M−1−round(b·120)`, human valid.
+    #[test]
+    fn retrim_keeps_exactly_the_defined_pairs(
+        seed in any::<u64>(), m in 200usize..400, offset in -30i64..30,
+        gaps in prop::collection::vec((0usize..400, 1usize..12), 0..4),
+        start_s in 0.0f64..1.2, end_s in 0.0f64..1.2,
+    ) {
+        let gaps: Vec<(usize, usize)> = gaps.iter().map(|&(a, len)| (a, a + len)).collect();
+        let (human, robot) = recording(seed, m, 10, &gaps);
+        let zero = PrepOptions { trim_start_s: 0.0, trim_end_s: 0.0, ..PrepOptions::default() };
+        let options = PrepOptions { trim_start_s: start_s, trim_end_s: end_s, ..PrepOptions::default() };
+        let k_first = (start_s * 120.0).round() as i64;
+        let k_last = m as i64 - 1 - (end_s * 120.0).round() as i64;
+        let expected: Vec<(u32, Point, Point)> = (0..m as i64)
+            .filter(|&k| k >= k_first && k <= k_last)
+            .filter_map(|k| {
+                let g = k + offset;
+                let valid = g >= 0 && (g as usize) < human.len() && human.valid[g as usize];
+                valid.then(|| (k as u32, human.positions_m[g as usize], robot[k as usize]))
+            })
+            .collect();
+        let untrimmed = prep::trim_pairs(&human, &robot, offset, &zero).unwrap();
+        match untrimmed.retrim(robot.len(), &options) {
+            Ok(trimmed) => {
+                let p = trimmed.as_ref();
+                let got: Vec<(u32, Point, Point)> = (0..p.len())
+                    .map(|i| (p.sample_index[i], p.human_m[i], p.robot_m[i]))
+                    .collect();
+                prop_assert_eq!(&got, &expected);
+                prop_assert_eq!(trimmed, prep::trim_pairs(&human, &robot, offset, &options).unwrap());
+            }
+            Err(PrepError::TooShortForTrim { pairs, .. }) => {
+                prop_assert_eq!(pairs, expected.len());
+                prop_assert!((pairs as u64) < warpbench::fit::MIN_PAIRS);
+            }
+            Err(e) => prop_assert!(false, "unexpected error {e}"),
+        }
     }
 }
 

@@ -71,7 +71,7 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
     let human = subject
         .recordings
         .iter()
-        .flat_map(|r| r.prepared.pairs.human_m.iter().copied());
+        .flat_map(|r| r.prepared.pairs.as_ref().human_m.iter().copied());
     let (x, y) =
         axes::bounds(human).ok_or(FigureError::NothingToDraw("the subject's hand positions"))?;
     let (x, y) = (

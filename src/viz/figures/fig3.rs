@@ -32,7 +32,7 @@ fn paths(data: &FigureData<'_>) -> Vec<MotionPath> {
                 .study
                 .recordings()
                 .find(|r| r.meta.motion == motion.id)
-                .map(|r| r.prepared.pairs.robot_m.clone());
+                .map(|r| r.prepared.pairs.as_ref().robot_m.to_vec());
             match recorded {
                 Some(points_m) if points_m.len() >= 2 => MotionPath {
                     motion,

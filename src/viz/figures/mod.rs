@@ -265,7 +265,7 @@ pub const FIGURE_GRID_PITCH_M: f64 = 0.1;
 pub fn figure_grid(study: &Study) -> Result<Grid, FigureError> {
     let human = study
         .recordings()
-        .flat_map(|r| r.prepared.pairs.human_m.iter().copied());
+        .flat_map(|r| r.prepared.pairs.as_ref().human_m.iter().copied());
     let (x, y) =
         axes::bounds(human).ok_or(FigureError::NothingToDraw("the study's hand positions"))?;
     let out = |v: f64, up: bool| {
