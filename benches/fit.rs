@@ -47,7 +47,7 @@ fn bench_fits(c: &mut Criterion) {
     let mut group = c.benchmark_group("fit_10k_pairs");
     group.throughput(Throughput::Elements(pairs.len() as u64));
     group.bench_function("moments_only", |b| {
-        b.iter(|| Moments::from_pairs(black_box(pairs.as_ref())))
+        b.iter(|| Moments::<4>::from_pairs(black_box(pairs.as_ref())))
     });
     for model in Model::ALL {
         group.bench_with_input(BenchmarkId::from_parameter(model), &model, |b, &model| {
@@ -63,7 +63,7 @@ fn bench_fits(c: &mut Criterion) {
     let big = recording(1_000_000, 0.1);
     group.throughput(Throughput::Elements(big.len() as u64));
     group.bench_function("accumulate", |b| {
-        b.iter(|| Moments::from_pairs(black_box(big.as_ref())))
+        b.iter(|| Moments::<4>::from_pairs(black_box(big.as_ref())))
     });
     group.finish();
 }

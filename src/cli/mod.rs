@@ -167,7 +167,8 @@ pub struct InspectArgs {
 
 #[derive(Debug, Args)]
 pub struct FitArgs {
-    /// Pairs CSV: recording,human_x_m,human_y_m,robot_x_m,robot_y_m (recording optional; 120 Hz).
+    /// Pairs CSV: recording,human_x_m,human_y_m,robot_x_m,robot_y_m (recording optional; 120 Hz);
+    /// with --dims 3 also human_z_m and robot_z_m.
     #[arg(
         long,
         value_name = "FILE.csv",
@@ -200,6 +201,9 @@ pub struct FitArgs {
     /// Write the mapping JSON here (atomically) instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// 2: the paper's planar mappings; 3: their 3-D form (DESIGN.md §2.1; --pairs only so far).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
+    pub dims: u8,
 }
 
 fn parse_model(text: &str) -> Result<Model, String> {
@@ -275,10 +279,58 @@ pub fn run(cli: Cli) -> Result<()> {
 /// `warpbench fit --pairs …`: the mapping JSON of the pairs.
 fn fit_command(args: &FitArgs) -> Result<()> {
     let segment_samples = fit::segment_samples(args.segment_s).context("--segment-s")?;
-    let mut arms = match (args.human_arm_m, args.robot_arm_m) {
+    let arms = match (args.human_arm_m, args.robot_arm_m) {
         (Some(human), Some(robot)) => Some(ArmLengths::new(human, robot)?),
         _ => None,
     };
+    let json = match (args.dims, &args.pairs) {
+        (3, Some(path)) => {
+            let recordings = crate::io::pairs_csv::read_pairs_csv_of::<fit::Point3>(path)?;
+            let stats = pairs_stats::<fit::Spatial>(
+                path,
+                recordings.iter().map(|r| (&r.name, r.pairs.as_ref())),
+                segment_samples,
+            )?;
+            fitted_json::<fit::Spatial>(args, &stats, arms, &path.display().to_string())?
+        }
+        (3, None) => bail!(
+            "--dims 3 fits a 3-D pairs CSV (--pairs); 3-D study folders are not supported yet"
+        ),
+        _ => {
+            let (stats, arms, source) = planar_stats(args, arms, segment_samples)?;
+            fitted_json::<fit::Planar>(args, &stats, arms, &source)?
+        }
+    };
+    match &args.out {
+        Some(out) => write_output(out, json.as_bytes()),
+        None => {
+            print!("{json}");
+            Ok(())
+        }
+    }
+}
+
+/// The summed statistics of a CSV's recordings, each error naming the file and recording.
+fn pairs_stats<'a, S: fit::Space>(
+    path: &Path,
+    recordings: impl Iterator<Item = (&'a String, fit::PairsRef<'a, S::Point>)>,
+    segment_samples: usize,
+) -> Result<FitStats<S>> {
+    let mut stats = FitStats::<S>::default();
+    for (name, pairs) in recordings {
+        stats += FitStats::<S>::from_pairs(pairs, segment_samples)
+            .with_context(|| format!("{}: recording {name:?}", path.display()))?;
+    }
+    Ok(stats)
+}
+
+/// The 2-D statistics of `fit`'s source (a pairs CSV or a subject of a study),
+/// the arm lengths (a study subject's own unless given) and the source's name.
+fn planar_stats(
+    args: &FitArgs,
+    mut arms: Option<ArmLengths>,
+    segment_samples: usize,
+) -> Result<(FitStats, Option<ArmLengths>, String)> {
     let mut stats = FitStats::default();
     let source = if let (Some(dir), Some(id)) = (&args.study, &args.subject) {
         let study = study_folder::load_study(dir, &LoadOptions::default(), &Bar::new("loading", 0))
@@ -296,7 +348,6 @@ fn fit_command(args: &FitArgs) -> Result<()> {
             stats += FitStats::from_pairs(recording.prepared.pairs.as_ref(), segment_samples)
                 .with_context(|| format!("{}: recording {}", dir.display(), recording.name))?;
         }
-        // The subject's own arm lengths unless given.
         if arms.is_none()
             && let Some(first) = subject.recordings.first()
         {
@@ -307,14 +358,26 @@ fn fit_command(args: &FitArgs) -> Result<()> {
         }
         format!("{}: subject {id}", dir.display())
     } else if let Some(path) = &args.pairs {
-        for recording in &read_pairs_csv(path)? {
-            stats += FitStats::from_pairs(recording.pairs.as_ref(), segment_samples)
-                .with_context(|| format!("{}: recording {:?}", path.display(), recording.name))?;
-        }
+        let recordings = read_pairs_csv(path)?;
+        stats = pairs_stats::<fit::Planar>(
+            path,
+            recordings.iter().map(|r| (&r.name, r.pairs.as_ref())),
+            segment_samples,
+        )?;
         path.display().to_string()
     } else {
         bail!("give --pairs FILE.csv or --study DIR --subject ID");
     };
+    Ok((stats, arms, source))
+}
+
+/// The mapping JSON of `args.model` fitted to `stats` in space `S`.
+fn fitted_json<S: fit::Space>(
+    args: &FitArgs,
+    stats: &FitStats<S>,
+    arms: Option<ArmLengths>,
+    source: &str,
+) -> Result<String> {
     if args.model == Model::Traditional && arms.is_none() {
         bail!("the traditional model needs --human-arm-m and --robot-arm-m");
     }
@@ -322,16 +385,9 @@ fn fit_command(args: &FitArgs) -> Result<()> {
         allow_reflection: args.allow_reflection,
         arms,
     };
-    let mapping = fit::fit(args.model, &stats, &options)
+    let mapping = S::fit(args.model, stats, &options)
         .with_context(|| format!("{source}: cannot fit the {} mapping", args.model))?;
-    let json = format!("{}\n", mapping.to_json());
-    match &args.out {
-        Some(out) => write_output(out, json.as_bytes()),
-        None => {
-            print!("{json}");
-            Ok(())
-        }
-    }
+    Ok(format!("{}\n", serde_json::to_string(&mapping)?))
 }
 
 fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {

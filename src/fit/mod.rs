@@ -14,7 +14,11 @@ pub mod grid;
 mod moments;
 mod pairs;
 mod per_model;
+mod position;
+mod segments;
 mod similarity;
+mod space;
+pub mod spatial;
 mod traditional;
 mod variable;
 
@@ -25,20 +29,19 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 pub use affine::Affine;
-pub use moments::{HX, HY, Moments, RX, RY};
+pub use moments::{HX, HY, Moments, Moments3, RX, RY};
 pub use pairs::{Pairs, PairsRef};
 pub use per_model::PerModel;
+pub use position::{Point, Point3, Position};
+pub use segments::{PlaneMoments, SegmentCounts};
 pub use similarity::Similarity;
+pub use space::{Planar, Space, Spatial};
 pub use traditional::{ArmLengths, Traditional};
 pub use variable::{
-    MIN_SEGMENT_SPREAD_M, MIN_SEGMENTS, PlaneMoments, Planes, SegmentCounts, SegmentFit,
-    VariableSimilarity, segment_fits,
+    MIN_SEGMENT_SPREAD_M, MIN_SEGMENTS, Planes, SegmentFit, VariableSimilarity, segment_fits,
 };
 
 use crate::SAMPLE_RATE_HZ;
-
-/// A 2-D position, metres.
-pub type Point = nalgebra::Point2<f64>;
 
 /// Fewest pairs any fit accepts.
 pub const MIN_PAIRS: u64 = 3;
@@ -62,6 +65,8 @@ pub enum FitError {
     RobotPointsEqual,
     #[error("the human points are collinear: an affine map is not determined")]
     Collinear,
+    #[error("the human points lie on one line: the rotation about it is not determined")]
+    RotationUndetermined,
     #[error(
         "no usable segment for the variable similarity: {usable} usable, at least {needed} needed \
          ({} skipped for a human spread below 5 mm, {} for a gap)",
@@ -108,8 +113,8 @@ fn non_finite_message(pair: Option<usize>) -> String {
     }
 }
 
-/// Checks shared by the global fits: enough pairs, finite, human spread.
-fn check_fit_input(moments: &Moments) -> Result<(), FitError> {
+/// Checks shared by the global fits (2-D and 3-D): enough pairs, finite, human spread.
+pub(crate) fn check_fit_input<const C: usize>(moments: &Moments<C>) -> Result<(), FitError> {
     if moments.count() < MIN_PAIRS {
         return Err(FitError::TooFewPairs {
             got: moments.count(),
@@ -225,19 +230,23 @@ impl FromStr for Model {
     }
 }
 
-/// Sufficient statistics of some training pairs, for every model.
+/// Sufficient statistics of some training pairs, for every model of space
+/// `S` ([`Planar`] by default, [`Spatial`] in 3-D).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct FitStats {
-    pub moments: Moments,
-    pub planes: PlaneMoments,
+pub struct FitStats<S: Space = Planar> {
+    pub moments: S::Moments,
+    pub planes: S::PlaneSums,
 }
 
-impl FitStats {
+impl<S: Space> FitStats<S> {
     /// The statistics of one recording (segments never cross its ends).
     /// Checks the layout and rejects non-finite coordinates, naming the pair.
-    pub fn from_pairs(pairs: PairsRef<'_>, segment_samples: usize) -> Result<Self, FitError> {
+    pub fn from_pairs(
+        pairs: PairsRef<'_, S::Point>,
+        segment_samples: usize,
+    ) -> Result<Self, FitError> {
         pairs.validate_layout()?;
-        let scan = variable::scan_segments(pairs, segment_samples);
+        let scan = segments::scan_segments::<S>(pairs, segment_samples);
         Self::checked(
             pairs,
             scan.moments,
@@ -250,14 +259,14 @@ impl FitStats {
     /// The statistics of one recording and of its first `prefix` pairs (test 2's
     /// training half), in one pass: equal, bit for bit, to two [`FitStats::from_pairs`].
     pub fn from_pairs_and_prefix(
-        pairs: PairsRef<'_>,
+        pairs: PairsRef<'_, S::Point>,
         prefix: usize,
         segment_samples: usize,
     ) -> Result<(Self, Self), FitError> {
         pairs.validate_layout()?;
         let prefix = prefix.min(pairs.len());
         let (scan, (moments, fits, counts)) =
-            variable::scan_segments_with_prefix(pairs, segment_samples, prefix);
+            segments::scan_segments_with_prefix::<S>(pairs, segment_samples, prefix);
         let whole = Self::checked(
             pairs,
             scan.moments,
@@ -276,14 +285,14 @@ impl FitStats {
     }
 
     fn checked(
-        pairs: PairsRef<'_>,
-        moments: Moments,
-        segments: &[SegmentFit],
+        pairs: PairsRef<'_, S::Point>,
+        moments: S::Moments,
+        segments: &[S::Segment],
         counts: SegmentCounts,
         segment_samples: usize,
     ) -> Result<Self, FitError> {
-        let planes = PlaneMoments::from_segments(segments, counts, segment_samples);
-        if !(moments.is_finite() && planes.is_finite()) {
+        let planes = S::plane_sums(segments, counts, segment_samples);
+        if !(S::moments_finite(&moments) && S::plane_sums_finite(&planes)) {
             return Err(FitError::NonFinite {
                 pair: pairs.first_non_finite(),
             });
@@ -292,21 +301,21 @@ impl FitStats {
     }
 }
 
-impl AddAssign for FitStats {
+impl<S: Space> AddAssign for FitStats<S> {
     fn add_assign(&mut self, other: Self) {
         self.moments += other.moments;
         self.planes += other.planes;
     }
 }
 
-impl SubAssign for FitStats {
+impl<S: Space> SubAssign for FitStats<S> {
     fn sub_assign(&mut self, other: Self) {
         self.moments -= other.moments;
         self.planes -= other.planes;
     }
 }
 
-impl Add for FitStats {
+impl<S: Space> Add for FitStats<S> {
     type Output = Self;
     fn add(mut self, other: Self) -> Self {
         self += other;
@@ -314,7 +323,7 @@ impl Add for FitStats {
     }
 }
 
-impl Sub for FitStats {
+impl<S: Space> Sub for FitStats<S> {
     type Output = Self;
     fn sub(mut self, other: Self) -> Self {
         self -= other;
@@ -322,7 +331,7 @@ impl Sub for FitStats {
     }
 }
 
-impl std::iter::Sum for FitStats {
+impl<S: Space> std::iter::Sum for FitStats<S> {
     fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
         iter.fold(Self::default(), |acc, s| acc + s)
     }

@@ -1,5 +1,6 @@
 //! Sufficient statistics of paired samples: count, means and centred
-//! co-moments of `z = (h_x, h_y, r_x, r_y)`.
+//! co-moments of `z = (h_x, h_y, r_x, r_y)` — in 3-D (DESIGN.md §2.1)
+//! `z = (h_x, h_y, h_z, r_x, r_y, r_z)`: `C` components, `C/2` per position.
 //!
 //! Every global fit (traditional, similarity, affine) is a function of these
 //! alone, so a fit on many recordings combined — or on all but one — adds or
@@ -10,7 +11,7 @@
 
 use std::ops::{Add, AddAssign, Sub, SubAssign};
 
-use super::{PairsRef, Point};
+use super::{PairsRef, Point, Point3, Position};
 
 /// Index of a component of `z = (h_x, h_y, r_x, r_y)`.
 pub const HX: usize = 0;
@@ -18,19 +19,36 @@ pub const HY: usize = 1;
 pub const RX: usize = 2;
 pub const RY: usize = 3;
 
-/// Count, means and centred co-moments `S_jk = Σ (z_j − z̄_j)(z_k − z̄_k)`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Moments {
+/// Count, means and centred co-moments `S_jk = Σ (z_j − z̄_j)(z_k − z̄_k)`
+/// of `C` components: 4 for planar pairs, 6 for spatial ones ([`Moments3`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Moments<const C: usize = 4> {
     count: u64,
-    mean: [f64; 4],
-    comoment: [[f64; 4]; 4],
+    mean: [f64; C],
+    comoment: [[f64; C]; C],
+}
+
+/// The moments of 3-D pairs.
+pub type Moments3 = Moments<6>;
+
+impl<const C: usize> Default for Moments<C> {
+    fn default() -> Self {
+        Self {
+            count: 0,
+            mean: [0.0; C],
+            comoment: [[0.0; C]; C],
+        }
+    }
 }
 
 /// Pairs accumulated per lane before the lanes are combined; independent
 /// lanes let the compiler keep several sums in flight (and vectorize).
 const LANES: usize = 4;
 
-impl Moments {
+impl<const C: usize> Moments<C> {
+    /// Coordinates per position, `C/2`.
+    pub const DIMS: usize = C / 2;
+
     /// The moments of nothing (the neutral element of `+`).
     pub fn empty() -> Self {
         Self::default()
@@ -40,34 +58,42 @@ impl Moments {
     /// that keeps the raw sums small), then centred.
     ///
     /// Non-finite input gives non-finite moments; [`Moments::is_finite`] tells.
-    pub fn from_pairs(pairs: PairsRef<'_>) -> Self {
+    pub fn from_pairs<P: Position>(pairs: PairsRef<'_, P>) -> Self {
         Self::from_points(pairs.human_m, pairs.robot_m)
     }
 
     /// As [`Moments::from_pairs`], from the two point slices (equal length).
-    pub fn from_points(human_m: &[Point], robot_m: &[Point]) -> Self {
+    pub fn from_points<P: Position>(human_m: &[P], robot_m: &[P]) -> Self {
+        const { assert!(C.is_multiple_of(2)) };
+        assert_eq!(
+            2 * P::DIMS,
+            C,
+            "moments of {C} components from {}-D points",
+            P::DIMS
+        );
+        let dims = C / 2;
         let n = human_m.len().min(robot_m.len());
         if n == 0 {
             return Self::empty();
         }
-        let shift = [human_m[0].x, human_m[0].y, robot_m[0].x, robot_m[0].y];
+        let component = |h: &P, r: &P, j: usize| {
+            if j < dims {
+                h.coord(j)
+            } else {
+                r.coord(j - dims)
+            }
+        };
+        let shift: [f64; C] = std::array::from_fn(|j| component(&human_m[0], &robot_m[0], j));
 
         // Raw sums of the shifted components: s1[j] = Σ d_j, s2[j][k] = Σ d_j d_k (j ≤ k).
-        let mut s1 = [[0.0f64; LANES]; 4];
-        let mut s2 = [[0.0f64; LANES]; 10];
-        let mut add = |lane: usize, h: &Point, r: &Point| {
-            let d = [
-                h.x - shift[0],
-                h.y - shift[1],
-                r.x - shift[2],
-                r.y - shift[3],
-            ];
-            let mut idx = 0;
-            for j in 0..4 {
+        let mut s1 = [[0.0f64; LANES]; C];
+        let mut s2 = [[[0.0f64; LANES]; C]; C];
+        let mut add = |lane: usize, h: &P, r: &P| {
+            let d: [f64; C] = std::array::from_fn(|j| component(h, r, j) - shift[j]);
+            for j in 0..C {
                 s1[j][lane] += d[j];
-                for k in j..4 {
-                    s2[idx][lane] += d[j] * d[k];
-                    idx += 1;
+                for k in j..C {
+                    s2[j][k][lane] += d[j] * d[k];
                 }
             }
         };
@@ -86,10 +112,10 @@ impl Moments {
         }
 
         let sum = |lanes: &[f64; LANES]| lanes.iter().sum::<f64>();
-        let s1: [f64; 4] = std::array::from_fn(|j| sum(&s1[j]));
-        // s2 is packed row by row over j ≤ k.
-        const PACKED: [[usize; 4]; 4] = [[0, 1, 2, 3], [1, 4, 5, 6], [2, 5, 7, 8], [3, 6, 8, 9]];
-        let products = std::array::from_fn(|j| std::array::from_fn(|k| sum(&s2[PACKED[j][k]])));
+        let s1: [f64; C] = std::array::from_fn(|j| sum(&s1[j]));
+        // Only j ≤ k was summed; the products are symmetric.
+        let products =
+            std::array::from_fn(|j| std::array::from_fn(|k| sum(&s2[j.min(k)][j.max(k)])));
         Self::from_shifted_sums(n as u64, shift, s1, products)
     }
 
@@ -98,9 +124,9 @@ impl Moments {
     /// (for callers that obtain the sums another way, e.g. by correlation).
     pub fn from_shifted_sums(
         count: u64,
-        shift: [f64; 4],
-        sum: [f64; 4],
-        products: [[f64; 4]; 4],
+        shift: [f64; C],
+        sum: [f64; C],
+        products: [[f64; C]; C],
     ) -> Self {
         if count == 0 {
             return Self::empty();
@@ -120,16 +146,6 @@ impl Moments {
         self.count
     }
 
-    /// Mean human position, metres.
-    pub fn mean_human_m(&self) -> Point {
-        Point::new(self.mean[HX], self.mean[HY])
-    }
-
-    /// Mean robot position, metres.
-    pub fn mean_robot_m(&self) -> Point {
-        Point::new(self.mean[RX], self.mean[RY])
-    }
-
     /// Centred co-moment `Σ (z_j − z̄_j)(z_k − z̄_k)`, components [`HX`] … [`RY`].
     pub fn comoment(&self, j: usize, k: usize) -> f64 {
         self.comoment[j][k]
@@ -137,12 +153,23 @@ impl Moments {
 
     /// Sum of squared distances of the human points from their mean, m².
     pub fn human_spread_m2(&self) -> f64 {
-        self.comoment[HX][HX] + self.comoment[HY][HY]
+        (1..C / 2).fold(self.comoment[0][0], |acc, j| acc + self.comoment[j][j])
     }
 
     /// Sum of squared distances of the robot points from their mean, m².
     pub fn robot_spread_m2(&self) -> f64 {
-        self.comoment[RX][RX] + self.comoment[RY][RY]
+        let d = C / 2;
+        (d + 1..C).fold(self.comoment[d][d], |acc, j| acc + self.comoment[j][j])
+    }
+
+    /// The human block of the co-moments, `Σ (h − h̄)(h − h̄)ᵀ` (row `j`, column `k`).
+    pub fn human_scatter(&self, j: usize, k: usize) -> f64 {
+        self.comoment[j][k]
+    }
+
+    /// The cross block, `Σ (h_j − h̄_j)(r_k − r̄_k)`.
+    pub fn cross(&self, j: usize, k: usize) -> f64 {
+        self.comoment[j][C / 2 + k]
     }
 
     /// Root-mean-square distance of the human points from their mean, metres.
@@ -162,7 +189,31 @@ impl Moments {
     }
 }
 
-impl AddAssign for Moments {
+impl Moments<4> {
+    /// Mean human position, metres.
+    pub fn mean_human_m(&self) -> Point {
+        Point::new(self.mean[HX], self.mean[HY])
+    }
+
+    /// Mean robot position, metres.
+    pub fn mean_robot_m(&self) -> Point {
+        Point::new(self.mean[RX], self.mean[RY])
+    }
+}
+
+impl Moments<6> {
+    /// Mean human position, metres.
+    pub fn mean_human_m(&self) -> Point3 {
+        Point3::new(self.mean[0], self.mean[1], self.mean[2])
+    }
+
+    /// Mean robot position, metres.
+    pub fn mean_robot_m(&self) -> Point3 {
+        Point3::new(self.mean[3], self.mean[4], self.mean[5])
+    }
+}
+
+impl<const C: usize> AddAssign for Moments<C> {
     /// Moments of the union of two disjoint sets of pairs.
     fn add_assign(&mut self, other: Self) {
         if other.count == 0 {
@@ -174,9 +225,9 @@ impl AddAssign for Moments {
         }
         let (na, nb) = (self.count as f64, other.count as f64);
         let n = na + nb;
-        let delta: [f64; 4] = std::array::from_fn(|j| other.mean[j] - self.mean[j]);
-        for j in 0..4 {
-            for k in 0..4 {
+        let delta: [f64; C] = std::array::from_fn(|j| other.mean[j] - self.mean[j]);
+        for j in 0..C {
+            for k in 0..C {
                 self.comoment[j][k] += other.comoment[j][k] + delta[j] * delta[k] * na * nb / n;
             }
             self.mean[j] += delta[j] * nb / n;
@@ -185,7 +236,7 @@ impl AddAssign for Moments {
     }
 }
 
-impl SubAssign for Moments {
+impl<const C: usize> SubAssign for Moments<C> {
     /// Moments of `self` with the pairs of `other` (a subset of it) removed:
     /// the inverse of `+=`. Removing everything gives [`Moments::empty`].
     fn sub_assign(&mut self, other: Self) {
@@ -198,11 +249,11 @@ impl SubAssign for Moments {
         }
         let (n, nb) = (self.count as f64, other.count as f64);
         let na = n - nb;
-        let mean_a: [f64; 4] =
+        let mean_a: [f64; C] =
             std::array::from_fn(|j| (n * self.mean[j] - nb * other.mean[j]) / na);
-        let delta: [f64; 4] = std::array::from_fn(|j| other.mean[j] - mean_a[j]);
-        for j in 0..4 {
-            for k in 0..4 {
+        let delta: [f64; C] = std::array::from_fn(|j| other.mean[j] - mean_a[j]);
+        for j in 0..C {
+            for k in 0..C {
                 self.comoment[j][k] -= other.comoment[j][k] + delta[j] * delta[k] * na * nb / n;
             }
         }
@@ -211,7 +262,7 @@ impl SubAssign for Moments {
     }
 }
 
-impl Add for Moments {
+impl<const C: usize> Add for Moments<C> {
     type Output = Self;
     fn add(mut self, other: Self) -> Self {
         self += other;
@@ -219,7 +270,7 @@ impl Add for Moments {
     }
 }
 
-impl Sub for Moments {
+impl<const C: usize> Sub for Moments<C> {
     type Output = Self;
     fn sub(mut self, other: Self) -> Self {
         self -= other;
@@ -227,7 +278,7 @@ impl Sub for Moments {
     }
 }
 
-impl std::iter::Sum for Moments {
+impl<const C: usize> std::iter::Sum for Moments<C> {
     fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
         iter.fold(Self::empty(), |acc, m| acc + m)
     }

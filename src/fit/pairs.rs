@@ -1,6 +1,6 @@
 //! Paired samples `h_i → r_i` of one recording, the input of every fit.
 
-use super::{FitError, Point};
+use super::{FitError, Point, Position};
 
 /// The paired samples of one recording, owned.
 ///
@@ -8,25 +8,45 @@ use super::{FitError, Point};
 /// index `k` of DESIGN.md §2); indices strictly increase, and a jump of more
 /// than one is a gap (a dropped human sample). Variable-similarity segments
 /// never span a gap.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Pairs {
-    pub human_m: Vec<Point>,
-    pub robot_m: Vec<Point>,
+///
+/// `P` is the position type: [`Point`] (2-D, the paper) or [`super::Point3`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pairs<P = Point> {
+    pub human_m: Vec<P>,
+    pub robot_m: Vec<P>,
     pub sample_index: Vec<u32>,
 }
 
+impl<P> Default for Pairs<P> {
+    fn default() -> Self {
+        Self {
+            human_m: Vec::new(),
+            robot_m: Vec::new(),
+            sample_index: Vec::new(),
+        }
+    }
+}
+
 /// A borrowed view of [`Pairs`] (a whole recording or a contiguous part of it).
-#[derive(Clone, Copy, Debug)]
-pub struct PairsRef<'a> {
-    pub human_m: &'a [Point],
-    pub robot_m: &'a [Point],
+#[derive(Debug)]
+pub struct PairsRef<'a, P = Point> {
+    pub human_m: &'a [P],
+    pub robot_m: &'a [P],
     pub sample_index: &'a [u32],
 }
 
-impl Pairs {
+impl<P> Clone for PairsRef<'_, P> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<P> Copy for PairsRef<'_, P> {}
+
+impl<P: Position> Pairs<P> {
     /// Pairs without gaps, sampled at consecutive indices `0, 1, 2, …`
     /// (a pairs CSV: 120 Hz implied).
-    pub fn contiguous(human_m: Vec<Point>, robot_m: Vec<Point>) -> Result<Self, FitError> {
+    pub fn contiguous(human_m: Vec<P>, robot_m: Vec<P>) -> Result<Self, FitError> {
         if human_m.len() != robot_m.len() {
             return Err(FitError::LengthMismatch {
                 human: human_m.len(),
@@ -43,11 +63,7 @@ impl Pairs {
     }
 
     /// Pairs with explicit grid indices; checks lengths and strict increase.
-    pub fn new(
-        human_m: Vec<Point>,
-        robot_m: Vec<Point>,
-        sample_index: Vec<u32>,
-    ) -> Result<Self, FitError> {
+    pub fn new(human_m: Vec<P>, robot_m: Vec<P>, sample_index: Vec<u32>) -> Result<Self, FitError> {
         PairsRef {
             human_m: &human_m,
             robot_m: &robot_m,
@@ -69,7 +85,7 @@ impl Pairs {
         self.human_m.is_empty()
     }
 
-    pub fn as_ref(&self) -> PairsRef<'_> {
+    pub fn as_ref(&self) -> PairsRef<'_, P> {
         PairsRef {
             human_m: &self.human_m,
             robot_m: &self.robot_m,
@@ -78,7 +94,7 @@ impl Pairs {
     }
 }
 
-impl<'a> PairsRef<'a> {
+impl<'a, P: Position> PairsRef<'a, P> {
     pub fn len(&self) -> usize {
         self.human_m.len()
     }
@@ -88,7 +104,7 @@ impl<'a> PairsRef<'a> {
     }
 
     /// Pairs `range` of this view (e.g. the two halves of test 2).
-    pub fn slice(&self, range: std::ops::Range<usize>) -> PairsRef<'a> {
+    pub fn slice(&self, range: std::ops::Range<usize>) -> PairsRef<'a, P> {
         PairsRef {
             human_m: &self.human_m[range.clone()],
             robot_m: &self.robot_m[range.clone()],
@@ -97,7 +113,7 @@ impl<'a> PairsRef<'a> {
     }
 
     /// The view split at pair `mid`: `[0, mid)` and `[mid, len)`.
-    pub fn split_at(&self, mid: usize) -> (PairsRef<'a>, PairsRef<'a>) {
+    pub fn split_at(&self, mid: usize) -> (PairsRef<'a, P>, PairsRef<'a, P>) {
         (self.slice(0..mid), self.slice(mid..self.len()))
     }
 
@@ -119,8 +135,9 @@ impl<'a> PairsRef<'a> {
 
     /// Index of the first pair with a non-finite coordinate, if any.
     pub fn first_non_finite(&self) -> Option<usize> {
-        self.human_m.iter().zip(self.robot_m).position(|(h, r)| {
-            !(h.x.is_finite() && h.y.is_finite() && r.x.is_finite() && r.y.is_finite())
-        })
+        self.human_m
+            .iter()
+            .zip(self.robot_m)
+            .position(|(h, r)| !(h.is_finite() && r.is_finite()))
     }
 }

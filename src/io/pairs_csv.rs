@@ -1,13 +1,47 @@
 //! The pairs CSV of `warpbench fit --pairs` (DESIGN.md §4): header
 //! `recording,human_x_m,human_y_m,robot_x_m,robot_y_m` (`recording`
-//! optional, rows of one recording contiguous, 120 Hz implied, no gaps).
+//! optional, rows of one recording contiguous, 120 Hz implied, no gaps);
+//! in 3-D (`--dims 3`) `recording,human_x_m,human_y_m,human_z_m,robot_x_m,
+//! robot_y_m,robot_z_m`.
 
 use std::path::{Path, PathBuf};
 
-use crate::fit::{MIN_PAIRS, Pairs, Point};
+use crate::fit::{MIN_PAIRS, Pairs, Point, Point3, Position};
 
-/// The coordinate columns, in the order they are read.
+/// The coordinate columns of a 2-D pairs CSV, in the order they are read.
 pub const COORDINATE_COLUMNS: [&str; 4] = ["human_x_m", "human_y_m", "robot_x_m", "robot_y_m"];
+
+/// The coordinate columns of a 3-D pairs CSV.
+pub const COORDINATE_COLUMNS_3D: [&str; 6] = [
+    "human_x_m",
+    "human_y_m",
+    "human_z_m",
+    "robot_x_m",
+    "robot_y_m",
+    "robot_z_m",
+];
+
+/// A position a pairs CSV can hold: its columns and how a row becomes one.
+pub trait CsvPosition: Position {
+    /// Human columns then robot columns.
+    const COLUMNS: &'static [&'static str];
+    /// The position from its `DIMS` coordinates.
+    fn from_coords(coords: &[f64]) -> Self;
+}
+
+impl CsvPosition for Point {
+    const COLUMNS: &'static [&'static str] = &COORDINATE_COLUMNS;
+    fn from_coords(c: &[f64]) -> Self {
+        Point::new(c[0], c[1])
+    }
+}
+
+impl CsvPosition for Point3 {
+    const COLUMNS: &'static [&'static str] = &COORDINATE_COLUMNS_3D;
+    fn from_coords(c: &[f64]) -> Self {
+        Point3::new(c[0], c[1], c[2])
+    }
+}
 
 /// A pairs CSV that could not be read; every variant names the file.
 #[derive(Debug, thiserror::Error)]
@@ -23,8 +57,12 @@ pub enum PairsCsvError {
         line: u64,
         message: String,
     },
-    #[error("{}: missing column {column:?} in the header (expected recording,human_x_m,human_y_m,robot_x_m,robot_y_m)", path.display())]
-    MissingColumn { path: PathBuf, column: &'static str },
+    #[error("{}: missing column {column:?} in the header (expected recording,{})", path.display(), expected.join(","))]
+    MissingColumn {
+        path: PathBuf,
+        column: &'static str,
+        expected: &'static [&'static str],
+    },
     #[error("{}: line {line}, column {column}: {value:?} is not a number", path.display())]
     NotANumber {
         path: PathBuf,
@@ -55,23 +93,38 @@ pub enum PairsCsvError {
 
 /// One recording's pairs from the CSV.
 #[derive(Clone, Debug, PartialEq)]
-pub struct CsvRecording {
+pub struct CsvRecording<P = Point> {
     /// The `recording` column's value ("" when the file has no such column).
     pub name: String,
-    pub pairs: Pairs,
+    pub pairs: Pairs<P>,
 }
 
-/// Reads a pairs CSV file.
+/// Reads a 2-D pairs CSV file.
 pub fn read_pairs_csv(path: &Path) -> Result<Vec<CsvRecording>, PairsCsvError> {
+    read_pairs_csv_of(path)
+}
+
+/// Reads a pairs CSV file of `P`s ([`Point`] or [`Point3`]).
+pub fn read_pairs_csv_of<P: CsvPosition>(
+    path: &Path,
+) -> Result<Vec<CsvRecording<P>>, PairsCsvError> {
     let bytes = std::fs::read(path).map_err(|source| PairsCsvError::Read {
         path: path.to_owned(),
         source,
     })?;
-    parse_pairs_csv(path, &bytes)
+    parse_pairs_csv_of(path, &bytes)
 }
 
-/// Parses pairs CSV text; `path` only names the source in errors.
+/// Parses 2-D pairs CSV text; `path` only names the source in errors.
 pub fn parse_pairs_csv(path: &Path, bytes: &[u8]) -> Result<Vec<CsvRecording>, PairsCsvError> {
+    parse_pairs_csv_of(path, bytes)
+}
+
+/// Parses pairs CSV text of `P`s; `path` only names the source in errors.
+pub fn parse_pairs_csv_of<P: CsvPosition>(
+    path: &Path,
+    bytes: &[u8],
+) -> Result<Vec<CsvRecording<P>>, PairsCsvError> {
     let malformed = |line: u64, message: String| PairsCsvError::Malformed {
         path: path.to_owned(),
         line,
@@ -85,16 +138,21 @@ pub fn parse_pairs_csv(path: &Path, bytes: &[u8]) -> Result<Vec<CsvRecording>, P
         .map_err(|e| malformed(1, e.to_string()))?
         .clone();
     let find = |name: &str| headers.iter().position(|h| h == name);
-    let mut columns = [0usize; 4];
-    for (slot, name) in columns.iter_mut().zip(COORDINATE_COLUMNS) {
-        *slot = find(name).ok_or(PairsCsvError::MissingColumn {
-            path: path.to_owned(),
-            column: name,
-        })?;
-    }
+    let names = P::COLUMNS;
+    let columns = names
+        .iter()
+        .map(|&name| {
+            find(name).ok_or(PairsCsvError::MissingColumn {
+                path: path.to_owned(),
+                column: name,
+                expected: names,
+            })
+        })
+        .collect::<Result<Vec<usize>, _>>()?;
     let recording_column = find("recording");
 
-    let mut recordings: Vec<(String, Vec<Point>, Vec<Point>)> = Vec::new();
+    let mut recordings: Vec<(String, Vec<P>, Vec<P>)> = Vec::new();
+    let mut values = vec![0.0f64; names.len()];
     let mut rows = 0usize;
     for record in reader.records() {
         let record = record.map_err(|e| {
@@ -102,8 +160,7 @@ pub fn parse_pairs_csv(path: &Path, bytes: &[u8]) -> Result<Vec<CsvRecording>, P
             malformed(line, e.to_string())
         })?;
         let line = record.position().map_or(0, |p| p.line());
-        let mut values = [0.0f64; 4];
-        for ((value, &column), name) in values.iter_mut().zip(&columns).zip(COORDINATE_COLUMNS) {
+        for ((value, &column), &name) in values.iter_mut().zip(&columns).zip(names) {
             let text = record.get(column).unwrap_or("");
             let parsed: f64 = text.parse().map_err(|_| PairsCsvError::NotANumber {
                 path: path.to_owned(),
@@ -133,8 +190,9 @@ pub fn parse_pairs_csv(path: &Path, bytes: &[u8]) -> Result<Vec<CsvRecording>, P
             recordings.push((name.to_owned(), Vec::new(), Vec::new()));
         }
         if let Some((_, human, robot)) = recordings.last_mut() {
-            human.push(Point::new(values[0], values[1]));
-            robot.push(Point::new(values[2], values[3]));
+            let (h, r) = values.split_at(P::DIMS);
+            human.push(P::from_coords(h));
+            robot.push(P::from_coords(r));
         }
         rows += 1;
     }

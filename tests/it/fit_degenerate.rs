@@ -1,7 +1,8 @@
 //! Degenerate input gives a typed error, never NaN or a panic.
 
 use warpbench::fit::{
-    self, ArmLengths, FitError, FitOptions, FitStats, Mapping, Model, Pairs, Point, segment_fits,
+    self, ArmLengths, FitError, FitOptions, FitStats, Mapping, Model, Pairs, Planar, Point,
+    segment_fits,
 };
 
 use crate::support::{lissajous, pairs_from};
@@ -84,7 +85,7 @@ fn non_finite_values_name_the_pair() {
         human[41] = Point::new(0.1, bad);
         let pairs = Pairs::contiguous(human, robot).unwrap();
         assert_eq!(
-            FitStats::from_pairs(pairs.as_ref(), 60),
+            FitStats::<Planar>::from_pairs(pairs.as_ref(), 60),
             Err(FitError::NonFinite { pair: Some(41) })
         );
     }

@@ -42,7 +42,7 @@ fn stats_of(human: &[Point], robot: &[Point]) -> FitStats {
 
 /// Human points with a real 2-D spread (the affine fit needs one).
 fn spread_out(points: &[Point]) -> bool {
-    let m = Moments::from_points(points, points);
+    let m = Moments::<4>::from_points(points, points);
     let (sxx, sxy, syy) = (m.comoment(0, 0), m.comoment(0, 1), m.comoment(1, 1));
     let n = points.len() as f64;
     (sxx * syy - sxy * sxy) / (n * n) > 1e-4
@@ -55,7 +55,7 @@ fn angle_difference(a: f64, b: f64) -> f64 {
 proptest! {
     #[test]
     fn a_known_similarity_is_recovered(truth in similarity(), human in points(3, 200)) {
-        prop_assume!(Moments::from_points(&human, &human).human_rms_spread_m() > 1e-3);
+        prop_assume!(Moments::<4>::from_points(&human, &human).human_rms_spread_m() > 1e-3);
         let robot: Vec<Point> = human.iter().map(|&p| truth.apply(p)).collect();
         let options = FitOptions { allow_reflection: true, ..FitOptions::default() };
         let Mapping::Similarity(fitted) = fit::fit(Model::Similarity, &stats_of(&human, &robot), &options).unwrap() else {
@@ -108,11 +108,11 @@ proptest! {
         // Robot points: a shifted copy, so the moments sit far from the origin.
         let robot_of = |h: &[Point]| h.iter().map(|p| Point::new(p.y + shift, p.x - shift)).collect::<Vec<_>>();
         let (ra, rb) = (robot_of(&a), robot_of(&b));
-        let ma = Moments::from_points(&a, &ra);
-        let mb = Moments::from_points(&b, &rb);
+        let ma = Moments::<4>::from_points(&a, &ra);
+        let mb = Moments::<4>::from_points(&b, &rb);
         let union_h: Vec<Point> = a.iter().chain(&b).copied().collect();
         let union_r: Vec<Point> = ra.iter().chain(&rb).copied().collect();
-        let mu = Moments::from_points(&union_h, &union_r);
+        let mu = Moments::<4>::from_points(&union_h, &union_r);
         let sum = ma + mb;
         let back = sum - mb;
         prop_assert_eq!(sum.count(), mu.count());
@@ -363,7 +363,7 @@ proptest! {
         let index: Vec<u32> = steps.iter().take(human.len()).map(|s| { k += s; k }).collect();
         let pairs = Pairs::new(human.clone(), robot, index).unwrap();
         let prefix = (prefix_fraction * human.len() as f64) as usize;
-        let (whole, first) = FitStats::from_pairs_and_prefix(pairs.as_ref(), prefix, segment_samples).unwrap();
+        let (whole, first) = FitStats::<fit::Planar>::from_pairs_and_prefix(pairs.as_ref(), prefix, segment_samples).unwrap();
         let expected_whole = FitStats::from_pairs(pairs.as_ref(), segment_samples).unwrap();
         let expected_first = FitStats::from_pairs(pairs.as_ref().slice(0..prefix), segment_samples).unwrap();
         prop_assert_eq!(whole, expected_whole);

@@ -5,6 +5,7 @@ mod cli_fit;
 mod determinism;
 #[cfg(feature = "figures")]
 mod figures;
+mod fit3;
 mod fit_degenerate;
 mod fit_properties;
 mod fit_reference;

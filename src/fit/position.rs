@@ -1,0 +1,41 @@
+//! Positions the fits take: [`Point`] in the plane (the paper) and
+//! [`Point3`] in space (DESIGN.md §2.1). The statistics and the pair
+//! bookkeeping are written once over [`Position`]; only the solvers differ.
+
+/// A 2-D position, metres.
+pub type Point = nalgebra::Point2<f64>;
+
+/// A 3-D position, metres (shoulder frame, Z up).
+pub type Point3 = nalgebra::Point3<f64>;
+
+/// A position with `DIMS` coordinates.
+pub trait Position: Copy + PartialEq + std::fmt::Debug + Send + Sync + 'static {
+    /// 2 or 3.
+    const DIMS: usize;
+    /// Coordinate `i` (`0 ≤ i < DIMS`), metres.
+    fn coord(&self, i: usize) -> f64;
+    /// True when every coordinate is finite.
+    fn is_finite(&self) -> bool;
+}
+
+impl Position for Point {
+    const DIMS: usize = 2;
+    #[inline(always)]
+    fn coord(&self, i: usize) -> f64 {
+        self.coords[i]
+    }
+    fn is_finite(&self) -> bool {
+        self.x.is_finite() && self.y.is_finite()
+    }
+}
+
+impl Position for Point3 {
+    const DIMS: usize = 3;
+    #[inline(always)]
+    fn coord(&self, i: usize) -> f64 {
+        self.coords[i]
+    }
+    fn is_finite(&self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
+    }
+}

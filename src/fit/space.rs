@@ -1,0 +1,155 @@
+//! The dimension a study is fitted in, chosen once per study (DESIGN.md
+//! §2.1): [`Planar`] is the paper's 2-D form, [`Spatial`] the 3-D one.
+//! Everything above the solvers — pairs, statistics, segment scan, the
+//! validation protocol — is written once over [`Space`].
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, Sub, SubAssign};
+
+use super::position::{Point, Point3, Position};
+use super::segments::{PlaneMoments, SegmentCounts};
+use super::{FitError, FitOptions, FitStats, Model, Moments};
+
+/// A dimension of fitting: its points, statistics, segments and mappings.
+pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
+    /// 2 or 3.
+    const DIMS: usize;
+    type Point: Position;
+    /// [`Moments<4>`] or [`Moments<6>`].
+    type Moments: Copy
+        + Debug
+        + Default
+        + PartialEq
+        + Send
+        + Sync
+        + AddAssign
+        + SubAssign
+        + Add<Output = Self::Moments>
+        + Sub<Output = Self::Moments>;
+    /// The similarity fitted to one variable-similarity segment.
+    type Segment: Copy + Debug + PartialEq + Send + Sync;
+    /// The sums of the variable similarity's least-squares (hyper)planes.
+    type PlaneSums: Copy
+        + Debug
+        + Default
+        + PartialEq
+        + Send
+        + Sync
+        + AddAssign
+        + SubAssign
+        + Add<Output = Self::PlaneSums>
+        + Sub<Output = Self::PlaneSums>;
+    /// A fitted mapping of this dimension.
+    type Mapping: Clone + Debug + PartialEq + Send + Sync + serde::Serialize;
+
+    fn moments(pairs: super::PairsRef<'_, Self::Point>) -> Self::Moments;
+    fn moments_finite(moments: &Self::Moments) -> bool;
+    /// The segment's similarity, or `None` when the segment is unusable
+    /// (too little spread to determine its rotation).
+    fn segment(window: &Self::Moments, start_human_m: Self::Point) -> Option<Self::Segment>;
+    fn plane_sums(
+        segments: &[Self::Segment],
+        counts: SegmentCounts,
+        segment_samples: usize,
+    ) -> Self::PlaneSums;
+    fn plane_sums_finite(sums: &Self::PlaneSums) -> bool;
+    /// Fits `model` to summed statistics.
+    fn fit(
+        model: Model,
+        stats: &FitStats<Self>,
+        options: &FitOptions,
+    ) -> Result<Self::Mapping, FitError>;
+}
+
+/// The paper's planar models.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Planar;
+
+/// The 3-D models of DESIGN.md §2.1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Spatial;
+
+impl Space for Planar {
+    const DIMS: usize = 2;
+    type Point = Point;
+    type Moments = Moments<4>;
+    type Segment = super::SegmentFit;
+    type PlaneSums = PlaneMoments<3, 4>;
+    type Mapping = super::Mapping;
+
+    fn moments(pairs: super::PairsRef<'_, Point>) -> Moments<4> {
+        Moments::from_pairs(pairs)
+    }
+    fn moments_finite(moments: &Moments<4>) -> bool {
+        moments.is_finite()
+    }
+    fn segment(window: &Moments<4>, start_human_m: Point) -> Option<super::SegmentFit> {
+        super::variable::segment_fit(window, start_human_m)
+    }
+    fn plane_sums(
+        segments: &[super::SegmentFit],
+        counts: SegmentCounts,
+        segment_samples: usize,
+    ) -> PlaneMoments<3, 4> {
+        PlaneMoments::from_rows(
+            segments
+                .iter()
+                .map(|s| ([s.start_human_m.x, s.start_human_m.y, 1.0], s.parameters())),
+            counts,
+            segment_samples,
+        )
+    }
+    fn plane_sums_finite(sums: &PlaneMoments<3, 4>) -> bool {
+        sums.is_finite()
+    }
+    fn fit(
+        model: Model,
+        stats: &FitStats<Self>,
+        options: &FitOptions,
+    ) -> Result<super::Mapping, FitError> {
+        super::fit(model, stats, options)
+    }
+}
+
+impl Space for Spatial {
+    const DIMS: usize = 3;
+    type Point = Point3;
+    type Moments = Moments<6>;
+    type Segment = super::spatial::SegmentFit3;
+    type PlaneSums = PlaneMoments<4, 7>;
+    type Mapping = super::spatial::Mapping3;
+
+    fn moments(pairs: super::PairsRef<'_, Point3>) -> Moments<6> {
+        Moments::from_pairs(pairs)
+    }
+    fn moments_finite(moments: &Moments<6>) -> bool {
+        moments.is_finite()
+    }
+    fn segment(window: &Moments<6>, start_human_m: Point3) -> Option<Self::Segment> {
+        super::spatial::segment_fit(window, start_human_m)
+    }
+    fn plane_sums(
+        segments: &[Self::Segment],
+        counts: SegmentCounts,
+        segment_samples: usize,
+    ) -> PlaneMoments<4, 7> {
+        PlaneMoments::from_rows(
+            segments.iter().map(|s| {
+                let p = s.start_human_m;
+                ([p.x, p.y, p.z, 1.0], s.parameters())
+            }),
+            counts,
+            segment_samples,
+        )
+    }
+    fn plane_sums_finite(sums: &PlaneMoments<4, 7>) -> bool {
+        sums.is_finite()
+    }
+    fn fit(
+        model: Model,
+        stats: &FitStats<Self>,
+        options: &FitOptions,
+    ) -> Result<Self::Mapping, FitError> {
+        super::spatial::fit3(model, stats, options)
+    }
+}

@@ -1,0 +1,222 @@
+//! The four mappings in 3-D (DESIGN.md §2.1), row vectors
+//! `[x' y' z'] = [x y z]·A + γ` in the shoulder frames (Z up):
+//! traditional `S·h + γ`; similarity `A = c·T`, `T ∈ SO(3)` (Umeyama);
+//! affine, OLS on `[x y z 1]`; variable similarity, per-segment 3-D
+//! similarities whose rotation vector, scale and offset vary as hyperplanes
+//! `a·x + b·y + c·z + d` (28 parameters).
+//!
+//! A rank-deficient design (planar data) takes the minimum-norm solution of
+//! the *centred* normal equations (no weight on the missing direction; the
+//! intercept takes the means), so on planar data every model predicts what
+//! its 2-D form does. Two exceptions, by geometry: a 2-D mirror is a 3-D
+//! proper rotation (a half-turn about an in-plane axis), so when the best
+//! planar fit is mirrored the 3-D similarity equals the 2-D one *with*
+//! reflections allowed; and the 3-D segment rule also skips nearly straight
+//! segments (their rotation about their line is undetermined in space),
+//! which the 2-D rule keeps, so the variable similarities agree when their
+//! segments do.
+
+mod affine;
+mod similarity;
+mod variable;
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use serde::{Deserialize, Serialize};
+
+pub use affine::Affine3;
+pub use similarity::Similarity3;
+pub use variable::{Planes3, SegmentFit3, VariableSimilarity3, segment_fit};
+
+use super::moments::Moments3;
+use super::space::Spatial;
+use super::{ArmLengths, FitError, FitOptions, FitStats, Model, Point3, check_fit_input};
+
+/// Smallest accepted ratio of a scatter's second eigenvalue to its largest;
+/// below it the points are collinear for all numerical purposes.
+pub(crate) const MIN_EIGEN_RATIO: f64 = 1e-12;
+
+/// The `"dims": 3` of a 3-D mapping JSON (serialised as the number 3, and
+/// only 3 is read).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Dims3;
+
+impl Serialize for Dims3 {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_u8(3)
+    }
+}
+
+impl<'de> Deserialize<'de> for Dims3 {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        match u8::deserialize(deserializer)? {
+            3 => Ok(Dims3),
+            other => Err(serde::de::Error::custom(format!(
+                "a 3-D mapping has \"dims\": 3, not {other}"
+            ))),
+        }
+    }
+}
+
+/// The human scatter `Σ (h − h̄)(h − h̄)ᵀ` of 3-D moments.
+pub(crate) fn human_scatter(moments: &Moments3) -> Matrix3<f64> {
+    Matrix3::from_fn(|j, k| moments.human_scatter(j, k))
+}
+
+/// The cross scatter `C_hr = Σ (h − h̄)(r − r̄)ᵀ` (row `j`: human axis, column `k`: robot axis).
+pub(crate) fn cross_scatter(moments: &Moments3) -> Matrix3<f64> {
+    Matrix3::from_fn(|j, k| moments.cross(j, k))
+}
+
+/// The pseudo-inverse of a symmetric positive semi-definite 3×3 matrix
+/// (eigenvalues below `MIN_EIGEN_RATIO·λ_max` dropped), and its rank.
+pub(crate) fn pseudo_inverse(m: &Matrix3<f64>) -> (Matrix3<f64>, usize) {
+    let eigen = SymmetricEigen::new(*m);
+    let max = eigen.eigenvalues.max();
+    let mut inverse = Matrix3::zeros();
+    let mut rank = 0;
+    if max.is_nan() || max <= 0.0 {
+        return (inverse, 0);
+    }
+    for i in 0..3 {
+        let lambda = eigen.eigenvalues[i];
+        if lambda > MIN_EIGEN_RATIO * max {
+            let q: Vector3<f64> = eigen.eigenvectors.column(i).into_owned();
+            inverse += q * q.transpose() / lambda;
+            rank += 1;
+        }
+    }
+    (inverse, rank)
+}
+
+/// The traditional mapping in 3-D: `[x' y' z'] = S·[x y z] + γ`, `S = L_robot/L_human`,
+/// `γ = r̄ − S·h̄`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Traditional3 {
+    pub dims: Dims3,
+    pub scale: f64,
+    /// `γ`, metres.
+    pub offset_m: [f64; 3],
+}
+
+impl Traditional3 {
+    pub fn fit(moments: &Moments3, arms: ArmLengths) -> Result<Self, FitError> {
+        check_fit_input(moments)?;
+        let scale = arms.scale();
+        let (h, r) = (moments.mean_human_m(), moments.mean_robot_m());
+        Ok(Self {
+            dims: Dims3,
+            scale,
+            offset_m: [r.x - scale * h.x, r.y - scale * h.y, r.z - scale * h.z],
+        })
+    }
+
+    pub fn apply(&self, p: Point3) -> Point3 {
+        Point3::new(
+            self.scale * p.x + self.offset_m[0],
+            self.scale * p.y + self.offset_m[1],
+            self.scale * p.z + self.offset_m[2],
+        )
+    }
+}
+
+/// A fitted 3-D mapping robot ← human. Serialises to the mapping JSON of
+/// DESIGN.md §3 with `"dims": 3` after the model.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case")]
+pub enum Mapping3 {
+    Traditional(Traditional3),
+    Similarity(Similarity3),
+    Affine(Affine3),
+    VariableSimilarity(VariableSimilarity3),
+}
+
+impl Mapping3 {
+    pub fn model(&self) -> Model {
+        match self {
+            Mapping3::Traditional(_) => Model::Traditional,
+            Mapping3::Similarity(_) => Model::Similarity,
+            Mapping3::Affine(_) => Model::Affine,
+            Mapping3::VariableSimilarity(_) => Model::VariableSimilarity,
+        }
+    }
+
+    /// The robot position this mapping commands for human position `p`.
+    pub fn apply(&self, p: Point3) -> Point3 {
+        match self {
+            Mapping3::Traditional(m) => m.apply(p),
+            Mapping3::Similarity(m) => m.apply(p),
+            Mapping3::Affine(m) => m.apply(p),
+            Mapping3::VariableSimilarity(m) => m.apply(p),
+        }
+    }
+
+    /// The row-vector matrix `A` of `[x' y' z'] = [x y z]·A + γ` when the
+    /// mapping is affine (all but the variable similarity).
+    pub fn linear_part(&self) -> Option<Matrix3<f64>> {
+        match self {
+            Mapping3::Traditional(m) => Some(Matrix3::identity() * m.scale),
+            Mapping3::Similarity(m) => Some(m.matrix()),
+            Mapping3::Affine(m) => Some(Matrix3::from_fn(|j, k| m.matrix[j][k])),
+            Mapping3::VariableSimilarity(_) => None,
+        }
+    }
+
+    /// Every number of the mapping, for the finiteness check of a read JSON.
+    fn numbers(&self) -> Vec<f64> {
+        match self {
+            Mapping3::Traditional(m) => [m.scale].into_iter().chain(m.offset_m).collect(),
+            Mapping3::Similarity(m) => [m.scale]
+                .into_iter()
+                .chain(m.rotation_vector_rad)
+                .chain(m.offset_m)
+                .collect(),
+            Mapping3::Affine(m) => m
+                .matrix
+                .iter()
+                .flatten()
+                .copied()
+                .chain(m.offset_m)
+                .collect(),
+            Mapping3::VariableSimilarity(m) => m.planes.rows().into_iter().flatten().collect(),
+        }
+    }
+
+    /// The mapping JSON (compact, deterministic).
+    pub fn to_json(&self) -> String {
+        // Only numbers and strings: serialization cannot fail.
+        serde_json::to_string(self).unwrap_or_default()
+    }
+
+    /// Reads a 3-D mapping JSON; every parameter must be finite.
+    pub fn from_json(text: &str) -> Result<Self, super::MappingJsonError> {
+        let mapping: Mapping3 = serde_json::from_str(text)?;
+        if mapping.numbers().iter().any(|v| !v.is_finite()) {
+            return Err(super::MappingJsonError::NonFinite(
+                "a 3-D mapping parameter",
+            ));
+        }
+        Ok(mapping)
+    }
+}
+
+/// Fits `model` in 3-D to the summed statistics of the training pairs.
+pub fn fit3(
+    model: Model,
+    stats: &FitStats<Spatial>,
+    options: &FitOptions,
+) -> Result<Mapping3, FitError> {
+    Ok(match model {
+        Model::Traditional => {
+            let arms = options.arms.ok_or(FitError::MissingArmLengths)?;
+            Mapping3::Traditional(Traditional3::fit(&stats.moments, arms)?)
+        }
+        Model::Similarity => {
+            Mapping3::Similarity(Similarity3::fit(&stats.moments, options.allow_reflection)?)
+        }
+        Model::Affine => Mapping3::Affine(Affine3::fit(&stats.moments)?),
+        Model::VariableSimilarity => {
+            check_fit_input(&stats.moments)?;
+            Mapping3::VariableSimilarity(VariableSimilarity3::fit(&stats.planes)?)
+        }
+    })
+}
