@@ -7,6 +7,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use warpbench::fit::Point;
 use warpbench::io::mcap::{Compression, parse_session, session_bytes};
 use warpbench::io::study_folder::{self as study, LoadOptions};
 use warpbench::prep::{self, PrepOptions};
@@ -20,8 +21,8 @@ fn bench_one_recording(c: &mut Criterion) {
     let session = simulator.recording(planned);
     let bytes = session_bytes(&session, Compression::Zstd).expect("encodes");
     let path = std::path::Path::new("bench.mcap");
-    let human = prep::human_grid(&session.human).expect("valid");
-    let robot = prep::resample_robot(&session.robot).expect("valid");
+    let human = prep::human_grid::<Point>(&session.human).expect("valid");
+    let robot = prep::resample_robot::<Point>(&session.robot).expect("valid");
 
     let mut group = c.benchmark_group("one_recording_90s");
     group.bench_function("read_mcap", |b| {
@@ -30,8 +31,8 @@ fn bench_one_recording(c: &mut Criterion) {
     group.bench_function("resample", |b| {
         b.iter(|| {
             (
-                prep::human_grid(&session.human).expect("valid"),
-                prep::resample_robot(&session.robot).expect("valid"),
+                prep::human_grid::<Point>(&session.human).expect("valid"),
+                prep::resample_robot::<Point>(&session.robot).expect("valid"),
             )
         })
     });

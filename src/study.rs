@@ -6,26 +6,28 @@
 
 use std::collections::BTreeMap;
 
-use crate::prep::{PrepError, PrepOptions, Prepared, prepare};
+use crate::fit::{Point, Position};
+use crate::prep::{PrepError, PrepOptions, Prepared, SamplePosition, prepare};
 use crate::session::{Session, SessionMeta};
 
-/// One pre-processed recording.
+/// One pre-processed recording; `P` is [`Point`] (the paper's 2-D study) or
+/// [`crate::fit::Point3`] (a 3-D study, DESIGN.md §2.1).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Recording {
+pub struct Recording<P = Point> {
     /// The file stem (or the simulator's name).
     pub name: String,
     pub meta: SessionMeta,
-    pub prepared: Prepared,
+    pub prepared: Prepared<P>,
 }
 
 /// A subject and its recordings, sorted by name.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Subject {
+pub struct Subject<P = Point> {
     pub id: String,
-    pub recordings: Vec<Recording>,
+    pub recordings: Vec<Recording<P>>,
 }
 
-impl Subject {
+impl<P> Subject<P> {
     /// The recordings' names, comma-separated (for messages that list the valid ones).
     pub fn recording_names(&self) -> String {
         let names: Vec<&str> = self.recordings.iter().map(|r| r.name.as_str()).collect();
@@ -34,15 +36,23 @@ impl Subject {
 }
 
 /// Subjects sorted by id.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Study {
-    pub subjects: Vec<Subject>,
+#[derive(Clone, Debug, PartialEq)]
+pub struct Study<P = Point> {
+    pub subjects: Vec<Subject<P>>,
 }
 
-impl Study {
+impl<P> Default for Study<P> {
+    fn default() -> Self {
+        Self {
+            subjects: Vec::new(),
+        }
+    }
+}
+
+impl<P: Position> Study<P> {
     /// Groups recordings by subject and sorts everything by name.
-    pub fn from_recordings(recordings: Vec<Recording>) -> Self {
-        let mut by_subject: BTreeMap<String, Vec<Recording>> = BTreeMap::new();
+    pub fn from_recordings(recordings: Vec<Recording<P>>) -> Self {
+        let mut by_subject: BTreeMap<String, Vec<Recording<P>>> = BTreeMap::new();
         for recording in recordings {
             by_subject
                 .entry(recording.meta.subject.clone())
@@ -60,11 +70,11 @@ impl Study {
     }
 
     /// Every recording, subject by subject.
-    pub fn recordings(&self) -> impl Iterator<Item = &Recording> {
+    pub fn recordings(&self) -> impl Iterator<Item = &Recording<P>> {
         self.subjects.iter().flat_map(|s| s.recordings.iter())
     }
 
-    pub fn subject(&self, id: &str) -> Option<&Subject> {
+    pub fn subject(&self, id: &str) -> Option<&Subject<P>> {
         self.subjects.iter().find(|s| s.id == id)
     }
 
@@ -77,9 +87,9 @@ impl Study {
     /// The study with every recording trimmed anew (DESIGN.md §2, step 4) —
     /// the alignment is kept, so this costs only the trim. The error names
     /// the first recording the new trim leaves too short.
-    pub fn retrimmed(&self, options: &PrepOptions) -> Result<Study, (String, PrepError)> {
+    pub fn retrimmed(&self, options: &PrepOptions) -> Result<Study<P>, (String, PrepError)> {
         use rayon::prelude::*;
-        let all: Vec<&Recording> = self.recordings().collect();
+        let all: Vec<&Recording<P>> = self.recordings().collect();
         let mut trimmed = all
             .par_iter()
             .map(|r| {
@@ -100,7 +110,7 @@ impl Study {
                     },
                 })
             })
-            .collect::<Result<Vec<_>, (String, PrepError)>>()?
+            .collect::<Result<Vec<Recording<P>>, (String, PrepError)>>()?
             .into_iter();
         let subjects = self
             .subjects
@@ -114,7 +124,7 @@ impl Study {
     }
 }
 
-impl Recording {
+impl<P: SamplePosition> Recording<P> {
     /// Pre-processes one session into a named recording.
     pub fn prepare(name: String, session: &Session, prep: &PrepOptions) -> Result<Self, PrepError> {
         Ok(Recording {

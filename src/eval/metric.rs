@@ -3,13 +3,62 @@
 //! translated together first (proprioceptive drift), then the median
 //! Cartesian distance; for an even count the mean of the two middle values.
 
-use crate::fit::{Mapping, PairsRef, Point};
+use crate::fit::spatial::Mapping3;
+use crate::fit::{Mapping, PairsRef, Point, Point3};
 
 /// Buffers reused between calls of [`centred_median_error`].
-#[derive(Clone, Debug, Default)]
-pub struct Scratch {
+#[derive(Clone, Debug)]
+pub struct Scratch<P = Point> {
     distances_m: Vec<f64>,
-    mapped_m: Vec<Point>,
+    mapped_m: Vec<P>,
+}
+
+impl<P> Default for Scratch<P> {
+    fn default() -> Self {
+        Self {
+            distances_m: Vec::new(),
+            mapped_m: Vec::new(),
+        }
+    }
+}
+
+/// The error in 3-D (DESIGN.md §2.1): as [`median_error`], distances in space,
+/// `median_i ‖(f(h_i) − mean f(h)) − (r_i − mean r)‖` (or `‖f(h_i) − r_i‖`).
+pub fn median_error3(
+    mapping: &Mapping3,
+    pairs: PairsRef<'_, Point3>,
+    centred: bool,
+    scratch: &mut Scratch<Point3>,
+) -> f64 {
+    let Scratch {
+        distances_m: distances,
+        mapped_m: mapped,
+    } = scratch;
+    mapped.clear();
+    mapped.extend(pairs.human_m.iter().map(|&h| mapping.apply(h)));
+    distances.clear();
+    let n = mapped.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let mean = |points: &[Point3]| {
+        points
+            .iter()
+            .fold(nalgebra::Vector3::zeros(), |acc, p| acc + p.coords)
+            / n as f64
+    };
+    let shift = if centred {
+        mean(pairs.robot_m) - mean(mapped)
+    } else {
+        nalgebra::Vector3::zeros()
+    };
+    distances.extend(
+        mapped
+            .iter()
+            .zip(pairs.robot_m)
+            .map(|(f, r)| (f + shift - r).norm()),
+    );
+    median_by_selection(distances)
 }
 
 /// The centred median error of `mapping` on `pairs`, metres (NaN for no pairs).

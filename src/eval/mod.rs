@@ -5,6 +5,7 @@
 pub mod metric;
 pub mod protocol;
 pub mod recovery;
+pub mod space;
 pub mod stats;
 pub mod warps;
 
@@ -17,6 +18,7 @@ use crate::fit::{self, Model, PerModel};
 use crate::study::Study;
 use crate::truth::TrueWarps;
 pub use protocol::{FitUnit, PerTest, StudyStats, Test, ValidationError};
+pub use space::EvalSpace;
 pub use stats::{Anova, StatsError, TukeyPair};
 pub use warps::{fit_subject, subject_mappings};
 
@@ -129,6 +131,36 @@ pub fn validate(
     truth: Option<&TrueWarps>,
     options: &ValidateOptions,
 ) -> Result<(Validation, Timings), EvalError> {
+    validate_in::<fit::Planar>(study, options, |stats| {
+        truth
+            .map(|t| recovery::recovery_mm(study, stats, t, options.allow_reflection))
+            .transpose()
+    })
+}
+
+/// [`validate`] in 3-D (DESIGN.md §2.1): distances in space, the recovery
+/// against a 3-D true warp.
+pub fn validate3(
+    study: &Study<fit::Point3>,
+    truth: Option<&crate::truth::TrueWarps3>,
+    options: &ValidateOptions,
+) -> Result<(Validation, Timings), EvalError> {
+    validate_in::<fit::Spatial>(study, options, |stats| {
+        truth
+            .map(|t| recovery::recovery3_mm(study, stats, t, options.allow_reflection))
+            .transpose()
+    })
+}
+
+/// The recovery of a validation: `recovery_mm[subject][model]`, when a truth is known.
+type Recovery = Option<BTreeMap<String, PerModel<f64>>>;
+
+/// Tests 1–4, their statistics, and `recovery` (given the study's statistics) in space `S`.
+pub fn validate_in<S: EvalSpace>(
+    study: &Study<S::Point>,
+    options: &ValidateOptions,
+    recovery: impl FnOnce(&StudyStats<S>) -> Result<Recovery, ValidationError>,
+) -> Result<(Validation, Timings), EvalError> {
     let mut timings = Timings::default();
     let segment_samples = fit::segment_samples(options.segment_s).map_err(EvalError::Segment)?;
     if study.subjects.len() < 2 {
@@ -145,7 +177,7 @@ pub fn validate(
         )));
     }
     let start = Instant::now();
-    let stats = StudyStats::new(study, segment_samples)?;
+    let stats = StudyStats::<S>::of_study(study, segment_samples)?;
     timings.fit_statistics = start.elapsed();
 
     let start = Instant::now();
@@ -153,9 +185,7 @@ pub fn validate(
         .iter()
         .map(|&test| protocol::fit_test(study, &stats, test, options.allow_reflection))
         .collect::<Result<Vec<_>, _>>()?;
-    let recovery = truth
-        .map(|t| recovery::recovery_mm(study, &stats, t, options.allow_reflection))
-        .transpose()?;
+    let recovery = recovery(&stats)?;
     timings.fit = start.elapsed();
 
     let start = Instant::now();
@@ -164,7 +194,7 @@ pub fn validate(
         Test::ALL
             .par_iter()
             .zip(&mappings)
-            .map(|(&test, m)| protocol::evaluate_test(study, test, m, options.centred))
+            .map(|(&test, m)| protocol::evaluate_test::<S>(study, test, m, options.centred))
             .collect()
     };
     timings.evaluate = start.elapsed();

@@ -14,12 +14,10 @@ use std::ops::Index;
 
 use serde::ser::{Serialize, SerializeSeq, Serializer};
 
-use crate::fit::{
-    self, ArmLengths, FitError, FitOptions, FitStats, Mapping, Model, PairsRef, PerModel,
-};
+use crate::fit::{ArmLengths, FitError, FitOptions, FitStats, Model, PairsRef, PerModel, Planar};
 use crate::study::{Recording, Study};
 
-use super::metric::median_error;
+use super::space::EvalSpace;
 
 /// A validation test.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -161,18 +159,18 @@ fn validation_error_message(e: &ValidationError) -> String {
 
 /// Sufficient statistics of every recording, its first half, each subject and the study.
 #[derive(Clone, Debug)]
-pub struct StudyStats {
+pub struct StudyStats<S: EvalSpace = Planar> {
     /// `[subject][recording]`: statistics of all pairs and of the first ⌊n/2⌋.
-    pub recordings: Vec<Vec<(FitStats, FitStats)>>,
-    pub subjects: Vec<FitStats>,
-    pub total: FitStats,
+    pub recordings: Vec<Vec<(FitStats<S>, FitStats<S>)>>,
+    pub subjects: Vec<FitStats<S>>,
+    pub total: FitStats<S>,
     pub segment_samples: usize,
 }
 
-fn recording_stats(
-    recording: &Recording,
+fn recording_stats<S: EvalSpace>(
+    recording: &Recording<S::Point>,
     segment_samples: usize,
-) -> Result<(FitStats, FitStats), ValidationError> {
+) -> Result<(FitStats<S>, FitStats<S>), ValidationError> {
     let pairs = recording.prepared.pairs.as_ref();
     let wrap = |error| ValidationError {
         test: None,
@@ -180,24 +178,34 @@ fn recording_stats(
         model: None,
         error,
     };
-    FitStats::from_pairs_and_prefix(pairs, pairs.len() / 2, segment_samples).map_err(wrap)
+    FitStats::<S>::from_pairs_and_prefix(pairs, pairs.len() / 2, segment_samples).map_err(wrap)
 }
 
 impl StudyStats {
-    /// One pass over every recording (recordings in parallel), then sums.
+    /// The statistics of a 2-D study (see [`StudyStats::of_study`]).
     pub fn new(study: &Study, segment_samples: usize) -> Result<Self, ValidationError> {
-        let all: Vec<&Recording> = study.recordings().collect();
+        Self::of_study(study, segment_samples)
+    }
+}
+
+impl<S: EvalSpace> StudyStats<S> {
+    /// One pass over every recording (recordings in parallel), then sums.
+    pub fn of_study(
+        study: &Study<S::Point>,
+        segment_samples: usize,
+    ) -> Result<Self, ValidationError> {
+        let all: Vec<&Recording<S::Point>> = study.recordings().collect();
         let mut stats = all
             .par_iter()
-            .map(|r| recording_stats(r, segment_samples))
+            .map(|r| recording_stats::<S>(r, segment_samples))
             .collect::<Result<Vec<_>, _>>()?
             .into_iter();
-        let recordings: Vec<Vec<(FitStats, FitStats)>> = study
+        let recordings: Vec<Vec<(FitStats<S>, FitStats<S>)>> = study
             .subjects
             .iter()
             .map(|s| stats.by_ref().take(s.recordings.len()).collect())
             .collect();
-        let subjects: Vec<FitStats> = recordings
+        let subjects: Vec<FitStats<S>> = recordings
             .iter()
             .map(|rs| rs.iter().map(|(full, _)| *full).sum())
             .collect();
@@ -211,7 +219,7 @@ impl StudyStats {
     }
 
     /// The training statistics of `test` for recording `r` of subject `s`.
-    pub fn training(&self, test: Test, s: usize, r: usize) -> FitStats {
+    pub fn training(&self, test: Test, s: usize, r: usize) -> FitStats<S> {
         match test {
             Test::SameRecording => self.recordings[s][r].0,
             Test::SplitRecording => self.recordings[s][r].1,
@@ -222,7 +230,7 @@ impl StudyStats {
 }
 
 /// The validation pairs of `test` for a recording.
-pub fn validation_pairs(test: Test, recording: &Recording) -> PairsRef<'_> {
+pub fn validation_pairs<P>(test: Test, recording: &Recording<P>) -> PairsRef<'_, P> {
     let pairs = recording.prepared.pairs.as_ref();
     match test {
         Test::SplitRecording => pairs.split_at(pairs.len() / 2).1,
@@ -232,7 +240,10 @@ pub fn validation_pairs(test: Test, recording: &Recording) -> PairsRef<'_> {
 
 /// Fit options for validating on `recording`: the traditional scale uses the
 /// *validation* subject's arm lengths.
-pub fn options_for(recording: &Recording, allow_reflection: bool) -> Result<FitOptions, FitError> {
+pub fn options_for<P>(
+    recording: &Recording<P>,
+    allow_reflection: bool,
+) -> Result<FitOptions, FitError> {
     Ok(FitOptions {
         allow_reflection,
         arms: Some(ArmLengths::new(
@@ -244,14 +255,14 @@ pub fn options_for(recording: &Recording, allow_reflection: bool) -> Result<FitO
 
 /// Fits `model` for validating on recording `r` of subject `s` in `test`:
 /// the test's training statistics, the validation subject's arm lengths.
-pub fn fit_unit(
-    study: &Study,
-    stats: &StudyStats,
+pub fn fit_unit<S: EvalSpace>(
+    study: &Study<S::Point>,
+    stats: &StudyStats<S>,
     test: Test,
     (s, r): (usize, usize),
     model: Model,
     allow_reflection: bool,
-) -> Result<Mapping, ValidationError> {
+) -> Result<S::Mapping, ValidationError> {
     let recording = &study.subjects[s].recordings[r];
     let fail = |error| ValidationError {
         test: Some(test),
@@ -260,19 +271,19 @@ pub fn fit_unit(
         error,
     };
     let options = options_for(recording, allow_reflection).map_err(fail)?;
-    fit::fit(model, &stats.training(test, s, r), &options).map_err(fail)
+    S::fit(model, &stats.training(test, s, r), &options).map_err(fail)
 }
 
 /// The mappings of one test: `[subject][recording][model]`.
-pub type TestMappings = Vec<Vec<PerModel<Mapping>>>;
+pub type TestMappings<M = crate::fit::Mapping> = Vec<Vec<PerModel<M>>>;
 
 /// Fits the four models for every validation recording of `test`.
-pub fn fit_test(
-    study: &Study,
-    stats: &StudyStats,
+pub fn fit_test<S: EvalSpace>(
+    study: &Study<S::Point>,
+    stats: &StudyStats<S>,
     test: Test,
     allow_reflection: bool,
-) -> Result<TestMappings, ValidationError> {
+) -> Result<TestMappings<S::Mapping>, ValidationError> {
     study
         .subjects
         .par_iter()
@@ -297,10 +308,10 @@ pub fn fit_test(
 pub type TestErrors = Vec<Vec<PerModel<f64>>>;
 
 /// The centred median error of every mapping on its validation recording.
-pub fn evaluate_test(
-    study: &Study,
+pub fn evaluate_test<S: EvalSpace>(
+    study: &Study<S::Point>,
     test: Test,
-    mappings: &TestMappings,
+    mappings: &TestMappings<S::Mapping>,
     centred: bool,
 ) -> TestErrors {
     study
@@ -308,14 +319,14 @@ pub fn evaluate_test(
         .par_iter()
         .zip(mappings)
         .map(|(subject, subject_mappings)| {
-            let mut scratch = super::metric::Scratch::default();
+            let mut scratch = super::metric::Scratch::<S::Point>::default();
             subject
                 .recordings
                 .iter()
                 .zip(subject_mappings)
                 .map(|(recording, four)| {
                     let pairs = validation_pairs(test, recording);
-                    PerModel::from_fn(|m| median_error(&four[m], pairs, centred, &mut scratch))
+                    PerModel::from_fn(|m| S::median_error(&four[m], pairs, centred, &mut scratch))
                 })
                 .collect()
         })
@@ -333,29 +344,32 @@ pub fn subject_means(errors: &TestErrors) -> Vec<PerModel<f64>> {
         .collect()
 }
 
+/// Each validation unit's mapping and error, `[subject][recording]`.
+pub type UnitResults<M> = Vec<Vec<(M, f64)>>;
+
 /// One test × model over the whole study — what a GUI refit needs when one
 /// slider moves: the mapping and its error for every validation recording,
 /// `[subject][recording]`, recordings in parallel.
-pub fn run_one(
-    study: &Study,
-    stats: &StudyStats,
+pub fn run_one<S: EvalSpace>(
+    study: &Study<S::Point>,
+    stats: &StudyStats<S>,
     test: Test,
     model: Model,
     allow_reflection: bool,
     centred: bool,
-) -> Result<Vec<Vec<(Mapping, f64)>>, ValidationError> {
+) -> Result<UnitResults<S::Mapping>, ValidationError> {
     let units: Vec<(usize, usize)> = study
         .subjects
         .iter()
         .enumerate()
         .flat_map(|(s, subject)| (0..subject.recordings.len()).map(move |r| (s, r)))
         .collect();
-    let results: Vec<(Mapping, f64)> = units
+    let results: Vec<(S::Mapping, f64)> = units
         .par_iter()
-        .map_init(super::metric::Scratch::default, |scratch, &(s, r)| {
+        .map_init(super::metric::Scratch::<S::Point>::default, |scratch, &(s, r)| {
             let recording = &study.subjects[s].recordings[r];
             let mapping = fit_unit(study, stats, test, (s, r), model, allow_reflection)?;
-            let error = median_error(
+            let error = S::median_error(
                 &mapping,
                 validation_pairs(test, recording),
                 centred,

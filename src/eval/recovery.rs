@@ -5,11 +5,13 @@
 
 use std::collections::BTreeMap;
 
-use crate::fit::{Mapping, PerModel, Point};
+use crate::fit::spatial::Mapping3;
+use crate::fit::{Mapping, PerModel, Point, Point3, Spatial};
 use crate::study::{Study, Subject};
-use crate::truth::{TrueWarp, TrueWarps};
+use crate::truth::{TrueWarp, TrueWarp3, TrueWarps, TrueWarps3};
 
 use super::protocol::{StudyStats, ValidationError};
+use super::space::EvalSpace;
 use super::warps::fit_subject;
 
 /// `recovery_mm[subject][model]`, for the subjects `truth` knows.
@@ -19,19 +21,34 @@ pub fn recovery_mm(
     truth: &TrueWarps,
     allow_reflection: bool,
 ) -> Result<BTreeMap<String, PerModel<f64>>, ValidationError> {
+    recovery_with(study, stats, truth, allow_reflection, |subject, warp| {
+        let inside = lattice_inside(subject, warp);
+        (!inside.is_empty()).then_some(move |m: &Mapping| rms_mm(m, &inside))
+    })
+}
+
+/// The recovery of every subject `truth` knows: `measure(subject, warp)` gives
+/// the RMS of one fitted mapping, or `None` when no lattice point lies
+/// within the subject's data (the subject is left out).
+fn recovery_with<S: EvalSpace, W, F: Fn(&S::Mapping) -> f64>(
+    study: &Study<S::Point>,
+    stats: &StudyStats<S>,
+    truth: &BTreeMap<String, W>,
+    allow_reflection: bool,
+    measure: impl Fn(&Subject<S::Point>, &W) -> Option<F>,
+) -> Result<BTreeMap<String, PerModel<f64>>, ValidationError> {
     let mut out = BTreeMap::new();
     for (s, subject) in study.subjects.iter().enumerate() {
         let Some(true_warp) = truth.get(&subject.id) else {
             continue;
         };
-        let inside = lattice_inside(subject, true_warp);
-        if inside.is_empty() {
+        let Some(rms) = measure(subject, true_warp) else {
             continue;
-        }
+        };
         let mappings =
             PerModel::from_fn(|model| fit_subject(study, stats, s, model, allow_reflection))
                 .transpose()?;
-        out.insert(subject.id.clone(), mappings.map(|m| rms_mm(&m, &inside)));
+        out.insert(subject.id.clone(), mappings.map(|m| rms(&m)));
     }
     Ok(out)
 }
@@ -62,6 +79,49 @@ fn lattice_inside(subject: &Subject, true_warp: &TrueWarp) -> Vec<(Point, Point)
 
 /// `√(mean ‖f(h) − r‖²)`, mm.
 fn rms_mm(mapping: &Mapping, inside: &[(Point, Point)]) -> f64 {
+    let mean_square = inside
+        .iter()
+        .map(|(h, r)| (mapping.apply(*h) - r).norm_squared())
+        .sum::<f64>()
+        / inside.len() as f64;
+    mean_square.sqrt() * 1000.0
+}
+
+/// [`recovery_mm`] in 3-D: the lattice points inside the 3-D bounding box of
+/// the subject's human data, distances in space.
+pub fn recovery3_mm(
+    study: &Study<Point3>,
+    stats: &StudyStats<Spatial>,
+    truth: &TrueWarps3,
+    allow_reflection: bool,
+) -> Result<BTreeMap<String, PerModel<f64>>, ValidationError> {
+    recovery_with(study, stats, truth, allow_reflection, |subject, warp| {
+        let inside = lattice_inside3(subject, warp);
+        (!inside.is_empty()).then_some(move |m: &Mapping3| rms3_mm(m, &inside))
+    })
+}
+
+fn lattice_inside3(subject: &Subject<Point3>, true_warp: &TrueWarp3) -> Vec<(Point3, Point3)> {
+    let mut lo = Point3::new(f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let mut hi = Point3::new(f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for p in subject
+        .recordings
+        .iter()
+        .flat_map(|r| r.prepared.pairs.as_ref().human_m.iter())
+    {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    true_warp
+        .human_m
+        .iter()
+        .zip(&true_warp.robot_m)
+        .map(|(h, r)| (Point3::from(*h), Point3::from(*r)))
+        .filter(|(h, _)| (0..3).all(|i| (lo[i]..=hi[i]).contains(&h[i])))
+        .collect()
+}
+
+fn rms3_mm(mapping: &Mapping3, inside: &[(Point3, Point3)]) -> f64 {
     let mean_square = inside
         .iter()
         .map(|(h, r)| (mapping.apply(*h) - r).norm_squared())

@@ -5,20 +5,22 @@
 
 use rayon::prelude::*;
 
-use crate::fit::{self, FitError, Mapping, Model, PerModel};
+use crate::fit::{FitError, Model, PerModel};
 use crate::study::Study;
+
+use super::space::EvalSpace;
 
 use super::protocol::{FitUnit, StudyStats, ValidationError, options_for};
 
 /// Fits `model` to all recordings of subject `s` combined, with that
 /// subject's arm lengths (those of its first recording).
-pub fn fit_subject(
-    study: &Study,
-    stats: &StudyStats,
+pub fn fit_subject<S: EvalSpace>(
+    study: &Study<S::Point>,
+    stats: &StudyStats<S>,
     s: usize,
     model: Model,
     allow_reflection: bool,
-) -> Result<Mapping, ValidationError> {
+) -> Result<S::Mapping, ValidationError> {
     let subject = &study.subjects[s];
     let fail = |error| ValidationError {
         test: None,
@@ -32,15 +34,15 @@ pub fn fit_subject(
         .ok_or(FitError::TooFewPairs { needed: 1, got: 0 })
         .map_err(fail)?;
     let options = options_for(first, allow_reflection).map_err(fail)?;
-    fit::fit(model, &stats.subjects[s], &options).map_err(fail)
+    S::fit(model, &stats.subjects[s], &options).map_err(fail)
 }
 
 /// The four mappings of each subject, subjects in parallel.
-pub fn subject_mappings(
-    study: &Study,
-    stats: &StudyStats,
+pub fn subject_mappings<S: EvalSpace>(
+    study: &Study<S::Point>,
+    stats: &StudyStats<S>,
     allow_reflection: bool,
-) -> Result<Vec<PerModel<Mapping>>, ValidationError> {
+) -> Result<Vec<PerModel<S::Mapping>>, ValidationError> {
     (0..study.subjects.len())
         .into_par_iter()
         .map(|s| {

@@ -43,6 +43,24 @@ impl<P> Clone for PairsRef<'_, P> {
 
 impl<P> Copy for PairsRef<'_, P> {}
 
+impl<P> Pairs<P> {
+    pub fn len(&self) -> usize {
+        self.human_m.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.human_m.is_empty()
+    }
+
+    pub fn as_ref(&self) -> PairsRef<'_, P> {
+        PairsRef {
+            human_m: &self.human_m,
+            robot_m: &self.robot_m,
+            sample_index: &self.sample_index,
+        }
+    }
+}
+
 impl<P: Position> Pairs<P> {
     /// Pairs without gaps, sampled at consecutive indices `0, 1, 2, …`
     /// (a pairs CSV: 120 Hz implied).
@@ -76,25 +94,9 @@ impl<P: Position> Pairs<P> {
             sample_index,
         })
     }
-
-    pub fn len(&self) -> usize {
-        self.human_m.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.human_m.is_empty()
-    }
-
-    pub fn as_ref(&self) -> PairsRef<'_, P> {
-        PairsRef {
-            human_m: &self.human_m,
-            robot_m: &self.robot_m,
-            sample_index: &self.sample_index,
-        }
-    }
 }
 
-impl<'a, P: Position> PairsRef<'a, P> {
+impl<'a, P> PairsRef<'a, P> {
     pub fn len(&self) -> usize {
         self.human_m.len()
     }
@@ -116,7 +118,9 @@ impl<'a, P: Position> PairsRef<'a, P> {
     pub fn split_at(&self, mid: usize) -> (PairsRef<'a, P>, PairsRef<'a, P>) {
         (self.slice(0..mid), self.slice(mid..self.len()))
     }
+}
 
+impl<P: Position> PairsRef<'_, P> {
     /// Equal lengths and strictly increasing sample indices.
     pub fn validate_layout(&self) -> Result<(), FitError> {
         if self.human_m.len() != self.robot_m.len() || self.human_m.len() != self.sample_index.len()

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::io::mcap::{SessionError, read_session};
-use crate::prep::{PrepError, PrepOptions};
+use crate::fit::Point;
+use crate::prep::{PrepError, PrepOptions, SamplePosition};
 use crate::progress::Progress;
 use crate::sim::{self, SimOptions};
 use crate::study::{Recording, Study};
@@ -59,14 +60,25 @@ pub struct LoadOptions {
 }
 
 /// A loaded study and the recordings that were skipped (with `skip_bad`).
-#[derive(Debug, Default)]
-pub struct Loaded {
-    pub study: Study,
+#[derive(Debug)]
+pub struct Loaded<P = Point> {
+    pub study: Study<P>,
     pub skipped: Vec<RecordingError>,
     /// Time spent reading (or simulating) and pre-processing, summed over
     /// the worker threads (CPU time, not wall-clock).
     pub read_cpu: std::time::Duration,
     pub prepare_cpu: std::time::Duration,
+}
+
+impl<P> Default for Loaded<P> {
+    fn default() -> Self {
+        Self {
+            study: Study::default(),
+            skipped: Vec::new(),
+            read_cpu: std::time::Duration::ZERO,
+            prepare_cpu: std::time::Duration::ZERO,
+        }
+    }
 }
 
 /// Nanoseconds summed across threads.
@@ -123,6 +135,16 @@ pub fn load_study(
     options: &LoadOptions,
     progress: &dyn Progress,
 ) -> Result<Loaded, StudyError> {
+    load_study_as::<Point>(dir, options, progress)
+}
+
+/// [`load_study`] keeping positions of type `P`: [`crate::fit::Point3`] loads a 3-D
+/// study (the sessions' z kept, DESIGN.md §2.1).
+pub fn load_study_as<P: SamplePosition>(
+    dir: &Path,
+    options: &LoadOptions,
+    progress: &dyn Progress,
+) -> Result<Loaded<P>, StudyError> {
     let files = session_files(dir)?;
     let mut names: BTreeMap<String, &PathBuf> = BTreeMap::new();
     for file in &files {
@@ -136,7 +158,7 @@ pub fn load_study(
     }
     progress.start("loading", files.len() as u64);
     let (read_clock, prepare_clock) = (CpuClock::default(), CpuClock::default());
-    let results: Vec<Result<Recording, RecordingError>> = files
+    let results: Vec<Result<Recording<P>, RecordingError>> = files
         .par_iter()
         .map(|path| {
             let session = read_clock.time(|| read_session(path))?;

@@ -12,7 +12,7 @@ use crate::fit::Point;
 use crate::session::Session;
 
 pub use align::{Alignment, align, align_direct, alignment_cost};
-pub use resample::{HumanGrid, human_grid, resample_robot};
+pub use resample::{HumanGrid, SamplePosition, human_grid, resample_robot};
 pub use trim::{TrimmedPairs, trim_pairs};
 
 /// Options of the pre-processing; the defaults are the paper's.
@@ -74,20 +74,23 @@ pub enum PrepError {
 }
 
 /// One recording after pre-processing.
+///
+/// `P` is [`Point`] (the paper's planar pipeline) or [`crate::fit::Point3`]
+/// (DESIGN.md §2.1: z kept; the alignment compares the horizontal parts).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Prepared {
+pub struct Prepared<P = Point> {
     pub alignment: Alignment,
     /// Trimmed pairs; `sample_index` is the robot sample index `k` (time `k/120` s).
     /// A range of the recording's untrimmed pairs, shared by every re-trim.
-    pub pairs: TrimmedPairs,
+    pub pairs: TrimmedPairs<P>,
     /// The robot stream resampled at 120 Hz (M samples); shared, so a
     /// re-trimmed study (a trim slider move) does not copy it.
-    pub robot_m: std::sync::Arc<[Point]>,
+    pub robot_m: std::sync::Arc<[P]>,
     /// The human stream on its 120 Hz grid (shared likewise).
-    pub human: std::sync::Arc<HumanGrid>,
+    pub human: std::sync::Arc<HumanGrid<P>>,
 }
 
-impl Prepared {
+impl<P> Prepared<P> {
     /// Robot motion time covered, seconds: `(M − 1)/120`.
     pub fn duration_s(&self) -> f64 {
         self.robot_m.len().saturating_sub(1) as f64 / crate::SAMPLE_RATE_HZ
@@ -95,7 +98,10 @@ impl Prepared {
 }
 
 /// Resample, align and trim one session.
-pub fn prepare(session: &Session, options: &PrepOptions) -> Result<Prepared, PrepError> {
+pub fn prepare<P: SamplePosition>(
+    session: &Session,
+    options: &PrepOptions,
+) -> Result<Prepared<P>, PrepError> {
     if !(options.trim_start_s >= 0.0 && options.trim_end_s >= 0.0) {
         return Err(PrepError::InvalidOption(
             "trim lengths must be non-negative seconds",
@@ -106,9 +112,13 @@ pub fn prepare(session: &Session, options: &PrepOptions) -> Result<Prepared, Pre
             "the minimum overlap must be in (0, 1]",
         ));
     }
-    let human = human_grid(&session.human)?;
-    let robot_m = resample_robot(&session.robot)?;
-    let alignment = align(&human, &robot_m, options.min_overlap)?;
+    let human = human_grid::<P>(&session.human)?;
+    let robot_m = resample_robot::<P>(&session.robot)?;
+    let alignment = align(
+        &P::planar_grid(&human),
+        &P::planar_stream(&robot_m),
+        options.min_overlap,
+    )?;
     let pairs = trim_pairs(&human, &robot_m, alignment.offset_samples, options)?;
     Ok(Prepared {
         alignment,

@@ -1,8 +1,64 @@
 //! The two streams onto the 120 Hz grid (DESIGN.md §2, steps 1–2).
 
+use std::borrow::Cow;
+
 use super::PrepError;
-use crate::fit::Point;
+use crate::fit::{Point, Point3, Position};
 use crate::session::StampedPoint;
+
+/// A position the pre-processing carries: [`Point`] (the paper's x, y; z
+/// ignored) or [`Point3`] (x, y and the session's z).
+pub trait SamplePosition: Position + Default {
+    /// The position of a session sample.
+    fn from_sample(sample: &StampedPoint) -> Self;
+    /// `a + (b − a)·w`, coordinate by coordinate.
+    fn lerp(a: Self, b: Self, w: f64) -> Self;
+    /// The horizontal part (x, y): what the time alignment compares.
+    fn planar(&self) -> Point;
+    /// The horizontal part of a grid (borrowed when it is one already).
+    fn planar_grid(grid: &HumanGrid<Self>) -> Cow<'_, HumanGrid<Point>>;
+    /// The horizontal part of a stream (borrowed when it is one already).
+    fn planar_stream(points: &[Self]) -> Cow<'_, [Point]>;
+}
+
+impl SamplePosition for Point {
+    fn from_sample(sample: &StampedPoint) -> Self {
+        sample.position_m
+    }
+    fn lerp(a: Self, b: Self, w: f64) -> Self {
+        a + (b - a) * w
+    }
+    fn planar(&self) -> Point {
+        *self
+    }
+    fn planar_grid(grid: &HumanGrid<Self>) -> Cow<'_, HumanGrid<Point>> {
+        Cow::Borrowed(grid)
+    }
+    fn planar_stream(points: &[Self]) -> Cow<'_, [Point]> {
+        Cow::Borrowed(points)
+    }
+}
+
+impl SamplePosition for Point3 {
+    fn from_sample(sample: &StampedPoint) -> Self {
+        Point3::new(sample.position_m.x, sample.position_m.y, sample.z_m)
+    }
+    fn lerp(a: Self, b: Self, w: f64) -> Self {
+        a + (b - a) * w
+    }
+    fn planar(&self) -> Point {
+        Point::new(self.x, self.y)
+    }
+    fn planar_grid(grid: &HumanGrid<Self>) -> Cow<'_, HumanGrid<Point>> {
+        Cow::Owned(HumanGrid {
+            positions_m: grid.positions_m.iter().map(Self::planar).collect(),
+            valid: grid.valid.clone(),
+        })
+    }
+    fn planar_stream(points: &[Self]) -> Cow<'_, [Point]> {
+        Cow::Owned(points.iter().map(Self::planar).collect())
+    }
+}
 
 const NS_PER_S: i128 = 1_000_000_000;
 const RATE_HZ: i128 = 120;
@@ -13,13 +69,13 @@ const MAX_SPAN_S: i128 = 86_400;
 /// The human stream on its 120 Hz grid: sample `i` sits at index
 /// `round((t_i − t_0)·120)`; an index no sample hit is a gap.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct HumanGrid {
+pub struct HumanGrid<P = Point> {
     /// Positions, metres (gaps hold the origin; see `valid`).
-    pub positions_m: Vec<Point>,
+    pub positions_m: Vec<P>,
     pub valid: Vec<bool>,
 }
 
-impl HumanGrid {
+impl<P> HumanGrid<P> {
     pub fn len(&self) -> usize {
         self.positions_m.len()
     }
@@ -36,7 +92,7 @@ impl HumanGrid {
 
 /// Places human samples on the grid. Stamps must not decrease (the reader
 /// checks); two samples on one index are an error.
-pub fn human_grid(samples: &[StampedPoint]) -> Result<HumanGrid, PrepError> {
+pub fn human_grid<P: SamplePosition>(samples: &[StampedPoint]) -> Result<HumanGrid<P>, PrepError> {
     let Some(first) = samples.first() else {
         return Err(PrepError::TooFewSamples {
             stream: "human",
@@ -58,7 +114,7 @@ pub fn human_grid(samples: &[StampedPoint]) -> Result<HumanGrid, PrepError> {
     };
     let len = grid_index(&samples[samples.len() - 1]) as usize + 1;
     let mut grid = HumanGrid {
-        positions_m: vec![Point::origin(); len],
+        positions_m: vec![P::default(); len],
         valid: vec![false; len],
     };
     let mut owner = vec![usize::MAX; len];
@@ -72,7 +128,7 @@ pub fn human_grid(samples: &[StampedPoint]) -> Result<HumanGrid, PrepError> {
                 grid_index: g,
             });
         }
-        grid.positions_m[slot] = sample.position_m;
+        grid.positions_m[slot] = P::from_sample(sample);
         grid.valid[slot] = true;
         owner[slot] = i;
     }
@@ -81,7 +137,7 @@ pub fn human_grid(samples: &[StampedPoint]) -> Result<HumanGrid, PrepError> {
 
 /// The robot stream linearly interpolated at `t_0 + k/120`,
 /// `k = 0 … floor((t_last − t_0)·120)`. Samples with equal stamps: the later wins.
-pub fn resample_robot(samples: &[StampedPoint]) -> Result<Vec<Point>, PrepError> {
+pub fn resample_robot<P: SamplePosition>(samples: &[StampedPoint]) -> Result<Vec<P>, PrepError> {
     if samples.len() < 2 {
         return Err(PrepError::TooFewSamples {
             stream: "robot",
@@ -108,13 +164,13 @@ pub fn resample_robot(samples: &[StampedPoint]) -> Result<Vec<Point>, PrepError>
             i += 1;
         }
         if i + 1 == samples.len() {
-            out.push(samples[i].position_m);
+            out.push(P::from_sample(&samples[i]));
             continue;
         }
         let (a, b) = (&samples[i], &samples[i + 1]);
         let (ta, tb) = (seconds(a), seconds(b));
         let w = (t_s - ta) / (tb - ta);
-        out.push(a.position_m + (b.position_m - a.position_m) * w);
+        out.push(P::lerp(P::from_sample(a), P::from_sample(b), w));
     }
     Ok(out)
 }

@@ -12,25 +12,39 @@ use std::sync::Arc;
 
 use super::{HumanGrid, PrepError, PrepOptions};
 use crate::SAMPLE_RATE_HZ;
-use crate::fit::{MIN_PAIRS, Pairs, PairsRef, Point};
+use crate::fit::{MIN_PAIRS, Pairs, PairsRef, Point, Position};
 
 /// The trimmed pairs of one recording: a range of its shared untrimmed pairs.
 #[derive(Clone, Debug)]
-pub struct TrimmedPairs {
-    untrimmed: Arc<Pairs>,
+pub struct TrimmedPairs<P = Point> {
+    untrimmed: Arc<Pairs<P>>,
     range: Range<usize>,
 }
 
-impl PartialEq for TrimmedPairs {
+impl<P: PartialEq> PartialEq for TrimmedPairs<P> {
     fn eq(&self, other: &Self) -> bool {
         let (a, b) = (self.as_ref(), other.as_ref());
         a.human_m == b.human_m && a.robot_m == b.robot_m && a.sample_index == b.sample_index
     }
 }
 
-impl TrimmedPairs {
+impl<P> TrimmedPairs<P> {
+    pub fn as_ref(&self) -> PairsRef<'_, P> {
+        Pairs::as_ref(&self.untrimmed).slice(self.range.clone())
+    }
+
+    pub fn len(&self) -> usize {
+        self.range.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.range.is_empty()
+    }
+}
+
+impl<P: Position> TrimmedPairs<P> {
     /// The untrimmed pairs for offset `offset_samples` (human index of robot sample 0).
-    pub fn untrimmed(human: &HumanGrid, robot_m: &[Point], offset_samples: i64) -> Arc<Pairs> {
+    pub fn untrimmed(human: &HumanGrid<P>, robot_m: &[P], offset_samples: i64) -> Arc<Pairs<P>> {
         let mut pairs = Pairs::default();
         for (k, &robot) in robot_m.iter().enumerate() {
             let g = k as i64 + offset_samples;
@@ -47,7 +61,7 @@ impl TrimmedPairs {
     /// The pairs of `untrimmed` (of a robot stream of `robot_samples` samples) inside the
     /// trim window of `options`; too few left is an error.
     pub fn trim(
-        untrimmed: Arc<Pairs>,
+        untrimmed: Arc<Pairs<P>>,
         robot_samples: usize,
         options: &PrepOptions,
     ) -> Result<Self, PrepError> {
@@ -79,20 +93,8 @@ impl TrimmedPairs {
         Self::trim(self.untrimmed.clone(), robot_samples, options)
     }
 
-    pub fn as_ref(&self) -> PairsRef<'_> {
-        Pairs::as_ref(&self.untrimmed).slice(self.range.clone())
-    }
-
-    pub fn len(&self) -> usize {
-        self.range.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.range.is_empty()
-    }
-
     /// The trimmed pairs, owned (a copy).
-    pub fn to_pairs(&self) -> Pairs {
+    pub fn to_pairs(&self) -> Pairs<P> {
         let p = self.as_ref();
         Pairs {
             human_m: p.human_m.to_vec(),
@@ -103,12 +105,12 @@ impl TrimmedPairs {
 }
 
 /// The aligned, trimmed pairs for offset `offset_samples` (human index of robot sample 0).
-pub fn trim_pairs(
-    human: &HumanGrid,
-    robot_m: &[Point],
+pub fn trim_pairs<P: Position>(
+    human: &HumanGrid<P>,
+    robot_m: &[P],
     offset_samples: i64,
     options: &PrepOptions,
-) -> Result<TrimmedPairs, PrepError> {
+) -> Result<TrimmedPairs<P>, PrepError> {
     TrimmedPairs::trim(
         TrimmedPairs::untrimmed(human, robot_m, offset_samples),
         robot_m.len(),

@@ -17,7 +17,7 @@ fn stamped(stamp_ns: i64, x: f64, y: f64) -> StampedPoint {
 #[test]
 fn human_samples_land_on_the_rounded_grid() {
     // 0, 8.3 ms (→ 1), 25.1 ms (→ 3): index 2 is a gap.
-    let grid = prep::human_grid(&[
+    let grid = prep::human_grid::<Point>(&[
         stamped(1_000, 0.0, 0.0),
         stamped(1_000 + 8_300_000, 1.0, 0.0),
         stamped(1_000 + 25_100_000, 3.0, 0.0),
@@ -25,8 +25,8 @@ fn human_samples_land_on_the_rounded_grid() {
     .unwrap();
     assert_eq!(grid.valid, [true, true, false, true]);
     assert_eq!(grid.positions_m[3], Point::new(3.0, 0.0));
-    let error =
-        prep::human_grid(&[stamped(0, 0.0, 0.0), stamped(1_000_000, 1.0, 0.0)]).unwrap_err();
+    let error = prep::human_grid::<Point>(&[stamped(0, 0.0, 0.0), stamped(1_000_000, 1.0, 0.0)])
+        .unwrap_err();
     assert_eq!(
         error,
         PrepError::DuplicateHumanSample {
@@ -47,7 +47,7 @@ fn robot_is_interpolated_at_exact_120_hz_times() {
         .iter()
         .map(|&ns| stamped(5_000_000_000 + ns, ns as f64 * 1e-9, 1.0))
         .collect();
-    let robot = prep::resample_robot(&samples).unwrap();
+    let robot = prep::resample_robot::<Point>(&samples).unwrap();
     // floor(0.0417 s · 120) + 1 = 6 samples.
     assert_eq!(robot.len(), 6);
     for (k, p) in robot.iter().enumerate() {

@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use warpbench::fit::Point;
 
 use warpbench::io::mcap::{
     Compression, SessionProblem, parse_session, read_session, session_bytes, write_session,
@@ -41,7 +42,7 @@ fn python_written_sessions_align_like_the_plain_reference() {
         let session = read_session(&python_session(name)).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(session.meta.subject, "py1", "{name}");
         assert_eq!(session.meta.human_arm_m, 0.64);
-        let prepared = prep::prepare(&session, &PrepOptions::default()).unwrap();
+        let prepared = prep::prepare::<Point>(&session, &PrepOptions::default()).unwrap();
         assert_eq!(prepared.robot_m.len(), robot_samples, "{name}");
         assert_eq!(prepared.human.len(), human_grid, "{name}");
         assert_eq!(prepared.alignment.offset_samples, offset, "{name}");
@@ -197,13 +198,13 @@ fn simulation_is_deterministic_and_plausible() {
     let human_span_s =
         (session.human[session.human.len() - 1].stamp_ns - session.human[0].stamp_ns) as f64 * 1e-9;
     assert!(human_span_s > span_s + 4.0, "{human_span_s}");
-    let grid = prep::human_grid(&session.human).unwrap();
+    let grid = prep::human_grid::<Point>(&session.human).unwrap();
     assert!(
         grid.valid_count() < grid.len(),
         "marker dropouts leave gaps"
     );
     // Alignment recovers a lead-plus-lag offset of 3–6.5 s.
-    let prepared = prep::prepare(&session, &PrepOptions::default()).unwrap();
+    let prepared = prep::prepare::<Point>(&session, &PrepOptions::default()).unwrap();
     let offset_s = prepared.alignment.offset_samples as f64 / 120.0;
     assert!((3.0..6.6).contains(&offset_s), "{offset_s}");
     // Subjects: arm lengths in range; the true mapping inverts the perception.
@@ -468,7 +469,7 @@ fn recording_too_short_for_the_trim() {
     let mut session = simulated(1);
     let keep_ns = session.robot[0].stamp_ns + 21_000_000_000;
     session.robot.retain(|s| s.stamp_ns <= keep_ns);
-    let error = prep::prepare(&session, &PrepOptions::default()).unwrap_err();
+    let error = prep::prepare::<Point>(&session, &PrepOptions::default()).unwrap_err();
     assert!(
         matches!(error, PrepError::TooShortForTrim { .. }),
         "{error}"
