@@ -102,15 +102,18 @@ impl clap::ValueEnum for crate::viz::entities::FrontTab {
 pub struct ValidateArgs {
     #[command(flatten)]
     pub study: StudyArgs,
-    /// Variable-similarity segment length, seconds.
-    #[arg(long, default_value_t = fit::DEFAULT_SEGMENT_S, value_name = "S")]
-    pub segment_s: f64,
+    /// Variable-similarity segment length, seconds [default: 0.5; 3 with --dims 3].
+    #[arg(long, value_name = "S")]
+    pub segment_s: Option<f64>,
     /// Print the validation JSON (DESIGN.md §3) instead of the table.
     #[arg(long)]
     pub json: bool,
     /// Print the time of each phase to stderr.
     #[arg(long)]
     pub timings: bool,
+    /// 2: the paper's planar study; 3: the 3-D study of DESIGN.md §2.1 (sessions' z kept).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
+    pub dims: u8,
 }
 
 #[derive(Debug, Args)]
@@ -137,6 +140,10 @@ pub struct SimulateArgs {
     /// The raw captures' frame rate, Hz (120: the round trip is exact to float32).
     #[arg(long, default_value_t = 120.0, value_name = "HZ", requires = "raw")]
     pub raw_rate_hz: f64,
+    /// 2: the planar PR2 study of the paper; 3: the PR2 arm in space, motions in a
+    /// horizontal and a vertical plane (recordings s01_mh3_v1 …, s01_mv3_v1 …).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
+    pub dims: u8,
 }
 
 /// Where a study comes from, and how it is pre-processed.
@@ -186,9 +193,10 @@ pub struct FitArgs {
     #[arg(long, value_parser = parse_model, value_name = "MODEL",
           help = "traditional | similarity | affine | variable_similarity")]
     pub model: Model,
-    /// Variable-similarity segment length, seconds (n = round(S·120) samples).
-    #[arg(long, default_value_t = fit::DEFAULT_SEGMENT_S, value_name = "S")]
-    pub segment_s: f64,
+    /// Variable-similarity segment length, seconds (n = round(S·120) samples)
+    /// [default: 0.5; 3 with --dims 3].
+    #[arg(long, value_name = "S")]
+    pub segment_s: Option<f64>,
     /// Human arm length, metres (traditional model).
     #[arg(long, value_name = "A", requires = "robot_arm_m")]
     pub human_arm_m: Option<f64>,
@@ -278,7 +286,8 @@ pub fn run(cli: Cli) -> Result<()> {
 
 /// `warpbench fit --pairs …`: the mapping JSON of the pairs.
 fn fit_command(args: &FitArgs) -> Result<()> {
-    let segment_samples = fit::segment_samples(args.segment_s).context("--segment-s")?;
+    let segment_s = args.segment_s.unwrap_or(fit::default_segment_s(args.dims));
+    let segment_samples = fit::segment_samples(segment_s).context("--segment-s")?;
     let arms = match (args.human_arm_m, args.robot_arm_m) {
         (Some(human), Some(robot)) => Some(ArmLengths::new(human, robot)?),
         _ => None,
@@ -402,30 +411,64 @@ fn simulate_command(args: &SimulateArgs) -> Result<()> {
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create", args.out.display()))?;
-    let simulator = sim::Simulator::new(options);
-    let mut plan = simulator.plan();
-    if !args.only.is_empty() {
-        if let Some(unknown) = args
-            .only
-            .iter()
-            .find(|name| !plan.iter().any(|p| &p.name == *name))
-        {
-            bail!("--only {unknown}: no such recording (names look like s01_m1_v1)");
-        }
-        plan.retain(|p| args.only.contains(&p.name));
+    if args.dims == 3 {
+        return simulate3_command(args, options);
     }
+    let simulator = sim::Simulator::new(options);
+    let plan = only(simulator.plan(), &args.only, "s01_m1_v1")?;
     if !(args.raw_rate_hz.is_finite() && (1.0..=10_000.0).contains(&args.raw_rate_hz)) {
         bail!(
             "--raw-rate-hz {}: give a rate from 1 to 10000 Hz",
             args.raw_rate_hz
         );
     }
-    let bar = Bar::new("simulating", plan.len() as u64);
-    plan.par_iter().try_for_each(|planned| -> Result<()> {
-        let mut session = simulator.recording(planned);
+    write_sessions(args, &plan, |planned| {
+        let session = simulator.recording(planned);
         if let Some(raw) = &args.raw {
             import::write_raw_recording(raw, planned, &session, args.raw_rate_hz)?;
         }
+        Ok(session)
+    })?;
+    if let Some(raw) = &args.raw {
+        import::write_raw_manifest(raw, &simulator, &plan)?;
+    }
+    let truth = serde_json::to_string_pretty(&sim::truth(&options))? + "\n";
+    write_output(&args.out.join("truth.json"), truth.as_bytes())?;
+    eprintln!(
+        "wrote {} sessions and truth.json to {}",
+        plan.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// The planned recordings `--only` keeps (all without it); an unknown name is an error.
+fn only(
+    mut plan: Vec<sim::PlannedRecording>,
+    only: &[String],
+    example: &str,
+) -> Result<Vec<sim::PlannedRecording>> {
+    if let Some(unknown) = only
+        .iter()
+        .find(|name| !plan.iter().any(|p| &p.name == *name))
+    {
+        bail!("--only {unknown}: no such recording (names look like {example})");
+    }
+    if !only.is_empty() {
+        plan.retain(|p| only.contains(&p.name));
+    }
+    Ok(plan)
+}
+
+/// Simulates and writes every planned recording as `<out>/<name>.mcap`, in parallel.
+fn write_sessions(
+    args: &SimulateArgs,
+    plan: &[sim::PlannedRecording],
+    recording: impl Fn(&sim::PlannedRecording) -> Result<crate::session::Session> + Sync,
+) -> Result<()> {
+    let bar = Bar::new("simulating", plan.len() as u64);
+    plan.par_iter().try_for_each(|planned| -> Result<()> {
+        let mut session = recording(planned)?;
         if args.no_joint_states {
             session.joints = None;
         }
@@ -438,13 +481,21 @@ fn simulate_command(args: &SimulateArgs) -> Result<()> {
         Ok(())
     })?;
     bar.finish();
-    if let Some(raw) = &args.raw {
-        import::write_raw_manifest(raw, &simulator, &plan)?;
+    Ok(())
+}
+
+/// `warpbench simulate --dims 3`: the 3-D study's sessions (z kept) and its 3-D `truth.json`.
+fn simulate3_command(args: &SimulateArgs, options: SimOptions) -> Result<()> {
+    if args.raw.is_some() {
+        bail!("--raw writes the planar study's raw captures; it does not go with --dims 3 yet");
     }
-    let truth = serde_json::to_string_pretty(&sim::truth(&options))? + "\n";
+    let simulator = sim::spatial::Simulator3::new(options);
+    let plan = only(simulator.plan(), &args.only, "s01_mh3_v1 or s01_mv3_v1")?;
+    write_sessions(args, &plan, |planned| Ok(simulator.recording(planned)))?;
+    let truth = serde_json::to_string_pretty(&sim::spatial::truth3(&options))? + "\n";
     write_output(&args.out.join("truth.json"), truth.as_bytes())?;
     eprintln!(
-        "wrote {} sessions and truth.json to {}",
+        "wrote {} 3-D sessions and truth.json to {}",
         plan.len(),
         args.out.display()
     );
@@ -463,9 +514,87 @@ pub fn load_truth(args: &StudyArgs) -> Result<Option<TrueWarps>> {
     }
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("{}: cannot read", path.display()))?;
+    if truth_dims(&text) == Some(3) {
+        eprintln!(
+            "note: {} is the truth of a 3-D study; its recovery needs --dims 3",
+            path.display()
+        );
+        return Ok(None);
+    }
     let truth: sim::Truth = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a warpbench truth file", path.display()))?;
     Ok(Some(truth.warps()))
+}
+
+/// The `"dims"` of a truth file (absent: 2).
+fn truth_dims(text: &str) -> Option<u64> {
+    let value: serde_json::Value = serde_json::from_str(text).ok()?;
+    Some(value.get("dims").and_then(|d| d.as_u64()).unwrap_or(2))
+}
+
+/// The 3-D ground truth: `truth.json` of a 3-D study, or the 3-D demo study's own.
+fn load_truth3(args: &StudyArgs) -> Result<Option<crate::truth::TrueWarps3>> {
+    let Some(dir) = &args.study else {
+        return Ok(Some(sim::spatial::truth3(&SimOptions::default()).warps()));
+    };
+    let path = dir.join("truth.json");
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    if truth_dims(&text) != Some(3) {
+        eprintln!(
+            "note: {} is the truth of a planar study; no 3-D recovery",
+            path.display()
+        );
+        return Ok(None);
+    }
+    let truth: sim::spatial::Truth3 = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a warpbench 3-D truth file", path.display()))?;
+    Ok(Some(truth.warps()))
+}
+
+/// Loads the 3-D study of `--study` (the sessions' z kept), or the 3-D demo study.
+fn load_study3(args: &StudyArgs) -> Result<Loaded<crate::fit::Point3>> {
+    let prep = PrepOptions {
+        trim_start_s: args.trim_start_s,
+        trim_end_s: args.trim_end_s,
+        ..PrepOptions::default()
+    };
+    let loaded = match &args.study {
+        Some(dir) => {
+            let options = LoadOptions {
+                prep,
+                skip_bad: args.skip_bad,
+            };
+            let loaded = study_folder::load_study_as(dir, &options, &Bar::new("loading", 0))
+                .map_err(with_skip_bad_hint)?;
+            for skipped in &loaded.skipped {
+                eprintln!("skipped: {skipped}");
+            }
+            loaded
+        }
+        None => {
+            study_folder::demo_study3(&SimOptions::default(), &prep, &Bar::new("simulating", 0))
+                .context("the built-in 3-D demo study")?
+        }
+    };
+    let planar = loaded.study.recordings().all(|r| {
+        let pairs = r.prepared.pairs.as_ref();
+        pairs
+            .human_m
+            .iter()
+            .chain(pairs.robot_m)
+            .all(|p| p.z == 0.0)
+    });
+    if planar {
+        eprintln!(
+            "note: every session's z is 0 (a planar study): the 3-D models then predict what \
+             the 2-D ones do; --dims 2 gives the paper's"
+        );
+    }
+    Ok(loaded)
 }
 
 /// Loads the study of `--study`, or the built-in demo study.
@@ -579,16 +708,25 @@ fn inspect_command(args: &InspectArgs) -> Result<()> {
 /// `warpbench validate`: tests 1–4, ANOVA, Tukey-Kramer, recovery.
 fn validate_command(args: &ValidateArgs) -> Result<()> {
     let start = std::time::Instant::now();
-    fit::segment_samples(args.segment_s).context("--segment-s")?;
-    let loaded = load_study(&args.study)?;
-    let truth = load_truth(&args.study)?;
-    let load_wall = start.elapsed();
-    let study = loaded.study;
+    let segment_s = args.segment_s.unwrap_or(fit::default_segment_s(args.dims));
+    fit::segment_samples(segment_s).context("--segment-s")?;
     let options = crate::eval::ValidateOptions {
-        segment_s: args.segment_s,
+        segment_s,
         ..Default::default()
     };
-    let (validation, timings) = crate::eval::validate(&study, truth.as_ref(), &options)?;
+    let (loaded_times, load_wall, (validation, timings)) = if args.dims == 3 {
+        let loaded = load_study3(&args.study)?;
+        let truth = load_truth3(&args.study)?;
+        let load_wall = start.elapsed();
+        let result = crate::eval::validate3(&loaded.study, truth.as_ref(), &options)?;
+        ((loaded.read_cpu, loaded.prepare_cpu), load_wall, result)
+    } else {
+        let loaded = load_study(&args.study)?;
+        let truth = load_truth(&args.study)?;
+        let load_wall = start.elapsed();
+        let result = crate::eval::validate(&loaded.study, truth.as_ref(), &options)?;
+        ((loaded.read_cpu, loaded.prepare_cpu), load_wall, result)
+    };
     if args.timings {
         let read = if args.study.study.is_some() {
             "read"
@@ -598,8 +736,8 @@ fn validate_command(args: &ValidateArgs) -> Result<()> {
         eprintln!(
             "load + pre-process: {:>9.1} ms wall ({read} {:.1} ms + pre-process {:.1} ms, CPU summed over threads)",
             load_wall.as_secs_f64() * 1e3,
-            loaded.read_cpu.as_secs_f64() * 1e3,
-            loaded.prepare_cpu.as_secs_f64() * 1e3
+            loaded_times.0.as_secs_f64() * 1e3,
+            loaded_times.1.as_secs_f64() * 1e3
         );
         for (phase, time) in [
             ("fit statistics", timings.fit_statistics),

@@ -366,17 +366,20 @@ pub fn run_one<S: EvalSpace>(
         .collect();
     let results: Vec<(S::Mapping, f64)> = units
         .par_iter()
-        .map_init(super::metric::Scratch::<S::Point>::default, |scratch, &(s, r)| {
-            let recording = &study.subjects[s].recordings[r];
-            let mapping = fit_unit(study, stats, test, (s, r), model, allow_reflection)?;
-            let error = S::median_error(
-                &mapping,
-                validation_pairs(test, recording),
-                centred,
-                scratch,
-            );
-            Ok((mapping, error))
-        })
+        .map_init(
+            super::metric::Scratch::<S::Point>::default,
+            |scratch, &(s, r)| {
+                let recording = &study.subjects[s].recordings[r];
+                let mapping = fit_unit(study, stats, test, (s, r), model, allow_reflection)?;
+                let error = S::median_error(
+                    &mapping,
+                    validation_pairs(test, recording),
+                    centred,
+                    scratch,
+                );
+                Ok((mapping, error))
+            },
+        )
         .collect::<Result<_, ValidationError>>()?;
     let mut results = results.into_iter();
     Ok(study

@@ -87,8 +87,8 @@ fn rms_mm(mapping: &Mapping, inside: &[(Point, Point)]) -> f64 {
     mean_square.sqrt() * 1000.0
 }
 
-/// [`recovery_mm`] in 3-D: the lattice points inside the 3-D bounding box of
-/// the subject's human data, distances in space.
+/// [`recovery_mm`] in 3-D: the lattice points near the subject's human data
+/// (within 5 cm of a sample, every 12th), distances in space.
 pub fn recovery3_mm(
     study: &Study<Point3>,
     stats: &StudyStats<Spatial>,
@@ -101,23 +101,45 @@ pub fn recovery3_mm(
     })
 }
 
+/// Lattice points this close to a human sample count as the subject's
+/// workspace in 3-D, metres (the lattice pitch).
+const NEAR_DATA_3D_M: f64 = 0.05;
+
+/// The lattice points (and their true images) within [`NEAR_DATA_3D_M`] of
+/// the subject's human data. In space a bounding box is mostly empty — the
+/// 3-D study moves in two planes — so the box's rule would measure
+/// extrapolation far from any sample.
 fn lattice_inside3(subject: &Subject<Point3>, true_warp: &TrueWarp3) -> Vec<(Point3, Point3)> {
-    let mut lo = Point3::new(f64::INFINITY, f64::INFINITY, f64::INFINITY);
-    let mut hi = Point3::new(f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+    // The samples on a grid of cells one radius wide: a point's neighbours
+    // are in its cell's 27-cell block.
+    let cell = |p: &Point3| p.coords.map(|v| (v / NEAR_DATA_3D_M).floor() as i64);
+    let mut occupied: std::collections::HashMap<nalgebra::Vector3<i64>, Vec<Point3>> =
+        std::collections::HashMap::new();
     for p in subject
         .recordings
         .iter()
-        .flat_map(|r| r.prepared.pairs.as_ref().human_m.iter())
+        .flat_map(|r| r.prepared.pairs.as_ref().human_m.iter().step_by(12))
     {
-        lo = lo.inf(p);
-        hi = hi.sup(p);
+        occupied.entry(cell(p)).or_default().push(*p);
     }
+    let near = |h: &Point3| {
+        let c = cell(h);
+        (-1..=1).any(|dx| {
+            (-1..=1).any(|dy| {
+                (-1..=1).any(|dz| {
+                    occupied
+                        .get(&(c + nalgebra::Vector3::new(dx, dy, dz)))
+                        .is_some_and(|ps| ps.iter().any(|p| (p - h).norm() <= NEAR_DATA_3D_M))
+                })
+            })
+        })
+    };
     true_warp
         .human_m
         .iter()
         .zip(&true_warp.robot_m)
         .map(|(h, r)| (Point3::from(*h), Point3::from(*r)))
-        .filter(|(h, _)| (0..3).all(|i| (lo[i]..=hi[i]).contains(&h[i])))
+        .filter(|(h, _)| near(h))
         .collect()
 }
 

@@ -52,6 +52,22 @@ pub const MIN_SPREAD_M: f64 = 1e-9;
 /// Default variable-similarity segment length, seconds (the paper's half second).
 pub const DEFAULT_SEGMENT_S: f64 = 0.5;
 
+/// Default segment length in 3-D, seconds. The 3-D segment rule (DESIGN.md
+/// §2.1) needs a segment to bend by 5 mm (its second singular value over
+/// √n); at the 3-D study's speeds half a second of a circle or an edge bends
+/// by about 1 mm, so 0.5 s leaves almost no segment; 3 s spans the turns of
+/// every recording's halves (2 s left a test-2 half with fewer than three).
+pub const DEFAULT_SEGMENT_3D_S: f64 = 3.0;
+
+/// The default segment length for `dims` (2 or 3), seconds.
+pub fn default_segment_s(dims: u8) -> f64 {
+    if dims == 3 {
+        DEFAULT_SEGMENT_3D_S
+    } else {
+        DEFAULT_SEGMENT_S
+    }
+}
+
 /// Why a fit could not be made. Degenerate input never yields NaN.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FitError {
@@ -69,7 +85,7 @@ pub enum FitError {
     RotationUndetermined,
     #[error(
         "no usable segment for the variable similarity: {usable} usable, at least {needed} needed \
-         ({} skipped for a human spread below 5 mm, {} for a gap)",
+         ({} skipped for a human spread below 5 mm — in 3-D, across the segment — {} for a gap)",
         counts.skipped_spread,
         counts.skipped_gap
     )]

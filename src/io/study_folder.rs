@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use crate::io::mcap::{SessionError, read_session};
 use crate::fit::Point;
+use crate::io::mcap::{SessionError, read_session};
 use crate::prep::{PrepError, PrepOptions, SamplePosition};
 use crate::progress::Progress;
 use crate::sim::{self, SimOptions};
@@ -204,14 +204,48 @@ pub fn demo_study(
     prep: &PrepOptions,
     progress: &dyn Progress,
 ) -> Result<Loaded, PrepError> {
-    let (simulate_clock, prepare_clock) = (CpuClock::default(), CpuClock::default());
+    let simulate_clock = CpuClock::default();
     let simulator = simulate_clock.time(|| sim::Simulator::new(*sim_options));
-    let plan = simulator.plan();
+    simulated_study(
+        &simulator.plan(),
+        |planned| simulator.recording(planned),
+        simulate_clock,
+        prep,
+        progress,
+    )
+}
+
+/// The 3-D demo study (DESIGN.md §2.1): [`sim::spatial::Simulator3`] in memory.
+pub fn demo_study3(
+    sim_options: &SimOptions,
+    prep: &PrepOptions,
+    progress: &dyn Progress,
+) -> Result<Loaded<crate::fit::Point3>, PrepError> {
+    let simulate_clock = CpuClock::default();
+    let simulator = simulate_clock.time(|| sim::spatial::Simulator3::new(*sim_options));
+    simulated_study(
+        &simulator.plan(),
+        |planned| simulator.recording(planned),
+        simulate_clock,
+        prep,
+        progress,
+    )
+}
+
+/// Simulates and pre-processes every planned recording, in parallel.
+fn simulated_study<P: SamplePosition>(
+    plan: &[sim::PlannedRecording],
+    recording: impl Fn(&sim::PlannedRecording) -> crate::session::Session + Sync,
+    simulate_clock: CpuClock,
+    prep: &PrepOptions,
+    progress: &dyn Progress,
+) -> Result<Loaded<P>, PrepError> {
+    let prepare_clock = CpuClock::default();
     progress.start("simulating", plan.len() as u64);
-    let recordings: Result<Vec<Recording>, PrepError> = plan
+    let recordings: Result<Vec<Recording<P>>, PrepError> = plan
         .par_iter()
         .map(|planned| {
-            let session = simulate_clock.time(|| simulator.recording(planned));
+            let session = simulate_clock.time(|| recording(planned));
             let recording =
                 prepare_clock.time(|| Recording::prepare(planned.name.clone(), &session, prep));
             progress.advance(1);

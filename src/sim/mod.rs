@@ -4,7 +4,9 @@
 
 pub mod motions;
 pub mod pr2;
+pub mod pr2_spatial;
 pub mod raw;
+pub mod spatial;
 pub mod subject;
 
 use rand::{Rng, SeedableRng};
@@ -121,36 +123,63 @@ const REST_HAND_M: Point = Point::new(0.45, 0.25);
 /// Controller time step of the robot simulation, seconds.
 const CONTROL_STEP_S: f64 = 0.001;
 
+/// A position in `D` dimensions, metres.
+pub type SimPoint<const D: usize> = nalgebra::Point<f64, D>;
+
 /// The robot performing one motion: its controller run once on a fixed
 /// 1 kHz grid (the same robot does the same pre-set trajectory for every
 /// subject and viewing); recordings sample it at their own irregular stamps.
+/// `D` = 2, `N` = 2 for the planar arm; `D` = 3, `N` = 3 for the arm in space.
 #[derive(Clone, Debug, PartialEq)]
-pub struct RobotTrack {
+pub struct RobotTrack<const D: usize = 2, const N: usize = 2> {
     /// Seconds from the start of the approach to the end of the motion.
     pub duration_s: f64,
     /// Joint angles at `i · CONTROL_STEP_S`, radians.
-    pub joints_rad: Vec<pr2::Joints>,
+    pub joints_rad: Vec<[f64; N]>,
     /// The hand at the same instants (forward kinematics), metres.
-    pub hand_m: Vec<Point>,
+    pub hand_m: Vec<SimPoint<D>>,
+}
+
+/// How an arm of `N` joints reaches a `D`-dimensional hand position.
+pub(crate) struct Arm<const D: usize, const N: usize> {
+    /// Joint angles for a hand position (the nearest reachable when out of reach).
+    pub inverse_kinematics: fn(SimPoint<D>) -> [f64; N],
+    pub forward_kinematics: fn([f64; N]) -> SimPoint<D>,
+    /// The motion's planar path point placed in the arm's space.
+    pub embed: fn(Point) -> SimPoint<D>,
 }
 
 impl RobotTrack {
+    /// The planar PR2 performing `motion`.
+    pub fn new(motion: &Motion) -> Self {
+        RobotTrack::build(
+            motion,
+            &Arm {
+                inverse_kinematics: |p| pr2::inverse_kinematics(p).unwrap_or([0.5, 1.5]),
+                forward_kinematics: pr2::forward_kinematics,
+                embed: |p| p,
+            },
+        )
+    }
+}
+
+impl<const D: usize, const N: usize> RobotTrack<D, N> {
     /// The robot first moves from its rest pose to the path's start (a
     /// non-periodic lead-in that pins the alignment), then runs the motion;
     /// the desired joints come from inverse kinematics of the path and a PD
     /// controller tracks them.
-    pub fn new(motion: &Motion) -> Self {
+    pub(crate) fn build(motion: &Motion, arm: &Arm<D, N>) -> Self {
         let path = motion.path();
         let duration_s = APPROACH_S + motion.duration_s;
         let start = path.hand_at(0.0);
         let hand_at = |t: f64| {
-            if t < APPROACH_S {
+            (arm.embed)(if t < APPROACH_S {
                 REST_HAND_M + (start - REST_HAND_M) * smoothstep(t / APPROACH_S)
             } else {
                 path.hand_at(t - APPROACH_S)
-            }
+            })
         };
-        let desired = |t: f64| pr2::inverse_kinematics(hand_at(t)).unwrap_or([0.5, 1.5]);
+        let desired = |t: f64| (arm.inverse_kinematics)(hand_at(t));
         let steps = (duration_s / CONTROL_STEP_S).ceil() as usize;
         let mut q_prev = desired(0.0);
         let mut controller = pr2::JointController::at_rest(q_prev);
@@ -158,17 +187,14 @@ impl RobotTrack {
         joints_rad.push(controller.q);
         for i in 1..=steps {
             let q = desired(i as f64 * CONTROL_STEP_S);
-            let velocity = [
-                (q[0] - q_prev[0]) / CONTROL_STEP_S,
-                (q[1] - q_prev[1]) / CONTROL_STEP_S,
-            ];
+            let velocity: [f64; N] = std::array::from_fn(|j| (q[j] - q_prev[j]) / CONTROL_STEP_S);
             controller.step(q, velocity, CONTROL_STEP_S);
             q_prev = q;
             joints_rad.push(controller.q);
         }
         let hand_m = joints_rad
             .iter()
-            .map(|&q| pr2::forward_kinematics(q))
+            .map(|&q| (arm.forward_kinematics)(q))
             .collect();
         Self {
             duration_s,
@@ -185,16 +211,16 @@ impl RobotTrack {
     }
 
     /// The hand at time `t_s`, linearly interpolated.
-    pub fn hand_at(&self, t_s: f64) -> Point {
+    pub fn hand_at(&self, t_s: f64) -> SimPoint<D> {
         let (i, w) = self.locate(t_s);
         self.hand_m[i] + (self.hand_m[i + 1] - self.hand_m[i]) * w
     }
 
     /// The joints at time `t_s`, linearly interpolated.
-    pub fn joints_at(&self, t_s: f64) -> pr2::Joints {
+    pub fn joints_at(&self, t_s: f64) -> [f64; N] {
         let (i, w) = self.locate(t_s);
         let (a, b) = (self.joints_rad[i], self.joints_rad[i + 1]);
-        [a[0] + (b[0] - a[0]) * w, a[1] + (b[1] - a[1]) * w]
+        std::array::from_fn(|j| a[j] + (b[j] - a[j]) * w)
     }
 }
 
@@ -239,6 +265,23 @@ impl Simulator {
     }
 }
 
+/// A synthetic subject mimicking a robot in `D` dimensions.
+pub(crate) trait Mimic<const D: usize> {
+    /// Where the subject puts their hand when the robot's is at `r`.
+    fn perceive(&self, r: SimPoint<D>) -> SimPoint<D>;
+    /// Id, arm length, lag, noise and drift (shared by both dimensions).
+    fn params(&self) -> &SubjectParams;
+}
+
+impl Mimic<2> for SubjectParams {
+    fn perceive(&self, r: Point) -> Point {
+        SubjectParams::perceive(self, r)
+    }
+    fn params(&self) -> &SubjectParams {
+        self
+    }
+}
+
 /// Simulates one recording: the robot's track sampled at irregular ~1 kHz
 /// stamps, the subject on a 120 Hz motion-capture clock of its own.
 pub fn simulate_recording(
@@ -247,6 +290,19 @@ pub fn simulate_recording(
     planned: &PlannedRecording,
     track: &RobotTrack,
 ) -> Session {
+    simulate_recording_in(options, subject, planned, track, &pr2::JOINT_NAMES, |p| p)
+}
+
+/// [`simulate_recording`] in `D` dimensions, the motion's planar path placed by `embed`.
+pub(crate) fn simulate_recording_in<const D: usize, const N: usize>(
+    options: &SimOptions,
+    subject: &impl Mimic<D>,
+    planned: &PlannedRecording,
+    track: &RobotTrack<D, N>,
+    joint_names: &[&str; N],
+    embed: fn(Point) -> SimPoint<D>,
+) -> Session {
+    let params = subject.params();
     let motion = &planned.motion;
     let mut rng = ChaCha8Rng::seed_from_u64(mix(
         options.seed,
@@ -262,7 +318,7 @@ pub fn simulate_recording(
         1_700_000_000_000_000_000 + rng.random_range(0..1_000_000_000_000_000);
     let mut robot = Vec::with_capacity((duration_s * 1000.0) as usize + 16);
     let mut joints = JointStates {
-        names: pr2::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+        names: joint_names.iter().map(|s| s.to_string()).collect(),
         ..JointStates::default()
     };
     let end_ns = (duration_s * 1e9) as i64;
@@ -274,11 +330,7 @@ pub fn simulate_recording(
             joints.stamps_ns.push(stamp_ns);
             joints.positions_rad.push(track.joints_at(t_s).to_vec());
         }
-        robot.push(StampedPoint {
-            stamp_ns,
-            position_m: track.hand_at(t_s),
-            z_m: 0.0,
-        });
+        robot.push(stamped(stamp_ns, track.hand_at(t_s)));
         if stamp_offset_ns >= end_ns {
             break;
         }
@@ -304,14 +356,18 @@ pub fn simulate_recording(
         let mean = v
             .iter()
             .fold([0.0, 0.0], |acc, p| [acc[0] + p[0], acc[1] + p[1]]);
-        subject.perceive(Point::new(
+        subject.perceive(embed(Point::new(
             mean[0] / v.len() as f64,
             mean[1] / v.len() as f64,
-        ))
+        )))
     };
-    let drift_step_m = subject.drift_m_per_sqrt_s / 120f64.sqrt();
-    let mut drift = nalgebra::Vector2::zeros();
-    let mut held: Option<Point> = None;
+    let drift_step_m = params.drift_m_per_sqrt_s / 120f64.sqrt();
+    // D independent draws, in coordinate order.
+    let gaussian_vector = |rng: &mut ChaCha8Rng| {
+        nalgebra::SVector::<f64, D>::from_iterator((0..D).map(|_| gaussian(rng)))
+    };
+    let mut drift = nalgebra::SVector::<f64, D>::zeros();
+    let mut held: Option<SimPoint<D>> = None;
     let mut human = Vec::with_capacity(samples);
     // Marker dropouts: 2–8 gaps of 1–30 samples.
     let mut gaps: Vec<(usize, usize)> = (0..rng.random_range(2..=8))
@@ -323,12 +379,12 @@ pub fn simulate_recording(
     gaps.sort_unstable();
     for i in 0..samples {
         let t = i as f64 / 120.0 - lead_s;
-        drift += nalgebra::Vector2::new(gaussian(&mut rng), gaussian(&mut rng)) * drift_step_m;
+        drift += gaussian_vector(&mut rng) * drift_step_m;
         let intended = if let Some(p) = held {
             p
         } else {
             let alpha = smoothstep(t / LEARNING_S);
-            let seen = robot_at(t - subject.lag_s - (1.0 - alpha) * 0.4);
+            let seen = robot_at(t - params.lag_s - (1.0 - alpha) * 0.4);
             let target = subject.perceive(seen);
             let p = centre + (target - centre) * (0.75 + 0.25 * alpha);
             if t >= stop_s {
@@ -336,29 +392,36 @@ pub fn simulate_recording(
             }
             p
         };
-        let noise =
-            nalgebra::Vector2::new(gaussian(&mut rng), gaussian(&mut rng)) * subject.noise_m;
+        let noise = gaussian_vector(&mut rng) * params.noise_m;
         if gaps.iter().any(|&(a, b)| (a..b).contains(&i)) {
             continue;
         }
-        human.push(StampedPoint {
-            stamp_ns: mocap_clock_ns + (i as i64 * 1_000_000_000 + 60) / 120,
-            position_m: intended + drift + noise,
-            z_m: 0.0,
-        });
+        human.push(stamped(
+            mocap_clock_ns + (i as i64 * 1_000_000_000 + 60) / 120,
+            intended + drift + noise,
+        ));
     }
 
     Session {
         meta: SessionMeta {
-            subject: subject.id.clone(),
+            subject: params.id.clone(),
             motion: motion.id.clone(),
             viewing: planned.viewing.to_string(),
-            human_arm_m: subject.arm_m,
+            human_arm_m: params.arm_m,
             robot_arm_m: pr2::ARM_M,
         },
         human,
         robot,
         joints: Some(joints),
+    }
+}
+
+/// A session sample at `p`: x, y, and z when `D` = 3 (0 in the plane).
+fn stamped<const D: usize>(stamp_ns: i64, p: SimPoint<D>) -> StampedPoint {
+    StampedPoint {
+        stamp_ns,
+        position_m: Point::new(p[0], p[1]),
+        z_m: if D > 2 { p[2] } else { 0.0 },
     }
 }
 

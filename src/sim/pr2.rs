@@ -53,31 +53,32 @@ pub fn inverse_kinematics(p: Point) -> Option<Joints> {
 
 /// A joint-space PD controller with velocity feed-forward on a unit-inertia
 /// arm (computed-torque style): `q̈ = Kp·(q_d − q) + Kd·(q̇_d − q̇)`.
+/// `N` joints: 2 for the planar arm, 3 for the arm in space ([`super::pr2_spatial`]).
 #[derive(Clone, Copy, Debug)]
-pub struct JointController {
-    pub q: Joints,
-    pub qd: Joints,
+pub struct JointController<const N: usize = 2> {
+    pub q: [f64; N],
+    pub qd: [f64; N],
     /// Proportional gain, 1/s² (natural frequency ω = √Kp).
     pub kp: f64,
     /// Derivative gain, 1/s.
     pub kd: f64,
 }
 
-impl JointController {
+impl<const N: usize> JointController<N> {
     /// At rest at `q`, with a ~6 Hz, well-damped loop.
-    pub fn at_rest(q: Joints) -> Self {
+    pub fn at_rest(q: [f64; N]) -> Self {
         let omega = 2.0 * std::f64::consts::PI * 6.0;
         Self {
             q,
-            qd: [0.0; 2],
+            qd: [0.0; N],
             kp: omega * omega,
             kd: 2.0 * 0.9 * omega,
         }
     }
 
     /// One semi-implicit Euler step of `dt_s` towards the desired state.
-    pub fn step(&mut self, desired: Joints, desired_velocity: Joints, dt_s: f64) {
-        for i in 0..2 {
+    pub fn step(&mut self, desired: [f64; N], desired_velocity: [f64; N], dt_s: f64) {
+        for i in 0..N {
             let acceleration =
                 self.kp * (desired[i] - self.q[i]) + self.kd * (desired_velocity[i] - self.qd[i]);
             self.qd[i] += acceleration * dt_s;

@@ -17,6 +17,7 @@ mod prep;
 #[cfg(feature = "rerun")]
 mod rerun_log;
 mod sessions;
+mod study3;
 mod support;
 mod validate;
 #[cfg(feature = "gui")]

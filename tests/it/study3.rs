@@ -1,0 +1,156 @@
+//! The 3-D study end to end (DESIGN.md §2.1): the PR2's arm in space, the
+//! 3-D subjects, `simulate --dims 3` → `validate --dims 3`.
+
+use proptest::prelude::*;
+use warpbench::fit::Point3;
+use warpbench::sim::pr2_spatial::{self, LIMITS_RAD};
+use warpbench::sim::spatial::truth3;
+use warpbench::sim::{SimOptions, spatial};
+
+use crate::support::{arg, stderr, warpbench};
+
+#[test]
+fn the_arm_at_zero_points_forward_at_full_length() {
+    let p = pr2_spatial::forward_kinematics([0.0, 0.0, 0.0]);
+    assert!(
+        (p - Point3::new(0.0, pr2_spatial::ARM_M, 0.0)).norm() < 1e-12,
+        "{p}"
+    );
+    // Lift positive is down (URDF); pan positive turns to the left (−X).
+    assert!(pr2_spatial::forward_kinematics([0.0, 0.5, 0.0]).z < 0.0);
+    assert!(pr2_spatial::forward_kinematics([0.5, 0.0, 0.0]).x < 0.0);
+    // A hand out of reach is flagged and goes to the nearest stretch.
+    let (_, clamped) = pr2_spatial::inverse_kinematics(Point3::new(0.0, 2.0, 0.0));
+    assert!(clamped);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// Inverse kinematics undoes forward kinematics inside the joint limits,
+    /// and always stays inside them.
+    #[test]
+    fn inverse_kinematics_inverts_forward_kinematics(
+        pan in LIMITS_RAD[0][0]..LIMITS_RAD[0][1],
+        lift in LIMITS_RAD[1][0]..LIMITS_RAD[1][1],
+        elbow in LIMITS_RAD[2][0]..-0.05,
+        target in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+    ) {
+        let q = [pan, lift, elbow];
+        let p = pr2_spatial::forward_kinematics(q);
+        let (back, clamped) = pr2_spatial::inverse_kinematics(p);
+        prop_assert!(!clamped, "{q:?} → {p} flagged");
+        prop_assert!((pr2_spatial::forward_kinematics(back) - p).norm() < 1e-9);
+        let (any, _) = pr2_spatial::inverse_kinematics(Point3::new(target.0, target.1, target.2));
+        for (angle, [lower, upper]) in any.iter().zip(LIMITS_RAD) {
+            prop_assert!((lower..=upper).contains(angle));
+        }
+    }
+
+    /// The truth is the subject's perception inverted: `W(D(r)) = r`.
+    #[test]
+    fn the_true_warp_inverts_the_subjects_perception(
+        seed in any::<u64>(), x in -0.1f64..0.4, y in 0.35f64..0.75, z in -0.25f64..0.1,
+    ) {
+        let options = SimOptions { seed, subjects: 1 };
+        let truth = truth3(&options);
+        let subject = &truth.subjects["01"].params;
+        let r = Point3::new(x, y, z);
+        let back = subject.true_mapping3(subject.perceive3(r));
+        prop_assert!((back - r).norm() < 1e-9, "{r} → {back}");
+    }
+}
+
+#[test]
+fn the_3d_plan_has_both_planes_and_no_straight_motions() {
+    let plan = spatial::plan3(&SimOptions {
+        seed: 1,
+        subjects: 1,
+    });
+    let names: Vec<&str> = plan.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names.len(), 20, "{names:?}");
+    assert!(names.contains(&"s01_mh3_v1") && names.contains(&"s01_mv7_v2"));
+    assert!(!names.iter().any(|n| n.contains("mh1") || n.contains("mv2")));
+}
+
+#[test]
+fn simulate_and_validate_in_3d() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study");
+    let out = warpbench([
+        "simulate",
+        "--dims",
+        "3",
+        "--subjects",
+        "2",
+        "--no-joint-states",
+        "--out",
+        arg(&study),
+        "--only",
+        "s01_mh5_v1",
+        "s01_mv6_v1",
+        "s02_mh5_v1",
+        "s02_mv6_v1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // The sessions carry z: the horizontal plane's robot hand stays at its height.
+    let session = warpbench::io::mcap::read_session(&study.join("s01_mh5_v1.mcap")).unwrap();
+    let z = spatial::HORIZONTAL_Z_M;
+    assert!(session.robot.iter().all(|p| (p.z_m - z).abs() < 0.01));
+    assert!(session.human.iter().any(|p| p.z_m != 0.0));
+
+    let out = warpbench(["validate", "--dims", "3", "--json", "--study", arg(&study)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let value: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(value["segment_s"], 3.0);
+    assert_eq!(value["tests"].as_array().unwrap().len(), 4);
+    let recovery = value["recovery_mm"].as_object().unwrap();
+    assert_eq!(recovery.len(), 2);
+    for (subject, models) in recovery {
+        for (model, rms) in models.as_object().unwrap() {
+            let rms = rms.as_f64().unwrap();
+            assert!(rms > 0.0 && rms < 200.0, "{subject} {model}: {rms} mm");
+        }
+    }
+    let test1 = &value["tests"][0]["mean_error_m"]["01"];
+    assert!(test1["affine"].as_f64().unwrap() < 0.06, "{test1}");
+
+    // In 2-D the same folder validates in the plane and says why there is no recovery.
+    let out = warpbench(["validate", "--study", arg(&study)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("recovery needs --dims 3"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn a_planar_study_under_dims_3_works_and_says_so_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study");
+    let out = warpbench([
+        "simulate",
+        "--subjects",
+        "2",
+        "--no-joint-states",
+        "--out",
+        arg(&study),
+        "--only",
+        "s01_m5_v1",
+        "s01_m6_v1",
+        "s02_m5_v1",
+        "s02_m6_v1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = warpbench(["validate", "--dims", "3", "--json", "--study", arg(&study)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let message = stderr(&out);
+    assert_eq!(
+        message.matches("every session's z is 0").count(),
+        1,
+        "{message}"
+    );
+    assert!(message.contains("--dims 2"), "{message}");
+    let value: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(value.get("recovery_mm").is_none());
+}
