@@ -141,7 +141,7 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 120.0, value_name = "HZ", requires = "raw")]
     pub raw_rate_hz: f64,
     /// 2: the planar PR2 study of the paper; 3: the PR2 arm in space, motions in a
-    /// horizontal and a vertical plane (recordings s01_mh3_v1 …, s01_mv3_v1 …).
+    /// horizontal and a vertical plane (recordings s01_mh5_v1 …, s01_mv5_v1 …).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
     pub dims: u8,
 }
@@ -490,7 +490,7 @@ fn simulate3_command(args: &SimulateArgs, options: SimOptions) -> Result<()> {
         bail!("--raw writes the planar study's raw captures; it does not go with --dims 3 yet");
     }
     let simulator = sim::spatial::Simulator3::new(options);
-    let plan = only(simulator.plan(), &args.only, "s01_mh3_v1 or s01_mv3_v1")?;
+    let plan = only(simulator.plan(), &args.only, "s01_mh5_v1 or s01_mv6_v2")?;
     write_sessions(args, &plan, |planned| Ok(simulator.recording(planned)))?;
     let truth = serde_json::to_string_pretty(&sim::spatial::truth3(&options))? + "\n";
     write_output(&args.out.join("truth.json"), truth.as_bytes())?;

@@ -35,7 +35,10 @@ pub fn median_error3(
         mapped_m: mapped,
     } = scratch;
     mapped.clear();
-    mapped.extend(pairs.human_m.iter().map(|&h| mapping.apply(h)));
+    match mapping.affine_form() {
+        Some((m, t)) => mapped.extend(pairs.human_m.iter().map(|h| Point3::from(m * h.coords + t))),
+        None => mapped.extend(pairs.human_m.iter().map(|&h| mapping.apply(h))),
+    }
     distances.clear();
     let n = mapped.len();
     if n == 0 {

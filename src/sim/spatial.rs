@@ -1,13 +1,14 @@
 //! The 3-D synthetic study (DESIGN.md §2.1, issue 14): the PR2's right arm
 //! in space ([`super::pr2_spatial`]) performs the recorded motions in a
-//! horizontal plane below the shoulder (`h3`…`h7`) and in a vertical plane
-//! in front of it (`v3`…`v7`); synthetic subjects mimic it with a
+//! horizontal plane below the shoulder (`h5`, `h6`) and in a vertical plane
+//! in front of it (`v5`, `v6`); synthetic subjects mimic it with a
 //! distortion that has a vertical part, so their true warp is 3-D.
 //!
-//! The straight motions (1 and 2) are left out: a straight path determines
-//! no rotation about itself in space, so every segment of such a recording
-//! fails the 3-D segment rule and tests 1 and 2 could not fit its variable
-//! similarity.
+//! Only the motions that curve throughout (5, the circle, and 6, the figure
+//! eight) are performed: a straight path determines no rotation about
+//! itself in space, so the segments along a line or a polygon's edges fail
+//! the 3-D segment rule (DESIGN.md §2.1), and tests 1 and 2 could not fit a
+//! variable similarity to one recording (or its half).
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -82,21 +83,32 @@ fn arm(motion_id: &str) -> Arm<3, 3> {
     }
 }
 
-/// One synthetic subject in space: the planar subject's similarity and
-/// directional error in the horizontal, plus a turn about the vertical-plane
-/// axis, a vertical extent error and a tilt (the hand sinks towards one side).
+/// One synthetic subject in space. The planar subject's similarity acts on
+/// `(x, y)` (z scaled alike), then about a centre the subject's errors act
+/// in 3-D: the Ghez-style directional error, a turn about the vertical axis
+/// growing with x; an elevation error, a turn about the lateral (x) axis
+/// growing with height; and the extent error, a uniform scale.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SubjectParams3 {
-    /// Arm length, lag, noise, drift, the horizontal similarity and directional error.
+    /// Arm length, lag, noise, drift, the horizontal similarity, directional and extent errors.
     pub planar: SubjectParams,
-    /// The robot's height about which the vertical distortion acts, robot frame, metres.
+    /// The robot's height the similarity keeps fixed, robot frame, metres.
     pub centre_z_m: f64,
     /// Vertical offset of the subject's hand, human frame, metres.
     pub offset_z_m: f64,
-    /// Vertical extent: the subject's vertical motions are this many times the intended size.
-    pub extent_z: f64,
-    /// Height change per metre of lateral position (x), human frame.
-    pub tilt_z_per_m: f64,
+    /// Elevation error: radians of turn about the lateral axis per metre of
+    /// height above the distortion centre (human frame).
+    pub elevation_rad_per_m: f64,
+}
+
+fn rotate_xy(v: nalgebra::Vector3<f64>, angle_rad: f64) -> nalgebra::Vector3<f64> {
+    let (s, c) = angle_rad.sin_cos();
+    nalgebra::Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z)
+}
+
+fn rotate_yz(v: nalgebra::Vector3<f64>, angle_rad: f64) -> nalgebra::Vector3<f64> {
+    let (s, c) = angle_rad.sin_cos();
+    nalgebra::Vector3::new(v.x, c * v.y - s * v.z, s * v.y + c * v.z)
 }
 
 impl SubjectParams3 {
@@ -109,32 +121,51 @@ impl SubjectParams3 {
             planar,
             centre_z_m: -0.075,
             offset_z_m: rng.random_range(-0.03..0.03),
-            extent_z: rng.random_range(0.8..0.95),
-            tilt_z_per_m: rng.random_range(-0.25..-0.1),
+            elevation_rad_per_m: rng.random_range(1.0..2.0),
         }
     }
 
-    /// Where the subject puts their hand when the robot's is at `r`: the
-    /// planar subject's distortion of `(x, y)`, and
-    /// `z_h = (z_r − z_c)/c·e_z + z_c/c + δ + τ·x_h` (`c` the similarity's scale).
-    pub fn perceive3(&self, r: Point3) -> Point3 {
-        let horizontal = self.planar.perceive(Point::new(r.x, r.y));
-        let scale = self.planar.similarity.scale;
-        let z = (r.z - self.centre_z_m) / scale * self.extent_z
-            + self.centre_z_m / scale
-            + self.offset_z_m
-            + self.tilt_z_per_m * horizontal.x;
-        Point3::new(horizontal.x, horizontal.y, z)
+    /// The similarity undone: `(x, y)` by the planar subject's, z scaled by
+    /// `1/c` about [`Self::centre_z_m`] and offset.
+    fn intended(&self, r: Point3) -> Point3 {
+        let xy = self.planar.undo_similarity(Point::new(r.x, r.y));
+        let c = self.planar.similarity.scale;
+        Point3::new(xy.x, xy.y, r.z / c + self.offset_z_m)
     }
 
-    /// The true mapping human → robot, the inverse of [`Self::perceive3`].
-    pub fn true_mapping3(&self, h: Point3) -> Point3 {
-        let horizontal = self.planar.true_mapping(Point::new(h.x, h.y));
+    /// The distortion's centre, human frame.
+    fn centre3(&self) -> Point3 {
+        let c = self.planar.centre();
         let scale = self.planar.similarity.scale;
-        let z = (h.z - self.offset_z_m - self.tilt_z_per_m * h.x - self.centre_z_m / scale) * scale
-            / self.extent_z
-            + self.centre_z_m;
-        Point3::new(horizontal.x, horizontal.y, z)
+        Point3::new(c.x, c.y, self.centre_z_m / scale + self.offset_z_m)
+    }
+
+    fn elevation_error_rad(&self, z_m: f64) -> f64 {
+        self.elevation_rad_per_m * (z_m - self.centre3().z)
+    }
+
+    /// Where the subject puts their hand when the robot's is at `r`:
+    /// `h = c + e·R_x(ψ(i_z))·R_z(φ(i_x))·(i − c)`, `i` the intended position.
+    pub fn perceive3(&self, r: Point3) -> Point3 {
+        let i = self.intended(r);
+        let c = self.centre3();
+        let v = rotate_xy(i - c, self.planar.directional_error_rad(i.x));
+        c + rotate_yz(v, self.elevation_error_rad(i.z)) * self.planar.extent
+    }
+
+    /// The true mapping human → robot, the inverse of [`Self::perceive3`]:
+    /// the distortion inverted by fixed-point iteration, then the similarity.
+    pub fn true_mapping3(&self, h: Point3) -> Point3 {
+        let c = self.centre3();
+        let d = (h - c) / self.planar.extent;
+        let mut i = c + d;
+        for _ in 0..80 {
+            let v = rotate_yz(d, -self.elevation_error_rad(i.z));
+            i = c + rotate_xy(v, -self.planar.directional_error_rad(i.x));
+        }
+        let xy = self.planar.similarity.apply(Point::new(i.x, i.y));
+        let scale = self.planar.similarity.scale;
+        Point3::new(xy.x, xy.y, (i.z - self.offset_z_m) * scale)
     }
 }
 
@@ -147,30 +178,22 @@ impl Mimic<3> for SubjectParams3 {
     }
 }
 
-/// True when a motion's waypoints lie on one line.
-fn is_straight(motion: &super::Motion) -> bool {
-    let points: Vec<Point> = motion
-        .waypoints_m
-        .iter()
-        .map(|&[x, y]| Point::new(x, y))
-        .collect();
-    let n = points.len().max(1) as f64;
-    let mean = points
-        .iter()
-        .fold(Point::origin(), |acc, p| acc + p.coords / n);
-    let scatter = points.iter().fold(nalgebra::Matrix2::zeros(), |acc, p| {
-        let d = p - mean;
-        acc + d * d.transpose()
-    });
-    scatter.symmetric_eigenvalues().min() < 1e-6 * scatter.trace().max(f64::MIN_POSITIVE)
+/// True when a motion's path bends everywhere: a smooth closed curve (the
+/// circle, the figure eight), not a polygon or a line, whose straight edges
+/// fail the 3-D segment rule.
+fn curves_throughout(motion: &super::Motion) -> bool {
+    motion.waypoints_m.len() >= MIN_CURVE_WAYPOINTS
 }
 
-/// Every recording of the 3-D study: subjects × (h3…h7, v3…v7) × viewings, sorted by name.
+/// Fewest waypoints of a path drawn as a smooth curve (the polygons have at most 4).
+const MIN_CURVE_WAYPOINTS: usize = 16;
+
+/// Every recording of the 3-D study: subjects × (h5, h6, v5, v6) × viewings, sorted by name.
 pub fn plan3(options: &SimOptions) -> Vec<PlannedRecording> {
     let mut out = Vec::new();
     for subject in 0..options.subjects {
         for plane in ["h", "v"] {
-            for motion in recorded_motions().iter().filter(|m| !is_straight(m)) {
+            for motion in recorded_motions().iter().filter(|m| curves_throughout(m)) {
                 let mut motion = motion.clone();
                 motion.id = format!("{plane}{}", motion.id);
                 for viewing in 1..=VIEWINGS {

@@ -83,7 +83,7 @@ impl SubjectParams {
     }
 
     /// `S⁻¹(r) = (r − γ)·T(−θ) / c`.
-    fn undo_similarity(&self, r: Point) -> Point {
+    pub(crate) fn undo_similarity(&self, r: Point) -> Point {
         let s = &self.similarity;
         let v = rotate(
             nalgebra::Vector2::new(r.x - s.offset_m[0], r.y - s.offset_m[1]),
@@ -99,7 +99,7 @@ impl SubjectParams {
         (-edge * (x_m - self.ghez_zero_x_m) / GHEZ_EDGE_DISTANCE_M).clamp(-1.3 * edge, 1.3 * edge)
     }
 
-    fn centre(&self) -> Point {
+    pub(crate) fn centre(&self) -> Point {
         Point::new(self.centre_human_m[0], self.centre_human_m[1])
     }
 

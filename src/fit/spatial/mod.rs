@@ -161,6 +161,18 @@ impl Mapping3 {
         }
     }
 
+    /// The column form `h ↦ M·h + t` when the mapping is affine (all but the
+    /// variable similarity): `M = Aᵀ`, `t = γ`; computed once, applied cheaply.
+    pub fn affine_form(&self) -> Option<(Matrix3<f64>, Vector3<f64>)> {
+        let offset = match self {
+            Mapping3::Traditional(m) => m.offset_m,
+            Mapping3::Similarity(m) => m.offset_m,
+            Mapping3::Affine(m) => m.offset_m,
+            Mapping3::VariableSimilarity(_) => return None,
+        };
+        Some((self.linear_part()?.transpose(), Vector3::from(offset)))
+    }
+
     /// Every number of the mapping, for the finiteness check of a read JSON.
     fn numbers(&self) -> Vec<f64> {
         match self {
