@@ -22,10 +22,10 @@
 //!
 //! | module | holds |
 //! |---|---|
-//! | [`fit`] | the shared fitting core: `Model`, `Mapping`, `PerModel`, one model a file, moments, warp grids. Pure. |
+//! | [`fit`] | the shared fitting core: `Model`, `Mapping`, `PerModel`, one model a file, moments, warp grids; `Space` (`Planar`, `Spatial`) and the 3-D solvers in `fit::spatial`. Pure. |
 //! | [`prep`] | resample, align, trim; shoulder frames and capture rates for imports. Pure. |
-//! | [`eval`] | `protocol` (the four tests, `Test`, `PerTest`, `ValidationError`), `metric`, `stats`, `warps`, `recovery`, `validate`. Pure but for rayon over independent work. |
-//! | [`sim`] | the PR2 arm, the eight motions, synthetic subjects, raw-file export. Pure. |
+//! | [`eval`] | `protocol` (the four tests, `Test`, `PerTest`, `ValidationError`), `metric`, `stats`, `warps`, `recovery`, `validate` / `validate3`, written once over `EvalSpace`. Pure but for rayon over independent work. |
+//! | [`sim`] | the PR2 arm (planar; in space: `pr2_spatial`), the eight motions, synthetic subjects, the 3-D study (`spatial`), raw-file export. Pure. |
 //! | [`study`] | the data model: `Study`, `Subject`, `Recording`. |
 //! | [`truth`] | a known warp to measure fits against (written by `sim`, read by `eval`). |
 //! | [`session`] | one recording as read or simulated (`Session`, `SessionMeta`). |
