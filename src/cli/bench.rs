@@ -333,21 +333,24 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         let _ = eval::validate(&study, None, &ValidateOptions::default());
     }));
 
-    // validate3/4x4: the 3-D study (9 subjects × 8 recordings, simulated in memory).
-    let study3 = crate::io::study_folder::demo_study3(
-        &SimOptions::default(),
-        &crate::prep::PrepOptions::default(),
-        &NoProgress,
-    )
-    .context("the 3-D demo study")?
-    .study;
-    let options3 = ValidateOptions {
-        segment_s: crate::fit::DEFAULT_SEGMENT_3D_S,
-        ..ValidateOptions::default()
-    };
-    targets.push(best_of("validate3/4x4", 5, 150.0, || {
-        let _ = eval::validate3(&study3, None, &options3);
-    }));
+    // validate3/4x4: the 3-D study (9 subjects × 8 recordings, simulated in
+    // memory, dropped before the sliders run).
+    {
+        let study3 = crate::io::study_folder::demo_study3(
+            &SimOptions::default(),
+            &crate::prep::PrepOptions::default(),
+            &NoProgress,
+        )
+        .context("the 3-D demo study")?
+        .study;
+        let options3 = ValidateOptions {
+            segment_s: crate::fit::DEFAULT_SEGMENT_3D_S,
+            ..ValidateOptions::default()
+        };
+        targets.push(best_of("validate3/4x4", 5, 150.0, || {
+            let _ = eval::validate3(&study3, None, &options3);
+        }));
+    }
 
     // run_one: one test × model over the whole study.
     let stats = StudyStats::new(&study, 60)?;
