@@ -556,7 +556,7 @@ fn load_truth3(args: &StudyArgs) -> Result<Option<crate::truth::TrueWarps3>> {
 }
 
 /// Loads the 3-D study of `--study` (the sessions' z kept), or the 3-D demo study.
-fn load_study3(args: &StudyArgs) -> Result<Loaded<crate::fit::Point3>> {
+pub(crate) fn load_study3(args: &StudyArgs) -> Result<Loaded<crate::fit::Point3>> {
     let prep = PrepOptions {
         trim_start_s: args.trim_start_s,
         trim_end_s: args.trim_end_s,

@@ -23,25 +23,29 @@ pub struct StreamArgs {
     /// Only this subject's recordings (every subject's warp grids are logged regardless).
     #[arg(long, value_name = "ID")]
     pub subject: Option<String>,
-    /// Variable-similarity segment length, seconds.
-    #[arg(long, default_value_t = fit::DEFAULT_SEGMENT_S, value_name = "S")]
-    pub segment_s: f64,
+    /// Variable-similarity segment length, seconds [default: 0.5; 3 with --dims 3].
+    #[arg(long, value_name = "S")]
+    pub segment_s: Option<f64>,
     /// Samples per second of the logged paths, cursors and error series (120 = every pair).
     #[arg(long, default_value_t = rr::DEFAULT_RATE_HZ, value_name = "HZ")]
     pub rate_hz: f64,
+    /// 2: the paper's planar study; 3: a 3-D study, in 3-D views (`log` only so far).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
+    pub dims: u8,
 }
 
 impl StreamArgs {
     /// The logger's options; a bad value is named by its flag.
     fn options(&self) -> Result<LogOptions> {
+        let segment_s = self.segment_s.unwrap_or(fit::default_segment_s(self.dims));
         let options = LogOptions {
-            segment_s: self.segment_s,
+            segment_s,
             subject: self.subject.clone(),
             rate_hz: self.rate_hz,
             allow_reflection: false,
         };
         options.step().context("--rate-hz")?;
-        fit::segment_samples(self.segment_s).context("--segment-s")?;
+        fit::segment_samples(segment_s).context("--segment-s")?;
         Ok(options)
     }
 }
@@ -72,9 +76,15 @@ pub struct ServeArgs {
 
 /// `warpbench log`: the study, its fits and grids to an `.rrd` file.
 pub fn log_command(args: &LogArgs) -> Result<()> {
-    let loaded = super::load_study(&args.stream.study)?;
     let progress = Bar::new("logging", 0);
-    let (bytes, summary) = rr::study_rrd(&loaded.study, &args.stream.options()?, &progress)?;
+    let options = args.stream.options()?;
+    let (bytes, summary) = if args.stream.dims == 3 {
+        let loaded = super::load_study3(&args.stream.study)?;
+        crate::viz::rerun_spatial::study3_rrd(&loaded.study, &options, &progress)?
+    } else {
+        let loaded = super::load_study(&args.stream.study)?;
+        rr::study_rrd(&loaded.study, &options, &progress)?
+    };
     write_atomic(&args.rrd, &bytes).with_context(|| format!("writing {}", args.rrd.display()))?;
     eprintln!(
         "wrote {} ({:.1} MB): {} recordings, warps of {} subjects, validation {}",
@@ -99,6 +109,11 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
         let _ = stop_tx.send(());
     })
     .context("installing the Ctrl-C handler")?;
+    if args.stream.dims == 3 {
+        anyhow::bail!(
+            "--dims 3: serve streams planar studies only so far; `log --dims 3` writes a 3-D .rrd"
+        );
+    }
     let loaded = super::load_study(&args.stream.study)?;
     let bind = args.bind.to_string();
     let options = args.stream.options()?;

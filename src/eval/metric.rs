@@ -30,6 +30,23 @@ pub fn median_error3(
     centred: bool,
     scratch: &mut Scratch<Point3>,
 ) -> f64 {
+    distances3_into(mapping, pairs, centred, scratch);
+    median_by_selection(&mut scratch.distances_m)
+}
+
+/// The per-pair distances behind [`median_error3`], in pair order, metres.
+pub fn distances3(mapping: &Mapping3, pairs: PairsRef<'_, Point3>, centred: bool) -> Vec<f64> {
+    let mut scratch = Scratch::default();
+    distances3_into(mapping, pairs, centred, &mut scratch);
+    scratch.distances_m
+}
+
+fn distances3_into(
+    mapping: &Mapping3,
+    pairs: PairsRef<'_, Point3>,
+    centred: bool,
+    scratch: &mut Scratch<Point3>,
+) {
     let Scratch {
         distances_m: distances,
         mapped_m: mapped,
@@ -42,7 +59,7 @@ pub fn median_error3(
     distances.clear();
     let n = mapped.len();
     if n == 0 {
-        return f64::NAN;
+        return;
     }
     let mean = |points: &[Point3]| {
         points
@@ -61,7 +78,6 @@ pub fn median_error3(
             .zip(pairs.robot_m)
             .map(|(f, r)| (f + shift - r).norm()),
     );
-    median_by_selection(distances)
 }
 
 /// The centred median error of `mapping` on `pairs`, metres (NaN for no pairs).

@@ -15,7 +15,7 @@
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial2DView,
-    Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
+    Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
 
 use crate::fit::Model;
@@ -23,35 +23,69 @@ use crate::viz::entities::{
     ERRORS_PATH, FrontTab, ORIGINAL_GRID, TIMELINE, ViewSelection, recording_path, warp_path,
 };
 
-fn warp_view(name: String, subject: &str, model: Model) -> ContainerLike {
+/// The spatial views' kind: 2-D (the paper's study) or 3-D (DESIGN.md §2.1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Views {
+    Planar,
+    Spatial,
+}
+
+/// A spatial view rooted at `/` showing `contents`.
+fn spatial_view(views: Views, name: String, contents: Vec<String>) -> ContainerLike {
+    match views {
+        Views::Planar => Spatial2DView::new(name)
+            .with_origin("/")
+            .with_contents(contents)
+            .into(),
+        Views::Spatial => Spatial3DView::new(name)
+            .with_origin("/")
+            .with_contents(contents)
+            .into(),
+    }
+}
+
+fn warp_view(views: Views, name: String, subject: &str, model: Model) -> ContainerLike {
     let base = warp_path(subject);
-    Spatial2DView::new(name)
-        .with_origin("/")
-        .with_contents([
+    spatial_view(
+        views,
+        name,
+        vec![
             format!("+ /{base}/{ORIGINAL_GRID}"),
             format!("+ /{base}/{}", model.name()),
-        ])
-        .into()
+        ],
+    )
 }
 
 /// The layout for `selection`.
 pub fn blueprint(selection: &ViewSelection) -> Blueprint {
+    blueprint_of(selection, Views::Planar)
+}
+
+/// The layout for a 3-D study: the same, with 3-D views.
+pub fn blueprint3(selection: &ViewSelection) -> Blueprint {
+    blueprint_of(selection, Views::Spatial)
+}
+
+fn blueprint_of(selection: &ViewSelection, views: Views) -> Blueprint {
     let base = recording_path(&selection.subject, &selection.recording);
-    let trajectories = Spatial2DView::new(format!(
-        "{}: robot, raw human and mapped paths (Figs. 5–8)",
-        selection.recording
-    ))
-    .with_origin("/")
-    .with_contents([
-        format!("+ /{base}/robot"),
-        format!("+ /{base}/human_raw"),
-        format!("+ /{base}/human_mapped/**"),
-    ]);
+    let trajectories = spatial_view(
+        views,
+        format!(
+            "{}: robot, raw human and mapped paths (Figs. 5–8)",
+            selection.recording
+        ),
+        vec![
+            format!("+ /{base}/robot"),
+            format!("+ /{base}/human_raw"),
+            format!("+ /{base}/human_mapped/**"),
+        ],
+    );
     let errors = TimeSeriesView::new(format!("{}: error after centring, m", selection.recording))
         .with_origin(format!("/{base}/error"));
 
     let table1 = Grid::new(Model::ALL.map(|model| {
         warp_view(
+            views,
             format!("subject {}: {}", selection.subject, model.label()),
             &selection.subject,
             model,
@@ -64,6 +98,7 @@ pub fn blueprint(selection: &ViewSelection) -> Blueprint {
     ));
     let small_multiples = Grid::new(selection.subjects.iter().map(|subject| {
         warp_view(
+            views,
             format!("subject {subject}: {}", selection.model.label()),
             subject,
             selection.model,
@@ -76,7 +111,7 @@ pub fn blueprint(selection: &ViewSelection) -> Blueprint {
     ));
     let table = TextDocumentView::new("validation").with_origin(format!("/{ERRORS_PATH}"));
 
-    let left = Vertical::new([trajectories.into(), errors.into()]).with_row_shares([3.0, 2.0]);
+    let left = Vertical::new([trajectories, errors.into()]).with_row_shares([3.0, 2.0]);
     // The first tab is the one in front.
     let mut tabs: Vec<(FrontTab, ContainerLike)> = vec![
         (FrontTab::TableI, table1.into()),

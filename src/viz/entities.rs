@@ -89,7 +89,7 @@ pub struct ViewSelection {
 impl ViewSelection {
     /// The view a study opens on: `subject`'s first recording, the variable
     /// similarity for the all-subjects grids, Table I in front.
-    pub fn opening(study: &Study, subject: &Subject) -> Self {
+    pub fn opening<P>(study: &Study<P>, subject: &Subject<P>) -> Self {
         Self {
             subject: subject.id.clone(),
             recording: subject

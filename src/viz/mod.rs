@@ -12,3 +12,5 @@ pub mod figures;
 pub mod blueprint;
 #[cfg(feature = "rerun")]
 pub mod rerun;
+#[cfg(feature = "rerun")]
+pub mod rerun_spatial;

@@ -107,7 +107,7 @@ fn xy(points: impl IntoIterator<Item = Point>) -> Vec<[f32; 2]> {
         .collect()
 }
 
-fn colour(rgb: Rgb) -> Color {
+pub(crate) fn colour(rgb: Rgb) -> Color {
     Color::from_rgb(rgb[0], rgb[1], rgb[2])
 }
 
@@ -205,20 +205,38 @@ pub fn log_recording(
         } else {
             eval::metric::uncentred_distances(mapping, pairs)
         };
-        let error_path = format!("{base}/error/{}", model.name());
-        rec.log_static(
-            error_path.as_str(),
-            &SeriesLines::new()
-                .with_colors([colour(rgb)])
-                .with_names([format!("{} (m)", model.label())])
-                .with_widths([1.5]),
-        )?;
-        rec.send_columns(
-            error_path.as_str(),
-            [time()],
-            Scalars::new(kept.iter().map(|&i| distances_m[i])).columns_of_unit_batches()?,
+        log_error_series(
+            rec,
+            &base,
+            model,
+            time(),
+            kept.iter().map(|&i| distances_m[i]),
         )?;
     }
+    Ok(())
+}
+
+/// One model's per-pair error series under `<base>/error/<model>`, metres.
+pub(crate) fn log_error_series(
+    rec: &RecordingStream,
+    base: &str,
+    model: Model,
+    time: TimeColumn,
+    distances_m: impl IntoIterator<Item = f64>,
+) -> Result<(), LogError> {
+    let error_path = format!("{base}/error/{}", model.name());
+    rec.log_static(
+        error_path.as_str(),
+        &SeriesLines::new()
+            .with_colors([colour(palette::model_colour(model))])
+            .with_names([format!("{} (m)", model.label())])
+            .with_widths([1.5]),
+    )?;
+    rec.send_columns(
+        error_path.as_str(),
+        [time],
+        Scalars::new(distances_m).columns_of_unit_batches()?,
+    )?;
     Ok(())
 }
 
@@ -317,6 +335,25 @@ pub fn validation_markdown(validation: &Validation) -> String {
     out
 }
 
+/// Logs the table of a validation's outcome (a study too small to validate
+/// says why) and returns the validation; other failures are errors.
+pub(crate) fn log_validation(
+    rec: &RecordingStream,
+    outcome: Result<(Validation, eval::Timings), EvalError>,
+) -> Result<Option<Validation>, LogError> {
+    match outcome {
+        Ok((validation, _)) => {
+            log_errors_table(rec, Ok(&validation))?;
+            Ok(Some(validation))
+        }
+        Err(EvalError::StudyTooSmall(why)) => {
+            log_errors_table(rec, Err(&why))?;
+            Ok(None)
+        }
+        Err(other) => Err(other.into()),
+    }
+}
+
 /// Logs the validation table (or, for a study too small to validate, why not).
 pub fn log_errors_table(
     rec: &RecordingStream,
@@ -352,12 +389,7 @@ pub fn log_study(
         log_original_grid(rec, &subject.id, &grid)?;
         log_subject_warps(rec, &subject.id, &four.0, &grid)?;
     }
-    let units: Vec<(usize, &Recording)> = selected
-        .iter()
-        .flat_map(|&s| study.subjects[s].recordings.iter().map(move |r| (s, r)))
-        .collect();
-    progress.start("logging", units.len() as u64);
-    units.par_iter().try_for_each(|&(s, recording)| {
+    let recordings = log_each_recording(study, &selected, progress, |s, recording| {
         log_recording(
             rec,
             &study.subjects[s].id,
@@ -365,38 +397,50 @@ pub fn log_study(
             &mappings[s].0,
             step,
             true,
-        )?;
-        progress.advance(1);
-        Ok::<_, LogError>(())
+        )
     })?;
-    progress.finish();
 
     let validate_options = eval::ValidateOptions {
         segment_s: options.segment_s,
         allow_reflection: options.allow_reflection,
         centred: true,
     };
-    let validation = match eval::validate(study, None, &validate_options) {
-        Ok((validation, _)) => {
-            log_errors_table(rec, Ok(&validation))?;
-            Some(validation)
-        }
-        Err(EvalError::StudyTooSmall(why)) => {
-            log_errors_table(rec, Err(&why))?;
-            None
-        }
-        Err(other) => return Err(other.into()),
-    };
+    let validation = log_validation(rec, eval::validate(study, None, &validate_options))?;
     Ok(LogSummary {
-        recordings: units.len(),
+        recordings,
         subjects: study.subjects.len(),
         validation,
         selection: default_selection(study, options)?,
     })
 }
 
+/// Runs `log` on every recording of the `selected` subjects, in parallel,
+/// `progress` counting them; returns how many.
+pub(crate) fn log_each_recording<P: Send + Sync>(
+    study: &Study<P>,
+    selected: &[usize],
+    progress: &dyn Progress,
+    log: impl Fn(usize, &Recording<P>) -> Result<(), LogError> + Sync,
+) -> Result<usize, LogError> {
+    let units: Vec<(usize, &Recording<P>)> = selected
+        .iter()
+        .flat_map(|&s| study.subjects[s].recordings.iter().map(move |r| (s, r)))
+        .collect();
+    progress.start("logging", units.len() as u64);
+    units.par_iter().try_for_each(|&(s, recording)| {
+        log(s, recording)?;
+        progress.advance(1);
+        Ok::<_, LogError>(())
+    })?;
+    progress.finish();
+    Ok(units.len())
+}
+
 /// Indices of the subjects whose recordings are logged.
-fn selected_subjects(study: &Study, options: &LogOptions) -> Result<Vec<usize>, LogError> {
+pub(crate) fn selected_subjects<P: fit::Position>(
+    study: &Study<P>,
+    options: &LogOptions,
+) -> Result<Vec<usize>, LogError> {
     match &options.subject {
         None => Ok((0..study.subjects.len()).collect()),
         Some(wanted) => {
@@ -415,7 +459,10 @@ fn selected_subjects(study: &Study, options: &LogOptions) -> Result<Vec<usize>, 
 
 /// The view a logged study opens on: the first logged subject's first
 /// recording, the variable similarity for the nine-subject grids.
-pub fn default_selection(study: &Study, options: &LogOptions) -> Result<ViewSelection, LogError> {
+pub fn default_selection<P: fit::Position>(
+    study: &Study<P>,
+    options: &LogOptions,
+) -> Result<ViewSelection, LogError> {
     let first = selected_subjects(study, options)?
         .first()
         .map(|&s| &study.subjects[s])
@@ -433,10 +480,20 @@ pub fn study_rrd(
     progress: &dyn Progress,
 ) -> Result<(Vec<u8>, LogSummary), LogError> {
     let selection = default_selection(study, options)?;
+    rrd_bytes(super::blueprint::blueprint(&selection), |rec| {
+        log_study(rec, study, options, progress)
+    })
+}
+
+/// An in-memory `.rrd`: `blueprint` first, then what `log` writes.
+pub(crate) fn rrd_bytes(
+    blueprint: rerun::blueprint::Blueprint,
+    log: impl FnOnce(&RecordingStream) -> Result<LogSummary, LogError>,
+) -> Result<(Vec<u8>, LogSummary), LogError> {
     let (rec, storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
-        .with_blueprint(super::blueprint::blueprint(&selection))
+        .with_blueprint(blueprint)
         .memory()?;
-    let summary = log_study(&rec, study, options, progress)?;
+    let summary = log(&rec)?;
     let bytes = storage
         .drain_as_bytes()
         .map_err(|e| LogError::Encode(e.to_string()))?;

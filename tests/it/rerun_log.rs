@@ -30,7 +30,9 @@ fn small_study() -> Study {
 }
 
 /// The data chunks of a stream, by entity path (blueprint stores left out).
-fn recording_chunks(msgs: impl IntoIterator<Item = LogMsg>) -> BTreeMap<String, Vec<Chunk>> {
+pub(crate) fn recording_chunks(
+    msgs: impl IntoIterator<Item = LogMsg>,
+) -> BTreeMap<String, Vec<Chunk>> {
     let mut by_path: BTreeMap<String, Vec<Chunk>> = BTreeMap::new();
     for msg in msgs {
         if let LogMsg::ArrowMsg(store, arrow) = &msg

@@ -165,3 +165,103 @@ fn a_planar_study_under_dims_3_works_and_says_so_once() {
     let value: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(value.get("recovery_mm").is_none());
 }
+
+/// `log --dims 3`: 3-D paths (the robot's at the horizontal plane's height)
+/// and 3-D warp lattices, a file the official CLI verifies.
+#[cfg(feature = "rerun")]
+#[test]
+fn log_dims_3_writes_3d_entities_rerun_verifies() {
+    use rerun::external::re_log_encoding::DecoderApp;
+    use rerun::log::LogMsg;
+
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study");
+    let rrd = dir.path().join("study3.rrd");
+    let out = warpbench([
+        "simulate",
+        "--dims",
+        "3",
+        "--subjects",
+        "2",
+        "--no-joint-states",
+        "--out",
+        arg(&study),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = warpbench([
+        "log",
+        "--dims",
+        "3",
+        "--study",
+        arg(&study),
+        "--rrd",
+        arg(&rrd),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let bytes = std::fs::read(&rrd).unwrap();
+    let msgs: Vec<LogMsg> = DecoderApp::decode_lazy(bytes.as_slice())
+        .collect::<Result<_, _>>()
+        .expect("the .rrd decodes");
+    let chunks = crate::rerun_log::recording_chunks(msgs);
+    let positions = |path: &str| -> Vec<[f32; 3]> {
+        let component = rerun::Points3D::descriptor_positions().component;
+        chunks[path]
+            .iter()
+            .flat_map(|c| c.iter_component::<rerun::components::Position3D>(component))
+            .flat_map(|batch| {
+                batch
+                    .iter()
+                    .map(|p| [p.x(), p.y(), p.z()])
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let robot = positions("subject/01/s01_mh5_v1/robot");
+    assert!(robot.len() > 100);
+    let z = spatial::HORIZONTAL_Z_M as f32;
+    assert!(
+        robot.iter().all(|p| (p[2] - z).abs() < 0.01),
+        "{:?}",
+        &robot[..3]
+    );
+    // The vertical plane's robot moves in z.
+    let vertical = positions("subject/02/s02_mv6_v1/robot");
+    let (lo, hi) = vertical.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+        (lo.min(p[2]), hi.max(p[2]))
+    });
+    assert!(hi - lo > 0.1, "{lo}..{hi}");
+    let strips = rerun::LineStrips3D::descriptor_strips().component;
+    for path in [
+        "subject/01/warp/original",
+        "subject/01/warp/variable_similarity",
+    ] {
+        let lines: usize = chunks[path]
+            .iter()
+            .flat_map(|c| c.iter_component::<rerun::components::LineStrip3D>(strips))
+            .map(|batch| batch.len())
+            .sum();
+        assert_eq!(
+            lines,
+            warpbench::viz::rerun_spatial::lattice_lines().len(),
+            "{path}"
+        );
+    }
+    assert!(chunks.contains_key("subject/01/s01_mv5_v2/error/affine"));
+    assert!(chunks.contains_key("study/errors"));
+
+    match std::process::Command::new("rerun")
+        .args(["rrd", "verify", arg(&rrd)])
+        .output()
+    {
+        Ok(verify) => assert!(
+            verify.status.success(),
+            "rerun rrd verify: {}{}",
+            String::from_utf8_lossy(&verify.stdout),
+            String::from_utf8_lossy(&verify.stderr)
+        ),
+        Err(_) if std::env::var_os("CI").is_none() => {
+            eprintln!("skipped rerun rrd verify: the rerun CLI is not on PATH")
+        }
+        Err(e) => panic!("the rerun CLI must be on PATH in CI: {e}"),
+    }
+}
