@@ -64,13 +64,13 @@ impl<const C: usize> Moments<C> {
 
     /// As [`Moments::from_pairs`], from the two point slices (equal length).
     pub fn from_points<P: Position>(human_m: &[P], robot_m: &[P]) -> Self {
-        const { assert!(C.is_multiple_of(2)) };
-        assert_eq!(
-            2 * P::DIMS,
-            C,
-            "moments of {C} components from {}-D points",
-            P::DIMS
-        );
+        // Checked at compile time: C components are two positions of C/2 coordinates.
+        const {
+            assert!(
+                2 * P::DIMS == C,
+                "moments of C components take (C/2)-D points"
+            )
+        };
         let dims = C / 2;
         let n = human_m.len().min(robot_m.len());
         if n == 0 {
