@@ -14,7 +14,7 @@ use serde::Serialize;
 use crate::fit::{self, ArmLengths, FitOptions, FitStats, Model};
 use crate::io::atomic::write_atomic;
 use crate::io::mcap::{Compression, write_session};
-use crate::io::pairs_csv::read_pairs_csv;
+use crate::io::pairs_csv::{CsvPosition, read_pairs_csv_of};
 use crate::io::study_folder::{self, LoadOptions, Loaded, StudyError};
 use crate::prep::PrepOptions;
 use crate::progress::Progress as _;
@@ -209,7 +209,7 @@ pub struct FitArgs {
     /// Write the mapping JSON here (atomically) instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
-    /// 2: the paper's planar mappings; 3: their 3-D form (DESIGN.md §2.1; --pairs only so far).
+    /// 2: the paper's planar mappings; 3: their 3-D form (DESIGN.md §2.1).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
     pub dims: u8,
 }
@@ -292,23 +292,12 @@ fn fit_command(args: &FitArgs) -> Result<()> {
         (Some(human), Some(robot)) => Some(ArmLengths::new(human, robot)?),
         _ => None,
     };
-    let json = match (args.dims, &args.pairs) {
-        (3, Some(path)) => {
-            let recordings = crate::io::pairs_csv::read_pairs_csv_of::<fit::Point3>(path)?;
-            let stats = pairs_stats::<fit::Spatial>(
-                path,
-                recordings.iter().map(|r| (&r.name, r.pairs.as_ref())),
-                segment_samples,
-            )?;
-            fitted_json::<fit::Spatial>(args, &stats, arms, &path.display().to_string())?
-        }
-        (3, None) => bail!(
-            "--dims 3 fits a 3-D pairs CSV (--pairs); 3-D study folders are not supported yet"
-        ),
-        _ => {
-            let (stats, arms, source) = planar_stats(args, arms, segment_samples)?;
-            fitted_json::<fit::Planar>(args, &stats, arms, &source)?
-        }
+    let json = if args.dims == 3 {
+        let (stats, arms, source) = source_stats::<fit::Spatial>(args, arms, segment_samples)?;
+        fitted_json::<fit::Spatial>(args, &stats, arms, &source)?
+    } else {
+        let (stats, arms, source) = source_stats::<fit::Planar>(args, arms, segment_samples)?;
+        fitted_json::<fit::Planar>(args, &stats, arms, &source)?
     };
     match &args.out {
         Some(out) => write_output(out, json.as_bytes()),
@@ -333,18 +322,26 @@ fn pairs_stats<'a, S: fit::Space>(
     Ok(stats)
 }
 
-/// The 2-D statistics of `fit`'s source (a pairs CSV or a subject of a study),
-/// the arm lengths (a study subject's own unless given) and the source's name.
-fn planar_stats(
+/// The statistics in space `S` of `fit`'s source (a pairs CSV or a subject
+/// of a study), the arm lengths (a study subject's own unless given) and the
+/// source's name.
+fn source_stats<S: crate::eval::EvalSpace>(
     args: &FitArgs,
     mut arms: Option<ArmLengths>,
     segment_samples: usize,
-) -> Result<(FitStats, Option<ArmLengths>, String)> {
-    let mut stats = FitStats::default();
+) -> Result<(FitStats<S>, Option<ArmLengths>, String)>
+where
+    S::Point: CsvPosition,
+{
+    let mut stats = FitStats::<S>::default();
     let source = if let (Some(dir), Some(id)) = (&args.study, &args.subject) {
-        let study = study_folder::load_study(dir, &LoadOptions::default(), &Bar::new("loading", 0))
-            .map_err(with_skip_bad_hint)?
-            .study;
+        let study = study_folder::load_study_as::<S::Point>(
+            dir,
+            &LoadOptions::default(),
+            &Bar::new("loading", 0),
+        )
+        .map_err(with_skip_bad_hint)?
+        .study;
         let Some(subject) = study.subject(id) else {
             let known: Vec<&str> = study.subjects.iter().map(|s| s.id.as_str()).collect();
             bail!(
@@ -354,7 +351,7 @@ fn planar_stats(
             );
         };
         for recording in &subject.recordings {
-            stats += FitStats::from_pairs(recording.prepared.pairs.as_ref(), segment_samples)
+            stats += FitStats::<S>::from_pairs(recording.prepared.pairs.as_ref(), segment_samples)
                 .with_context(|| format!("{}: recording {}", dir.display(), recording.name))?;
         }
         if arms.is_none()
@@ -367,8 +364,8 @@ fn planar_stats(
         }
         format!("{}: subject {id}", dir.display())
     } else if let Some(path) = &args.pairs {
-        let recordings = read_pairs_csv(path)?;
-        stats = pairs_stats::<fit::Planar>(
+        let recordings = read_pairs_csv_of::<S::Point>(path)?;
+        stats = pairs_stats::<S>(
             path,
             recordings.iter().map(|r| (&r.name, r.pairs.as_ref())),
             segment_samples,

@@ -125,6 +125,41 @@ fn simulate_and_validate_in_3d() {
     let test1 = &value["tests"][0]["mean_error_m"]["01"];
     assert!(test1["affine"].as_f64().unwrap() < 0.06, "{test1}");
 
+    // `fit --study --dims 3`: subject 01's recordings combined, as the library fits them.
+    let out = warpbench([
+        "fit",
+        "--dims",
+        "3",
+        "--study",
+        arg(&study),
+        "--subject",
+        "01",
+        "--model",
+        "similarity",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json = String::from_utf8(out.stdout).unwrap();
+    let from_cli = warpbench::fit::spatial::Mapping3::from_json(&json).unwrap();
+    let loaded = warpbench::io::study_folder::load_study_as::<Point3>(
+        &study,
+        &Default::default(),
+        &warpbench::progress::NoProgress,
+    )
+    .unwrap();
+    let n = warpbench::fit::segment_samples(warpbench::fit::DEFAULT_SEGMENT_3D_S).unwrap();
+    let stats: warpbench::fit::FitStats<warpbench::fit::Spatial> = loaded.study.subjects[0]
+        .recordings
+        .iter()
+        .map(|r| warpbench::fit::FitStats::from_pairs(r.prepared.pairs.as_ref(), n).unwrap())
+        .sum();
+    let direct = warpbench::fit::spatial::fit3(
+        warpbench::fit::Model::Similarity,
+        &stats,
+        &Default::default(),
+    )
+    .unwrap();
+    assert_eq!(from_cli, direct);
+
     // In 2-D the same folder validates in the plane and says why there is no recovery.
     let out = warpbench(["validate", "--study", arg(&study)]);
     assert!(out.status.success(), "{}", stderr(&out));
