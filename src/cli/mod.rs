@@ -552,31 +552,13 @@ fn load_truth3(args: &StudyArgs) -> Result<Option<crate::truth::TrueWarps3>> {
     Ok(Some(truth.warps()))
 }
 
-/// Loads the 3-D study of `--study` (the sessions' z kept), or the 3-D demo study.
+/// Loads the 3-D study of `--study` (the sessions' z kept), or the 3-D demo
+/// study; says once when every z is 0.
 pub(crate) fn load_study3(args: &StudyArgs) -> Result<Loaded<crate::fit::Point3>> {
-    let prep = PrepOptions {
-        trim_start_s: args.trim_start_s,
-        trim_end_s: args.trim_end_s,
-        ..PrepOptions::default()
-    };
-    let loaded = match &args.study {
-        Some(dir) => {
-            let options = LoadOptions {
-                prep,
-                skip_bad: args.skip_bad,
-            };
-            let loaded = study_folder::load_study_as(dir, &options, &Bar::new("loading", 0))
-                .map_err(with_skip_bad_hint)?;
-            for skipped in &loaded.skipped {
-                eprintln!("skipped: {skipped}");
-            }
-            loaded
-        }
-        None => {
-            study_folder::demo_study3(&SimOptions::default(), &prep, &Bar::new("simulating", 0))
-                .context("the built-in 3-D demo study")?
-        }
-    };
+    let loaded = load_study_in(args, |prep| {
+        study_folder::demo_study3(&SimOptions::default(), prep, &Bar::new("simulating", 0))
+            .context("the built-in 3-D demo study")
+    })?;
     let planar = loaded.study.recordings().all(|r| {
         let pairs = r.prepared.pairs.as_ref();
         pairs
@@ -596,31 +578,36 @@ pub(crate) fn load_study3(args: &StudyArgs) -> Result<Loaded<crate::fit::Point3>
 
 /// Loads the study of `--study`, or the built-in demo study.
 pub fn load_study(args: &StudyArgs) -> Result<Loaded> {
+    load_study_in(args, |prep| {
+        study_folder::demo_study(&SimOptions::default(), prep, &Bar::new("simulating", 0))
+            .context("the built-in demo study")
+    })
+}
+
+/// The study of `--study` with positions `P` (skipped recordings reported),
+/// or `demo` without it; both pre-processed with the trim flags.
+fn load_study_in<P: crate::prep::SamplePosition>(
+    args: &StudyArgs,
+    demo: impl FnOnce(&PrepOptions) -> Result<Loaded<P>>,
+) -> Result<Loaded<P>> {
     let prep = PrepOptions {
         trim_start_s: args.trim_start_s,
         trim_end_s: args.trim_end_s,
         ..PrepOptions::default()
     };
-    match &args.study {
-        Some(dir) => {
-            let options = LoadOptions {
-                prep,
-                skip_bad: args.skip_bad,
-            };
-            let loaded = study_folder::load_study(dir, &options, &Bar::new("loading", 0))
-                .map_err(with_skip_bad_hint)?;
-            for skipped in &loaded.skipped {
-                eprintln!("skipped: {skipped}");
-            }
-            Ok(loaded)
-        }
-        None => {
-            Ok(
-                study_folder::demo_study(&SimOptions::default(), &prep, &Bar::new("simulating", 0))
-                    .context("the built-in demo study")?,
-            )
-        }
+    let Some(dir) = &args.study else {
+        return demo(&prep);
+    };
+    let options = LoadOptions {
+        prep,
+        skip_bad: args.skip_bad,
+    };
+    let loaded = study_folder::load_study_as::<P>(dir, &options, &Bar::new("loading", 0))
+        .map_err(with_skip_bad_hint)?;
+    for skipped in &loaded.skipped {
+        eprintln!("skipped: {skipped}");
     }
+    Ok(loaded)
 }
 
 /// A bad recording stopped the load: say how to skip it.

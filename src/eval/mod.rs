@@ -131,7 +131,7 @@ pub fn validate(
     truth: Option<&TrueWarps>,
     options: &ValidateOptions,
 ) -> Result<(Validation, Timings), EvalError> {
-    validate_in::<fit::Planar>(study, options, |stats| {
+    validate_in::<fit::Planar>(study, options, None, |stats| {
         truth
             .map(|t| recovery::recovery_mm(study, stats, t, options.allow_reflection))
             .transpose()
@@ -145,7 +145,7 @@ pub fn validate3(
     truth: Option<&crate::truth::TrueWarps3>,
     options: &ValidateOptions,
 ) -> Result<(Validation, Timings), EvalError> {
-    validate_in::<fit::Spatial>(study, options, |stats| {
+    validate_in::<fit::Spatial>(study, options, None, |stats| {
         truth
             .map(|t| recovery::recovery3_mm(study, stats, t, options.allow_reflection))
             .transpose()
@@ -155,10 +155,13 @@ pub fn validate3(
 /// The recovery of a validation: `recovery_mm[subject][model]`, when a truth is known.
 type Recovery = Option<BTreeMap<String, PerModel<f64>>>;
 
-/// Tests 1–4, their statistics, and `recovery` (given the study's statistics) in space `S`.
+/// Tests 1–4, their statistics, and `recovery` (given the study's statistics)
+/// in space `S`. `known` are this study's statistics when the caller has them
+/// already (used when their segment length is the options'; computed otherwise).
 pub fn validate_in<S: EvalSpace>(
     study: &Study<S::Point>,
     options: &ValidateOptions,
+    known: Option<&StudyStats<S>>,
     recovery: impl FnOnce(&StudyStats<S>) -> Result<Recovery, ValidationError>,
 ) -> Result<(Validation, Timings), EvalError> {
     let mut timings = Timings::default();
@@ -177,15 +180,22 @@ pub fn validate_in<S: EvalSpace>(
         )));
     }
     let start = Instant::now();
-    let stats = StudyStats::<S>::of_study(study, segment_samples)?;
+    let computed;
+    let stats = match known {
+        Some(stats) if stats.segment_samples == segment_samples => stats,
+        _ => {
+            computed = StudyStats::<S>::of_study(study, segment_samples)?;
+            &computed
+        }
+    };
     timings.fit_statistics = start.elapsed();
 
     let start = Instant::now();
     let mappings = Test::ALL
         .iter()
-        .map(|&test| protocol::fit_test(study, &stats, test, options.allow_reflection))
+        .map(|&test| protocol::fit_test(study, stats, test, options.allow_reflection))
         .collect::<Result<Vec<_>, _>>()?;
-    let recovery = recovery(&stats)?;
+    let recovery = recovery(stats)?;
     timings.fit = start.elapsed();
 
     let start = Instant::now();

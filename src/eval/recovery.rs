@@ -23,7 +23,7 @@ pub fn recovery_mm(
 ) -> Result<BTreeMap<String, PerModel<f64>>, ValidationError> {
     recovery_with(study, stats, truth, allow_reflection, |subject, warp| {
         let inside = lattice_inside(subject, warp);
-        (!inside.is_empty()).then_some(move |m: &Mapping| rms_mm(m, &inside))
+        (!inside.is_empty()).then_some(move |m: &Mapping| rms_mm(|h| m.apply(h), &inside))
     })
 }
 
@@ -77,11 +77,14 @@ fn lattice_inside(subject: &Subject, true_warp: &TrueWarp) -> Vec<(Point, Point)
         .collect()
 }
 
-/// `√(mean ‖f(h) − r‖²)`, mm.
-fn rms_mm(mapping: &Mapping, inside: &[(Point, Point)]) -> f64 {
+/// `√(mean ‖f(h) − r‖²)` over the lattice points `inside`, mm (2-D or 3-D).
+fn rms_mm<const D: usize>(
+    apply: impl Fn(nalgebra::Point<f64, D>) -> nalgebra::Point<f64, D>,
+    inside: &[(nalgebra::Point<f64, D>, nalgebra::Point<f64, D>)],
+) -> f64 {
     let mean_square = inside
         .iter()
-        .map(|(h, r)| (mapping.apply(*h) - r).norm_squared())
+        .map(|(h, r)| (apply(*h) - r).norm_squared())
         .sum::<f64>()
         / inside.len() as f64;
     mean_square.sqrt() * 1000.0
@@ -97,7 +100,7 @@ pub fn recovery3_mm(
 ) -> Result<BTreeMap<String, PerModel<f64>>, ValidationError> {
     recovery_with(study, stats, truth, allow_reflection, |subject, warp| {
         let inside = lattice_inside3(subject, warp);
-        (!inside.is_empty()).then_some(move |m: &Mapping3| rms3_mm(m, &inside))
+        (!inside.is_empty()).then_some(move |m: &Mapping3| rms_mm(|h| m.apply(h), &inside))
     })
 }
 
@@ -141,13 +144,4 @@ fn lattice_inside3(subject: &Subject<Point3>, true_warp: &TrueWarp3) -> Vec<(Poi
         .map(|(h, r)| (Point3::from(*h), Point3::from(*r)))
         .filter(|(h, _)| near(h))
         .collect()
-}
-
-fn rms3_mm(mapping: &Mapping3, inside: &[(Point3, Point3)]) -> f64 {
-    let mean_square = inside
-        .iter()
-        .map(|(h, r)| (mapping.apply(*h) - r).norm_squared())
-        .sum::<f64>()
-        / inside.len() as f64;
-    mean_square.sqrt() * 1000.0
 }

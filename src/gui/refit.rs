@@ -202,7 +202,14 @@ impl Refitter {
             allow_reflection: false,
             centred: request.centred,
         };
-        let (validation, _) = eval::validate(&study, None, &options).map_err(|e| e.to_string())?;
+        // Stage 1's statistics, when they are this trim's, are reused.
+        let known = self
+            .stats
+            .as_ref()
+            .filter(|(key, _, _)| *key == request.trim_key())
+            .map(|(_, _, stats)| stats.clone());
+        let (validation, _) = eval::validate_in(&study, &options, known.as_deref(), |_| Ok(None))
+            .map_err(|e| e.to_string())?;
         let validation = Arc::new(validation);
         self.validations
             .insert(Self::validation_key(request), validation.clone());

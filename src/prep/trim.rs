@@ -92,16 +92,6 @@ impl<P: Position> TrimmedPairs<P> {
     pub fn retrim(&self, robot_samples: usize, options: &PrepOptions) -> Result<Self, PrepError> {
         Self::trim(self.untrimmed.clone(), robot_samples, options)
     }
-
-    /// The trimmed pairs, owned (a copy).
-    pub fn to_pairs(&self) -> Pairs<P> {
-        let p = self.as_ref();
-        Pairs {
-            human_m: p.human_m.to_vec(),
-            robot_m: p.robot_m.to_vec(),
-            sample_index: p.sample_index.to_vec(),
-        }
-    }
 }
 
 /// The aligned, trimmed pairs for offset `offset_samples` (human index of robot sample 0).

@@ -222,7 +222,9 @@ pub fn log_study3(
         allow_reflection: options.allow_reflection,
         centred: true,
     };
-    let validation = log_validation(rec, eval::validate3(study, None, &validate_options))?;
+    // The statistics above are this study's: the validation reuses them.
+    let outcome = eval::validate_in(study, &validate_options, Some(&stats), |_| Ok(None));
+    let validation = log_validation(rec, outcome)?;
     Ok(LogSummary {
         recordings,
         subjects: study.subjects.len(),

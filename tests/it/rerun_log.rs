@@ -334,10 +334,14 @@ fn serve_prints_the_url_serves_and_stops_on_ctrl_c() {
         page.starts_with("HTTP/1.1 200") || page.starts_with("HTTP/1.0 200"),
         "{page:.200}"
     );
-    assert!(
-        std::net::TcpStream::connect(("127.0.0.1", base + 1)).is_ok(),
-        "gRPC port open"
-    );
+    // The gRPC server binds on its own thread: give it up to 5 s.
+    let grpc_open = (0..50).any(|_| {
+        std::net::TcpStream::connect(("127.0.0.1", base + 1)).is_ok() || {
+            std::thread::sleep(std::time::Duration::from_millis(100));
+            false
+        }
+    });
+    assert!(grpc_open, "gRPC port open");
 
     // Wait until the study is logged, then interrupt.
     let mut errors = BufReader::new(child.stderr.take().unwrap());
