@@ -12,7 +12,7 @@ use crate::fit::Point;
 use crate::session::Session;
 
 pub use align::{Alignment, align, align_direct, alignment_cost};
-pub use resample::{HumanGrid, SamplePosition, human_grid, resample_robot};
+pub use resample::{AlignmentPlane, HumanGrid, SamplePosition, human_grid, resample_robot};
 pub use trim::{TrimmedPairs, trim_pairs};
 
 /// Options of the pre-processing; the defaults are the paper's.
@@ -76,7 +76,8 @@ pub enum PrepError {
 /// One recording after pre-processing.
 ///
 /// `P` is [`Point`] (the paper's planar pipeline) or [`crate::fit::Point3`]
-/// (DESIGN.md §2.1: z kept; the alignment compares the horizontal parts).
+/// (DESIGN.md §2.1: z kept; the alignment compares the streams in the
+/// coordinate plane of the robot path, [`AlignmentPlane`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prepared<P = Point> {
     pub alignment: Alignment,
@@ -114,9 +115,10 @@ pub fn prepare<P: SamplePosition>(
     }
     let human = human_grid::<P>(&session.human)?;
     let robot_m = resample_robot::<P>(&session.robot)?;
+    let plane = P::alignment_plane(&robot_m);
     let alignment = align(
-        &P::planar_grid(&human),
-        &P::planar_stream(&robot_m),
+        &P::grid_in_plane(&human, plane),
+        &P::stream_in_plane(&robot_m, plane),
         options.min_overlap,
     )?;
     let pairs = trim_pairs(&human, &robot_m, alignment.offset_samples, options)?;

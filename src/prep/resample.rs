@@ -13,12 +13,86 @@ pub trait SamplePosition: Position + Default {
     fn from_sample(sample: &StampedPoint) -> Self;
     /// `a + (b − a)·w`, coordinate by coordinate.
     fn lerp(a: Self, b: Self, w: f64) -> Self;
-    /// The horizontal part (x, y): what the time alignment compares.
-    fn planar(&self) -> Point;
-    /// The horizontal part of a grid (borrowed when it is one already).
-    fn planar_grid(grid: &HumanGrid<Self>) -> Cow<'_, HumanGrid<Point>>;
-    /// The horizontal part of a stream (borrowed when it is one already).
-    fn planar_stream(points: &[Self]) -> Cow<'_, [Point]>;
+    /// The coordinate plane the time alignment compares a recording in,
+    /// chosen from its resampled robot stream.
+    fn alignment_plane(robot_m: &[Self]) -> AlignmentPlane;
+    /// The position seen in `plane`.
+    fn in_plane(&self, plane: AlignmentPlane) -> Point;
+    /// A grid seen in `plane` (borrowed when it is planar already).
+    fn grid_in_plane(grid: &HumanGrid<Self>, plane: AlignmentPlane) -> Cow<'_, HumanGrid<Point>>;
+    /// A stream seen in `plane` (borrowed when it is planar already).
+    fn stream_in_plane(points: &[Self], plane: AlignmentPlane) -> Cow<'_, [Point]>;
+}
+
+/// A coordinate plane of the shoulder frame, as the time alignment sees a
+/// recording: a 2-D similarity (proper rotation) is fitted to the two
+/// streams' orthographic projections onto it (DESIGN.md §2, step 3).
+///
+/// A 3-D recording is seen in the coordinate plane most nearly parallel to
+/// its robot path: the plane across the axis with the largest component of
+/// the path's normal (its covariance's least eigenvector). Any plane would
+/// let the fit rotate; this one keeps a mirror a mirror. Seen from above, a
+/// path in a vertical plane is a line, on which a half-turn looks like a
+/// mirror, so a figure eight shifted by half its period fits as well as the
+/// true offset (measured: 3 of the 3-D demo's 36 vertical recordings
+/// aligned 6–12 s off when every recording was seen from above).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AlignmentPlane {
+    /// x, y: from above (the paper's plane; every planar recording).
+    Horizontal,
+    /// x, z: from the front (a path in a vertical plane facing the subject).
+    Frontal,
+    /// y, z: from the side.
+    Sagittal,
+}
+
+impl AlignmentPlane {
+    /// The plane across the largest component of `normal`; ties go to the
+    /// earlier plane in the order horizontal, frontal, sagittal.
+    pub fn across(normal: nalgebra::Vector3<f64>) -> Self {
+        let [x, y, z] = [normal.x.abs(), normal.y.abs(), normal.z.abs()];
+        if z >= x && z >= y {
+            Self::Horizontal
+        } else if y >= x {
+            Self::Frontal
+        } else {
+            Self::Sagittal
+        }
+    }
+
+    /// The plane most nearly parallel to `points`: across the least
+    /// eigenvector of their covariance (horizontal for fewer than 3 points).
+    pub fn of_points(points: &[Point3]) -> Self {
+        if points.len() < 3 {
+            return Self::Horizontal;
+        }
+        let n = points.len() as f64;
+        let mean = points
+            .iter()
+            .map(|p| p.coords)
+            .sum::<nalgebra::Vector3<f64>>()
+            / n;
+        let covariance = points
+            .iter()
+            .map(|p| (p.coords - mean) * (p.coords - mean).transpose())
+            .sum::<nalgebra::Matrix3<f64>>()
+            / n;
+        let eigen = covariance.symmetric_eigen();
+        let least = eigen.eigenvalues.imin();
+        if !eigen.eigenvalues.iter().all(|v| v.is_finite()) {
+            return Self::Horizontal;
+        }
+        Self::across(eigen.eigenvectors.column(least).into_owned())
+    }
+
+    /// `p` projected onto the plane.
+    pub fn project(self, p: Point3) -> Point {
+        match self {
+            Self::Horizontal => Point::new(p.x, p.y),
+            Self::Frontal => Point::new(p.x, p.z),
+            Self::Sagittal => Point::new(p.y, p.z),
+        }
+    }
 }
 
 impl SamplePosition for Point {
@@ -28,13 +102,16 @@ impl SamplePosition for Point {
     fn lerp(a: Self, b: Self, w: f64) -> Self {
         a + (b - a) * w
     }
-    fn planar(&self) -> Point {
+    fn alignment_plane(_: &[Self]) -> AlignmentPlane {
+        AlignmentPlane::Horizontal
+    }
+    fn in_plane(&self, _: AlignmentPlane) -> Point {
         *self
     }
-    fn planar_grid(grid: &HumanGrid<Self>) -> Cow<'_, HumanGrid<Point>> {
+    fn grid_in_plane(grid: &HumanGrid<Self>, _: AlignmentPlane) -> Cow<'_, HumanGrid<Point>> {
         Cow::Borrowed(grid)
     }
-    fn planar_stream(points: &[Self]) -> Cow<'_, [Point]> {
+    fn stream_in_plane(points: &[Self], _: AlignmentPlane) -> Cow<'_, [Point]> {
         Cow::Borrowed(points)
     }
 }
@@ -46,17 +123,20 @@ impl SamplePosition for Point3 {
     fn lerp(a: Self, b: Self, w: f64) -> Self {
         a + (b - a) * w
     }
-    fn planar(&self) -> Point {
-        Point::new(self.x, self.y)
+    fn alignment_plane(robot_m: &[Self]) -> AlignmentPlane {
+        AlignmentPlane::of_points(robot_m)
     }
-    fn planar_grid(grid: &HumanGrid<Self>) -> Cow<'_, HumanGrid<Point>> {
+    fn in_plane(&self, plane: AlignmentPlane) -> Point {
+        plane.project(*self)
+    }
+    fn grid_in_plane(grid: &HumanGrid<Self>, plane: AlignmentPlane) -> Cow<'_, HumanGrid<Point>> {
         Cow::Owned(HumanGrid {
-            positions_m: grid.positions_m.iter().map(Self::planar).collect(),
+            positions_m: grid.positions_m.iter().map(|p| p.in_plane(plane)).collect(),
             valid: grid.valid.clone(),
         })
     }
-    fn planar_stream(points: &[Self]) -> Cow<'_, [Point]> {
-        Cow::Owned(points.iter().map(Self::planar).collect())
+    fn stream_in_plane(points: &[Self], plane: AlignmentPlane) -> Cow<'_, [Point]> {
+        Cow::Owned(points.iter().map(|p| p.in_plane(plane)).collect())
     }
 }
 

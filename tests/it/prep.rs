@@ -182,3 +182,56 @@ fn alignment_finds_the_planted_delay() {
     let (human, robot) = recording(3, 400, 23, &[(50, 55)]);
     assert_eq!(prep::align(&human, &robot, 0.9).unwrap().offset_samples, 23);
 }
+
+proptest! {
+    /// A path in a plane tilted less than 40° from a coordinate plane is
+    /// aligned in that coordinate plane, whatever its in-plane shape.
+    #[test]
+    fn the_alignment_plane_is_the_coordinate_plane_nearest_the_path(
+        axis in 0usize..3,
+        tilt_rad in -0.7f64..0.7,
+        turn_rad in -3.1f64..3.1,
+        seed in any::<u64>(),
+    ) {
+        use rand::{Rng, SeedableRng};
+        use warpbench::fit::Point3;
+        use warpbench::prep::AlignmentPlane;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        // In-plane points (u, v) of a 2-D cloud, put in the plane across `axis`.
+        let normal_axis = nalgebra::Vector3::ith(axis, 1.0);
+        let tilt = nalgebra::Rotation3::from_axis_angle(
+            &nalgebra::Unit::new_normalize(nalgebra::Vector3::ith((axis + 1) % 3, 1.0)),
+            tilt_rad,
+        ) * nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(normal_axis), turn_rad);
+        let (e1, e2) = (nalgebra::Vector3::ith((axis + 1) % 3, 1.0), nalgebra::Vector3::ith((axis + 2) % 3, 1.0));
+        let points: Vec<Point3> = (0..200)
+            .map(|_| {
+                let (u, v) = (rng.random_range(-0.2..0.2), rng.random_range(-0.05..0.05));
+                Point3::from(tilt * (e1 * u + e2 * v) + nalgebra::Vector3::new(0.1, 0.4, -0.1))
+            })
+            .collect();
+        let expected = [AlignmentPlane::Sagittal, AlignmentPlane::Frontal, AlignmentPlane::Horizontal][axis];
+        prop_assert_eq!(AlignmentPlane::of_points(&points), expected);
+    }
+}
+
+#[test]
+fn a_planar_path_is_aligned_from_above() {
+    use warpbench::fit::Point3;
+    use warpbench::prep::AlignmentPlane;
+    let points: Vec<Point3> = (0..50)
+        .map(|i| Point3::new((i as f64 * 0.3).sin(), (i as f64 * 0.7).cos(), 0.0))
+        .collect();
+    assert_eq!(
+        AlignmentPlane::of_points(&points),
+        AlignmentPlane::Horizontal
+    );
+    assert_eq!(
+        AlignmentPlane::of_points(&points[..2]),
+        AlignmentPlane::Horizontal
+    );
+    assert_eq!(
+        AlignmentPlane::Frontal.project(Point3::new(1.0, 2.0, 3.0)),
+        Point::new(1.0, 3.0)
+    );
+}

@@ -114,12 +114,11 @@ fn simulate_and_validate_in_3d() {
         for (model, rms) in models.as_object().unwrap() {
             let rms = rms.as_f64().unwrap();
             assert!(rms.is_finite() && rms > 0.0, "{subject} {model}: {rms} mm");
-            // The global models recover the warp to within the subjects' drift;
-            // the 3-D variable similarity extrapolates badly near the data
-            // (79–363 mm here; issue 14 stays open on it).
-            if model != "variable_similarity" {
-                assert!(rms < 150.0, "{subject} {model}: {rms} mm");
-            }
+            // Every model recovers the warp to within the subjects' drift
+            // (49–82 mm here). Seen from above, subject 01's vertical figure
+            // eights aligned half a period off and its variable similarity
+            // missed by 363 mm.
+            assert!(rms < 120.0, "{subject} {model}: {rms} mm");
         }
     }
     let test1 = &value["tests"][0]["mean_error_m"]["01"];
@@ -146,6 +145,21 @@ fn simulate_and_validate_in_3d() {
         &warpbench::progress::NoProgress,
     )
     .unwrap();
+    // Each recording aligns where the subject started: the motion capture
+    // leads the robot by 3–6 s and the subject lags it by 0.2–0.5 s (the
+    // simulator's ranges), so the offset is 3.2–6.5 s of 120 Hz samples.
+    // The vertical planes' paths are aligned in the frontal plane; seen from
+    // above they are lines, and s01_mv6_v1/v2 and s02_mv5_v1 aligned 6–12 s off.
+    for recording in loaded.study.subjects.iter().flat_map(|s| &s.recordings) {
+        let offset = recording.prepared.alignment.offset_samples;
+        if recording.name.contains("_mv") {
+            assert!(
+                (384..=780).contains(&offset),
+                "{}: offset {offset} samples",
+                recording.name
+            );
+        }
+    }
     let n = warpbench::fit::segment_samples(warpbench::fit::DEFAULT_SEGMENT_3D_S).unwrap();
     let stats: warpbench::fit::FitStats<warpbench::fit::Spatial> = loaded.study.subjects[0]
         .recordings
