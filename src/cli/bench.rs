@@ -15,7 +15,6 @@ use clap::Args;
 use serde::Serialize;
 
 use crate::eval::{self, StudyStats, Test, ValidateOptions};
-use crate::fit::grid::{Grid, GridSpec};
 use crate::fit::{Mapping, Model, Point};
 use crate::gui::app::LoggedViews;
 use crate::gui::refit::{RefitRequest, Refitter};
@@ -225,7 +224,6 @@ fn slider_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
     })));
     // Drained as the viewer would, so the channel never backs up.
     std::thread::spawn(move || while receiver.recv().is_ok() {});
-    let grid = Grid::regular(&GridSpec::default())?;
     let first = &study.subjects[0];
     let base = RefitRequest {
         subject: first.id.clone(),
@@ -239,19 +237,15 @@ fn slider_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
     };
     let mut targets = Vec::new();
     for (name, change) in sliders() {
-        let mut refitter = Refitter::new(study.clone());
-        let mut views = LoggedViews::default();
-        views.log_refit(
-            &rec,
-            &refitter.refit(&base).map_err(anyhow::Error::msg)?,
-            &grid,
-        )?;
+        let mut refitter = Refitter::<crate::fit::Planar>::new(study.clone());
+        let mut views = LoggedViews::new()?;
+        views.log_refit(&rec, &refitter.refit(&base).map_err(anyhow::Error::msg)?)?;
         let mut times = Vec::with_capacity(moves);
         for i in 0..moves {
             let request = change(&base, study, i + 1);
             let start = Instant::now();
             let refit = refitter.refit(&request).map_err(anyhow::Error::msg)?;
-            views.log_refit(&rec, &refit, &grid)?;
+            views.log_refit(&rec, &refit)?;
             rec.flush_blocking()?;
             times.push(start.elapsed());
         }

@@ -85,6 +85,10 @@ pub struct GuiArgs {
     /// The viewer tab in front on the right.
     #[arg(long, value_enum, default_value_t = crate::viz::entities::FrontTab::TableI)]
     pub view: crate::viz::entities::FrontTab,
+    /// 2: the paper's planar mappings; 3: their 3-D form (DESIGN.md §2.1)
+    /// [default: the last one used, else 2]
+    #[arg(long, value_name = "2|3", value_parser = clap::value_parser!(u8).range(2..=3))]
+    pub dims: Option<u8>,
 }
 
 /// `--view`: the tabs by their command-line names.
@@ -271,6 +275,13 @@ pub fn run(cli: Cli) -> Result<()> {
             screenshot_to: args.screenshot_to,
             window_size: args.window_size,
             front: args.view,
+            dims: args.dims.map(|d| {
+                if d == 3 {
+                    crate::gui::settings::StudyDims::Spatial
+                } else {
+                    crate::gui::settings::StudyDims::Planar
+                }
+            }),
         }),
         #[cfg(feature = "gui")]
         None => crate::gui::run(crate::gui::GuiOptions::default()),

@@ -211,6 +211,20 @@ impl Model {
     }
 
     /// A one-line description for help texts and the GUI.
+    /// [`Self::description`] of the model in space (DESIGN.md §2.1).
+    pub fn description3(self) -> &'static str {
+        match self {
+            Model::Traditional => "fixed scale L_robot/L_human and an offset (3 fitted parameters)",
+            Model::Similarity => {
+                "uniform scale, 3-D rotation and offset, Umeyama least squares (7 parameters)"
+            }
+            Model::Affine => "general 3-D linear map and offset, least squares (12 parameters)",
+            Model::VariableSimilarity => {
+                "similarity whose rotation vector, c, γ vary as hyperplanes over space (28 parameters)"
+            }
+        }
+    }
+
     pub fn description(self) -> &'static str {
         match self {
             Model::Traditional => "fixed scale L_robot/L_human and an offset (2 fitted parameters)",

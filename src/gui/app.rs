@@ -12,14 +12,14 @@ use re_viewer::external::re_viewer_context::{SystemCommand, SystemCommandSender 
 use rerun::RecordingStream;
 
 use crate::eval::Validation;
-use crate::fit::grid::{Grid, GridSpec};
-use crate::fit::{Mapping, Model};
+use crate::fit::{Model, Planar, Spatial};
+use crate::gui::dims::AnyRefit;
 use crate::gui::refit::Refit;
-use crate::gui::settings::Settings;
+use crate::gui::settings::{Settings, StudyDims};
 use crate::gui::workbench::Workbench;
-use crate::viz::blueprint::blueprint;
-use crate::viz::entities::{self, FrontTab, ViewSelection};
+use crate::viz::entities::{self, FrontTab, SUBJECTS_PATH, ViewSelection};
 use crate::viz::rerun as rr;
+use crate::viz::views::ViewSpace;
 
 /// eframe storage key of the panel settings.
 pub const SETTINGS_KEY: &str = "warpbench_settings";
@@ -43,14 +43,14 @@ pub struct WorkbenchApp {
     viewer: re_viewer::App,
     rec: RecordingStream,
     pub workbench: Workbench,
-    grid: Grid,
     /// The recording whose time series are in the viewer now.
     logged_recording: Option<String>,
-    views: LoggedViews,
-    logged_selection: Option<ViewSelection>,
+    /// What of the refits the viewer holds, in the study's dimension.
+    views: Option<DimViews>,
+    logged_selection: Option<(StudyDims, ViewSelection)>,
     /// A refit taken from the workbench, logged after the viewer's next
     /// `logic` (so the drop of the previous recording's entities runs first).
-    pending: Option<Arc<Refit>>,
+    pending: Option<AnyRefit>,
     pending_validation: Option<Arc<Validation>>,
     screenshot: Option<ScreenshotPlan>,
     /// Set when `--screenshot-to` failed; `gui::run` then returns the error.
@@ -95,9 +95,8 @@ impl WorkbenchApp {
             viewer,
             rec,
             workbench,
-            grid: Grid::regular(&GridSpec::default()).map_err(std::io::Error::other)?,
             logged_recording: None,
-            views: LoggedViews::default(),
+            views: None,
             logged_selection: None,
             pending: None,
             pending_validation: None,
@@ -127,7 +126,13 @@ impl WorkbenchApp {
         let Some(store_id) = self.rec.store_info().map(|info| info.store_id) else {
             return;
         };
-        if let Some(path) = self.logged_recording.take() {
+        if self.workbench.study_changed {
+            // A new study (or the other dimension): nothing of the old one stays.
+            self.logged_recording = None;
+            self.viewer
+                .command_sender
+                .send_system(SystemCommand::DropEntity(store_id, SUBJECTS_PATH.into()));
+        } else if let Some(path) = self.logged_recording.take() {
             self.viewer
                 .command_sender
                 .send_system(SystemCommand::DropEntity(store_id, path.into()));
@@ -148,27 +153,29 @@ impl WorkbenchApp {
         }
     }
 
-    fn log_refit(&mut self, refit: &Refit) -> Result<(), rr::LogError> {
-        if std::mem::take(&mut self.workbench.study_changed) {
-            self.views = LoggedViews::default();
-            rr::log_view_flip(&self.rec)?;
-            for subject in &refit.study.subjects {
-                rr::log_original_grid(&self.rec, &subject.id, &self.grid)?;
-            }
-        }
-        self.logged_recording = Some(self.views.log_refit(&self.rec, refit, &self.grid)?);
-        let subject = refit.subject_id();
-        let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
-        let selection = ViewSelection {
-            subject: subject.to_owned(),
-            recording: recording.name.clone(),
-            model: refit.request.model,
-            subjects: refit.study.subjects.iter().map(|s| s.id.clone()).collect(),
-            front: self.front,
+    fn log_refit(&mut self, refit: &AnyRefit) -> Result<(), rr::LogError> {
+        let study_changed = std::mem::take(&mut self.workbench.study_changed);
+        let views = match self.views.take() {
+            Some(views) if !study_changed => views,
+            _ => DimViews::new(refit)?,
         };
+        let views = self.views.insert(views);
+        let (path, selection) = match (refit, views) {
+            (AnyRefit::Planar(refit), DimViews::Planar(views)) => {
+                views.log(&self.rec, refit, study_changed, self.front)?
+            }
+            (AnyRefit::Spatial(refit), DimViews::Spatial(views)) => {
+                views.log(&self.rec, refit, study_changed, self.front)?
+            }
+            _ => unreachable!("the views are made for the refit's dimension"),
+        };
+        self.logged_recording = Some(path);
         if self.logged_selection.as_ref() != Some(&selection) {
-            blueprint(&selection)
-                .send(&self.rec, rerun::blueprint::BlueprintActivation::default())?;
+            let blueprint = match selection.0 {
+                StudyDims::Planar => Planar::blueprint(&selection.1),
+                StudyDims::Spatial => Spatial::blueprint(&selection.1),
+            };
+            blueprint.send(&self.rec, rerun::blueprint::BlueprintActivation::default())?;
             self.logged_selection = Some(selection);
         }
         Ok(())
@@ -233,15 +240,71 @@ impl WorkbenchApp {
     }
 }
 
-/// What of the refits is in the viewer: the warp each (subject, model)
-/// shows, so a refit re-logs only the warps that changed (a split, centring
-/// or recording change changes none of them).
-#[derive(Clone, Debug, Default)]
-pub struct LoggedViews {
-    warps: HashMap<(String, Model), Mapping>,
+/// The viewer's refit views in the study's dimension.
+enum DimViews {
+    Planar(LoggedViews<Planar>),
+    Spatial(LoggedViews<Spatial>),
 }
 
-impl LoggedViews {
+impl DimViews {
+    fn new(refit: &AnyRefit) -> Result<Self, rr::LogError> {
+        Ok(match refit {
+            AnyRefit::Planar(_) => DimViews::Planar(LoggedViews::new()?),
+            AnyRefit::Spatial(_) => DimViews::Spatial(LoggedViews::new()?),
+        })
+    }
+}
+
+/// What of the refits is in the viewer: the lattice warps are drawn on and
+/// the warp each (subject, model) shows, so a refit re-logs only the warps
+/// that changed (a split, centring or recording change changes none of them).
+pub struct LoggedViews<S: ViewSpace = Planar> {
+    lattice: S::Lattice,
+    warps: HashMap<(String, Model), S::Mapping>,
+}
+
+impl<S: ViewSpace> LoggedViews<S> {
+    /// Nothing logged yet.
+    pub fn new() -> Result<Self, rr::LogError> {
+        Ok(Self {
+            lattice: S::lattice()?,
+            warps: HashMap::new(),
+        })
+    }
+
+    /// [`Self::log_refit`], after the study's frame when the study is new;
+    /// also returns the selection the blueprint shows.
+    fn log(
+        &mut self,
+        rec: &RecordingStream,
+        refit: &Refit<S>,
+        study_changed: bool,
+        front: FrontTab,
+    ) -> Result<(String, (StudyDims, ViewSelection)), rr::LogError> {
+        if study_changed {
+            S::log_study_frame(
+                rec,
+                refit.study.subjects.iter().map(|s| s.id.as_str()),
+                &self.lattice,
+            )?;
+        }
+        let path = self.log_refit(rec, refit)?;
+        let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
+        let selection = ViewSelection {
+            subject: refit.subject_id().to_owned(),
+            recording: recording.name.clone(),
+            model: refit.request.model,
+            subjects: refit.study.subjects.iter().map(|s| s.id.clone()).collect(),
+            front,
+        };
+        let dims = if <S::Point as crate::fit::Position>::DIMS == 3 {
+            StudyDims::Spatial
+        } else {
+            StudyDims::Planar
+        };
+        Ok((path, (dims, selection)))
+    }
+
     /// Logs what a refit changes in the views: the selected recording's
     /// paths and error series under its four mappings, the subject's four
     /// warps, the selected model's warp of every other subject (those that
@@ -250,12 +313,11 @@ impl LoggedViews {
     pub fn log_refit(
         &mut self,
         rec: &RecordingStream,
-        refit: &Refit,
-        grid: &Grid,
+        refit: &Refit<S>,
     ) -> Result<String, rr::LogError> {
         let subject = refit.subject_id();
         let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
-        rr::log_recording(
+        S::log_recording(
             rec,
             subject,
             recording,
@@ -271,14 +333,14 @@ impl LoggedViews {
             .filter(|(other, _)| other.id != subject);
         let warps = refit
             .subject_mappings
-            .values()
-            .map(|m| (subject, m))
-            .chain(others.map(|(other, m)| (other.id.as_str(), m)));
-        for (id, mapping) in warps {
-            let key = (id.to_owned(), mapping.model());
+            .iter()
+            .map(|(model, m)| (subject, model, m))
+            .chain(others.map(|(other, m)| (other.id.as_str(), refit.request.model, m)));
+        for (id, model, mapping) in warps {
+            let key = (id.to_owned(), model);
             if self.warps.get(&key) != Some(mapping) {
-                rr::log_subject_warps(rec, id, std::slice::from_ref(mapping), grid)?;
-                self.warps.insert(key, *mapping);
+                S::log_warp(rec, id, mapping, &self.lattice)?;
+                self.warps.insert(key, mapping.clone());
             }
         }
         Ok(entities::recording_path(subject, &recording.name))

@@ -3,6 +3,7 @@
 //! forwards every message into the viewer's own log channel.
 
 pub mod app;
+pub mod dims;
 pub mod import_form;
 pub mod panel;
 pub mod refit;
@@ -37,6 +38,8 @@ pub struct GuiOptions {
     pub window_size: Option<[f32; 2]>,
     /// The viewer tab in front on the right.
     pub front: crate::viz::entities::FrontTab,
+    /// 2-D or 3-D instead of the one remembered.
+    pub dims: Option<settings::StudyDims>,
 }
 
 /// Parses `WxH` (e.g. `1600x1000`).
@@ -117,6 +120,12 @@ pub fn run(options: GuiOptions) -> Result<()> {
             };
             if let Some(dir) = &options.study {
                 settings.source = StudySource::Folder(dir.clone());
+            }
+            if let Some(dims) = options.dims
+                && dims != settings.dims
+            {
+                settings.dims = dims;
+                settings.segment_s = crate::fit::default_segment_s(dims.number());
             }
             Ok(Box::new(app::WorkbenchApp::new(
                 &cc.egui_ctx,

@@ -1,5 +1,5 @@
 //! The control panel beside the viewer: study source, selection, model,
-//! training split, segment length, trim, centring; the numbers of the
+//! training split, segment length, trim, centring, 2-D or 3-D; the numbers of the
 //! current refit (this recording's errors, the subject's errors per test,
 //! Fig. 4 as a bar chart, the ANOVA/Tukey table); session actions.
 //!
@@ -10,29 +10,41 @@ use std::path::PathBuf;
 
 use egui::{Color32, RichText};
 
-use crate::eval::{Test, Validation};
-use crate::fit::Model;
+use crate::eval::{EvalSpace, Test, Validation};
+use crate::fit::{self, Model, Planar};
 use crate::gui::import_form::{ImportAction, ImportForm, ImportUpdate};
 use crate::gui::refit::{Refit, RefitRequest};
-use crate::gui::settings::{FigureChoice, SEGMENT_RANGE_S, Settings, StudySource};
+use crate::gui::settings::{FigureChoice, SEGMENT_RANGE_S, Settings, StudyDims, StudySource};
 use crate::gui::workbench::Messages;
 use crate::gui::{ERROR_RED, NOTICE_GREEN, REPORT_AMBER};
 use crate::study::Study;
 use crate::viz::figures::{FigureName, Format};
 use crate::viz::palette;
 
-/// What the panel shows besides the settings.
-#[derive(Clone, Copy, Default)]
-pub struct PanelView<'a> {
+/// What the panel shows besides the settings, in the study's dimension `S`.
+pub struct PanelView<'a, S: EvalSpace = Planar> {
     /// The loaded study (for the subject and recording lists).
-    pub study: Option<&'a Study>,
-    pub refit: Option<&'a Refit>,
+    pub study: Option<&'a Study<S::Point>>,
+    pub refit: Option<&'a Refit<S>>,
     pub validation: Option<&'a Validation>,
     pub loading: bool,
     pub refitting: bool,
     /// The workbench's messages (problems in red, skipped files in amber,
     /// confirmations in green).
     pub messages: Option<&'a Messages>,
+}
+
+impl<S: EvalSpace> Default for PanelView<'_, S> {
+    fn default() -> Self {
+        Self {
+            study: None,
+            refit: None,
+            validation: None,
+            loading: false,
+            refitting: false,
+            messages: None,
+        }
+    }
 }
 
 /// A request from the panel to the app.
@@ -113,7 +125,7 @@ impl ControlPanel {
     }
 
     /// Keeps the selected subject and recording if `study` has them, else the first.
-    pub fn select_valid(&mut self, study: &Study) {
+    pub fn select_valid<P: fit::Position>(&mut self, study: &Study<P>) {
         let s = &mut self.settings;
         let subject = study.subject(&s.subject).or_else(|| study.subjects.first());
         if let Some(subject) = subject {
@@ -129,7 +141,11 @@ impl ControlPanel {
     }
 
     /// Draws the panel; returns what the user asked for this frame.
-    pub fn ui(&mut self, ui: &mut egui::Ui, view: &PanelView<'_>) -> Vec<PanelAction> {
+    pub fn ui<S: EvalSpace>(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: &PanelView<'_, S>,
+    ) -> Vec<PanelAction> {
         let mut actions = Vec::new();
         egui::ScrollArea::vertical()
             .auto_shrink([false, false])
@@ -153,10 +169,10 @@ impl ControlPanel {
         actions
     }
 
-    fn source_ui(
+    fn source_ui<S: EvalSpace>(
         &mut self,
         ui: &mut egui::Ui,
-        view: &PanelView<'_>,
+        view: &PanelView<'_, S>,
         actions: &mut Vec<PanelAction>,
     ) {
         ui.strong("Study");
@@ -173,6 +189,20 @@ impl ControlPanel {
                 study.recordings().count()
             ));
         }
+        ui.horizontal(|ui| {
+            ui.label("Dimensions");
+            for dims in StudyDims::ALL {
+                let chosen = ui
+                    .radio_value(&mut self.settings.dims, dims, dims.label())
+                    .on_hover_text(dims.description());
+                if chosen.changed() {
+                    // The study is fitted anew in the other dimension, with its
+                    // default segment length (3-D segments must bend: DESIGN.md §2.1).
+                    self.settings.segment_s = fit::default_segment_s(dims.number());
+                    actions.push(PanelAction::Load(self.settings.source.clone()));
+                }
+            }
+        });
         ui.horizontal(|ui| {
             if ui.button("Demo study").clicked() {
                 actions.push(PanelAction::Load(StudySource::Demo));
@@ -213,7 +243,7 @@ impl ControlPanel {
     }
 
     /// The controls a refit depends on; true when one changed.
-    fn selection_ui(&mut self, ui: &mut egui::Ui, view: &PanelView<'_>) -> bool {
+    fn selection_ui<S: EvalSpace>(&mut self, ui: &mut egui::Ui, view: &PanelView<'_, S>) -> bool {
         let before = self.request();
         let s = &mut self.settings;
         if let Some(study) = view.study {
@@ -249,6 +279,14 @@ impl ControlPanel {
         }
         ui.add_space(4.0);
         ui.strong("Model");
+        let spatial = s.dims == StudyDims::Spatial;
+        let describe = |model: Model| {
+            if spatial {
+                model.description3()
+            } else {
+                model.description()
+            }
+        };
         for model in Model::ALL {
             let [r, g, b] = palette::model_colour(model);
             ui.horizontal(|ui| {
@@ -256,9 +294,9 @@ impl ControlPanel {
                 ui.colored_label(Color32::from_rgb(r, g, b), "■");
             })
             .response
-            .on_hover_text(model.description());
+            .on_hover_text(describe(model));
         }
-        ui.label(RichText::new(s.model.description()).small().weak());
+        ui.label(RichText::new(describe(s.model)).small().weak());
         ui.add_space(4.0);
         ui.strong("Training split");
         for test in Test::ALL {
@@ -381,7 +419,7 @@ fn mm(value_m: f64) -> String {
 }
 
 /// This recording's errors, the subject's errors per test, Fig. 4 and the ANOVA table.
-fn numbers_ui(ui: &mut egui::Ui, settings: &Settings, view: &PanelView<'_>) {
+fn numbers_ui<S: EvalSpace>(ui: &mut egui::Ui, settings: &Settings, view: &PanelView<'_, S>) {
     let Some(refit) = view.refit else {
         ui.label("No fit yet.");
         return;

@@ -5,13 +5,15 @@
 //! the current segment length (Fig. 4 and the ANOVA table).
 //!
 //! [`Refitter`] caches what does not change with the selection: the
-//! re-trimmed study, its sufficient statistics, the validations.
+//! re-trimmed study, its sufficient statistics, the validations. Both run
+//! in either dimension (`S`: [`Planar`], the paper, or [`fit::Spatial`],
+//! DESIGN.md §2.1), through the same protocol as `validate`.
 
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use crate::eval::{self, StudyStats, Test, Validation};
-use crate::fit::{self, Mapping, Model, PerModel};
+use crate::eval::{self, EvalSpace, StudyStats, Test, Validation};
+use crate::fit::{self, Model, PerModel, Planar};
 use crate::prep::PrepOptions;
 use crate::study::Study;
 
@@ -29,50 +31,53 @@ pub struct RefitRequest {
 }
 
 impl RefitRequest {
-    fn trim_key(&self) -> (u64, u64) {
+    fn trim_key(&self) -> TrimKey {
         (self.trim_start_s.to_bits(), self.trim_end_s.to_bits())
     }
 }
 
 /// The result of stage 1.
 #[derive(Clone, Debug)]
-pub struct Refit {
+pub struct Refit<S: EvalSpace = Planar> {
     pub request: RefitRequest,
     /// The study as trimmed for this request.
-    pub study: Arc<Study>,
+    pub study: Arc<Study<S::Point>>,
     /// Indices of the selected subject and recording in `study`.
     pub subject: usize,
     pub recording: usize,
     /// The four mappings validated on the selected recording in the selected test (paper order).
-    pub recording_mappings: PerModel<Mapping>,
+    pub recording_mappings: PerModel<S::Mapping>,
     /// Their errors on the test's validation pairs of that recording, metres.
     pub recording_errors_m: PerModel<f64>,
     /// The subject's own four mappings (all its recordings combined): Table I.
-    pub subject_mappings: PerModel<Mapping>,
+    pub subject_mappings: PerModel<S::Mapping>,
     /// The selected model fitted to each subject's recordings combined: Figs. 9–11.
-    pub model_mappings: Vec<Mapping>,
+    pub model_mappings: Vec<S::Mapping>,
 }
 
-impl Refit {
+impl<S: EvalSpace> Refit<S> {
     pub fn subject_id(&self) -> &str {
         &self.study.subjects[self.subject].id
     }
 }
 
+/// A trim's start and end, bit for bit (the caches' key).
+type TrimKey = (u64, u64);
+
 /// Why a refit failed (shown in the panel; the previous result stays).
 pub type RefitError = String;
 
 /// Caches of the refit: keyed by trim, segment length and centring.
-pub struct Refitter {
-    base: Arc<Study>,
-    trimmed: Option<((u64, u64), Arc<Study>)>,
-    stats: Option<((u64, u64), usize, Arc<StudyStats>)>,
+pub struct Refitter<S: EvalSpace = Planar> {
+    base: Arc<Study<S::Point>>,
+    trimmed: Option<(TrimKey, Arc<Study<S::Point>>)>,
+    stats: Option<(TrimKey, usize, Arc<StudyStats<S>>)>,
     validations: HashMap<((u64, u64), u64, bool), Arc<Validation>>,
 }
 
-impl Refitter {
+impl<S: EvalSpace> Refitter<S> {
     /// A refitter of `study` as loaded (with its default trim).
-    pub fn new(study: Arc<Study>) -> Self {
+    pub fn new(study: Arc<Study<S::Point>>) -> Self {
         Self {
             base: study,
             trimmed: None,
@@ -81,11 +86,11 @@ impl Refitter {
         }
     }
 
-    pub fn study(&self) -> &Arc<Study> {
+    pub fn study(&self) -> &Arc<Study<S::Point>> {
         &self.base
     }
 
-    fn trimmed(&mut self, request: &RefitRequest) -> Result<Arc<Study>, RefitError> {
+    fn trimmed(&mut self, request: &RefitRequest) -> Result<Arc<Study<S::Point>>, RefitError> {
         let key = request.trim_key();
         if let Some((k, study)) = &self.trimmed
             && *k == key
@@ -109,8 +114,8 @@ impl Refitter {
     fn stats(
         &mut self,
         request: &RefitRequest,
-        study: &Study,
-    ) -> Result<Arc<StudyStats>, RefitError> {
+        study: &Study<S::Point>,
+    ) -> Result<Arc<StudyStats<S>>, RefitError> {
         let n = fit::segment_samples(request.segment_s).map_err(|e| format!("segment: {e}"))?;
         let key = request.trim_key();
         if let Some((k, kn, stats)) = &self.stats
@@ -119,13 +124,13 @@ impl Refitter {
         {
             return Ok(stats.clone());
         }
-        let stats = Arc::new(StudyStats::new(study, n).map_err(|e| e.to_string())?);
+        let stats = Arc::new(StudyStats::of_study(study, n).map_err(|e| e.to_string())?);
         self.stats = Some((key, n, stats.clone()));
         Ok(stats)
     }
 
     /// Stage 1: the fits the views show.
-    pub fn refit(&mut self, request: &RefitRequest) -> Result<Refit, RefitError> {
+    pub fn refit(&mut self, request: &RefitRequest) -> Result<Refit<S>, RefitError> {
         let study = self.trimmed(request)?;
         let stats = self.stats(request, &study)?;
         let s = study
@@ -153,7 +158,7 @@ impl Refitter {
             eval::protocol::validation_pairs(request.test, &study.subjects[s].recordings[r]);
         let mut scratch = eval::metric::Scratch::default();
         let recording_errors_m = PerModel::from_fn(|m| {
-            eval::metric::median_error(&recording_mappings[m], pairs, request.centred, &mut scratch)
+            S::median_error(&recording_mappings[m], pairs, request.centred, &mut scratch)
         });
         let subject_mappings = PerModel::from_fn(|model| {
             eval::fit_subject(&study, &stats, s, model, false).map_err(text)

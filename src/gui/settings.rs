@@ -29,6 +29,44 @@ impl StudySource {
     }
 }
 
+/// The dimension a study is fitted in (DESIGN.md §2.1): the paper's plane,
+/// or space with the z the sessions carry.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StudyDims {
+    #[default]
+    Planar,
+    Spatial,
+}
+
+impl StudyDims {
+    pub const ALL: [StudyDims; 2] = [StudyDims::Planar, StudyDims::Spatial];
+
+    /// 2 or 3.
+    pub fn number(self) -> u8 {
+        match self {
+            StudyDims::Planar => 2,
+            StudyDims::Spatial => 3,
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            StudyDims::Planar => "2-D (the paper)",
+            StudyDims::Spatial => "3-D",
+        }
+    }
+
+    pub fn description(self) -> &'static str {
+        match self {
+            StudyDims::Planar => "The paper's planar mappings: x and y of every session, z ignored",
+            StudyDims::Spatial => {
+                "The mappings in space (DESIGN.md §2.1) with the z the sessions carry; \
+                 the demo becomes the 3-D PR2 study"
+            }
+        }
+    }
+}
+
 /// Which figure "Export figure…" writes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FigureChoice {
@@ -59,6 +97,8 @@ pub const RECENT_FOLDERS: usize = 8;
 #[serde(default)]
 pub struct Settings {
     pub source: StudySource,
+    /// 2-D or 3-D: the study is loaded and fitted in this dimension.
+    pub dims: StudyDims,
     pub recent_folders: Vec<PathBuf>,
     /// Selected subject id and recording name (kept when they exist in a newly loaded study).
     pub subject: String,
@@ -81,6 +121,7 @@ impl Default for Settings {
     fn default() -> Self {
         Self {
             source: StudySource::Demo,
+            dims: StudyDims::Planar,
             recent_folders: Vec::new(),
             subject: String::new(),
             recording: String::new(),

@@ -9,13 +9,12 @@ use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
 use crate::eval::Validation;
+use crate::gui::dims::{AnyRefit, AnyStudy};
 use crate::gui::import_form::{self, ImportAction, ImportUpdate};
 use crate::gui::panel::{ControlPanel, PanelAction, PanelView};
-use crate::gui::refit::Refit;
 use crate::gui::settings::{Settings, StudySource};
 use crate::gui::worker::{Job, Outcome, Worker};
 use crate::progress::NoProgress;
-use crate::study::Study;
 use crate::viz::figures::{self, FigureName, FigureOptions, Format};
 use crate::viz::rerun::{self as rr, LogOptions};
 
@@ -51,19 +50,19 @@ impl Messages {
 pub struct Workbench {
     pub panel: ControlPanel,
     worker: Worker,
-    pub study: Option<Arc<Study>>,
+    pub study: Option<AnyStudy>,
     pub loading: bool,
     generation: u64,
     /// The generation whose validation (or its failure) arrived last.
     validated_generation: u64,
     pub refit_in_flight: bool,
-    pub refit: Option<Arc<Refit>>,
+    pub refit: Option<AnyRefit>,
     pub validation: Option<Arc<Validation>>,
     pub messages: Messages,
     /// A new study arrived (the viewer's static entities must be re-logged).
     pub study_changed: bool,
     /// Results not yet logged to the viewer.
-    to_log: Option<Arc<Refit>>,
+    to_log: Option<AnyRefit>,
     validation_to_log: Option<Arc<Validation>>,
     /// Saves and exports running on their own threads: each sends its
     /// confirmation or error once.
@@ -77,7 +76,7 @@ impl Workbench {
     /// called whenever a result arrives (a repaint request).
     pub fn new(settings: Settings, wake: impl Fn() + Send + 'static) -> std::io::Result<Self> {
         let worker = Worker::spawn(wake)?;
-        worker.send(Job::Load(settings.source.clone()));
+        worker.send(Job::Load(settings.source.clone(), settings.dims));
         Ok(Self {
             panel: ControlPanel::new(settings),
             worker,
@@ -126,20 +125,40 @@ impl Workbench {
 
     /// Draws the panel and runs what the user asked for.
     pub fn panel_ui(&mut self, ui: &mut egui::Ui) {
-        let view = PanelView {
-            study: self.study.as_deref(),
-            refit: self.refit.as_deref(),
-            validation: self.validation.as_deref(),
-            loading: self.loading,
-            refitting: self.refit_in_flight,
-            messages: Some(&self.messages),
+        let (loading, refitting) = (self.loading, self.refit_in_flight);
+        let validation = self.validation.as_deref();
+        let messages = Some(&self.messages);
+        let refit = self.refit.as_ref();
+        // The panel in the loaded study's dimension (2-D before any study).
+        let actions = match &self.study {
+            Some(AnyStudy::Spatial(study)) => self.panel.ui(
+                ui,
+                &PanelView {
+                    study: Some(study),
+                    refit: refit.and_then(AnyRefit::spatial).map(|r| &**r),
+                    validation,
+                    loading,
+                    refitting,
+                    messages,
+                },
+            ),
+            study => self.panel.ui(
+                ui,
+                &PanelView {
+                    study: study.as_ref().and_then(AnyStudy::planar).map(|s| &**s),
+                    refit: refit.and_then(AnyRefit::planar).map(|r| &**r),
+                    validation,
+                    loading,
+                    refitting,
+                    messages,
+                },
+            ),
         };
-        let actions = self.panel.ui(ui, &view);
         self.handle(actions);
     }
 
     /// The refit and validation that arrived since the last call, for the viewer.
-    pub fn take_to_log(&mut self) -> (Option<Arc<Refit>>, Option<Arc<Validation>>) {
+    pub fn take_to_log(&mut self) -> (Option<AnyRefit>, Option<Arc<Validation>>) {
         (self.to_log.take(), self.validation_to_log.take())
     }
 
@@ -212,7 +231,11 @@ impl Workbench {
                     self.panel.settings.remember_folder(dir.clone());
                 }
                 self.panel.settings.source = source;
-                self.panel.select_valid(&study);
+                match &study {
+                    AnyStudy::Planar(s) => self.panel.select_valid(s),
+                    AnyStudy::Spatial(s) => self.panel.select_valid(s),
+                }
+                self.panel.settings.dims = study.dims();
                 self.study = Some(study);
                 self.study_changed = true;
                 self.refit = None;
@@ -267,7 +290,8 @@ impl Workbench {
             match action {
                 PanelAction::Load(source) => {
                     self.loading = true;
-                    self.worker.send(Job::Load(source));
+                    self.worker
+                        .send(Job::Load(source, self.panel.settings.dims));
                 }
                 PanelAction::Refit => self.request_refit(),
                 PanelAction::SaveRrd(path) => self.save_rrd(path),
@@ -281,22 +305,28 @@ impl Workbench {
         }
     }
 
-    /// "Save session as .rrd": what `warpbench log` writes, on a thread.
+    /// "Save session as .rrd": what `warpbench log` (`--dims 3` for a 3-D
+    /// study) writes, on a thread.
     pub fn save_rrd(&mut self, path: PathBuf) {
         let Some(refit) = &self.refit else {
             self.messages.action_error =
                 Some("nothing to save yet: the study is still loading".to_owned());
             return;
         };
-        let study = refit.study.clone();
         let options = LogOptions {
-            segment_s: refit.request.segment_s,
+            segment_s: refit.request().segment_s,
             ..LogOptions::default()
         };
+        let refit = refit.clone();
         self.messages.notice = Some(format!("saving {} …", path.display()));
         self.in_background(move || {
-            let (bytes, _) =
-                rr::study_rrd(&study, &options, &NoProgress).map_err(|e| e.to_string())?;
+            let (bytes, _) = match &refit {
+                AnyRefit::Planar(r) => rr::study_rrd(&r.study, &options, &NoProgress),
+                AnyRefit::Spatial(r) => {
+                    crate::viz::rerun_spatial::study3_rrd(&r.study, &options, &NoProgress)
+                }
+            }
+            .map_err(|e| e.to_string())?;
             crate::io::atomic::write_atomic(&path, &bytes)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
             Ok(format!(
@@ -310,10 +340,21 @@ impl Workbench {
     /// "Export figure…": `figure` of the current study, selection, segment
     /// length and trim (the refit's), drawn and written on a thread.
     pub fn export_figure(&mut self, figure: FigureName, format: Format, folder: PathBuf) {
-        let Some(refit) = &self.refit else {
-            self.messages.action_error =
-                Some("nothing to export yet: the study is still loading".to_owned());
-            return;
+        let refit = match &self.refit {
+            Some(AnyRefit::Planar(refit)) => refit,
+            Some(AnyRefit::Spatial(_)) => {
+                self.messages.action_error = Some(
+                    "the paper figures are drawn of a 2-D study; switch Dimensions to 2-D \
+                     to export them (3-D figures are not drawn yet)"
+                        .to_owned(),
+                );
+                return;
+            }
+            None => {
+                self.messages.action_error =
+                    Some("nothing to export yet: the study is still loading".to_owned());
+                return;
+            }
         };
         let study = refit.study.clone();
         let request = &refit.request;

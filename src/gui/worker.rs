@@ -8,17 +8,19 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 
 use crate::eval::Validation;
-use crate::gui::refit::{Refit, RefitRequest, Refitter};
-use crate::gui::settings::StudySource;
+use crate::fit::Point3;
+use crate::gui::dims::{AnyRefit, AnyRefitter, AnyStudy};
+use crate::gui::refit::RefitRequest;
+use crate::gui::settings::{StudyDims, StudySource};
 use crate::io::study_folder::{self, LoadOptions};
 use crate::prep::PrepOptions;
 use crate::progress::NoProgress;
 use crate::sim::SimOptions;
-use crate::study::Study;
 
 /// A request to the worker.
 pub enum Job {
-    Load(StudySource),
+    /// Load a study in a dimension.
+    Load(StudySource, StudyDims),
     Refit {
         generation: u64,
         request: RefitRequest,
@@ -29,7 +31,7 @@ pub enum Job {
 pub enum Outcome {
     Loaded {
         source: StudySource,
-        study: Arc<Study>,
+        study: AnyStudy,
         /// Recordings skipped as bad, one line each.
         skipped: Vec<String>,
     },
@@ -39,7 +41,7 @@ pub enum Outcome {
     },
     Refit {
         generation: u64,
-        result: Result<Arc<Refit>, String>,
+        result: Result<AnyRefit, String>,
     },
     Validation {
         generation: u64,
@@ -55,25 +57,40 @@ pub struct Worker {
     latest: Arc<AtomicU64>,
 }
 
-/// Loads a study: the demo in memory, or a folder (bad recordings skipped and reported).
-pub fn load(source: &StudySource) -> Result<(Study, Vec<String>), String> {
-    match source {
-        StudySource::Demo => {
-            study_folder::demo_study(&SimOptions::default(), &PrepOptions::default(), &NoProgress)
-                .map(|loaded| (loaded.study, Vec::new()))
-                .map_err(|e| format!("the built-in demo study: {e}"))
+/// Loads a study in `dims`: the demo in memory (the 3-D demo in 3-D), or a
+/// folder (bad recordings skipped and reported).
+pub fn load(source: &StudySource, dims: StudyDims) -> Result<(AnyStudy, Vec<String>), String> {
+    let (sim, prep) = (SimOptions::default(), PrepOptions::default());
+    let demo_error = |e: crate::prep::PrepError| format!("the built-in demo study: {e}");
+    let options = LoadOptions {
+        prep,
+        skip_bad: true,
+    };
+    let skipped = |errors: &[study_folder::RecordingError]| -> Vec<String> {
+        errors.iter().map(|e| e.to_string()).collect()
+    };
+    Ok(match (source, dims) {
+        (StudySource::Demo, StudyDims::Planar) => {
+            let loaded = study_folder::demo_study(&sim, &prep, &NoProgress).map_err(demo_error)?;
+            (AnyStudy::Planar(Arc::new(loaded.study)), Vec::new())
         }
-        StudySource::Folder(dir) => {
-            let options = LoadOptions {
-                prep: PrepOptions::default(),
-                skip_bad: true,
-            };
+        (StudySource::Demo, StudyDims::Spatial) => {
+            let loaded = study_folder::demo_study3(&sim, &prep, &NoProgress).map_err(demo_error)?;
+            (AnyStudy::Spatial(Arc::new(loaded.study)), Vec::new())
+        }
+        (StudySource::Folder(dir), StudyDims::Planar) => {
             let loaded =
                 study_folder::load_study(dir, &options, &NoProgress).map_err(|e| e.to_string())?;
-            let skipped = loaded.skipped.iter().map(|e| e.to_string()).collect();
-            Ok((loaded.study, skipped))
+            let skipped = skipped(&loaded.skipped);
+            (AnyStudy::Planar(Arc::new(loaded.study)), skipped)
         }
-    }
+        (StudySource::Folder(dir), StudyDims::Spatial) => {
+            let loaded = study_folder::load_study_as::<Point3>(dir, &options, &NoProgress)
+                .map_err(|e| e.to_string())?;
+            let skipped = skipped(&loaded.skipped);
+            (AnyStudy::Spatial(Arc::new(loaded.study)), skipped)
+        }
+    })
 }
 
 impl Worker {
@@ -103,7 +120,7 @@ impl Worker {
 }
 
 fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &dyn Fn()) {
-    let mut refitter: Option<Refitter> = None;
+    let mut refitter: Option<AnyRefitter> = None;
     let send = |outcome| {
         let _ = out.send(outcome);
         wake();
@@ -112,7 +129,7 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
         // Everything queued: the newest load, the newest refit.
         let (mut load_job, mut refit_job) = (None, None);
         let mut take = |job| match job {
-            Job::Load(source) => load_job = Some(source),
+            Job::Load(source, dims) => load_job = Some((source, dims)),
             Job::Refit {
                 generation,
                 request,
@@ -126,11 +143,10 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
                 Err(TryRecvError::Disconnected) => return,
             }
         }
-        if let Some(source) = load_job {
-            match load(&source) {
+        if let Some((source, dims)) = load_job {
+            match load(&source, dims) {
                 Ok((study, skipped)) => {
-                    let study = Arc::new(study);
-                    refitter = Some(Refitter::new(study.clone()));
+                    refitter = Some(AnyRefitter::new(&study));
                     send(Outcome::Loaded {
                         source,
                         study,
@@ -143,7 +159,7 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
         let (Some((generation, request)), Some(refitter)) = (refit_job, refitter.as_mut()) else {
             continue;
         };
-        let result = refitter.refit(&request).map(Arc::new);
+        let result = refitter.refit(&request);
         let ok = result.is_ok();
         send(Outcome::Refit { generation, result });
         if ok {

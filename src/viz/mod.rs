@@ -14,3 +14,5 @@ pub mod blueprint;
 pub mod rerun;
 #[cfg(feature = "rerun")]
 pub mod rerun_spatial;
+#[cfg(feature = "rerun")]
+pub mod views;

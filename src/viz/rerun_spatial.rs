@@ -84,6 +84,12 @@ fn strips(lines: &[Vec<Point3>], map: impl Fn(Point3) -> Point3) -> Vec<Vec<[f32
         .collect()
 }
 
+/// The shoulder frame's axes on the root: X right, Y forward, Z up.
+pub fn log_view_coordinates3(rec: &RecordingStream) -> Result<(), LogError> {
+    rec.log_static("/", &ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    Ok(())
+}
+
 /// A path: the whole of it static, a cursor moving along it on [`TIMELINE`].
 fn log_path3(
     rec: &RecordingStream,
@@ -115,13 +121,15 @@ fn log_path3(
 }
 
 /// One recording in 3-D: robot, raw human, the human mapped by each of
-/// `mappings`, and each mapping's per-pair error (after centring) over time.
+/// `mappings`, and each mapping's per-pair error (after centring when
+/// `centred`) over time.
 pub fn log_recording3(
     rec: &RecordingStream,
     subject: &str,
     recording: &Recording<Point3>,
     mappings: &[Mapping3],
     step: usize,
+    centred: bool,
 ) -> Result<(), LogError> {
     let base = recording_path(subject, &recording.name);
     let pairs = recording.prepared.pairs.as_ref();
@@ -156,7 +164,7 @@ pub fn log_recording3(
             palette::model_colour(model),
             time(),
         )?;
-        let distances_m = eval::metric::distances3(mapping, pairs, true);
+        let distances_m = eval::metric::distances3(mapping, pairs, centred);
         log_error_series(
             rec,
             &base,
@@ -168,7 +176,23 @@ pub fn log_recording3(
     Ok(())
 }
 
-/// A subject's 3-D warps: the lattice (faint) and the lattice warped by each mapping.
+/// The unwarped lattice under a subject's 3-D warps, faint (static, once per study).
+pub fn log_original_lattice3(
+    rec: &RecordingStream,
+    subject: &str,
+    lines: &[Vec<Point3>],
+) -> Result<(), LogError> {
+    let [r, g, b] = palette::GRID;
+    rec.log_static(
+        format!("{}/{ORIGINAL_GRID}", warp_path(subject)),
+        &LineStrips3D::new(strips(lines, |p| p))
+            .with_colors([Color::from_unmultiplied_rgba(r, g, b, 110)])
+            .with_radii([Radius::new_ui_points(0.5)]),
+    )?;
+    Ok(())
+}
+
+/// A subject's 3-D warps: the lattice `lines` warped by each mapping.
 pub fn log_subject_warps3(
     rec: &RecordingStream,
     subject: &str,
@@ -176,13 +200,6 @@ pub fn log_subject_warps3(
     lines: &[Vec<Point3>],
 ) -> Result<(), LogError> {
     let base = warp_path(subject);
-    let [r, g, b] = palette::GRID;
-    rec.log_static(
-        format!("{base}/{ORIGINAL_GRID}"),
-        &LineStrips3D::new(strips(lines, |p| p))
-            .with_colors([Color::from_unmultiplied_rgba(r, g, b, 110)])
-            .with_radii([Radius::new_ui_points(0.5)]),
-    )?;
     for mapping in mappings {
         let model = mapping.model();
         rec.log_static(
@@ -209,12 +226,20 @@ pub fn log_study3(
     let mappings = eval::subject_mappings(study, &stats, options.allow_reflection)?;
     let lines = lattice_lines();
 
-    rec.log_static("/", &ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    log_view_coordinates3(rec)?;
     for (subject, four) in study.subjects.iter().zip(&mappings) {
+        log_original_lattice3(rec, &subject.id, &lines)?;
         log_subject_warps3(rec, &subject.id, &four.0, &lines)?;
     }
     let recordings = log_each_recording(study, &selected, progress, |s, recording| {
-        log_recording3(rec, &study.subjects[s].id, recording, &mappings[s].0, step)
+        log_recording3(
+            rec,
+            &study.subjects[s].id,
+            recording,
+            &mappings[s].0,
+            step,
+            true,
+        )
     })?;
 
     let validate_options = eval::ValidateOptions {

@@ -634,10 +634,14 @@ fn settings_persist_and_tolerate_missing_fields() {
 /// names the folder or file (the window shows it and keeps its study).
 #[test]
 fn opening_a_bad_folder_names_the_problem() {
-    use warpbench::gui::settings::StudySource;
+    use warpbench::gui::settings::{StudyDims, StudySource};
     use warpbench::gui::worker::load;
     let empty = tempfile::tempdir().unwrap();
-    let error = load(&StudySource::Folder(empty.path().to_owned())).unwrap_err();
+    let error = load(
+        &StudySource::Folder(empty.path().to_owned()),
+        StudyDims::Planar,
+    )
+    .unwrap_err();
     assert!(error.contains("no session files"), "{error}");
     assert!(
         error.contains(&empty.path().display().to_string()),
@@ -646,6 +650,10 @@ fn opening_a_bad_folder_names_the_problem() {
 
     let bad = tempfile::tempdir().unwrap();
     std::fs::write(bad.path().join("s01_m1_v1.mcap"), b"not an mcap file").unwrap();
-    let error = load(&StudySource::Folder(bad.path().to_owned())).unwrap_err();
+    let error = load(
+        &StudySource::Folder(bad.path().to_owned()),
+        StudyDims::Spatial,
+    )
+    .unwrap_err();
     assert!(error.contains("s01_m1_v1.mcap"), "{error}");
 }

@@ -7,7 +7,7 @@ use warpbench::sim::pr2_spatial::{self, LIMITS_RAD};
 use warpbench::sim::spatial::truth3;
 use warpbench::sim::{SimOptions, spatial};
 
-use crate::support::{arg, stderr, warpbench};
+use crate::support::{arg, simulated_study3, stderr, warpbench};
 
 #[test]
 fn the_arm_at_zero_points_forward_at_full_length() {
@@ -85,18 +85,7 @@ fn the_3d_plan_has_both_planes_and_only_curved_motions() {
 #[test]
 fn simulate_and_validate_in_3d() {
     let dir = tempfile::tempdir().unwrap();
-    let study = dir.path().join("study");
-    let out = warpbench([
-        "simulate",
-        "--dims",
-        "3",
-        "--subjects",
-        "2",
-        "--no-joint-states",
-        "--out",
-        arg(&study),
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    let study = simulated_study3(dir.path());
     // The sessions carry z: the horizontal plane's robot hand stays at its height.
     let session = warpbench::io::mcap::read_session(&study.join("s01_mh5_v1.mcap")).unwrap();
     let z = spatial::HORIZONTAL_Z_M;
@@ -224,19 +213,8 @@ fn log_dims_3_writes_3d_entities_rerun_verifies() {
     use rerun::log::LogMsg;
 
     let dir = tempfile::tempdir().unwrap();
-    let study = dir.path().join("study");
+    let study = simulated_study3(dir.path());
     let rrd = dir.path().join("study3.rrd");
-    let out = warpbench([
-        "simulate",
-        "--dims",
-        "3",
-        "--subjects",
-        "2",
-        "--no-joint-states",
-        "--out",
-        arg(&study),
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
     let out = warpbench([
         "log",
         "--dims",

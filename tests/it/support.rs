@@ -77,3 +77,20 @@ pub fn stderr(output: &Output) -> String {
 pub fn arg(path: &Path) -> &str {
     path.to_str().expect("UTF-8 test path")
 }
+
+/// `simulate --dims 3` of two subjects (no joint states) into `dir/study`; its path.
+pub fn simulated_study3(dir: &Path) -> PathBuf {
+    let study = dir.join("study");
+    let out = warpbench([
+        "simulate",
+        "--dims",
+        "3",
+        "--subjects",
+        "2",
+        "--no-joint-states",
+        "--out",
+        arg(&study),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    study
+}

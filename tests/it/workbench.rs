@@ -8,12 +8,13 @@ use std::time::Duration;
 use egui::accesskit;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
+use warpbench::gui::dims::AnyStudy;
 use warpbench::gui::refit::RefitRequest;
-use warpbench::gui::settings::{Settings, StudySource};
+use warpbench::gui::settings::{Settings, StudyDims, StudySource};
 use warpbench::gui::workbench::Workbench;
 use warpbench::gui::worker::{Job, Outcome, Worker};
 
-use crate::support::{arg, stderr, warpbench};
+use crate::support::{arg, simulated_study3, stderr, warpbench};
 
 const WAIT: Duration = Duration::from_secs(120);
 
@@ -67,7 +68,7 @@ fn a_one_subject_folder_with_a_broken_file_reports_each_problem() {
     settle(&mut harness);
     let wb = harness.state();
     let study = wb.study.as_ref().expect("the good sessions open");
-    assert_eq!(study.recordings().count(), 2);
+    assert_eq!(study.counts(), (1, 2));
     assert!(wb.refit.is_some(), "{:?}", wb.messages);
     let report = wb.messages.load_report.as_deref().expect("a load report");
     assert!(
@@ -174,9 +175,15 @@ fn the_worker_runs_only_the_newest_of_queued_refits() {
         &["s01_m1_v1", "s01_m2_v1", "s02_m1_v1", "s02_m2_v1"],
     );
     let worker = Worker::spawn(|| {}).unwrap();
-    worker.send(Job::Load(StudySource::Folder(dir.path().to_owned())));
+    worker.send(Job::Load(
+        StudySource::Folder(dir.path().to_owned()),
+        StudyDims::Planar,
+    ));
     let study = match worker.outcomes.recv_timeout(WAIT).unwrap() {
-        Outcome::Loaded { study, .. } => study,
+        Outcome::Loaded {
+            study: AnyStudy::Planar(study),
+            ..
+        } => study,
         _ => panic!("the load answers first"),
     };
     // Five refits sent at once: all queued before the worker looks.
@@ -192,7 +199,7 @@ fn the_worker_runs_only_the_newest_of_queued_refits() {
     while validations.is_empty() {
         match worker.outcomes.recv_timeout(WAIT).unwrap() {
             Outcome::Refit { generation, result } => {
-                refits.push((generation, result.unwrap().request.segment_s))
+                refits.push((generation, result.unwrap().request().segment_s))
             }
             Outcome::Validation { generation, result } => {
                 validations.push((generation, result.unwrap().segment_s))
@@ -223,9 +230,98 @@ fn the_workbench_drops_stale_refits() {
     }
     assert!(wb.wait_idle(WAIT));
     let refit = wb.refit.clone().unwrap();
-    assert_eq!(refit.request.segment_s, 2.5, "{:?}", wb.messages);
+    assert_eq!(refit.request().segment_s, 2.5, "{:?}", wb.messages);
     assert_eq!(wb.validation.as_ref().unwrap().segment_s, 2.5);
     let (logged, validation) = wb.take_to_log();
-    assert!(Arc::ptr_eq(&logged.unwrap(), &refit));
+    let (logged, refit) = (logged.unwrap(), refit.planar().unwrap().clone());
+    assert!(Arc::ptr_eq(logged.planar().unwrap(), &refit));
     assert_eq!(validation.unwrap().segment_s, 2.5);
+}
+
+/// The panel's 2-D / 3-D switch: the same folder is reloaded and refitted
+/// in space (3-D mappings, the 3-D segment length, the validation `validate
+/// --dims 3` prints), and back in the plane.
+#[test]
+fn the_dimensions_switch_refits_the_study_in_space_and_back() {
+    use warpbench::gui::dims::AnyRefit;
+    let dir = tempfile::tempdir().unwrap();
+    let study = simulated_study3(dir.path());
+    let mut harness = workbench_harness(folder_settings(&study));
+    settle(&mut harness);
+    assert!(matches!(harness.state().study, Some(AnyStudy::Planar(_))));
+
+    harness.get_by_label("3-D").click();
+    harness.run_steps(2);
+    settle(&mut harness);
+    let wb = harness.state();
+    assert_eq!(wb.messages, Default::default(), "no message at all");
+    // 3 s (the slider keeps it on its 0.05 s steps: 60 × 0.05 = 3.0000000000000004).
+    assert!((wb.panel.settings.segment_s - 3.0).abs() < 1e-9);
+    let Some(AnyRefit::Spatial(refit)) = &wb.refit else {
+        panic!(
+            "a 3-D refit: {:?}",
+            wb.refit.as_ref().map(AnyRefit::request)
+        );
+    };
+    assert_eq!(refit.study.subjects.len(), 2);
+    let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
+    assert!(
+        recording
+            .prepared
+            .pairs
+            .as_ref()
+            .human_m
+            .iter()
+            .any(|p| p.z != 0.0)
+    );
+    for mapping in refit.recording_mappings.values() {
+        assert!(
+            mapping.to_json().contains("\"dims\":3"),
+            "{}",
+            mapping.to_json()
+        );
+    }
+    // The subject's errors per test are `validate --dims 3`'s.
+    let out = warpbench(["validate", "--dims", "3", "--json", "--study", arg(&study)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let cli: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let validation = wb.validation.as_ref().expect("validated in 3-D");
+    for (t, (_, report)) in validation.tests.iter().enumerate() {
+        for (model, error_m) in report.mean_error_m["01"].iter() {
+            let expected = cli["tests"][t]["mean_error_m"]["01"][model.name()]
+                .as_f64()
+                .unwrap();
+            assert!(
+                (error_m - expected).abs() < 1e-12,
+                "test {t} {model}: {error_m} vs {expected}"
+            );
+        }
+    }
+    assert!(harness.query_by_label_contains("(28 parameters)").is_some());
+
+    // Figures are drawn of 2-D studies only, and the panel says so.
+    harness.state_mut().export_figure(
+        warpbench::viz::figures::FigureName::Fig4,
+        warpbench::viz::figures::Format::Svg,
+        dir.path().join("figures"),
+    );
+    let error = harness
+        .state()
+        .messages
+        .action_error
+        .clone()
+        .unwrap_or_default();
+    assert!(error.contains("switch Dimensions to 2-D"), "{error}");
+
+    harness.get_by_label("2-D (the paper)").click();
+    harness.run_steps(2);
+    settle(&mut harness);
+    let wb = harness.state();
+    assert!(
+        matches!(wb.refit, Some(AnyRefit::Planar(_))),
+        "{:?}",
+        wb.messages
+    );
+    assert!((wb.panel.settings.segment_s - 0.5).abs() < 1e-9);
+    assert!(harness.query_by_label_contains("(12 parameters)").is_some());
 }
