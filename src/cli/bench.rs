@@ -15,7 +15,7 @@ use clap::Args;
 use serde::Serialize;
 
 use crate::eval::{self, StudyStats, Test, ValidateOptions};
-use crate::fit::{Mapping, Model, Point};
+use crate::fit::{self, Mapping, Model, Planar, Point, Position, Spatial};
 use crate::gui::app::LoggedViews;
 use crate::gui::refit::{RefitRequest, Refitter};
 use crate::io::mcap::{Compression, write_session};
@@ -24,6 +24,7 @@ use crate::progress::NoProgress;
 use crate::sim::{self, SimOptions};
 use crate::study::Study;
 use crate::viz::entities::APPLICATION_ID;
+use crate::viz::views::ViewSpace;
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -163,9 +164,11 @@ fn best_of(name: &str, runs: usize, target_ms: f64, mut work: impl FnMut()) -> T
 }
 
 /// A request that changes one slider, move `i`.
-type Move = fn(&RefitRequest, &Study, usize) -> RefitRequest;
+type Move<P> = fn(&RefitRequest, &Study<P>, usize) -> RefitRequest;
 
-fn sliders() -> Vec<(&'static str, Move)> {
+/// The window's sliders, each moved about the base request (the segment
+/// length over 20 steps of 0.05 s from 0.2 s below the base's).
+fn sliders<P: Position>() -> Vec<(&'static str, Move<P>)> {
     vec![
         ("slider/model", |b, _, i| RefitRequest {
             model: Model::ALL[i % 4],
@@ -176,7 +179,7 @@ fn sliders() -> Vec<(&'static str, Move)> {
             ..b.clone()
         }),
         ("slider/segment_s", |b, _, i| RefitRequest {
-            segment_s: 0.3 + 0.05 * (i % 20) as f64,
+            segment_s: b.segment_s - 0.2 + 0.05 * (i % 20) as f64,
             ..b.clone()
         }),
         ("slider/trim_start_s", |b, _, i| RefitRequest {
@@ -211,8 +214,13 @@ fn sliders() -> Vec<(&'static str, Move)> {
     ]
 }
 
-/// Each slider moved `moves` times through the window's refit and re-log.
-fn slider_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
+/// Each slider moved `moves` times through the window's refit and re-log,
+/// in the study's dimension; rows named `{prefix}/…`.
+fn slider_targets<S: ViewSpace>(
+    study: &Arc<Study<S::Point>>,
+    moves: usize,
+    prefix: &str,
+) -> Result<Vec<Target>> {
     let (sender, receiver) = re_log_channel::log_channel(re_log_channel::LogSource::Sdk);
     let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .buffered()
@@ -230,15 +238,15 @@ fn slider_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
         recording: first.recordings[0].name.clone(),
         model: Model::VariableSimilarity,
         test: Test::OtherRecordings,
-        segment_s: 0.5,
+        segment_s: fit::default_segment_s(<S::Point as Position>::DIMS as u8),
         trim_start_s: 20.0,
         trim_end_s: 2.0,
         centred: true,
     };
     let mut targets = Vec::new();
-    for (name, change) in sliders() {
-        let mut refitter = Refitter::<crate::fit::Planar>::new(study.clone());
-        let mut views = LoggedViews::new()?;
+    for (name, change) in sliders::<S::Point>() {
+        let mut refitter = Refitter::<S>::new(study.clone());
+        let mut views = LoggedViews::<S>::new()?;
         views.log_refit(&rec, &refitter.refit(&base).map_err(anyhow::Error::msg)?)?;
         let mut times = Vec::with_capacity(moves);
         for i in 0..moves {
@@ -249,7 +257,8 @@ fn slider_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
             rec.flush_blocking()?;
             times.push(start.elapsed());
         }
-        targets.push(spread(name, times, 16.0));
+        let name = name.replacen("slider", prefix, 1);
+        targets.push(spread(&name, times, 16.0));
     }
     Ok(targets)
 }
@@ -328,23 +337,23 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     }));
 
     // validate3/4x4: the 3-D study (9 subjects × 8 recordings, simulated in
-    // memory, dropped before the sliders run).
-    {
-        let study3 = crate::io::study_folder::demo_study3(
+    // memory; its sliders run after the 2-D ones).
+    let study3 = Arc::new(
+        crate::io::study_folder::demo_study3(
             &SimOptions::default(),
             &crate::prep::PrepOptions::default(),
             &NoProgress,
         )
         .context("the 3-D demo study")?
-        .study;
-        let options3 = ValidateOptions {
-            segment_s: crate::fit::DEFAULT_SEGMENT_3D_S,
-            ..ValidateOptions::default()
-        };
-        targets.push(best_of("validate3/4x4", 5, 150.0, || {
-            let _ = eval::validate3(&study3, None, &options3);
-        }));
-    }
+        .study,
+    );
+    let options3 = ValidateOptions {
+        segment_s: crate::fit::DEFAULT_SEGMENT_3D_S,
+        ..ValidateOptions::default()
+    };
+    targets.push(best_of("validate3/4x4", 5, 150.0, || {
+        let _ = eval::validate3(&study3, None, &options3);
+    }));
 
     // run_one: one test × model over the whole study.
     let stats = StudyStats::new(&study, 60)?;
@@ -359,7 +368,17 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         }));
     }
 
-    targets.extend(slider_targets(&study, args.moves as usize)?);
+    targets.extend(slider_targets::<Planar>(
+        &study,
+        args.moves as usize,
+        "slider",
+    )?);
+    // slider3/…: the window's refit of the 3-D demo (DESIGN.md §2.1).
+    targets.extend(slider_targets::<Spatial>(
+        &study3,
+        args.moves as usize,
+        "slider3",
+    )?);
 
     // apply: ns per point on a recording's human path.
     let mappings = eval::subject_mappings(&study, &stats, false)?;
