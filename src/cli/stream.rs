@@ -13,7 +13,9 @@ use crate::fit;
 use crate::io::atomic::write_atomic;
 use crate::viz::blueprint::blueprint;
 use crate::viz::entities::APPLICATION_ID;
-use crate::viz::rerun::{self as rr, LogOptions};
+use crate::viz::rerun::{self as rr, LogError, LogOptions, LogSummary};
+use rerun::RecordingStream;
+use rerun::blueprint::Blueprint;
 
 /// What goes into the stream (shared by `log` and `serve`).
 #[derive(Debug, Args)]
@@ -109,17 +111,30 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
         let _ = stop_tx.send(());
     })
     .context("installing the Ctrl-C handler")?;
-    if args.stream.dims == 3 {
-        anyhow::bail!(
-            "--dims 3: serve streams planar studies only so far; `log --dims 3` writes a 3-D .rrd"
-        );
-    }
-    let loaded = super::load_study(&args.stream.study)?;
-    let bind = args.bind.to_string();
     let options = args.stream.options()?;
-    let selection = rr::default_selection(&loaded.study, &options)?;
+    // The study, its layout and its logger, in the study's dimension.
+    type Logger =
+        Box<dyn FnOnce(&RecordingStream, &LogOptions, &Bar) -> Result<LogSummary, LogError>>;
+    let (layout, log): (Blueprint, Logger) = if args.stream.dims == 3 {
+        let study = super::load_study3(&args.stream.study)?.study;
+        let selection = rr::default_selection(&study, &options)?;
+        (
+            crate::viz::blueprint::blueprint3(&selection),
+            Box::new(move |rec, options, bar| {
+                crate::viz::rerun_spatial::log_study3(rec, &study, options, bar)
+            }),
+        )
+    } else {
+        let study = super::load_study(&args.stream.study)?.study;
+        let selection = rr::default_selection(&study, &options)?;
+        (
+            blueprint(&selection),
+            Box::new(move |rec, options, bar| rr::log_study(rec, &study, options, bar)),
+        )
+    };
+    let bind = args.bind.to_string();
     let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
-        .with_blueprint(blueprint(&selection))
+        .with_blueprint(layout)
         .serve_grpc_opts(&bind, args.grpc_port, rerun::ServerOptions::default())
         .with_context(|| format!("starting the gRPC server on {bind}:{}", args.grpc_port))?;
     // The page must reach the data from the browser: a wildcard bind is
@@ -151,7 +166,7 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     use std::io::Write as _;
     std::io::stdout().flush().ok();
 
-    let summary = rr::log_study(&rec, &loaded.study, &options, &Bar::new("logging", 0))?;
+    let summary = log(&rec, &options, &Bar::new("logging", 0))?;
     rec.flush_blocking().ok();
     eprintln!(
         "serving {} recordings of {} subjects at {url} — Ctrl-C stops",

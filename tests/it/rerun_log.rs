@@ -305,13 +305,36 @@ fn log_writes_a_verified_rrd_atomically() {
 /// loopback, and stops cleanly on SIGINT.
 #[test]
 fn serve_prints_the_url_serves_and_stops_on_ctrl_c() {
-    use std::io::{BufRead, BufReader, Read, Write};
     let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
-    let base = 20000 + (std::process::id() % 20000) as u16;
+    let line = serve_until_logged(&["--study", arg(&sessions)], 0);
+    assert!(line.contains("serving 2 recordings"), "{line}");
+}
+
+/// `serve --dims 3` streams a 3-D study: all its recordings are logged
+/// through the 3-D logger before the server says it is serving.
+#[test]
+fn serve_dims_3_streams_a_3d_study() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = crate::support::simulated_study3(dir.path());
+    let line = serve_until_logged(&["--dims", "3", "--study", arg(&study)], 1);
+    assert!(
+        line.contains("serving 16 recordings of 2 subjects"),
+        "{line}"
+    );
+}
+
+/// Runs `serve ARGS` on ports of this process (`slot` keeps concurrent
+/// tests apart), checks the URL, the page and the gRPC port, waits for the
+/// "serving …" line, interrupts the server and checks it stopped cleanly.
+fn serve_until_logged(args: &[&str], slot: u16) -> String {
+    use std::io::{BufRead, BufReader, Read, Write};
+    // Slot 0: ports 20000–39999, slot 1: 40000–59999 (two per process id).
+    let base = 20000 + slot * 20000 + (std::process::id() % 10000) as u16 * 2;
     let (port, grpc) = (base.to_string(), (base + 1).to_string());
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_warpbench"))
-        .args(["serve", "--study", arg(&sessions), "--port", &port])
-        .args(["--grpc-port", &grpc])
+        .arg("serve")
+        .args(args)
+        .args(["--port", &port, "--grpc-port", &grpc])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -349,7 +372,6 @@ fn serve_prints_the_url_serves_and_stops_on_ctrl_c() {
     while errors.read_line(&mut line).unwrap() > 0 && !line.contains("Ctrl-C stops") {
         line.clear();
     }
-    assert!(line.contains("serving 2 recordings"), "{line}");
     let status = std::process::Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -359,4 +381,5 @@ fn serve_prints_the_url_serves_and_stops_on_ctrl_c() {
     errors.read_to_string(&mut rest).unwrap();
     let status = child.wait().unwrap();
     assert!(status.success(), "{rest}");
+    line
 }
