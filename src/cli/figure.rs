@@ -13,14 +13,16 @@ use super::{StudyArgs, parse_model};
 use crate::fit::{self, Model};
 use crate::io::atomic::write_atomic;
 use crate::progress::Progress as _;
-use crate::study::Study;
-use crate::viz::figures::{self, FigureData, FigureName, FigureOptions, Format, export};
+use crate::viz::figures::{
+    self, FigureData, FigureData3, FigureName, FigureOptions, Format, export,
+};
 
 #[derive(Debug, Args)]
 pub struct FigureArgs {
     #[command(flatten)]
     pub study: StudyArgs,
-    /// table1, fig1, fig3, fig4, fig5 … fig8, fig9, fig10, fig11, or all.
+    /// table1, fig1, fig3, fig4, fig5 … fig8, fig9, fig10, fig11, or all
+    /// (with --dims 3: table1, fig9, fig10, fig11).
     #[arg(long, value_name = "NAME")]
     pub figure: String,
     /// FILE.svg, FILE.pdf or FILE.png; or a folder (DIR/) for the figure in
@@ -37,9 +39,9 @@ pub struct FigureArgs {
     #[arg(long, value_parser = parse_model, value_name = "MODEL",
           help = "traditional | similarity | affine | variable_similarity")]
     pub model: Option<Model>,
-    /// Variable-similarity segment length, seconds.
-    #[arg(long, default_value_t = fit::DEFAULT_SEGMENT_S, value_name = "S")]
-    pub segment_s: f64,
+    /// Variable-similarity segment length, seconds [default: 0.5; 3 with --dims 3].
+    #[arg(long, value_name = "S")]
+    pub segment_s: Option<f64>,
     /// Figure width, inches: 3.5 (one IEEE column) or 7.16 (two); default per
     /// figure (Table I two columns, the others one).
     #[arg(long, value_name = "IN")]
@@ -47,6 +49,10 @@ pub struct FigureArgs {
     /// PNG resolution, dots per inch.
     #[arg(long, default_value_t = export::DEFAULT_DPI, value_name = "DPI")]
     pub dpi: f64,
+    /// 2: the paper's figures; 3: Table I and Figs. 9–11 of a 3-D study, each
+    /// warp as horizontal slices and a side view (DESIGN.md §2.1).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
+    pub dims: u8,
 }
 
 /// One file to write.
@@ -99,18 +105,16 @@ struct Rendered {
 /// figure that cannot be drawn is an error — except with `keep_going`
 /// (`--figure all`), where it is left out and reported.
 fn render(
-    study: &Study,
-    options: FigureOptions,
+    draw: impl Fn(FigureName) -> Result<figures::Figure, figures::FigureError>,
     outputs: &[Output],
     dpi: f64,
     keep_going: bool,
 ) -> Result<Rendered> {
-    let data = FigureData::new(study, options)?;
     let mut drawn = BTreeMap::new();
     let mut failed = Vec::new();
     for output in outputs {
         if let Entry::Vacant(entry) = drawn.entry(output.figure) {
-            match figures::draw(output.figure, &data) {
+            match draw(output.figure) {
                 Ok(figure) => {
                     entry.insert(Some(figure.svg));
                 }
@@ -149,7 +153,9 @@ fn render(
 /// the exit status is non-zero, after the others are written.
 pub fn figure_command(args: &FigureArgs) -> Result<()> {
     let all = args.figure.eq_ignore_ascii_case("all");
-    let figures: Vec<FigureName> = if all {
+    let figures: Vec<FigureName> = if all && args.dims == 3 {
+        FigureName::ALL_3D.to_vec()
+    } else if all {
         FigureName::ALL.to_vec()
     } else {
         vec![FigureName::parse(&args.figure)?]
@@ -162,18 +168,26 @@ pub fn figure_command(args: &FigureArgs) -> Result<()> {
     {
         return Err(figures::FigureError::Width(width_in)).context("--width-in");
     }
-    fit::segment_samples(args.segment_s).context("--segment-s")?;
+    let segment_s = args.segment_s.unwrap_or(fit::default_segment_s(args.dims));
+    fit::segment_samples(segment_s).context("--segment-s")?;
     let outputs = outputs(&figures, &args.out, all)?;
-    let study = super::load_study(&args.study)?.study;
-    let options = FigureOptions {
-        subject: args.subject.clone(),
-        recording: args.recording.clone(),
-        model: args.model,
-        segment_s: args.segment_s,
-        width_in: args.width_in,
-        centred: true,
+    let rendered = if args.dims == 3 {
+        let study = super::load_study3(&args.study)?.study;
+        let data = FigureData3::new(&study, args.subject.as_deref(), segment_s, args.width_in)?;
+        render(|f| figures::draw3(f, &data), &outputs, args.dpi, all)?
+    } else {
+        let study = super::load_study(&args.study)?.study;
+        let options = FigureOptions {
+            subject: args.subject.clone(),
+            recording: args.recording.clone(),
+            model: args.model,
+            segment_s,
+            width_in: args.width_in,
+            centred: true,
+        };
+        let data = FigureData::new(&study, options)?;
+        render(|f| figures::draw(f, &data), &outputs, args.dpi, all)?
     };
-    let rendered = render(&study, options, &outputs, args.dpi, all)?;
     if let Some(dir) = outputs.first().and_then(|o| o.path.parent())
         && !dir.as_os_str().is_empty()
     {

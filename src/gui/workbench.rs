@@ -342,12 +342,8 @@ impl Workbench {
     pub fn export_figure(&mut self, figure: FigureName, format: Format, folder: PathBuf) {
         let refit = match &self.refit {
             Some(AnyRefit::Planar(refit)) => refit,
-            Some(AnyRefit::Spatial(_)) => {
-                self.messages.action_error = Some(
-                    "the paper figures are drawn of a 2-D study; switch Dimensions to 2-D \
-                     to export them (3-D figures are not drawn yet)"
-                        .to_owned(),
-                );
+            Some(AnyRefit::Spatial(refit)) => {
+                self.export_figure3(refit.clone(), figure, format, folder);
                 return;
             }
             None => {
@@ -368,15 +364,44 @@ impl Workbench {
         };
         self.messages.notice = Some(format!("exporting {} …", figure.label()));
         self.in_background(move || {
-            let (path, bytes) = figures::export_to_folder(&study, options, figure, format, &folder)
-                .map_err(|e| format!("{}: {e}", figure.label()))?;
-            let path = std::fs::canonicalize(&path).unwrap_or(path);
-            Ok(format!(
-                "exported {} to {} ({:.0} kB)",
+            exported(
+                figure,
+                figures::export_to_folder(&study, options, figure, format, &folder),
+            )
+        });
+    }
+
+    /// "Export figure…" of a 3-D study: Table I and Figs. 9–11 as slices
+    /// and a side view; the 2-D-only figures say so.
+    fn export_figure3(
+        &mut self,
+        refit: Arc<crate::gui::refit::Refit<crate::fit::Spatial>>,
+        figure: FigureName,
+        format: Format,
+        folder: PathBuf,
+    ) {
+        if !FigureName::ALL_3D.contains(&figure) {
+            self.messages.action_error = Some(format!(
+                "{}: {}; switch Dimensions to 2-D for it",
                 figure.label(),
-                path.display(),
-                bytes as f64 / 1e3
-            ))
+                figures::FigureError::NotIn3d(figure)
+            ));
+            return;
+        }
+        self.messages.notice = Some(format!("exporting {} (3-D) …", figure.label()));
+        self.in_background(move || {
+            let request = &refit.request;
+            let data = figures::FigureData3::new(
+                &refit.study,
+                Some(&request.subject),
+                request.segment_s,
+                None,
+            )
+            .map_err(|e| format!("{}: {e}", figure.label()))?;
+            exported(
+                figure,
+                figures::export3_to_folder(&data, figure, format, &folder),
+            )
         });
     }
 
@@ -397,6 +422,21 @@ impl Workbench {
             Err(e) => self.messages.action_error = Some(format!("cannot start a thread: {e}")),
         }
     }
+}
+
+/// The panel's confirmation of an export (the absolute path and the size), or its error.
+fn exported(
+    figure: FigureName,
+    result: Result<(PathBuf, usize), figures::ExportError>,
+) -> Result<String, String> {
+    let (path, bytes) = result.map_err(|e| format!("{}: {e}", figure.label()))?;
+    let path = std::fs::canonicalize(&path).unwrap_or(path);
+    Ok(format!(
+        "exported {} to {} ({:.0} kB)",
+        figure.label(),
+        path.display(),
+        bytes as f64 / 1e3
+    ))
 }
 
 /// Runs `job` on a thread of its own; its one result arrives on the receiver.

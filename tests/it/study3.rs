@@ -292,3 +292,103 @@ fn log_dims_3_writes_3d_entities_rerun_verifies() {
         Err(e) => panic!("the rerun CLI must be on PATH in CI: {e}"),
     }
 }
+
+/// The 3-D figures' projections: a slice at height z sends the grid vertex
+/// (x, y) to the (x, y) of f(x, y, z); the side view at x sends (y, z) to
+/// the (y, z) of f(x, y, z). An affine map with nine distinct entries
+/// catches any swapped axis.
+#[test]
+fn the_3d_figure_slices_and_side_view_project_the_warp_onto_their_planes() {
+    use warpbench::fit::grid::{Grid, GridSpec};
+    use warpbench::fit::spatial::Mapping3;
+    use warpbench::viz::figures::{side_warp, slice_warp};
+    let m = [[1.1, 0.2, -0.3], [0.05, 0.9, 0.4], [-0.15, 0.25, 1.3]];
+    let g = [0.01, -0.02, 0.03];
+    let mapping = Mapping3::from_json(&format!(
+        r#"{{"model":"affine","dims":3,"matrix":{m:?},"offset_m":{g:?}}}"#
+    ))
+    .unwrap();
+    let image = |h: [f64; 3]| -> [f64; 3] {
+        std::array::from_fn(|k| (0..3).map(|j| h[j] * m[j][k]).sum::<f64>() + g[k])
+    };
+    let grid = Grid::regular(&GridSpec {
+        x_min_m: -0.2,
+        x_max_m: 0.3,
+        y_min_m: 0.1,
+        y_max_m: 0.5,
+        pitch_m: 0.1,
+        vertices_per_pitch: 2,
+    })
+    .unwrap();
+    let (z, x) = (0.3, -0.15);
+    let slice = slice_warp(&grid, &mapping, z);
+    let side = side_warp(&grid, &mapping, x);
+    for ((line, s_line), side_line) in grid.lines.iter().zip(&slice.lines).zip(&side.lines) {
+        for ((p, s), q) in line.iter().zip(s_line).zip(side_line) {
+            let above = image([p.x, p.y, z]);
+            assert!((s.x - above[0]).abs() < 1e-12 && (s.y - above[1]).abs() < 1e-12);
+            let beside = image([x, p.x, p.y]);
+            assert!((q.x - beside[1]).abs() < 1e-12 && (q.y - beside[2]).abs() < 1e-12);
+        }
+    }
+}
+
+/// `figure --dims 3`: Table I and Figs. 9–11 as slices plus a side view
+/// (four panels a mapping); the 2-D-only figures are refused by name and
+/// nothing is written for them.
+#[test]
+fn figure_dims_3_draws_table_i_and_figs_9_to_11_as_slices_and_a_side_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = simulated_study3(dir.path());
+    let out = dir.path().join("figures");
+    let output = warpbench([
+        "figure",
+        "--dims",
+        "3",
+        "--study",
+        arg(&study),
+        "--figure",
+        "all",
+        "--out",
+        &format!("{}/", out.display()),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let mut written: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    written.sort();
+    assert_eq!(written.len(), 12, "{written:?}");
+    let table1 = std::fs::read_to_string(out.join("table1.svg")).unwrap();
+    assert_eq!(table1.matches("class=\"panel\"").count(), 16);
+    for model in ["Traditional", "Similarity", "Affine", "Variable similarity"] {
+        assert!(
+            table1.contains(&format!("data-panel=\"{model}/side\"")),
+            "{model}"
+        );
+    }
+    let fig11 = std::fs::read_to_string(out.join("fig11.svg")).unwrap();
+    assert_eq!(fig11.matches("class=\"panel\"").count(), 8);
+    assert!(fig11.contains("data-panel=\"Subject 02/side\""));
+    assert!(fig11.contains("grid/variable_similarity"));
+
+    let fig4 = dir.path().join("fig4.svg");
+    let output = warpbench([
+        "figure",
+        "--dims",
+        "3",
+        "--study",
+        arg(&study),
+        "--figure",
+        "fig4",
+        "--out",
+        arg(&fig4),
+    ]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("drawn of 2-D studies only"),
+        "{}",
+        stderr(&output)
+    );
+    assert!(!fig4.exists());
+}

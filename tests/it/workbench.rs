@@ -299,12 +299,18 @@ fn the_dimensions_switch_refits_the_study_in_space_and_back() {
     }
     assert!(harness.query_by_label_contains("(28 parameters)").is_some());
 
-    // Figures are drawn of 2-D studies only, and the panel says so.
-    harness.state_mut().export_figure(
-        warpbench::viz::figures::FigureName::Fig4,
-        warpbench::viz::figures::Format::Svg,
-        dir.path().join("figures"),
-    );
+    // Table I exports in 3-D (slices and a side view); Fig. 4 is 2-D only, and the panel says so.
+    use warpbench::viz::figures::{FigureName, Format};
+    let figures = dir.path().join("figures");
+    harness
+        .state_mut()
+        .export_figure(FigureName::Table1, Format::Svg, figures.clone());
+    settle(&mut harness);
+    let svg = std::fs::read_to_string(figures.join("table1-subject01-3d.svg")).unwrap();
+    assert_eq!(svg.matches("class=\"panel\"").count(), 16);
+    harness
+        .state_mut()
+        .export_figure(FigureName::Fig4, Format::Svg, figures.clone());
     let error = harness
         .state()
         .messages
@@ -312,6 +318,7 @@ fn the_dimensions_switch_refits_the_study_in_space_and_back() {
         .clone()
         .unwrap_or_default();
     assert!(error.contains("switch Dimensions to 2-D"), "{error}");
+    assert!(!figures.join("fig4.svg").exists());
 
     harness.get_by_label("2-D (the paper)").click();
     harness.run_steps(2);

@@ -15,6 +15,9 @@ mod panels;
 mod subject_warps;
 mod table1;
 mod trajectories;
+mod warps3;
+
+pub use warps3::{FigureData3, side_warp, slice_warp};
 
 use std::cell::OnceCell;
 
@@ -63,6 +66,14 @@ pub enum FigureName {
 }
 
 impl FigureName {
+    /// The figures a 3-D study gives ([`draw3`]).
+    pub const ALL_3D: [FigureName; 4] = [
+        FigureName::Table1,
+        FigureName::Fig9,
+        FigureName::Fig10,
+        FigureName::Fig11,
+    ];
+
     pub const ALL: [FigureName; 11] = [
         FigureName::Table1,
         FigureName::Fig1,
@@ -198,6 +209,10 @@ pub enum FigureError {
     Extension(String),
     #[error("rendering the SVG: {0}")]
     Render(String),
+    #[error(
+        "{} is drawn of 2-D studies only; of a 3-D study: table1, fig9, fig10, fig11", .0.label()
+    )]
+    NotIn3d(FigureName),
 }
 
 /// What a figure is drawn of.
@@ -292,7 +307,10 @@ pub fn model_title(model: Model) -> String {
         .unwrap_or_default()
 }
 
-fn choose_subject(study: &Study, id: Option<&str>) -> Result<usize, FigureError> {
+fn choose_subject<P: fit::Position>(
+    study: &Study<P>,
+    id: Option<&str>,
+) -> Result<usize, FigureError> {
     if study.subjects.is_empty() {
         return Err(FigureError::EmptyStudy);
     }
@@ -422,17 +440,30 @@ pub fn draw(figure: FigureName, data: &FigureData<'_>) -> Result<Figure, FigureE
         FigureName::Fig10 => subject_warps::draw(data, Model::Affine, width_pt)?,
         FigureName::Fig11 => subject_warps::draw(data, Model::VariableSimilarity, width_pt)?,
     };
+    Ok(finish(figure, drawing))
+}
+
+/// Draws `figure` of a 3-D study: Table I and Figs. 9–11, each 3-D warp as
+/// its horizontal slices and a side view ([`warps3`]).
+pub fn draw3(figure: FigureName, data: &FigureData3<'_>) -> Result<Figure, FigureError> {
+    let width_in = data.width_in.unwrap_or(TWO_COLUMNS_IN);
+    let drawing = warps3::draw(figure, data, width_in * svg::PT_PER_IN)?;
+    Ok(finish(figure, drawing))
+}
+
+/// The drawing as a figure file, titled.
+fn finish(figure: FigureName, drawing: svg::Svg) -> Figure {
     let (width_in, height_in) = (
         drawing.width_pt() / svg::PT_PER_IN,
         drawing.height_pt() / svg::PT_PER_IN,
     );
     let title = format!("{} — {}", figure.label(), figure.description());
-    Ok(Figure {
+    Figure {
         name: figure,
         svg: drawing.finish(&title),
         width_in,
         height_in,
-    })
+    }
 }
 
 /// The file stem of `figure` for a chosen subject/recording, so exports of
@@ -466,12 +497,38 @@ pub fn export_to_folder(
 ) -> Result<(std::path::PathBuf, usize), ExportError> {
     let data = FigureData::new(study, options)?;
     let drawn = draw(figure, &data)?;
+    write_into(folder, &file_stem(figure, &data), &drawn, format)
+}
+
+/// [`export_to_folder`] of a 3-D study ([`draw3`]): Table I as
+/// `table1-subject<ID>-3d`, Figs. 9–11 as `fig9-3d` ….
+pub fn export3_to_folder(
+    data: &FigureData3<'_>,
+    figure: FigureName,
+    format: Format,
+    folder: &std::path::Path,
+) -> Result<(std::path::PathBuf, usize), ExportError> {
+    let drawn = draw3(figure, data)?;
+    let stem = match figure {
+        FigureName::Table1 => format!(
+            "{}-subject{}-3d",
+            figure.name(),
+            data.study.subjects[data.subject].id
+        ),
+        _ => format!("{}-3d", figure.name()),
+    };
+    write_into(folder, &stem, &drawn, format)
+}
+
+/// Encodes `drawn` and writes it atomically as `folder/stem.ext` (the folder made if missing).
+fn write_into(
+    folder: &std::path::Path,
+    stem: &str,
+    drawn: &Figure,
+    format: Format,
+) -> Result<(std::path::PathBuf, usize), ExportError> {
     let bytes = encode(&drawn.svg, format, export::DEFAULT_DPI)?;
-    let path = folder.join(format!(
-        "{}.{}",
-        file_stem(figure, &data),
-        format.extension()
-    ));
+    let path = folder.join(format!("{stem}.{}", format.extension()));
     let io_error = |e: std::io::Error| ExportError::Io(format!("{}: {e}", path.display()));
     std::fs::create_dir_all(folder)
         .map_err(|e| ExportError::Io(format!("{}: {e}", folder.display())))?;
