@@ -31,8 +31,8 @@
 //! | [`session`] | one recording as read or simulated (`Session`, `SessionMeta`). |
 //! | [`io`] | files: MCAP sessions, CDR, pairs CSV, imports (C3D, TRC, bags), the study loader, atomic writes. |
 //! | [`progress`] | the `Progress` trait the library reports through (only `cli` draws bars). |
-//! | [`viz`] | `entities` (paths, views), `rerun` (the logger), `blueprint`, `palette`, `figures`. |
-//! | `gui` | the window: `workbench` (state, messages), `app` (viewer shell), `panel`, `refit`, `worker`, `import_form`, `settings`. |
+//! | [`viz`] | `entities` (paths, views), `rerun` / `rerun_spatial` (the 2-D and 3-D loggers), `views` (`ViewSpace`: the one interface over both), `blueprint`, `palette`, `figures` (with `warps3`: the 3-D Table I and Figs. 9–11). |
+//! | `gui` | the window: `workbench` (state, messages), `app` (viewer shell), `panel`, `refit` (generic over the dimension), `dims` (a study, refit and refitter in 2-D or 3-D at run time), `worker`, `import_form`, `settings`. |
 //! | [`cli`] | clap arguments and one handler a command; flag names and progress bars live only here. |
 //!
 //! Departures from DESIGN.md §1, kept because they read better: the study

@@ -444,7 +444,7 @@ pub fn draw(figure: FigureName, data: &FigureData<'_>) -> Result<Figure, FigureE
 }
 
 /// Draws `figure` of a 3-D study: Table I and Figs. 9–11, each 3-D warp as
-/// its horizontal slices and a side view ([`warps3`]).
+/// its horizontal slices and a side view (module `warps3`).
 pub fn draw3(figure: FigureName, data: &FigureData3<'_>) -> Result<Figure, FigureError> {
     let width_in = data.width_in.unwrap_or(TWO_COLUMNS_IN);
     let drawing = warps3::draw(figure, data, width_in * svg::PT_PER_IN)?;
