@@ -336,7 +336,7 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         let _ = eval::validate(&study, None, &ValidateOptions::default());
     }));
 
-    // validate3/4x4: the 3-D study (9 subjects × 8 recordings, simulated in
+    // validate3/4x4: the 3-D study (9 subjects × 12 recordings, simulated in
     // memory; its sliders run after the 2-D ones).
     let study3 = Arc::new(
         crate::io::study_folder::demo_study3(

@@ -110,7 +110,7 @@ const NEAR_DATA_3D_M: f64 = 0.05;
 
 /// The lattice points (and their true images) within [`NEAR_DATA_3D_M`] of
 /// the subject's human data. In space a bounding box is mostly empty — the
-/// 3-D study moves in two planes — so the box's rule would measure
+/// 3-D study moves in three planes — so the box's rule would measure
 /// extrapolation far from any sample.
 fn lattice_inside3(subject: &Subject<Point3>, true_warp: &TrueWarp3) -> Vec<(Point3, Point3)> {
     // The samples on a grid of cells one radius wide: a point's neighbours

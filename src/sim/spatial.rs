@@ -1,8 +1,18 @@
 //! The 3-D synthetic study (DESIGN.md §2.1, issue 14): the PR2's right arm
-//! in space ([`super::pr2_spatial`]) performs the recorded motions in a
-//! horizontal plane below the shoulder (`h5`, `h6`) and in a vertical plane
-//! in front of it (`v5`, `v6`); synthetic subjects mimic it with a
-//! distortion that has a vertical part, so their true warp is 3-D.
+//! in space ([`super::pr2_spatial`]) performs the recorded motions in two
+//! horizontal planes below the shoulder (`h5`, `h6` and, lower, `l5`, `l6`)
+//! and in a vertical plane in front of it (`v5`, `v6`); synthetic subjects
+//! mimic it with a distortion that has a vertical part, so their true warp
+//! is 3-D.
+//!
+//! Three planes, not two: each recording's hand drifts (the subjects'
+//! random walk), and the drift of a plane's few recordings shifts that
+//! plane against the others — an error in scale and tilt the
+//! 28-parameter variable similarity follows. With the low plane the study
+//! has 12 recordings a subject (the paper's 14 were all in one plane) and
+//! two heights of horizontal motion; measured on the demo, the variable
+//! similarity's recovery became the best of the four for 7 of 9 subjects
+//! (3 of 9 with two planes).
 //!
 //! Only the motions that curve throughout (5, the circle, and 6, the figure
 //! eight) are performed: a straight path determines no rotation about
@@ -27,11 +37,16 @@ use crate::truth::{TrueWarp3, TrueWarps3};
 const PATH_CENTRE_M: [f64; 2] = super::subject::ROBOT_WORKSPACE_CENTRE_M;
 /// The paths are drawn at this scale about their centre: the 3-D arm, whose
 /// upper arm pitches instead of lying in the plane, reaches less far than
-/// the planar arm; at 0.75 every path point stays ≥ 0.3 rad inside every
-/// URDF joint limit (the elbow-down solution).
+/// the planar arm; at 0.75 every path point of the upper horizontal and the
+/// vertical plane stays ≥ 0.3 rad inside every URDF joint limit (the
+/// elbow-down solution), and of the low plane ≥ 0.12 rad.
 pub const PATH_SCALE: f64 = 0.75;
 /// Height of the horizontal plane, robot frame, metres (below the shoulder).
 pub const HORIZONTAL_Z_M: f64 = -0.1;
+/// Height of the low horizontal plane, robot frame, metres. Its paths stay
+/// ≥ 0.12 rad inside every joint limit (near the body a hand this low needs
+/// the shoulder lift close to its limit; the other planes keep 0.3 rad).
+pub const LOW_Z_M: f64 = -0.25;
 /// The horizontal plane's paths are moved this far forward, metres.
 pub const HORIZONTAL_FORWARD_M: f64 = 0.1;
 /// Distance of the vertical plane in front of the shoulder, robot frame, metres.
@@ -57,6 +72,12 @@ fn horizontal(p: Point) -> Point3 {
     )
 }
 
+/// A planar path point in the low horizontal plane.
+fn low_horizontal(p: Point) -> Point3 {
+    let q = horizontal(p);
+    Point3::new(q.x, q.y, LOW_Z_M)
+}
+
 /// A planar path point in the vertical plane: its y becomes the height.
 fn vertical(p: Point) -> Point3 {
     let (dx, dy) = scaled(p);
@@ -68,11 +89,17 @@ fn vertical(p: Point) -> Point3 {
 }
 
 fn embedding(motion_id: &str) -> fn(Point) -> Point3 {
-    if motion_id.starts_with('v') {
-        vertical
-    } else {
-        horizontal
+    match motion_id.as_bytes().first() {
+        Some(b'v') => vertical,
+        Some(b'l') => low_horizontal,
+        _ => horizontal,
     }
+}
+
+/// Where a planar path point of the motion `motion_id` (`h5`, `l6`, `v5` …)
+/// is in space, robot frame, metres.
+pub fn embed(motion_id: &str, p: Point) -> Point3 {
+    embedding(motion_id)(p)
 }
 
 fn arm(motion_id: &str) -> Arm<3, 3> {
@@ -188,11 +215,11 @@ fn curves_throughout(motion: &super::Motion) -> bool {
 /// Fewest waypoints of a path drawn as a smooth curve (the polygons have at most 4).
 const MIN_CURVE_WAYPOINTS: usize = 16;
 
-/// Every recording of the 3-D study: subjects × (h5, h6, v5, v6) × viewings, sorted by name.
+/// Every recording of the 3-D study: subjects × (h5, h6, l5, l6, v5, v6) × viewings, sorted by name.
 pub fn plan3(options: &SimOptions) -> Vec<PlannedRecording> {
     let mut out = Vec::new();
     for subject in 0..options.subjects {
-        for plane in ["h", "v"] {
+        for plane in ["h", "l", "v"] {
             for motion in recorded_motions().iter().filter(|m| curves_throughout(m)) {
                 let mut motion = motion.clone();
                 motion.id = format!("{plane}{}", motion.id);

@@ -318,7 +318,7 @@ fn serve_dims_3_streams_a_3d_study() {
     let study = crate::support::simulated_study3(dir.path());
     let line = serve_until_logged(&["--dims", "3", "--study", arg(&study)], 1);
     assert!(
-        line.contains("serving 16 recordings of 2 subjects"),
+        line.contains("serving 24 recordings of 2 subjects"),
         "{line}"
     );
 }

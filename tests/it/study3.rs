@@ -61,7 +61,7 @@ proptest! {
 }
 
 #[test]
-fn the_3d_plan_has_both_planes_and_only_curved_motions() {
+fn the_3d_plan_has_three_planes_and_only_curved_motions() {
     let plan = spatial::plan3(&SimOptions {
         seed: 1,
         subjects: 1,
@@ -74,12 +74,49 @@ fn the_3d_plan_has_both_planes_and_only_curved_motions() {
             "s01_mh5_v2",
             "s01_mh6_v1",
             "s01_mh6_v2",
+            "s01_ml5_v1",
+            "s01_ml5_v2",
+            "s01_ml6_v1",
+            "s01_ml6_v2",
             "s01_mv5_v1",
             "s01_mv5_v2",
             "s01_mv6_v1",
             "s01_mv6_v2"
         ]
     );
+}
+
+/// Every waypoint of every 3-D motion, in its plane, is reached without
+/// clamping and inside each URDF joint limit by what `PATH_SCALE` and
+/// `LOW_Z_M` promise (0.3 rad; 0.12 rad in the low plane), and sits in its plane.
+#[test]
+fn every_3d_path_point_is_reachable_well_inside_the_joint_limits() {
+    let plan = spatial::plan3(&SimOptions {
+        seed: 1,
+        subjects: 1,
+    });
+    for planned in plan.iter().filter(|p| p.viewing == 1) {
+        let id = &planned.motion.id;
+        for &[x, y] in &planned.motion.waypoints_m {
+            let p = spatial::embed(id, warpbench::fit::Point::new(x, y));
+            let expected_plane = match id.as_bytes()[0] {
+                b'h' => (p.z - spatial::HORIZONTAL_Z_M).abs(),
+                b'l' => (p.z - spatial::LOW_Z_M).abs(),
+                _ => (p.y - spatial::VERTICAL_Y_M).abs(),
+            };
+            assert!(expected_plane < 1e-12, "{id}: {p}");
+            let (q, clamped) = pr2_spatial::inverse_kinematics(p);
+            assert!(!clamped, "{id}: {p} out of reach");
+            let margin = if id.starts_with('l') { 0.12 } else { 0.3 };
+            for (j, &[lo, hi]) in pr2_spatial::LIMITS_RAD.iter().enumerate() {
+                assert!(
+                    q[j] >= lo + margin && q[j] <= hi - margin,
+                    "{id}: joint {j} at {} rad, limits {lo}..{hi}",
+                    q[j]
+                );
+            }
+        }
+    }
 }
 
 #[test]
