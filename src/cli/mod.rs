@@ -22,6 +22,7 @@ use crate::sim::{self, SimOptions};
 use crate::truth::TrueWarps;
 use progress::Bar;
 
+mod apply;
 #[cfg(feature = "gui")]
 mod bench;
 #[cfg(feature = "figures")]
@@ -43,6 +44,8 @@ pub struct Cli {
 pub enum Command {
     /// Fit one mapping to paired samples and print its JSON.
     Fit(FitArgs),
+    /// Stream rows x,y (x,y,z) through a mapping JSON, as a controller would.
+    Apply(apply::ApplyArgs),
     /// Write a synthetic study (PR2 + synthetic subjects) as MCAP sessions and truth.json.
     Simulate(SimulateArgs),
     /// One row per recording: alignment offset and cost, pairs kept, duration.
@@ -261,6 +264,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Validate(args)) => validate_command(&args),
         Some(Command::Import(args)) => import::import_command(&args),
         Some(Command::Markers(args)) => import::markers_command(&args),
+        Some(Command::Apply(args)) => apply::apply_command(&args),
         #[cfg(feature = "figures")]
         Some(Command::Figure(args)) => figure::figure_command(&args),
         #[cfg(feature = "rerun")]

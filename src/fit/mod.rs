@@ -10,6 +10,7 @@
 //! [`fit`] turns summed statistics into a [`Mapping`].
 
 mod affine;
+mod any_mapping;
 pub mod grid;
 mod moments;
 mod pairs;
@@ -29,6 +30,7 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 pub use affine::Affine;
+pub use any_mapping::AnyMapping;
 pub use moments::{HX, HY, Moments, Moments3, RX, RY};
 pub use pairs::{Pairs, PairsRef};
 pub use per_model::PerModel;
@@ -421,6 +423,8 @@ pub enum MappingJsonError {
     Parse(#[from] serde_json::Error),
     #[error("mapping parameter {0} is not a finite number")]
     NonFinite(&'static str),
+    #[error("\"dims\": {0}: a mapping is 2-D (no dims, or 2) or 3-D (3)")]
+    Dims(String),
 }
 
 impl Mapping {

@@ -1,6 +1,7 @@
 //! All integration tests in one binary (DESIGN.md §6: each file directly
 //! under `tests/` would link its own copy of everything).
 
+mod apply;
 mod cli_fit;
 mod determinism;
 #[cfg(feature = "figures")]
