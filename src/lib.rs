@@ -33,6 +33,7 @@
 //! | [`progress`] | the `Progress` trait the library reports through (only `cli` draws bars). |
 //! | [`viz`] | `entities` (paths, views), `rerun` / `rerun_spatial` (the 2-D and 3-D loggers), `views` (`ViewSpace`: the one interface over both), `blueprint`, `palette`, `figures` (with `warps3`: the 3-D Table I and Figs. 9–11). |
 //! | `gui` | the window: `workbench` (state, messages), `app` (viewer shell), `panel`, `refit` (generic over the dimension), `dims` (a study, refit and refitter in 2-D or 3-D at run time), `worker`, `import_form`, `settings`. |
+//! | [`teleop`] | the teleoperation loop: a mapping drives the simulated planar arm (joint limits, the 1 kHz PD controller). Pure. |
 //! | [`cli`] | clap arguments and one handler a command; flag names and progress bars live only here. |
 //!
 //! Departures from DESIGN.md §1, kept because they read better: the study
@@ -41,7 +42,7 @@
 //! module (`viz::entities`) so the logger and the blueprint share them
 //! without importing each other; `eval` runs subjects and tests in parallel
 //! (rayon iterators over independent work; the numbers do not depend on it);
-//! `teleop/` and `web/` come with their issues.
+//! `web/` comes with its issue.
 
 pub mod cli;
 pub mod eval;
@@ -54,6 +55,7 @@ pub mod progress;
 pub mod session;
 pub mod sim;
 pub mod study;
+pub mod teleop;
 pub mod truth;
 pub mod viz;
 

@@ -20,6 +20,7 @@ mod rerun_log;
 mod sessions;
 mod study3;
 mod support;
+mod teleop;
 mod validate;
 #[cfg(feature = "gui")]
 mod workbench;

@@ -1,0 +1,145 @@
+//! Teleoperation preview (issue 15): a subject's mapping drives the
+//! simulated planar PR2 arm. For each human sample `h` (120 Hz) the command
+//! is `r* = f(h)` (the mapping's full form, offsets included); inverse
+//! kinematics gives the joints (the simulator's elbow-out solution,
+//! [`pr2::inverse_kinematics`]); a command out of reach or past a joint
+//! limit goes to the nearest reachable configuration and is flagged; the
+//! joint PD controller of [`crate::sim::pr2`] tracks it at 1 kHz; the hand
+//! is its forward kinematics. Pure: no I/O, no clock.
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+use crate::fit::{Mapping, Point};
+use crate::sim::pr2::{self, JointController, Joints};
+use crate::sim::pr2_spatial;
+
+/// Shoulder angle limits of the planar arm, radians: the URDF's
+/// `r_shoulder_pan_joint` limits (`shoulder_v0/shoulder.urdf.xacro`, right
+/// arm: −π/4 ∓ 1.5, 0 facing forward, positive to the left) in the planar
+/// convention of [`pr2::forward_kinematics`] (from +x counter-clockwise, so
+/// forward is π/2): `q1 = π/2 + pan`.
+pub const SHOULDER_LIMITS_RAD: [f64; 2] = [
+    FRAC_PI_2 + pr2_spatial::LIMITS_RAD[0][0],
+    FRAC_PI_2 + pr2_spatial::LIMITS_RAD[0][1],
+];
+/// Elbow angle limits of the planar arm, radians: the URDF's
+/// `r_elbow_flex_joint` −2.3213…0 (`upper_arm_v0/upper_arm.urdf.xacro`),
+/// flexing in the horizontal plane (upper-arm roll turned a quarter), in the
+/// planar convention where the elbow-out solution is `q2 ≥ 0`: `q2 = −flex`.
+pub const ELBOW_LIMITS_RAD: [f64; 2] = [
+    -pr2_spatial::LIMITS_RAD[2][1],
+    -pr2_spatial::LIMITS_RAD[2][0],
+];
+/// The controller's rate, Hz.
+pub const CONTROL_RATE_HZ: f64 = 1000.0;
+
+/// `angle` clamped into `[lower, upper]` on the circle: an angle outside
+/// goes to the nearer limit, measured the short way round.
+fn clamp_angle(angle: f64, [lower, upper]: [f64; 2]) -> f64 {
+    let angle = lower + (angle - lower).rem_euclid(TAU);
+    if angle <= upper {
+        return angle;
+    }
+    let (to_upper, to_lower) = (angle - upper, lower + TAU - angle);
+    if to_upper <= to_lower { upper } else { lower }
+}
+
+/// The joints the arm is sent to for a commanded hand position, and whether
+/// the command had to be changed: out of reach, its distance is brought
+/// into the arm's annulus `[|L1 − L2|, L1 + L2]` along the same direction;
+/// past a joint limit, that joint is clamped to its nearer limit (the elbow
+/// first, then the shoulder, which keeps the reach the elbow gives).
+pub fn reachable_joints(command_m: Point) -> (Joints, bool) {
+    let (l1, l2) = (pr2::UPPER_ARM_M, pr2::FOREARM_M);
+    let distance = command_m.coords.norm();
+    let (inner, outer) = ((l1 - l2).abs(), l1 + l2);
+    let reach = distance.clamp(inner * (1.0 + 1e-12), outer * (1.0 - 1e-12));
+    let mut clamped = reach != distance || !distance.is_finite();
+    let direction = if distance > 0.0 && distance.is_finite() {
+        command_m.coords / distance
+    } else {
+        nalgebra::Vector2::new(0.0, 1.0)
+    };
+    let target = Point::from(direction * reach);
+    let [mut q1, mut q2] = pr2::inverse_kinematics(target).unwrap_or([FRAC_PI_2, 0.0]);
+    let elbow = q2.clamp(ELBOW_LIMITS_RAD[0], ELBOW_LIMITS_RAD[1]);
+    if elbow != q2 {
+        // The elbow's reach kept, the shoulder turned to face the command.
+        clamped = true;
+        q2 = elbow;
+        let hand = pr2::forward_kinematics([0.0, q2]);
+        q1 = target.y.atan2(target.x) - hand.y.atan2(hand.x);
+    }
+    let shoulder = clamp_angle(q1, SHOULDER_LIMITS_RAD);
+    if (shoulder - q1)
+        .rem_euclid(TAU)
+        .min((q1 - shoulder).rem_euclid(TAU))
+        > 1e-12
+    {
+        clamped = true;
+    }
+    (
+        [shoulder, q2.clamp(ELBOW_LIMITS_RAD[0], ELBOW_LIMITS_RAD[1])],
+        clamped,
+    )
+}
+
+/// One human sample's step of the loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TeleopStep {
+    /// Time of the human sample, seconds from the first.
+    pub time_s: f64,
+    /// The mapping's command `f(h)`, metres, robot shoulder frame.
+    pub commanded_m: Point,
+    /// The hand after the controller's ticks of this sample, metres.
+    pub reached_m: Point,
+    /// The command was out of reach or past a joint limit.
+    pub clamped: bool,
+    /// The arm's joints and joint speeds at the end of the sample.
+    pub joints_rad: Joints,
+    pub joint_speeds_rad_s: Joints,
+}
+
+/// Drives the arm with `mapping` through `human_m`, samples at `rate_hz`:
+/// the desired joints (and their finite-difference velocity) are held over
+/// each sample while the PD controller runs at [`CONTROL_RATE_HZ`]. The arm
+/// starts at rest at the first command's joints.
+pub fn drive(mapping: &Mapping, human_m: &[Point], rate_hz: f64) -> Vec<TeleopStep> {
+    let Some(&first) = human_m.first() else {
+        return Vec::new();
+    };
+    let (start, _) = reachable_joints(mapping.apply(first));
+    let mut controller = JointController::at_rest(start);
+    let mut previous = start;
+    let dt_s = 1.0 / CONTROL_RATE_HZ;
+    let mut ticks_done = 0u64;
+    human_m
+        .iter()
+        .enumerate()
+        .map(|(i, &h)| {
+            let commanded_m = mapping.apply(h);
+            let (desired, clamped) = reachable_joints(commanded_m);
+            // The short way from the previous desired joints (the shoulder may wrap).
+            let step = |a: f64, b: f64| (a - b + PI).rem_euclid(TAU) - PI;
+            let velocity = [
+                step(desired[0], previous[0]) * rate_hz,
+                (desired[1] - previous[1]) * rate_hz,
+            ];
+            previous = desired;
+            // Ticks up to the end of this sample, on the 1 kHz clock.
+            let ticks_end = (((i + 1) as f64 / rate_hz) * CONTROL_RATE_HZ).round() as u64;
+            while ticks_done < ticks_end {
+                controller.step(desired, velocity, dt_s);
+                ticks_done += 1;
+            }
+            TeleopStep {
+                time_s: i as f64 / rate_hz,
+                commanded_m,
+                reached_m: pr2::forward_kinematics(controller.q),
+                clamped,
+                joints_rad: controller.q,
+                joint_speeds_rad_s: controller.qd,
+            }
+        })
+        .collect()
+}

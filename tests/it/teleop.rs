@@ -1,0 +1,109 @@
+//! The teleoperation loop: commands within reach are reached exactly by the
+//! inverse kinematics and closely by the 1 kHz controller; commands out of
+//! reach or past a joint limit are flagged and land inside the limits.
+
+use proptest::prelude::*;
+use warpbench::fit::{Mapping, Point};
+use warpbench::sim::pr2;
+use warpbench::teleop::{ELBOW_LIMITS_RAD, SHOULDER_LIMITS_RAD, drive, reachable_joints};
+
+fn within(q: f64, [lo, hi]: [f64; 2]) -> bool {
+    q >= lo - 1e-12 && q <= hi + 1e-12
+}
+
+proptest! {
+    /// Whatever is commanded, the joints are inside the URDF limits; an
+    /// unflagged command is reached exactly; a flagged one was out of the
+    /// arm's annulus or needed a joint past its limit.
+    #[test]
+    fn every_command_gives_joints_inside_the_limits(x in -1.5f64..1.5, y in -1.5f64..1.5) {
+        let command = Point::new(x, y);
+        let ([q1, q2], clamped) = reachable_joints(command);
+        prop_assert!(within(q2, ELBOW_LIMITS_RAD), "elbow {q2}");
+        let q1_ok = within(q1, SHOULDER_LIMITS_RAD);
+        prop_assert!(q1_ok, "shoulder {q1}");
+        let reached = pr2::forward_kinematics([q1, q2]);
+        let r = command.coords.norm();
+        let in_annulus = r > pr2::UPPER_ARM_M - pr2::FOREARM_M && r < pr2::ARM_M;
+        if clamped {
+            let needs_limit = pr2::inverse_kinematics(command).is_some_and(|[a, b]| {
+                let a = (a - SHOULDER_LIMITS_RAD[0]).rem_euclid(std::f64::consts::TAU)
+                    + SHOULDER_LIMITS_RAD[0];
+                !within(a, SHOULDER_LIMITS_RAD) || !within(b, ELBOW_LIMITS_RAD)
+            });
+            prop_assert!(!in_annulus || needs_limit, "{command} flagged without cause");
+        } else {
+            prop_assert!((reached - command).norm() < 1e-9, "{command} → {reached}");
+        }
+    }
+}
+
+#[test]
+fn a_command_too_far_goes_to_the_edge_of_reach_along_its_direction() {
+    let ([q1, q2], clamped) = reachable_joints(Point::new(0.0, 2.0));
+    assert!(clamped);
+    let reached = pr2::forward_kinematics([q1, q2]);
+    assert!(
+        (reached - Point::new(0.0, pr2::ARM_M)).norm() < 1e-5,
+        "{reached}"
+    );
+}
+
+#[test]
+fn a_command_behind_the_shoulder_is_flagged_and_stays_inside_the_limits() {
+    let ([q1, q2], clamped) = reachable_joints(Point::new(-0.1, -0.5));
+    assert!(clamped);
+    assert!(within(q1, SHOULDER_LIMITS_RAD) && within(q2, ELBOW_LIMITS_RAD));
+}
+
+#[test]
+fn the_controller_follows_a_slow_circle_and_the_offset_is_applied() {
+    let mapping = Mapping::from_json(
+        r#"{"model":"similarity","scale":1.0,"theta_rad":0.0,"offset_m":[0.05,0.0]}"#,
+    )
+    .unwrap();
+    // A 0.1 m circle about (0.05, 0.5) once in 5 s, 120 Hz.
+    let human: Vec<Point> = (0..600)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / 600.0;
+            Point::new(0.1 * a.cos(), 0.5 + 0.1 * a.sin())
+        })
+        .collect();
+    let steps = drive(&mapping, &human, 120.0);
+    assert_eq!(steps.len(), 600);
+    for (step, h) in steps.iter().zip(&human) {
+        assert_eq!(step.commanded_m, Point::new(h.x + 0.05, h.y));
+        assert!(!step.clamped, "{step:?}");
+    }
+    // After the first second, the hand tracks within 5 mm.
+    let worst = steps[120..]
+        .iter()
+        .map(|s| (s.reached_m - s.commanded_m).norm())
+        .fold(0.0, f64::max);
+    assert!(worst < 0.005, "worst tracking error {worst} m");
+    assert!(worst > 0.0, "a real controller lags");
+}
+
+#[test]
+fn commands_out_of_reach_are_flagged_and_the_hand_stays_in_reach() {
+    let mapping = Mapping::from_json(
+        r#"{"model":"similarity","scale":3.0,"theta_rad":0.0,"offset_m":[0.0,0.0]}"#,
+    )
+    .unwrap();
+    // Commands from 0.6 m ahead (the elbow well inside its limit) to 1.3 m.
+    let human: Vec<Point> = (0..240)
+        .map(|i| Point::new(0.0, 0.2 + 0.002 * i as f64))
+        .collect();
+    let steps = drive(&mapping, &human, 120.0);
+    // 3 × 0.274 m = 0.821 m: beyond that the command is out of reach, and only there.
+    let flagged = steps.iter().filter(|s| s.clamped).count();
+    assert!(flagged > 0 && flagged < steps.len(), "{flagged}");
+    for s in &steps {
+        assert_eq!(
+            s.clamped,
+            s.commanded_m.coords.norm() >= pr2::ARM_M * (1.0 - 1e-12),
+            "{s:?}"
+        );
+        assert!(s.reached_m.coords.norm() <= pr2::ARM_M + 1e-3, "{s:?}");
+    }
+}
