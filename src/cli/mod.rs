@@ -31,6 +31,7 @@ pub mod import;
 pub mod progress;
 #[cfg(feature = "rerun")]
 mod stream;
+mod teleop;
 
 /// warpbench — find the natural mapping from a person's arm motion to a robot's.
 #[derive(Debug, Parser)]
@@ -46,6 +47,8 @@ pub enum Command {
     Fit(FitArgs),
     /// Stream rows x,y (x,y,z) through a mapping JSON, as a controller would.
     Apply(apply::ApplyArgs),
+    /// Replay a recording's human stream through a mapping into the simulated arm.
+    Teleop(teleop::TeleopArgs),
     /// Write a synthetic study (PR2 + synthetic subjects) as MCAP sessions and truth.json.
     Simulate(SimulateArgs),
     /// One row per recording: alignment offset and cost, pairs kept, duration.
@@ -265,6 +268,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Import(args)) => import::import_command(&args),
         Some(Command::Markers(args)) => import::markers_command(&args),
         Some(Command::Apply(args)) => apply::apply_command(&args),
+        Some(Command::Teleop(args)) => teleop::teleop_command(&args),
         #[cfg(feature = "figures")]
         Some(Command::Figure(args)) => figure::figure_command(&args),
         #[cfg(feature = "rerun")]

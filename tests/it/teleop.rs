@@ -107,3 +107,57 @@ fn commands_out_of_reach_are_flagged_and_the_hand_stays_in_reach() {
         assert!(s.reached_m.coords.norm() <= pr2::ARM_M + 1e-3, "{s:?}");
     }
 }
+
+/// `warpbench teleop --json` on the sample sessions: every model's replay,
+/// its tracking error within a few millimetres of the validation error of
+/// the same recording and test (the controller lags a little, the arm
+/// seldom clamps), and an unknown recording named with the valid ones.
+#[test]
+fn teleop_replays_a_recording_under_every_model() {
+    use crate::support::{arg, stderr, warpbench};
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    let first = std::fs::read_dir(&sessions)
+        .unwrap()
+        .filter_map(|e| {
+            let path = e.unwrap().path();
+            (path.extension()? == "mcap")
+                .then(|| path.file_stem().unwrap().to_string_lossy().into_owned())
+        })
+        .min()
+        .unwrap();
+    let out = warpbench([
+        "teleop",
+        "--study",
+        arg(&sessions),
+        "--recording",
+        &first,
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let value: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(value["recording"], first.as_str());
+    assert_eq!(value["test"], 1);
+    let models = value["models"].as_object().unwrap();
+    assert_eq!(models.len(), 4);
+    for (model, m) in models {
+        let tracking = m["tracking_error_m"]["median"].as_f64().unwrap();
+        let p95 = m["tracking_error_m"]["p95"].as_f64().unwrap();
+        let validation = m["validation_error_m"].as_f64().unwrap();
+        let clamped = m["clamped_fraction"].as_f64().unwrap();
+        assert!(tracking > 0.0 && tracking <= p95, "{model}: {m}");
+        assert!((tracking - validation).abs() < 0.01, "{model}: {m}");
+        // Measured 0–5.3 % here (the traditional map sends the line's ends past reach).
+        assert!((0.0..0.2).contains(&clamped), "{model}: {m}");
+        assert!(
+            m["peak_joint_speed_rad_s"][0].as_f64().unwrap() > 0.0,
+            "{model}: {m}"
+        );
+    }
+    let out = warpbench(["teleop", "--study", arg(&sessions), "--recording", "nope"]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("no such recording") && stderr(&out).contains(&first),
+        "{}",
+        stderr(&out)
+    );
+}
