@@ -1,6 +1,8 @@
 //! `warpbench teleop`: a recording's human stream drives the simulated arm
-//! through the mapping a validation test trains for it (issue 15, replay of
-//! one recording; the study-wide form, `--rrd` and the window's tab are to come).
+//! through the mapping a validation test trains for it (issue 15): one
+//! recording under each model, or every recording of the study with the
+//! per-subject means and `validate`'s ANOVA and Tukey-Kramer tests on the
+//! tracking error. (`--rrd` and the window's tab are to come.)
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -8,16 +10,17 @@ use serde::Serialize;
 
 use super::StudyArgs;
 use crate::eval::{self, StudyStats, Test};
-use crate::fit::{self, Model, Point};
+use crate::fit::{self, Model, PerModel, Point};
 use crate::teleop;
 
 #[derive(Debug, Args)]
 pub struct TeleopArgs {
     #[command(flatten)]
     pub study: StudyArgs,
-    /// The recording (file stem) to replay.
+    /// The recording (file stem) to replay; without it, every recording of
+    /// the study, summarised per subject with the statistics.
     #[arg(long, value_name = "NAME")]
-    pub recording: String,
+    pub recording: Option<String>,
     /// traditional | similarity | affine | variable_similarity | all.
     #[arg(long, default_value = "all", value_name = "MODEL")]
     pub model: String,
@@ -84,6 +87,117 @@ fn centred(points: &[Point]) -> Vec<Point> {
         .collect()
 }
 
+/// Replays recording `(s, r)` under `model`.
+fn replay_one(
+    study: &crate::study::Study,
+    stats: &StudyStats,
+    test: Test,
+    (s, r): (usize, usize),
+    model: Model,
+) -> Result<ModelReplay> {
+    let recording = &study.subjects[s].recordings[r];
+    let pairs = recording.prepared.pairs.as_ref();
+    if pairs.len() < crate::SAMPLE_RATE_HZ as usize {
+        bail!(
+            "recording {}: {} samples, under one second of human stream",
+            recording.name,
+            pairs.len()
+        );
+    }
+    let mapping = eval::protocol::fit_unit(study, stats, test, (s, r), model, false)?;
+    let steps = teleop::drive(&mapping, pairs.human_m, crate::SAMPLE_RATE_HZ);
+    let reached: Vec<Point> = steps.iter().map(|s| s.reached_m).collect();
+    let distances = |a: &[Point], b: &[Point]| -> Vec<f64> {
+        a.iter().zip(b).map(|(p, q)| (p - q).norm()).collect()
+    };
+    let peak = |j: usize| {
+        steps
+            .iter()
+            .map(|s| s.joint_speeds_rad_s[j].abs())
+            .fold(0.0, f64::max)
+    };
+    let mut scratch = eval::metric::Scratch::default();
+    Ok(ModelReplay {
+        tracking_error_m: spread(distances(&reached, pairs.robot_m)),
+        centred_tracking_error_m: spread(distances(&centred(&reached), &centred(pairs.robot_m))),
+        clamped_fraction: steps.iter().filter(|s| s.clamped).count() as f64 / steps.len() as f64,
+        peak_joint_speed_rad_s: [peak(0), peak(1)],
+        validation_error_m: eval::metric::median_error(
+            &mapping,
+            eval::protocol::validation_pairs(test, recording),
+            true,
+            &mut scratch,
+        ),
+    })
+}
+
+/// The study form: every recording under every model.
+#[derive(Debug, Serialize)]
+struct StudyReplay {
+    test: u8,
+    /// `[subject][model]`: the mean over the subject's recordings of the
+    /// recording's median tracking error, metres.
+    mean_tracking_error_m: std::collections::BTreeMap<String, PerModel<f64>>,
+    /// The same, centred: what the statistics are run on.
+    mean_centred_tracking_error_m: std::collections::BTreeMap<String, PerModel<f64>>,
+    /// `validate`'s error of the same recordings, test and models.
+    mean_validation_error_m: std::collections::BTreeMap<String, PerModel<f64>>,
+    mean_clamped_fraction: std::collections::BTreeMap<String, PerModel<f64>>,
+    /// `validate`'s two-way ANOVA and Tukey-Kramer on the centred tracking error.
+    anova: crate::eval::stats::Anova,
+}
+
+fn study_replay(
+    study: &crate::study::Study,
+    stats: &StudyStats,
+    test: Test,
+) -> Result<StudyReplay> {
+    use rayon::prelude::*;
+    let units: Vec<(usize, usize)> = study
+        .subjects
+        .iter()
+        .enumerate()
+        .flat_map(|(s, subject)| (0..subject.recordings.len()).map(move |r| (s, r)))
+        .collect();
+    let replays: Vec<PerModel<ModelReplay>> = units
+        .par_iter()
+        .map(|&unit| {
+            PerModel::from_fn(|model| replay_one(study, stats, test, unit, model)).transpose()
+        })
+        .collect::<Result<_>>()?;
+    let mean = |value: &dyn Fn(&ModelReplay) -> f64| {
+        study
+            .subjects
+            .iter()
+            .enumerate()
+            .map(|(s, subject)| {
+                let rows: Vec<&PerModel<ModelReplay>> = units
+                    .iter()
+                    .zip(&replays)
+                    .filter(|((us, _), _)| *us == s)
+                    .map(|(_, m)| m)
+                    .collect();
+                let per_model = PerModel::from_fn(|model| {
+                    rows.iter().map(|m| value(&m[model])).sum::<f64>() / rows.len() as f64
+                });
+                (subject.id.clone(), per_model)
+            })
+            .collect::<std::collections::BTreeMap<_, _>>()
+    };
+    let centred = mean(&|m| m.centred_tracking_error_m.median);
+    let table: Vec<PerModel<f64>> = centred.values().copied().collect();
+    let anova = crate::eval::stats::anova_two_way(&table)
+        .context("the statistics need at least two subjects")?;
+    Ok(StudyReplay {
+        test: test.number(),
+        mean_tracking_error_m: mean(&|m| m.tracking_error_m.median),
+        mean_centred_tracking_error_m: centred,
+        mean_validation_error_m: mean(&|m| m.validation_error_m),
+        mean_clamped_fraction: mean(&|m| m.clamped_fraction),
+        anova,
+    })
+}
+
 /// `warpbench teleop`.
 pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
     let models: Vec<Model> = if args.model == "all" {
@@ -98,67 +212,69 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
     let test = Test::from_number(args.test).context("--test")?;
     let n = fit::segment_samples(args.segment_s).context("--segment-s")?;
     let study = super::load_study(&args.study)?.study;
+    let stats = StudyStats::new(&study, n)?;
+    let Some(name) = &args.recording else {
+        let replay = study_replay(&study, &stats, test)?;
+        if args.json {
+            println!("{}", serde_json::to_string(&replay)?);
+        } else {
+            println!(
+                "every recording under test {} ({}): mean tracking error (centred) per subject, mm",
+                replay.test,
+                test.description()
+            );
+            print!("{:<8}", "subject");
+            for model in Model::ALL {
+                print!(" {:>20}", model.name());
+            }
+            println!();
+            for (subject, per_model) in &replay.mean_centred_tracking_error_m {
+                print!("{subject:<8}");
+                for value in per_model.values() {
+                    print!(" {:>20.2}", value * 1e3);
+                }
+                println!();
+            }
+            let a = &replay.anova;
+            println!(
+                "ANOVA: F({},{}) = {:.2}, p = {:.4}, partial η² = {:.3}",
+                a.df_model, a.df_error, a.f, a.p, a.partial_eta_squared
+            );
+            for t in &a.tukey {
+                println!(
+                    "  {} – {}: {:+.2} mm, p = {:.4}{}",
+                    t.a.name(),
+                    t.b.name(),
+                    t.diff_m * 1e3,
+                    t.p,
+                    if t.significant { " *" } else { "" }
+                );
+            }
+        }
+        return Ok(());
+    };
     let Some((s, r)) = study.subjects.iter().enumerate().find_map(|(s, subject)| {
         subject
             .recordings
             .iter()
-            .position(|rec| rec.name == args.recording)
+            .position(|rec| &rec.name == name)
             .map(|r| (s, r))
     }) else {
         let names: Vec<&str> = study.recordings().map(|r| r.name.as_str()).collect();
         bail!(
-            "--recording {}: no such recording in the study; recordings: {}",
-            args.recording,
+            "--recording {name}: no such recording in the study; recordings: {}",
             names.join(", ")
         );
     };
-    let recording = &study.subjects[s].recordings[r];
-    let pairs = recording.prepared.pairs.as_ref();
-    if pairs.len() < crate::SAMPLE_RATE_HZ as usize {
-        bail!(
-            "recording {}: {} samples, under one second of human stream",
-            recording.name,
-            pairs.len()
-        );
-    }
-    let stats = StudyStats::new(&study, n)?;
-    let mut scratch = eval::metric::Scratch::default();
     let mut out = std::collections::BTreeMap::new();
     for model in models {
-        let mapping = eval::protocol::fit_unit(&study, &stats, test, (s, r), model, false)?;
-        let steps = teleop::drive(&mapping, pairs.human_m, crate::SAMPLE_RATE_HZ);
-        let reached: Vec<Point> = steps.iter().map(|s| s.reached_m).collect();
-        let distances = |a: &[Point], b: &[Point]| -> Vec<f64> {
-            a.iter().zip(b).map(|(p, q)| (p - q).norm()).collect()
-        };
-        let peak = |j: usize| {
-            steps
-                .iter()
-                .map(|s| s.joint_speeds_rad_s[j].abs())
-                .fold(0.0, f64::max)
-        };
         out.insert(
             model.name(),
-            ModelReplay {
-                tracking_error_m: spread(distances(&reached, pairs.robot_m)),
-                centred_tracking_error_m: spread(distances(
-                    &centred(&reached),
-                    &centred(pairs.robot_m),
-                )),
-                clamped_fraction: steps.iter().filter(|s| s.clamped).count() as f64
-                    / steps.len() as f64,
-                peak_joint_speed_rad_s: [peak(0), peak(1)],
-                validation_error_m: eval::metric::median_error(
-                    &mapping,
-                    eval::protocol::validation_pairs(test, recording),
-                    true,
-                    &mut scratch,
-                ),
-            },
+            replay_one(&study, &stats, test, (s, r), model)?,
         );
     }
     let replay = Replay {
-        recording: recording.name.clone(),
+        recording: name.clone(),
         test: test.number(),
         models: out,
     };

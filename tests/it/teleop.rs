@@ -161,3 +161,53 @@ fn teleop_replays_a_recording_under_every_model() {
         stderr(&out)
     );
 }
+
+/// `teleop` without `--recording`: every recording of a two-subject study;
+/// the per-subject validation errors beside the tracking errors are exactly
+/// `validate`'s test-1 table, the tracking errors close to them, and the
+/// statistics `validate`'s two-way ANOVA with its six Tukey pairs.
+#[test]
+fn teleop_of_a_study_reports_per_subject_means_and_the_statistics() {
+    use crate::support::{arg, stderr, warpbench};
+    let dir = tempfile::tempdir().unwrap();
+    let out = warpbench([
+        "simulate",
+        "--out",
+        arg(dir.path()),
+        "--subjects",
+        "2",
+        "--no-joint-states",
+        "--only",
+        "s01_m1_v1",
+        "s01_m5_v1",
+        "s02_m1_v1",
+        "s02_m5_v1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = warpbench(["teleop", "--study", arg(dir.path()), "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let teleop: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let out = warpbench(["validate", "--study", arg(dir.path()), "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let validate: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let table = validate["tests"][0]["mean_error_m"].as_object().unwrap();
+    assert_eq!(table.len(), 2);
+    for (subject, per_model) in table {
+        for (model, expected) in per_model.as_object().unwrap() {
+            let expected = expected.as_f64().unwrap();
+            let beside = teleop["mean_validation_error_m"][subject][model]
+                .as_f64()
+                .unwrap();
+            assert!((beside - expected).abs() < 1e-12, "{subject} {model}");
+            let tracking = teleop["mean_centred_tracking_error_m"][subject][model]
+                .as_f64()
+                .unwrap();
+            assert!(
+                (tracking - expected).abs() < 0.01,
+                "{subject} {model}: {tracking} vs {expected}"
+            );
+        }
+    }
+    assert_eq!(teleop["anova"]["df_model"], 3);
+    assert_eq!(teleop["anova"]["tukey"].as_array().unwrap().len(), 6);
+}
