@@ -2,7 +2,8 @@
 //! through the mapping a validation test trains for it (issue 15): one
 //! recording under each model, or every recording of the study with the
 //! per-subject means and `validate`'s ANOVA and Tukey-Kramer tests on the
-//! tracking error. (`--rrd` and the window's tab are to come.)
+//! tracking error; `--rrd` logs one recording's replay for Rerun. (The
+//! window's tab is to come.)
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -33,6 +34,11 @@ pub struct TeleopArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Also write the replay as a Rerun recording (with --recording): the
+    /// arm per model, commanded and reached hand, the mimicked path, the
+    /// tracking error over time.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub rrd: Option<std::path::PathBuf>,
 }
 
 /// A median and a 95th percentile, metres.
@@ -213,6 +219,9 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
     let n = fit::segment_samples(args.segment_s).context("--segment-s")?;
     let study = super::load_study(&args.study)?.study;
     let stats = StudyStats::new(&study, n)?;
+    if args.rrd.is_some() && args.recording.is_none() {
+        bail!("--rrd logs one recording's replay: give --recording NAME");
+    }
     let Some(name) = &args.recording else {
         let replay = study_replay(&study, &stats, test)?;
         if args.json {
@@ -267,10 +276,45 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
         );
     };
     let mut out = std::collections::BTreeMap::new();
-    for model in models {
+    for &model in &models {
         out.insert(
             model.name(),
             replay_one(&study, &stats, test, (s, r), model)?,
+        );
+    }
+    if let Some(path) = &args.rrd {
+        let recording = &study.subjects[s].recordings[r];
+        let pairs = recording.prepared.pairs.as_ref();
+        let driven: Vec<(Model, Vec<teleop::TeleopStep>)> = models
+            .iter()
+            .map(|&model| {
+                let mapping = eval::protocol::fit_unit(&study, &stats, test, (s, r), model, false)?;
+                Ok((
+                    model,
+                    teleop::drive(&mapping, pairs.human_m, crate::SAMPLE_RATE_HZ),
+                ))
+            })
+            .collect::<Result<_>>()?;
+        let runs: Vec<crate::viz::rerun_teleop::ModelRun<'_>> = driven
+            .iter()
+            .map(|(model, steps)| crate::viz::rerun_teleop::ModelRun {
+                model: *model,
+                steps,
+            })
+            .collect();
+        let times_s: Vec<f64> = pairs
+            .sample_index
+            .iter()
+            .map(|&k| f64::from(k) / crate::SAMPLE_RATE_HZ)
+            .collect();
+        // 60 Hz in the viewer, as the window logs.
+        let bytes = crate::viz::rerun_teleop::teleop_rrd(name, pairs.robot_m, &times_s, &runs, 2)?;
+        crate::io::atomic::write_atomic(path, &bytes)
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+        eprintln!(
+            "wrote {} ({:.1} MB)",
+            path.display(),
+            bytes.len() as f64 / 1e6
         );
     }
     let replay = Replay {

@@ -15,4 +15,6 @@ pub mod rerun;
 #[cfg(feature = "rerun")]
 pub mod rerun_spatial;
 #[cfg(feature = "rerun")]
+pub mod rerun_teleop;
+#[cfg(feature = "rerun")]
 pub mod views;

@@ -383,3 +383,93 @@ fn serve_until_logged(args: &[&str], slot: u16) -> String {
     assert!(status.success(), "{rest}");
     line
 }
+
+/// `teleop --rrd`: the replay's arm, cursors, mimicked path and tracking
+/// error decode back; the reached hand is the library's `teleop::drive` at
+/// every second sample and each arm ends at it; the official CLI verifies it.
+#[test]
+fn teleop_rrd_holds_the_driven_arm_and_verifies() {
+    use warpbench::eval::{StudyStats, Test};
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("teleop.rrd");
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    let output = warpbench([
+        "teleop",
+        "--study",
+        arg(&sessions),
+        "--recording",
+        "s01_m1_v1",
+        "--model",
+        "similarity",
+        "--rrd",
+        arg(&rrd),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let bytes = std::fs::read(&rrd).unwrap();
+    let msgs: Vec<LogMsg> = DecoderApp::decode_lazy(bytes.as_slice())
+        .collect::<Result<_, _>>()
+        .expect("the .rrd decodes");
+    let chunks = recording_chunks(msgs);
+    let base = "teleop/s01_m1_v1";
+
+    let study =
+        warpbench::io::study_folder::load_study(&sessions, &Default::default(), &NoProgress)
+            .unwrap()
+            .study;
+    let stats = StudyStats::new(&study, 60).unwrap();
+    let (s, r) = (0, 0);
+    assert_eq!(study.subjects[s].recordings[r].name, "s01_m1_v1");
+    let mapping = eval::protocol::fit_unit(
+        &study,
+        &stats,
+        Test::SameRecording,
+        (s, r),
+        Model::Similarity,
+        false,
+    )
+    .unwrap();
+    let pairs = study.subjects[s].recordings[r].prepared.pairs.as_ref();
+    let steps = warpbench::teleop::drive(&mapping, pairs.human_m, 120.0);
+    let expected: Vec<[f32; 2]> = steps
+        .iter()
+        .step_by(2)
+        .map(|s| [s.reached_m.x as f32, s.reached_m.y as f32])
+        .collect();
+    let reached = positions(&chunks[&format!("{base}/similarity/reached")]);
+    assert_eq!(reached, expected);
+    let arms = strips(&chunks[&format!("{base}/similarity/arm")]);
+    assert_eq!(arms.len(), expected.len());
+    for (arm, hand) in arms.iter().zip(&expected) {
+        assert_eq!(arm.len(), 3);
+        assert_eq!(arm[0], [0.0, 0.0]);
+        assert!((arm[2][0] - hand[0]).abs() < 1e-6 && (arm[2][1] - hand[1]).abs() < 1e-6);
+    }
+    assert_eq!(
+        strips(&chunks[&format!("{base}/robot_path")])[0].len(),
+        pairs.len()
+    );
+    let errors = scalars(&chunks[&format!("{base}/tracking_error/similarity")]);
+    assert_eq!(errors.len(), expected.len());
+    assert!(errors.iter().all(|e| e.is_finite() && *e >= 0.0));
+
+    if let Ok(verify) = std::process::Command::new("rerun")
+        .args(["rrd", "verify", arg(&rrd)])
+        .output()
+    {
+        assert!(
+            verify.status.success(),
+            "rerun rrd verify: {}",
+            String::from_utf8_lossy(&verify.stderr)
+        );
+    } else if std::env::var_os("CI").is_some() {
+        panic!("the rerun CLI must be on PATH in CI (scripts/test installs rerun-sdk)");
+    }
+    // --rrd needs one recording.
+    let output = warpbench(["teleop", "--study", arg(&sessions), "--rrd", arg(&rrd)]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("--recording"),
+        "{}",
+        stderr(&output)
+    );
+}
