@@ -74,6 +74,16 @@ impl<P: Position> Study<P> {
         self.subjects.iter().flat_map(|s| s.recordings.iter())
     }
 
+    /// `(subject, recording)` indices of every recording, in the order of
+    /// [`Self::recordings`].
+    pub fn units(&self) -> Vec<(usize, usize)> {
+        self.subjects
+            .iter()
+            .enumerate()
+            .flat_map(|(s, subject)| (0..subject.recordings.len()).map(move |r| (s, r)))
+            .collect()
+    }
+
     pub fn subject(&self, id: &str) -> Option<&Subject<P>> {
         self.subjects.iter().find(|s| s.id == id)
     }

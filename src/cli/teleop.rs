@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use super::StudyArgs;
 use crate::eval::{self, StudyStats, Test};
-use crate::fit::{self, Model, PerModel, Point};
+use crate::fit::{self, Model, PerModel};
 use crate::teleop;
 
 #[derive(Debug, Args)]
@@ -41,25 +41,12 @@ pub struct TeleopArgs {
     pub rrd: Option<std::path::PathBuf>,
 }
 
-/// A median and a 95th percentile, metres.
-#[derive(Clone, Copy, Debug, Serialize)]
-struct Spread {
-    median: f64,
-    p95: f64,
-}
-
-/// What a replay under one model gives.
+/// What a replay under one model gives: the tracking, and `validate`'s
+/// error of the same recording, test and model (centred median), metres.
 #[derive(Clone, Debug, Serialize)]
 struct ModelReplay {
-    /// Teleoperated hand against the robot path the subject mimicked.
-    tracking_error_m: Spread,
-    /// The same after both paths' means are moved together.
-    centred_tracking_error_m: Spread,
-    /// Fraction of the samples whose command was out of reach or past a limit.
-    clamped_fraction: f64,
-    /// Peak shoulder and elbow speeds, rad/s.
-    peak_joint_speed_rad_s: [f64; 2],
-    /// `validate`'s error of the same recording, test and model (centred median), metres.
+    #[serde(flatten)]
+    tracking: teleop::Tracking,
     validation_error_m: f64,
 }
 
@@ -70,37 +57,14 @@ struct Replay {
     models: std::collections::BTreeMap<&'static str, ModelReplay>,
 }
 
-/// The median and 95th percentile (nearest rank) of `values`.
-fn spread(mut values: Vec<f64>) -> Spread {
-    values.sort_by(f64::total_cmp);
-    let at =
-        |q: f64| values[((q * values.len() as f64).ceil() as usize).clamp(1, values.len()) - 1];
-    Spread {
-        median: at(0.5),
-        p95: at(0.95),
-    }
-}
-
-fn centred(points: &[Point]) -> Vec<Point> {
-    let mean = points
-        .iter()
-        .map(|p| p.coords)
-        .sum::<nalgebra::Vector2<f64>>()
-        / points.len() as f64;
-    points
-        .iter()
-        .map(|p| Point::from(p.coords - mean))
-        .collect()
-}
-
-/// Replays recording `(s, r)` under `model`.
+/// Replays recording `(s, r)` under `model`: the report and the drive's steps.
 fn replay_one(
     study: &crate::study::Study,
     stats: &StudyStats,
     test: Test,
     (s, r): (usize, usize),
     model: Model,
-) -> Result<ModelReplay> {
+) -> Result<(ModelReplay, Vec<teleop::TeleopStep>)> {
     let recording = &study.subjects[s].recordings[r];
     let pairs = recording.prepared.pairs.as_ref();
     if pairs.len() < crate::SAMPLE_RATE_HZ as usize {
@@ -112,29 +76,17 @@ fn replay_one(
     }
     let mapping = eval::protocol::fit_unit(study, stats, test, (s, r), model, false)?;
     let steps = teleop::drive(&mapping, pairs.human_m, crate::SAMPLE_RATE_HZ);
-    let reached: Vec<Point> = steps.iter().map(|s| s.reached_m).collect();
-    let distances = |a: &[Point], b: &[Point]| -> Vec<f64> {
-        a.iter().zip(b).map(|(p, q)| (p - q).norm()).collect()
-    };
-    let peak = |j: usize| {
-        steps
-            .iter()
-            .map(|s| s.joint_speeds_rad_s[j].abs())
-            .fold(0.0, f64::max)
-    };
     let mut scratch = eval::metric::Scratch::default();
-    Ok(ModelReplay {
-        tracking_error_m: spread(distances(&reached, pairs.robot_m)),
-        centred_tracking_error_m: spread(distances(&centred(&reached), &centred(pairs.robot_m))),
-        clamped_fraction: steps.iter().filter(|s| s.clamped).count() as f64 / steps.len() as f64,
-        peak_joint_speed_rad_s: [peak(0), peak(1)],
+    let replay = ModelReplay {
+        tracking: teleop::Tracking::of(&steps, pairs.robot_m),
         validation_error_m: eval::metric::median_error(
             &mapping,
             eval::protocol::validation_pairs(test, recording),
             true,
             &mut scratch,
         ),
-    })
+    };
+    Ok((replay, steps))
 }
 
 /// The study form: every recording under every model.
@@ -159,16 +111,12 @@ fn study_replay(
     test: Test,
 ) -> Result<StudyReplay> {
     use rayon::prelude::*;
-    let units: Vec<(usize, usize)> = study
-        .subjects
-        .iter()
-        .enumerate()
-        .flat_map(|(s, subject)| (0..subject.recordings.len()).map(move |r| (s, r)))
-        .collect();
+    let units = study.units();
     let replays: Vec<PerModel<ModelReplay>> = units
         .par_iter()
         .map(|&unit| {
-            PerModel::from_fn(|model| replay_one(study, stats, test, unit, model)).transpose()
+            PerModel::from_fn(|model| replay_one(study, stats, test, unit, model).map(|(m, _)| m))
+                .transpose()
         })
         .collect::<Result<_>>()?;
     let mean = |value: &dyn Fn(&ModelReplay) -> f64| {
@@ -190,16 +138,16 @@ fn study_replay(
             })
             .collect::<std::collections::BTreeMap<_, _>>()
     };
-    let centred = mean(&|m| m.centred_tracking_error_m.median);
+    let centred = mean(&|m| m.tracking.centred_tracking_error_m.median);
     let table: Vec<PerModel<f64>> = centred.values().copied().collect();
     let anova = crate::eval::stats::anova_two_way(&table)
         .context("the statistics need at least two subjects")?;
     Ok(StudyReplay {
         test: test.number(),
-        mean_tracking_error_m: mean(&|m| m.tracking_error_m.median),
+        mean_tracking_error_m: mean(&|m| m.tracking.tracking_error_m.median),
         mean_centred_tracking_error_m: centred,
         mean_validation_error_m: mean(&|m| m.validation_error_m),
-        mean_clamped_fraction: mean(&|m| m.clamped_fraction),
+        mean_clamped_fraction: mean(&|m| m.tracking.clamped_fraction),
         anova,
     })
 }
@@ -275,26 +223,16 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
             names.join(", ")
         );
     };
+    // Each model fitted and driven once: the report, and the steps `--rrd` logs.
     let mut out = std::collections::BTreeMap::new();
+    let mut driven = Vec::new();
     for &model in &models {
-        out.insert(
-            model.name(),
-            replay_one(&study, &stats, test, (s, r), model)?,
-        );
+        let (replay, steps) = replay_one(&study, &stats, test, (s, r), model)?;
+        out.insert(model.name(), replay);
+        driven.push((model, steps));
     }
     if let Some(path) = &args.rrd {
-        let recording = &study.subjects[s].recordings[r];
-        let pairs = recording.prepared.pairs.as_ref();
-        let driven: Vec<(Model, Vec<teleop::TeleopStep>)> = models
-            .iter()
-            .map(|&model| {
-                let mapping = eval::protocol::fit_unit(&study, &stats, test, (s, r), model, false)?;
-                Ok((
-                    model,
-                    teleop::drive(&mapping, pairs.human_m, crate::SAMPLE_RATE_HZ),
-                ))
-            })
-            .collect::<Result<_>>()?;
+        let pairs = study.subjects[s].recordings[r].prepared.pairs.as_ref();
         let runs: Vec<crate::viz::rerun_teleop::ModelRun<'_>> = driven
             .iter()
             .map(|(model, steps)| crate::viz::rerun_teleop::ModelRun {
@@ -339,12 +277,12 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
             println!(
                 "{:<20} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>7.1}% {:>10.2}",
                 name,
-                m.tracking_error_m.median * 1e3,
-                m.tracking_error_m.p95 * 1e3,
-                m.centred_tracking_error_m.median * 1e3,
+                m.tracking.tracking_error_m.median * 1e3,
+                m.tracking.tracking_error_m.p95 * 1e3,
+                m.tracking.centred_tracking_error_m.median * 1e3,
                 m.validation_error_m * 1e3,
-                m.clamped_fraction * 100.0,
-                m.peak_joint_speed_rad_s[0].max(m.peak_joint_speed_rad_s[1])
+                m.tracking.clamped_fraction * 100.0,
+                m.tracking.peak_joint_speed_rad_s[0].max(m.tracking.peak_joint_speed_rad_s[1])
             );
         }
     }

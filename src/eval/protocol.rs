@@ -358,12 +358,7 @@ pub fn run_one<S: EvalSpace>(
     allow_reflection: bool,
     centred: bool,
 ) -> Result<UnitResults<S::Mapping>, ValidationError> {
-    let units: Vec<(usize, usize)> = study
-        .subjects
-        .iter()
-        .enumerate()
-        .flat_map(|(s, subject)| (0..subject.recordings.len()).map(move |r| (s, r)))
-        .collect();
+    let units = study.units();
     let results: Vec<(S::Mapping, f64)> = units
         .par_iter()
         .map_init(

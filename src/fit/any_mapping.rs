@@ -6,6 +6,9 @@
 //! let json = r#"{"model":"similarity","scale":2.0,"theta_rad":0.0,"offset_m":[0.1,0.0]}"#;
 //! let AnyMapping::Planar(mapping) = AnyMapping::from_json(json).unwrap() else { panic!() };
 //! assert_eq!(mapping.apply(Point::new(1.0, 2.0)), Point::new(2.1, 4.0));
+//! // "dims": 2 names the same mapping.
+//! let two = json.replacen('{', r#"{"dims":2,"#, 1);
+//! assert_eq!(AnyMapping::from_json(&two).unwrap(), AnyMapping::Planar(mapping));
 //! ```
 
 use super::spatial::Mapping3;
@@ -22,17 +25,11 @@ impl AnyMapping {
     /// Reads a mapping JSON of either dimension; every parameter must be finite.
     pub fn from_json(text: &str) -> Result<Self, MappingJsonError> {
         let value: serde_json::Value = serde_json::from_str(text)?;
-        match value.get("dims") {
-            None => Ok(Self::Planar(Mapping::from_json(text)?)),
-            Some(d) if d.as_u64() == Some(2) => {
-                let mut planar = value.clone();
-                if let Some(object) = planar.as_object_mut() {
-                    object.remove("dims");
-                }
-                Ok(Self::Planar(Mapping::from_json(&planar.to_string())?))
-            }
-            Some(d) if d.as_u64() == Some(3) => Ok(Self::Spatial(Mapping3::from_json(text)?)),
-            Some(d) => Err(MappingJsonError::Dims(d.to_string())),
+        // The 2-D mapping's fields are read by name, so a `"dims": 2` beside them is ignored.
+        match value.get("dims").map(|d| (d, d.as_u64())) {
+            None | Some((_, Some(2))) => Ok(Self::Planar(Mapping::from_json(text)?)),
+            Some((_, Some(3))) => Ok(Self::Spatial(Mapping3::from_json(text)?)),
+            Some((d, _)) => Err(MappingJsonError::Dims(d.to_string())),
         }
     }
 

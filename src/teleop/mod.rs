@@ -143,3 +143,73 @@ pub fn drive(mapping: &Mapping, human_m: &[Point], rate_hz: f64) -> Vec<TeleopSt
         })
         .collect()
 }
+
+/// A median (as `validate`'s, [`crate::eval::metric::median_by_selection`])
+/// and a 95th percentile (nearest rank), metres.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Spread {
+    pub median: f64,
+    pub p95: f64,
+}
+
+impl Spread {
+    /// Of `values` (reordered); NaN when empty.
+    pub fn of(values: &mut [f64]) -> Self {
+        let median = crate::eval::metric::median_by_selection(values);
+        let n = values.len();
+        let p95 = if n == 0 {
+            f64::NAN
+        } else {
+            let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n) - 1;
+            *values.select_nth_unstable_by(rank, f64::total_cmp).1
+        };
+        Self { median, p95 }
+    }
+}
+
+/// How a drive tracked the robot path the subject mimicked.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Tracking {
+    /// `‖reached_i − r_i‖`.
+    pub tracking_error_m: Spread,
+    /// The same after both paths' means are moved together.
+    pub centred_tracking_error_m: Spread,
+    /// Fraction of the samples whose command was out of reach or past a limit.
+    pub clamped_fraction: f64,
+    /// Peak shoulder and elbow speeds, rad/s.
+    pub peak_joint_speed_rad_s: [f64; 2],
+}
+
+impl Tracking {
+    /// Of `steps` against `robot_m`, the robot path paired with their human samples.
+    pub fn of(steps: &[TeleopStep], robot_m: &[Point]) -> Self {
+        let n = steps.len().min(robot_m.len()).max(1) as f64;
+        let mean = |points: &mut dyn Iterator<Item = Point>| {
+            points.map(|p| p.coords).sum::<nalgebra::Vector2<f64>>() / n
+        };
+        let reached_mean = mean(&mut steps.iter().map(|s| s.reached_m));
+        let robot_mean = mean(&mut robot_m.iter().take(steps.len()).copied());
+        let mut raw: Vec<f64> = steps
+            .iter()
+            .zip(robot_m)
+            .map(|(s, r)| (s.reached_m - r).norm())
+            .collect();
+        let mut centred: Vec<f64> = steps
+            .iter()
+            .zip(robot_m)
+            .map(|(s, r)| ((s.reached_m.coords - reached_mean) - (r.coords - robot_mean)).norm())
+            .collect();
+        let peak = |j: usize| {
+            steps
+                .iter()
+                .map(|s| s.joint_speeds_rad_s[j].abs())
+                .fold(0.0, f64::max)
+        };
+        Self {
+            tracking_error_m: Spread::of(&mut raw),
+            centred_tracking_error_m: Spread::of(&mut centred),
+            clamped_fraction: steps.iter().filter(|s| s.clamped).count() as f64 / n,
+            peak_joint_speed_rad_s: [peak(0), peak(1)],
+        }
+    }
+}

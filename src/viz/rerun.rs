@@ -16,7 +16,7 @@ use rerun::{
 };
 
 use crate::eval::{self, EvalError, Validation, ValidationError};
-use crate::fit::grid::{Grid, GridError, GridSpec};
+use crate::fit::grid::{Grid, GridError};
 use crate::fit::{self, Mapping, Model, Point};
 use crate::progress::Progress;
 use crate::study::{Recording, Study};
@@ -377,43 +377,7 @@ pub fn log_study(
     options: &LogOptions,
     progress: &dyn Progress,
 ) -> Result<LogSummary, LogError> {
-    let step = options.step()?;
-    let segment_samples = fit::segment_samples(options.segment_s).map_err(LogError::Segment)?;
-    let selected = selected_subjects(study, options)?;
-    let stats = eval::StudyStats::new(study, segment_samples)?;
-    let mappings = eval::subject_mappings(study, &stats, options.allow_reflection)?;
-    let grid = Grid::regular(&GridSpec::default())?;
-
-    log_view_flip(rec)?;
-    for (subject, four) in study.subjects.iter().zip(&mappings) {
-        log_original_grid(rec, &subject.id, &grid)?;
-        log_subject_warps(rec, &subject.id, &four.0, &grid)?;
-    }
-    let recordings = log_each_recording(study, &selected, progress, |s, recording| {
-        log_recording(
-            rec,
-            &study.subjects[s].id,
-            recording,
-            &mappings[s].0,
-            step,
-            true,
-        )
-    })?;
-
-    let validate_options = eval::ValidateOptions {
-        segment_s: options.segment_s,
-        allow_reflection: options.allow_reflection,
-        centred: true,
-    };
-    // The statistics above are this study's: the validation reuses them.
-    let outcome = eval::validate_in(study, &validate_options, Some(&stats), |_| Ok(None));
-    let validation = log_validation(rec, outcome)?;
-    Ok(LogSummary {
-        recordings,
-        subjects: study.subjects.len(),
-        validation,
-        selection: default_selection(study, options)?,
-    })
+    super::views::log_study_in::<fit::Planar>(rec, study, options, progress)
 }
 
 /// Runs `log` on every recording of the `selected` subjects, in parallel,

@@ -8,12 +8,11 @@ use rerun::components::Radius;
 use rerun::{Color, LineStrips3D, Points3D, RecordingStream, TimeColumn, ViewCoordinates};
 
 use super::rerun::{
-    LogError, LogOptions, LogSummary, colour, default_selection, log_each_recording,
-    log_error_series, log_validation, rrd_bytes, selected_subjects,
+    LogError, LogOptions, LogSummary, colour, default_selection, log_error_series, rrd_bytes,
 };
 use crate::eval;
 use crate::fit::spatial::Mapping3;
-use crate::fit::{self, Point3, Spatial};
+use crate::fit::{Point3, Spatial};
 use crate::progress::Progress;
 use crate::study::{Recording, Study};
 use crate::viz::entities::{ORIGINAL_GRID, TIMELINE, recording_path, warp_path};
@@ -219,43 +218,7 @@ pub fn log_study3(
     options: &LogOptions,
     progress: &dyn Progress,
 ) -> Result<LogSummary, LogError> {
-    let step = options.step()?;
-    let segment_samples = fit::segment_samples(options.segment_s).map_err(LogError::Segment)?;
-    let selected = selected_subjects(study, options)?;
-    let stats = eval::StudyStats::<Spatial>::of_study(study, segment_samples)?;
-    let mappings = eval::subject_mappings(study, &stats, options.allow_reflection)?;
-    let lines = lattice_lines();
-
-    log_view_coordinates3(rec)?;
-    for (subject, four) in study.subjects.iter().zip(&mappings) {
-        log_original_lattice3(rec, &subject.id, &lines)?;
-        log_subject_warps3(rec, &subject.id, &four.0, &lines)?;
-    }
-    let recordings = log_each_recording(study, &selected, progress, |s, recording| {
-        log_recording3(
-            rec,
-            &study.subjects[s].id,
-            recording,
-            &mappings[s].0,
-            step,
-            true,
-        )
-    })?;
-
-    let validate_options = eval::ValidateOptions {
-        segment_s: options.segment_s,
-        allow_reflection: options.allow_reflection,
-        centred: true,
-    };
-    // The statistics above are this study's: the validation reuses them.
-    let outcome = eval::validate_in(study, &validate_options, Some(&stats), |_| Ok(None));
-    let validation = log_validation(rec, outcome)?;
-    Ok(LogSummary {
-        recordings,
-        subjects: study.subjects.len(),
-        validation,
-        selection: default_selection(study, options)?,
-    })
+    super::views::log_study_in::<Spatial>(rec, study, options, progress)
 }
 
 /// The whole `.rrd` of a 3-D study, in memory: its 3-D blueprint first, then

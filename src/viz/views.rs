@@ -122,3 +122,55 @@ impl ViewSpace for Spatial {
         super::blueprint::blueprint3(selection)
     }
 }
+
+/// Logs a whole study to `rec` in its dimension: the view's axes and every
+/// subject's unwarped lattice, its four warps, the recordings (all, or one
+/// subject's) under the subject's own four mappings, and the validation
+/// table; `progress` counts recordings. The blueprint is the caller's
+/// ([`ViewSpace::blueprint`]), opened on the returned selection.
+pub fn log_study_in<S: ViewSpace>(
+    rec: &RecordingStream,
+    study: &crate::study::Study<S::Point>,
+    options: &rr::LogOptions,
+    progress: &dyn crate::progress::Progress,
+) -> Result<rr::LogSummary, LogError> {
+    let step = options.step()?;
+    let segment_samples =
+        crate::fit::segment_samples(options.segment_s).map_err(LogError::Segment)?;
+    let selected = rr::selected_subjects(study, options)?;
+    let stats = crate::eval::StudyStats::<S>::of_study(study, segment_samples)?;
+    let mappings = crate::eval::subject_mappings(study, &stats, options.allow_reflection)?;
+    let lattice = S::lattice()?;
+
+    S::log_study_frame(rec, study.subjects.iter().map(|s| s.id.as_str()), &lattice)?;
+    for (subject, four) in study.subjects.iter().zip(&mappings) {
+        for mapping in four.values() {
+            S::log_warp(rec, &subject.id, mapping, &lattice)?;
+        }
+    }
+    let recordings = rr::log_each_recording(study, &selected, progress, |s, recording| {
+        S::log_recording(
+            rec,
+            &study.subjects[s].id,
+            recording,
+            &mappings[s].0,
+            step,
+            true,
+        )
+    })?;
+
+    let validate_options = crate::eval::ValidateOptions {
+        segment_s: options.segment_s,
+        allow_reflection: options.allow_reflection,
+        centred: true,
+    };
+    // The statistics above are this study's: the validation reuses them.
+    let outcome = crate::eval::validate_in(study, &validate_options, Some(&stats), |_| Ok(None));
+    let validation = rr::log_validation(rec, outcome)?;
+    Ok(rr::LogSummary {
+        recordings,
+        subjects: study.subjects.len(),
+        validation,
+        selection: rr::default_selection(study, options)?,
+    })
+}

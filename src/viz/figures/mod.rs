@@ -283,15 +283,24 @@ pub fn figure_grid(study: &Study) -> Result<Grid, FigureError> {
         .flat_map(|r| r.prepared.pairs.as_ref().human_m.iter().copied());
     let (x, y) =
         axes::bounds(human).ok_or(FigureError::NothingToDraw("the study's hand positions"))?;
-    let out = |v: f64, up: bool| {
-        let cells = v / FIGURE_GRID_PITCH_M;
-        (if up { cells.ceil() } else { cells.floor() }) * FIGURE_GRID_PITCH_M
-    };
+    figure_grid_over(grid_range(x), grid_range(y))
+}
+
+/// `range` rounded out to the figures' grid pitch, metres.
+pub(crate) fn grid_range(range: axes::Range) -> (f64, f64) {
+    (
+        (range.min / FIGURE_GRID_PITCH_M).floor() * FIGURE_GRID_PITCH_M,
+        (range.max / FIGURE_GRID_PITCH_M).ceil() * FIGURE_GRID_PITCH_M,
+    )
+}
+
+/// The figures' regular grid over `x × y` (metres, on the pitch), 10 vertices a pitch.
+pub(crate) fn figure_grid_over(x: (f64, f64), y: (f64, f64)) -> Result<Grid, FigureError> {
     Ok(Grid::regular(&GridSpec {
-        x_min_m: out(x.min, false),
-        x_max_m: out(x.max, true),
-        y_min_m: out(y.min, false),
-        y_max_m: out(y.max, true),
+        x_min_m: x.0,
+        x_max_m: x.1,
+        y_min_m: y.0,
+        y_max_m: y.1,
         pitch_m: FIGURE_GRID_PITCH_M,
         vertices_per_pitch: 10,
     })?)

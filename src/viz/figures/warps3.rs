@@ -10,13 +10,11 @@ use super::panels::{self, MAP_MARGINS};
 use super::svg::{Anchor, Svg, TextStyle};
 use super::{FigureError, FigureName};
 use crate::eval::{self, StudyStats};
-use crate::fit::grid::{Grid, GridSpec};
+use crate::fit::grid::Grid;
 use crate::fit::spatial::Mapping3;
 use crate::fit::{self, Model, PerModel, Point, Point3, Spatial};
 use crate::study::Study;
 
-/// Pitch of the grids, metres (as the 2-D figures').
-const PITCH_M: f64 = 0.1;
 /// Slices per mapping.
 const SLICES: usize = 3;
 
@@ -34,25 +32,6 @@ pub struct FigureData3<'a> {
     pub side_grid: Grid,
     pub side_x_m: f64,
     pub width_in: Option<f64>,
-}
-
-/// Rounded out to the pitch.
-fn grid_range(range: Range) -> (f64, f64) {
-    (
-        (range.min / PITCH_M).floor() * PITCH_M,
-        (range.max / PITCH_M).ceil() * PITCH_M,
-    )
-}
-
-fn regular(x: (f64, f64), y: (f64, f64)) -> Result<Grid, FigureError> {
-    Ok(Grid::regular(&GridSpec {
-        x_min_m: x.0,
-        x_max_m: x.1,
-        y_min_m: y.0,
-        y_max_m: y.1,
-        pitch_m: PITCH_M,
-        vertices_per_pitch: 10,
-    })?)
 }
 
 impl<'a> FigureData3<'a> {
@@ -81,7 +60,11 @@ impl<'a> FigureData3<'a> {
         let (x, y) =
             super::axes::bounds(human.iter().map(|p| Point::new(p.x, p.y))).ok_or_else(nothing)?;
         let z = Range::of(human.iter().map(|p| p.z)).ok_or_else(nothing)?;
-        let (x, y, z) = (grid_range(x), grid_range(y), grid_range(z));
+        let (x, y, z) = (
+            super::grid_range(x),
+            super::grid_range(y),
+            super::grid_range(z),
+        );
         // Evenly inside the data's heights, to the centimetre.
         let slices_z_m = std::array::from_fn(|i| {
             let f = (2 * i + 1) as f64 / (2 * SLICES) as f64;
@@ -92,9 +75,9 @@ impl<'a> FigureData3<'a> {
             study,
             subject,
             mappings,
-            slice_grid: regular(x, y)?,
+            slice_grid: super::figure_grid_over(x, y)?,
             slices_z_m,
-            side_grid: regular(y, z)?,
+            side_grid: super::figure_grid_over(y, z)?,
             side_x_m,
             width_in,
         })
