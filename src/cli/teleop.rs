@@ -76,9 +76,12 @@ fn replay_one(
     }
     let mapping = eval::protocol::fit_unit(study, stats, test, (s, r), model, false)?;
     let steps = teleop::drive(&mapping, pairs.human_m, crate::SAMPLE_RATE_HZ);
+    // Measured on the samples the test validates on (the second half for
+    // test 2; the arm is driven through the whole recording).
+    let range = eval::protocol::validation_range(test, pairs.len());
     let mut scratch = eval::metric::Scratch::default();
     let replay = ModelReplay {
-        tracking: teleop::Tracking::of(&steps, pairs.robot_m),
+        tracking: teleop::Tracking::of(&steps[range.clone()], &pairs.robot_m[range]),
         validation_error_m: eval::metric::median_error(
             &mapping,
             eval::protocol::validation_pairs(test, recording),
@@ -91,7 +94,7 @@ fn replay_one(
 
 /// The study form: every recording under every model.
 #[derive(Debug, Serialize)]
-struct StudyReplay {
+pub(crate) struct StudyReplay {
     test: u8,
     /// `[subject][model]`: the mean over the subject's recordings of the
     /// recording's median tracking error, metres.
@@ -105,7 +108,7 @@ struct StudyReplay {
     anova: crate::eval::stats::Anova,
 }
 
-fn study_replay(
+pub(crate) fn study_replay(
     study: &crate::study::Study,
     stats: &StudyStats,
     test: Test,

@@ -229,13 +229,19 @@ impl<S: EvalSpace> StudyStats<S> {
     }
 }
 
-/// The validation pairs of `test` for a recording.
+/// Which of a recording's `pairs` pairs `test` validates on: the second
+/// half for test 2, all of them otherwise.
+pub fn validation_range(test: Test, pairs: usize) -> std::ops::Range<usize> {
+    match test {
+        Test::SplitRecording => pairs / 2..pairs,
+        _ => 0..pairs,
+    }
+}
+
+/// The validation pairs of `test` for a recording ([`validation_range`]).
 pub fn validation_pairs<P>(test: Test, recording: &Recording<P>) -> PairsRef<'_, P> {
     let pairs = recording.prepared.pairs.as_ref();
-    match test {
-        Test::SplitRecording => pairs.split_at(pairs.len() / 2).1,
-        _ => pairs,
-    }
+    pairs.split_at(validation_range(test, pairs.len()).start).1
 }
 
 /// Fit options for validating on `recording`: the traditional scale uses the

@@ -84,6 +84,12 @@ pub fn reachable_joints(command_m: Point) -> (Joints, bool) {
     )
 }
 
+/// The elbow of the planar arm at joints `q`, metres: the upper arm's end,
+/// `L1·(cos q1, sin q1)`.
+pub fn elbow_m(q: Joints) -> Point {
+    Point::new(pr2::UPPER_ARM_M * q[0].cos(), pr2::UPPER_ARM_M * q[0].sin())
+}
+
 /// One human sample's step of the loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TeleopStep {
@@ -100,6 +106,88 @@ pub struct TeleopStep {
     pub joint_speeds_rad_s: Joints,
 }
 
+/// The arm in the loop: the desired joints of the last command, held while
+/// the PD controller of [`crate::sim::pr2`] runs one tick at a time at
+/// [`CONTROL_RATE_HZ`]. What [`drive`] steps through a recording, and the
+/// window's live pad steps in real time.
+#[derive(Clone, Copy, Debug)]
+pub struct Arm {
+    controller: JointController,
+    desired_rad: Joints,
+    desired_speed_rad_s: Joints,
+    /// The last command `f(h)`, metres, robot shoulder frame.
+    pub commanded_m: Point,
+    /// The last command was out of reach or past a joint limit.
+    pub clamped: bool,
+}
+
+impl Arm {
+    /// At rest at the joints of `commanded_m` (clamped as any command).
+    pub fn at_rest(commanded_m: Point) -> Self {
+        let (desired_rad, clamped) = reachable_joints(commanded_m);
+        Self {
+            controller: JointController::at_rest(desired_rad),
+            desired_rad,
+            desired_speed_rad_s: [0.0; 2],
+            commanded_m,
+            clamped,
+        }
+    }
+
+    /// A new command. With `rate_hz` (commands at a fixed rate) the desired
+    /// joint speed is the change of the desired joints times the rate (the
+    /// shoulder's the short way round); without it, zero (commands at no
+    /// fixed rate, as a pointer's).
+    pub fn command(&mut self, commanded_m: Point, rate_hz: Option<f64>) {
+        let (desired, clamped) = reachable_joints(commanded_m);
+        let step = |a: f64, b: f64| (a - b + PI).rem_euclid(TAU) - PI;
+        self.desired_speed_rad_s = match rate_hz {
+            Some(rate_hz) => [
+                step(desired[0], self.desired_rad[0]) * rate_hz,
+                (desired[1] - self.desired_rad[1]) * rate_hz,
+            ],
+            None => [0.0; 2],
+        };
+        self.desired_rad = desired;
+        self.commanded_m = commanded_m;
+        self.clamped = clamped;
+    }
+
+    /// `ticks` controller steps of `1 / CONTROL_RATE_HZ`.
+    pub fn run_ticks(&mut self, ticks: u64) {
+        let dt_s = 1.0 / CONTROL_RATE_HZ;
+        for _ in 0..ticks {
+            self.controller
+                .step(self.desired_rad, self.desired_speed_rad_s, dt_s);
+        }
+    }
+
+    /// The hand: the joints' forward kinematics, metres.
+    pub fn reached_m(&self) -> Point {
+        pr2::forward_kinematics(self.controller.q)
+    }
+
+    pub fn joints_rad(&self) -> Joints {
+        self.controller.q
+    }
+
+    pub fn joint_speeds_rad_s(&self) -> Joints {
+        self.controller.qd
+    }
+
+    /// The elbow, metres.
+    pub fn elbow_m(&self) -> Point {
+        elbow_m(self.controller.q)
+    }
+
+    /// At rest on its command: joints within `1e-9` rad of the desired
+    /// ones, speeds under `1e-9` rad/s.
+    pub fn settled(&self) -> bool {
+        let c = &self.controller;
+        (0..2).all(|j| (c.q[j] - self.desired_rad[j]).abs() < 1e-9 && c.qd[j].abs() < 1e-9)
+    }
+}
+
 /// Drives the arm with `mapping` through `human_m`, samples at `rate_hz`:
 /// the desired joints (and their finite-difference velocity) are held over
 /// each sample while the PD controller runs at [`CONTROL_RATE_HZ`]. The arm
@@ -108,37 +196,24 @@ pub fn drive(mapping: &Mapping, human_m: &[Point], rate_hz: f64) -> Vec<TeleopSt
     let Some(&first) = human_m.first() else {
         return Vec::new();
     };
-    let (start, _) = reachable_joints(mapping.apply(first));
-    let mut controller = JointController::at_rest(start);
-    let mut previous = start;
-    let dt_s = 1.0 / CONTROL_RATE_HZ;
+    let mut arm = Arm::at_rest(mapping.apply(first));
     let mut ticks_done = 0u64;
     human_m
         .iter()
         .enumerate()
         .map(|(i, &h)| {
-            let commanded_m = mapping.apply(h);
-            let (desired, clamped) = reachable_joints(commanded_m);
-            // The short way from the previous desired joints (the shoulder may wrap).
-            let step = |a: f64, b: f64| (a - b + PI).rem_euclid(TAU) - PI;
-            let velocity = [
-                step(desired[0], previous[0]) * rate_hz,
-                (desired[1] - previous[1]) * rate_hz,
-            ];
-            previous = desired;
+            arm.command(mapping.apply(h), Some(rate_hz));
             // Ticks up to the end of this sample, on the 1 kHz clock.
             let ticks_end = (((i + 1) as f64 / rate_hz) * CONTROL_RATE_HZ).round() as u64;
-            while ticks_done < ticks_end {
-                controller.step(desired, velocity, dt_s);
-                ticks_done += 1;
-            }
+            arm.run_ticks(ticks_end - ticks_done);
+            ticks_done = ticks_end;
             TeleopStep {
                 time_s: i as f64 / rate_hz,
-                commanded_m,
-                reached_m: pr2::forward_kinematics(controller.q),
-                clamped,
-                joints_rad: controller.q,
-                joint_speeds_rad_s: controller.qd,
+                commanded_m: arm.commanded_m,
+                reached_m: arm.reached_m(),
+                clamped: arm.clamped,
+                joints_rad: arm.joints_rad(),
+                joint_speeds_rad_s: arm.joint_speeds_rad_s(),
             }
         })
         .collect()

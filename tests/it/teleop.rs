@@ -211,3 +211,73 @@ fn teleop_of_a_study_reports_per_subject_means_and_the_statistics() {
     assert_eq!(teleop["anova"]["df_model"], 3);
     assert_eq!(teleop["anova"]["tukey"].as_array().unwrap().len(), 6);
 }
+
+/// `teleop --test 2`: the arm is driven through the whole recording, and
+/// the tracking is measured where test 2 validates — the second half —
+/// so it stands beside `validate`'s error of the same samples.
+#[test]
+fn teleop_under_test_2_measures_the_second_half() {
+    use crate::support::{arg, stderr, warpbench};
+    use warpbench::eval::{StudyStats, Test, protocol};
+    use warpbench::fit::Model;
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    let study = warpbench::io::study_folder::load_study(
+        &sessions,
+        &warpbench::io::study_folder::LoadOptions::default(),
+        &warpbench::progress::NoProgress,
+    )
+    .unwrap()
+    .study;
+    let recording = &study.subjects[0].recordings[0];
+    let out = warpbench([
+        "teleop",
+        "--study",
+        arg(&sessions),
+        "--recording",
+        &recording.name,
+        "--model",
+        "affine",
+        "--test",
+        "2",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let value: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let reported = &value["models"]["affine"];
+
+    let stats = StudyStats::new(
+        &study,
+        warpbench::fit::segment_samples(warpbench::fit::DEFAULT_SEGMENT_S).unwrap(),
+    )
+    .unwrap();
+    let mapping = protocol::fit_unit(
+        &study,
+        &stats,
+        Test::SplitRecording,
+        (0, 0),
+        Model::Affine,
+        false,
+    )
+    .unwrap();
+    let pairs = recording.prepared.pairs.as_ref();
+    let steps = warpbench::teleop::drive(&mapping, pairs.human_m, warpbench::SAMPLE_RATE_HZ);
+    let half = pairs.len() / 2;
+    let expected = warpbench::teleop::Tracking::of(&steps[half..], &pairs.robot_m[half..]);
+    let whole = warpbench::teleop::Tracking::of(&steps, pairs.robot_m);
+    let median = |key: &str| reported[key]["median"].as_f64().unwrap();
+    assert_eq!(median("tracking_error_m"), expected.tracking_error_m.median);
+    assert_eq!(
+        median("centred_tracking_error_m"),
+        expected.centred_tracking_error_m.median
+    );
+    assert_ne!(
+        median("centred_tracking_error_m"),
+        whole.centred_tracking_error_m.median,
+        "the second half, not the whole recording"
+    );
+    let validation = reported["validation_error_m"].as_f64().unwrap();
+    assert!(
+        (median("centred_tracking_error_m") - validation).abs() < 0.005,
+        "{reported}"
+    );
+}
