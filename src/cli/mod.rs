@@ -31,7 +31,7 @@ pub mod import;
 pub mod progress;
 #[cfg(feature = "rerun")]
 mod stream;
-mod teleop;
+pub(crate) mod teleop;
 
 /// warpbench — find the natural mapping from a person's arm motion to a robot's.
 #[derive(Debug, Parser)]
@@ -95,6 +95,22 @@ pub struct GuiArgs {
     /// [default: the last one used, else 2]
     #[arg(long, value_name = "2|3", value_parser = clap::value_parser!(u8).range(2..=3))]
     pub dims: Option<u8>,
+    /// The panel's tab: `teleoperate` opens the teleoperation pad
+    /// (with --screenshot-to, a replay of the chosen recording under way)
+    /// [default: the last one used, else analyse]
+    #[arg(long, value_enum)]
+    pub tab: Option<crate::gui::settings::PanelTab>,
+}
+
+/// `--tab`: the panel's tabs by their command-line names.
+impl clap::ValueEnum for crate::gui::settings::PanelTab {
+    fn value_variants<'a>() -> &'a [Self] {
+        &Self::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()).help(self.description()))
+    }
 }
 
 /// `--view`: the tabs by their command-line names.
@@ -283,6 +299,7 @@ pub fn run(cli: Cli) -> Result<()> {
             screenshot_to: args.screenshot_to,
             window_size: args.window_size,
             front: args.view,
+            tab: args.tab,
             dims: args.dims.map(|d| {
                 if d == 3 {
                     crate::gui::settings::StudyDims::Spatial

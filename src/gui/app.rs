@@ -3,7 +3,7 @@
 //! on its worker, and their results are logged here, on the UI thread, into
 //! the viewer's channel.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -12,13 +12,15 @@ use re_viewer::external::re_viewer_context::{SystemCommand, SystemCommandSender 
 use rerun::RecordingStream;
 
 use crate::eval::Validation;
-use crate::fit::{Model, Planar, Spatial};
+use crate::fit::{Model, Planar, Point, Spatial};
 use crate::gui::dims::AnyRefit;
 use crate::gui::refit::Refit;
-use crate::gui::settings::{Settings, StudyDims};
+use crate::gui::settings::{PanelTab, Settings, StudyDims};
+use crate::gui::teleop_loop::LoopState;
 use crate::gui::workbench::Workbench;
 use crate::viz::entities::{self, FrontTab, SUBJECTS_PATH, ViewSelection};
 use crate::viz::rerun as rr;
+use crate::viz::rerun_teleop;
 use crate::viz::views::ViewSpace;
 
 /// eframe storage key of the panel settings.
@@ -58,6 +60,9 @@ pub struct WorkbenchApp {
     persist: bool,
     /// The right-hand tab in front.
     front: FrontTab,
+    /// The layout last sent to the viewer.
+    layout: Option<Layout>,
+    live: LiveLog,
 }
 
 /// How the app runs besides its settings.
@@ -110,6 +115,8 @@ impl WorkbenchApp {
             screenshot_error,
             persist,
             front,
+            layout: None,
+            live: LiveLog::default(),
         })
     }
 
@@ -170,14 +177,92 @@ impl WorkbenchApp {
             _ => unreachable!("the views are made for the refit's dimension"),
         };
         self.logged_recording = Some(path);
-        if self.logged_selection.as_ref() != Some(&selection) {
-            let blueprint = match selection.0 {
-                StudyDims::Planar => Planar::blueprint(&selection.1),
-                StudyDims::Spatial => Spatial::blueprint(&selection.1),
-            };
-            blueprint.send(&self.rec, rerun::blueprint::BlueprintActivation::default())?;
-            self.logged_selection = Some(selection);
+        self.logged_selection = Some(selection);
+        Ok(())
+    }
+
+    /// The layout of the tab in front: the analysis views of what is
+    /// logged, or the live arm; sent when it changes.
+    fn send_blueprint(&mut self) -> Result<(), rr::LogError> {
+        let settings = &self.workbench.panel.settings;
+        let wanted = match settings.tab {
+            PanelTab::Analyse => self.logged_selection.clone().map(Layout::Analyse),
+            PanelTab::Teleoperate => Some(Layout::Teleoperate(settings.model)),
+        };
+        if wanted == self.layout {
+            return Ok(());
         }
+        let blueprint = match &wanted {
+            Some(Layout::Analyse((StudyDims::Planar, selection))) => Planar::blueprint(selection),
+            Some(Layout::Analyse((StudyDims::Spatial, selection))) => Spatial::blueprint(selection),
+            Some(Layout::Teleoperate(model)) => {
+                if !self.live.frame_logged {
+                    rerun_teleop::log_live_frame(&self.rec)?;
+                    self.live.frame_logged = true;
+                }
+                rerun_teleop::live_blueprint(*model)
+            }
+            None => return Ok(()),
+        };
+        blueprint.send(&self.rec, rerun::blueprint::BlueprintActivation::default())?;
+        self.layout = wanted;
+        Ok(())
+    }
+
+    /// While teleoperating: the loop's latest state into the viewer (the
+    /// frame after the pointer moved), and the replayed robot path.
+    fn log_teleop(&mut self) -> Result<(), rr::LogError> {
+        if self.workbench.panel.settings.tab != PanelTab::Teleoperate {
+            return Ok(());
+        }
+        let teleop = &mut self.workbench.teleop;
+        if self.screenshot.is_some()
+            && !self.live.screenshot_replay
+            && let Some(refit) = self.workbench.refit.as_ref().and_then(AnyRefit::planar)
+        {
+            // The screenshot shows a replay under way.
+            teleop.start_replay(refit, self.workbench.panel.settings.model);
+            self.live.screenshot_replay = true;
+        }
+        let state = teleop.refresh();
+        if self.live.logged.as_ref() == Some(state) {
+            return Ok(());
+        }
+        let replaying = state.replay.as_ref().map(|r| r.recording.clone());
+        if replaying != self.live.robot_path {
+            let robot_m = self
+                .workbench
+                .refit
+                .as_ref()
+                .and_then(AnyRefit::planar)
+                .map(|refit| &refit.study.subjects[refit.subject].recordings[refit.recording])
+                .filter(|r| Some(&r.name) == replaying.as_ref())
+                .map(|r| r.prepared.pairs.as_ref().robot_m);
+            rerun_teleop::log_live_robot_path(&self.rec, robot_m)?;
+            self.live.robot_path = replaying;
+        }
+        if let (Some(commanded_m), Some(reached_m), Some(elbow_m)) =
+            (state.commanded_m, state.reached_m, state.elbow_m)
+        {
+            self.live.trail_m.push_back(reached_m);
+            while self.live.trail_m.len() > LIVE_TRAIL {
+                self.live.trail_m.pop_front();
+            }
+            self.live.trail_m.make_contiguous();
+            rerun_teleop::log_live(
+                &self.rec,
+                &rerun_teleop::LiveArm {
+                    model: self.workbench.panel.settings.model,
+                    elbow_m,
+                    reached_m,
+                    commanded_m,
+                    clamped: state.clamped,
+                    trail_m: self.live.trail_m.as_slices().0,
+                    mimicked_m: state.replay.as_ref().map(|r| r.mimicked_m),
+                },
+            )?;
+        }
+        self.live.logged = Some(state.clone());
         Ok(())
     }
 
@@ -238,6 +323,28 @@ impl WorkbenchApp {
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
     }
+}
+
+/// The layout the viewer was sent.
+#[derive(Clone, Debug, PartialEq)]
+enum Layout {
+    Analyse((StudyDims, ViewSelection)),
+    Teleoperate(Model),
+}
+
+/// Frames of the live arm's trail (1.5 s at 60 frames a second).
+const LIVE_TRAIL: usize = 90;
+
+/// What of the live arm the viewer holds.
+#[derive(Default)]
+struct LiveLog {
+    frame_logged: bool,
+    logged: Option<LoopState>,
+    /// The recording whose robot path is drawn (during its replay).
+    robot_path: Option<String>,
+    trail_m: VecDeque<Point>,
+    /// `--screenshot-to` with the Teleoperate tab: the replay was started.
+    screenshot_replay: bool,
 }
 
 /// The viewer's refit views in the study's dimension.
@@ -369,6 +476,9 @@ impl eframe::App for WorkbenchApp {
         self.drop_stale_entities();
         self.viewer.logic(ctx, frame);
         self.log_pending();
+        if let Err(e) = self.send_blueprint().and_then(|()| self.log_teleop()) {
+            self.workbench.messages.action_error = Some(format!("logging to the viewer: {e}"));
+        }
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {

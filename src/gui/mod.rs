@@ -8,6 +8,8 @@ pub mod import_form;
 pub mod panel;
 pub mod refit;
 pub mod settings;
+pub mod teleop_loop;
+pub mod teleop_tab;
 pub mod workbench;
 pub mod worker;
 
@@ -40,6 +42,8 @@ pub struct GuiOptions {
     pub front: crate::viz::entities::FrontTab,
     /// 2-D or 3-D instead of the one remembered.
     pub dims: Option<settings::StudyDims>,
+    /// The panel's tab instead of the one remembered.
+    pub tab: Option<settings::PanelTab>,
 }
 
 /// Parses `WxH` (e.g. `1600x1000`).
@@ -120,6 +124,9 @@ pub fn run(options: GuiOptions) -> Result<()> {
             };
             if let Some(dir) = &options.study {
                 settings.source = StudySource::Folder(dir.clone());
+            }
+            if let Some(tab) = options.tab {
+                settings.tab = tab;
             }
             if let Some(dims) = options.dims
                 && dims != settings.dims

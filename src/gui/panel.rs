@@ -242,9 +242,8 @@ impl ControlPanel {
         }
     }
 
-    /// The controls a refit depends on; true when one changed.
-    fn selection_ui<S: EvalSpace>(&mut self, ui: &mut egui::Ui, view: &PanelView<'_, S>) -> bool {
-        let before = self.request();
+    /// The subject and recording choosers.
+    fn recording_ui<S: EvalSpace>(&mut self, ui: &mut egui::Ui, view: &PanelView<'_, S>) {
         let s = &mut self.settings;
         if let Some(study) = view.study {
             egui::ComboBox::from_label("Subject")
@@ -277,6 +276,53 @@ impl ControlPanel {
                     }
                 });
         }
+    }
+
+    /// The teleoperation tab's choosers: the recording, model and training
+    /// split whose mapping drives the arm (the analysis tab's, shared); true
+    /// when one changed.
+    pub fn teleop_selection_ui<S: EvalSpace>(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: &PanelView<'_, S>,
+    ) -> bool {
+        let before = self.request();
+        self.recording_ui(ui, view);
+        let s = &mut self.settings;
+        egui::ComboBox::from_label("Model")
+            .selected_text(s.model.label())
+            .show_ui(ui, |ui| {
+                for model in Model::ALL {
+                    ui.selectable_value(&mut s.model, model, model.label());
+                }
+            });
+        egui::ComboBox::from_label("Training split")
+            .selected_text(format!(
+                "Test {}: {}",
+                s.test.number(),
+                s.test.description()
+            ))
+            .width(230.0)
+            .show_ui(ui, |ui| {
+                for test in Test::ALL {
+                    let label = format!("Test {}: {}", test.number(), test.description());
+                    ui.selectable_value(&mut s.test, test, label);
+                }
+            });
+        if view.refitting {
+            ui.horizontal(|ui| {
+                ui.add(egui::Spinner::new());
+                ui.label("refitting…");
+            });
+        }
+        self.request() != before
+    }
+
+    /// The controls a refit depends on; true when one changed.
+    fn selection_ui<S: EvalSpace>(&mut self, ui: &mut egui::Ui, view: &PanelView<'_, S>) -> bool {
+        let before = self.request();
+        self.recording_ui(ui, view);
+        let s = &mut self.settings;
         ui.add_space(4.0);
         ui.strong("Model");
         let spatial = s.dims == StudyDims::Spatial;
@@ -395,7 +441,7 @@ impl ControlPanel {
 }
 
 /// The load, refit and action messages (the validation's stands with its numbers).
-fn messages_ui(ui: &mut egui::Ui, messages: &Messages) {
+pub fn messages_ui(ui: &mut egui::Ui, messages: &Messages) {
     for error in [
         &messages.load_error,
         &messages.refit_error,

@@ -67,6 +67,44 @@ impl StudyDims {
     }
 }
 
+/// The panel's tab: the analysis (fits, validation, exports) or the
+/// teleoperation preview (issue 15).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PanelTab {
+    #[default]
+    Analyse,
+    Teleoperate,
+}
+
+impl PanelTab {
+    pub const ALL: [PanelTab; 2] = [PanelTab::Analyse, PanelTab::Teleoperate];
+
+    /// The tab's name on the command line (`gui --tab`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PanelTab::Analyse => "analyse",
+            PanelTab::Teleoperate => "teleoperate",
+        }
+    }
+
+    /// The tab's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            PanelTab::Analyse => "Analyse",
+            PanelTab::Teleoperate => "Teleoperate",
+        }
+    }
+
+    pub fn description(self) -> &'static str {
+        match self {
+            PanelTab::Analyse => "The four mappings, their validation and the figures",
+            PanelTab::Teleoperate => {
+                "The pointer is the subject's hand: the chosen mapping drives the simulated PR2 arm"
+            }
+        }
+    }
+}
+
 /// Which figure "Export figure…" writes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FigureChoice {
@@ -115,6 +153,8 @@ pub struct Settings {
     pub figure: FigureChoice,
     pub figure_format: Format,
     pub figure_folder: PathBuf,
+    /// The panel's tab.
+    pub tab: PanelTab,
 }
 
 impl Default for Settings {
@@ -134,6 +174,7 @@ impl Default for Settings {
             figure: FigureChoice::MatchingView,
             figure_format: Format::Pdf,
             figure_folder: PathBuf::from("figures"),
+            tab: PanelTab::Analyse,
         }
     }
 }

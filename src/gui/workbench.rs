@@ -12,7 +12,8 @@ use crate::eval::Validation;
 use crate::gui::dims::{AnyRefit, AnyStudy};
 use crate::gui::import_form::{self, ImportAction, ImportUpdate};
 use crate::gui::panel::{ControlPanel, PanelAction, PanelView};
-use crate::gui::settings::{Settings, StudySource};
+use crate::gui::settings::{PanelTab, Settings, StudySource};
+use crate::gui::teleop_tab::{TeleopTab, TeleopView};
 use crate::gui::worker::{Job, Outcome, Worker};
 use crate::progress::NoProgress;
 use crate::viz::figures::{self, FigureName, FigureOptions, Format};
@@ -69,13 +70,20 @@ pub struct Workbench {
     background: Vec<Receiver<Result<String, String>>>,
     /// Reads and imports of the "Import…" form, each answering once.
     imports: Vec<Receiver<ImportUpdate>>,
+    /// The "Teleoperate" tab and its loop.
+    pub teleop: TeleopTab,
 }
 
 impl Workbench {
     /// Starts the worker and the load of `settings.source`; `wake` is
     /// called whenever a result arrives (a repaint request).
-    pub fn new(settings: Settings, wake: impl Fn() + Send + 'static) -> std::io::Result<Self> {
-        let worker = Worker::spawn(wake)?;
+    pub fn new(
+        settings: Settings,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> std::io::Result<Self> {
+        let wake = Arc::new(wake);
+        let teleop_wake = wake.clone();
+        let worker = Worker::spawn(move || wake())?;
         worker.send(Job::Load(settings.source.clone(), settings.dims));
         Ok(Self {
             panel: ControlPanel::new(settings),
@@ -93,6 +101,7 @@ impl Workbench {
             validation_to_log: None,
             background: Vec::new(),
             imports: Vec::new(),
+            teleop: TeleopTab::new(move || teleop_wake())?,
         })
     }
 
@@ -123,36 +132,53 @@ impl Workbench {
         }
     }
 
-    /// Draws the panel and runs what the user asked for.
+    /// Draws the panel (the tab chosen) and runs what the user asked for.
     pub fn panel_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            for tab in PanelTab::ALL {
+                ui.selectable_value(&mut self.panel.settings.tab, tab, tab.label())
+                    .on_hover_text(tab.description());
+            }
+        });
+        ui.separator();
         let (loading, refitting) = (self.loading, self.refit_in_flight);
         let validation = self.validation.as_deref();
         let messages = Some(&self.messages);
         let refit = self.refit.as_ref();
+        let teleoperate = self.panel.settings.tab == PanelTab::Teleoperate;
         // The panel in the loaded study's dimension (2-D before any study).
         let actions = match &self.study {
-            Some(AnyStudy::Spatial(study)) => self.panel.ui(
-                ui,
-                &PanelView {
+            Some(AnyStudy::Spatial(study)) => {
+                let view = PanelView {
                     study: Some(study),
                     refit: refit.and_then(AnyRefit::spatial).map(|r| &**r),
                     validation,
                     loading,
                     refitting,
                     messages,
-                },
-            ),
-            study => self.panel.ui(
-                ui,
-                &PanelView {
+                };
+                if teleoperate {
+                    teleop_ui(ui, &mut self.panel, &mut self.teleop, &view, None)
+                } else {
+                    self.panel.ui(ui, &view)
+                }
+            }
+            study => {
+                let view = PanelView {
                     study: study.as_ref().and_then(AnyStudy::planar).map(|s| &**s),
                     refit: refit.and_then(AnyRefit::planar).map(|r| &**r),
                     validation,
                     loading,
                     refitting,
                     messages,
-                },
-            ),
+                };
+                if teleoperate {
+                    let planar = view.refit;
+                    teleop_ui(ui, &mut self.panel, &mut self.teleop, &view, planar)
+                } else {
+                    self.panel.ui(ui, &view)
+                }
+            }
         };
         self.handle(actions);
     }
@@ -425,6 +451,44 @@ impl Workbench {
 }
 
 /// The panel's confirmation of an export (the absolute path and the size), or its error.
+/// The "Teleoperate" tab: the study, the messages, the choosers of the
+/// mapping, the pad.
+fn teleop_ui<S: crate::eval::EvalSpace>(
+    ui: &mut egui::Ui,
+    panel: &mut ControlPanel,
+    teleop: &mut TeleopTab,
+    view: &PanelView<'_, S>,
+    planar: Option<&crate::gui::refit::Refit>,
+) -> Vec<PanelAction> {
+    let mut actions = Vec::new();
+    egui::ScrollArea::vertical()
+        .auto_shrink([false, false])
+        .show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label(panel.settings.source.label());
+                if view.loading {
+                    ui.add(egui::Spinner::new());
+                }
+            });
+            if let Some(messages) = view.messages {
+                crate::gui::panel::messages_ui(ui, messages);
+            }
+            if panel.teleop_selection_ui(ui, view) {
+                actions.push(PanelAction::Refit);
+            }
+            ui.separator();
+            teleop.ui(
+                ui,
+                &TeleopView {
+                    refit: planar,
+                    model: panel.settings.model,
+                    spatial: panel.settings.dims == crate::gui::settings::StudyDims::Spatial,
+                },
+            );
+        });
+    actions
+}
+
 fn exported(
     figure: FigureName,
     result: Result<(PathBuf, usize), figures::ExportError>,

@@ -66,8 +66,7 @@ pub fn teleop_rrd(
             .iter()
             .map(|&i| {
                 let q = run.steps[i].joints_rad;
-                let elbow =
-                    Point::new(pr2::UPPER_ARM_M * q[0].cos(), pr2::UPPER_ARM_M * q[0].sin());
+                let elbow = crate::teleop::elbow_m(q);
                 vec![[0.0, 0.0], xy(elbow), xy(pr2::forward_kinematics(q))]
             })
             .collect();
@@ -180,5 +179,153 @@ fn blueprint(recording: &str, runs: &[ModelRun<'_>]) -> Blueprint {
             TimePanel::new()
                 .with_state(rerun::blueprint::components::PanelState::Expanded)
                 .with_timeline(TIMELINE),
+        )
+}
+
+/// Root of the window's live arm (the "Teleoperate" tab).
+pub const LIVE_PATH: &str = "teleop/live";
+
+/// The live arm at one frame, robot shoulder frame, metres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LiveArm<'a> {
+    pub model: Model,
+    pub elbow_m: Point,
+    pub reached_m: Point,
+    pub commanded_m: Point,
+    pub clamped: bool,
+    /// The reached hand over the last frames, oldest first.
+    pub trail_m: &'a [Point],
+    /// During a replay: where the robot the subject mimicked was.
+    pub mimicked_m: Option<Point>,
+}
+
+/// What stays while teleoperating: the axis flip (+y forward up), the arm's
+/// reach (the annulus `|L1 − L2| … L1 + L2`) and the shoulder's limit rays
+/// ([`crate::teleop::SHOULDER_LIMITS_RAD`]), faint.
+pub fn log_live_frame(rec: &rerun::RecordingStream) -> Result<(), LogError> {
+    rec.log_static(
+        TELEOP_PATH,
+        &rerun::Transform3D::from_scale([1.0, -1.0, 1.0]),
+    )?;
+    let circle = |radius_m: f64| -> Vec<[f32; 2]> {
+        (0..=180)
+            .map(|i| {
+                let a = f64::from(i) * std::f64::consts::TAU / 180.0;
+                xy(Point::new(radius_m * a.cos(), radius_m * a.sin()))
+            })
+            .collect()
+    };
+    let limits = crate::teleop::SHOULDER_LIMITS_RAD.map(|a| {
+        vec![
+            [0.0, 0.0],
+            xy(Point::new(pr2::ARM_M * a.cos(), pr2::ARM_M * a.sin())),
+        ]
+    });
+    let faint = Color::from_unmultiplied_rgba(0x88, 0x88, 0x88, 0x90);
+    rec.log_static(
+        format!("{LIVE_PATH}/reach"),
+        &LineStrips2D::new(
+            [
+                circle(pr2::ARM_M),
+                circle((pr2::UPPER_ARM_M - pr2::FOREARM_M).abs()),
+            ]
+            .into_iter()
+            .chain(limits),
+        )
+        .with_colors([faint])
+        .with_radii([Radius::new_ui_points(0.75)]),
+    )?;
+    Ok(())
+}
+
+/// The arm now: links and joints, the command (red and labelled when
+/// clamped), the reached hand and its trail, the mimicked robot during a
+/// replay. Static, so the view always shows the latest.
+pub fn log_live(rec: &rerun::RecordingStream, arm: &LiveArm<'_>) -> Result<(), LogError> {
+    let rgb = colour(palette::model_colour(arm.model));
+    let links = [[0.0, 0.0], xy(arm.elbow_m), xy(arm.reached_m)];
+    rec.log_static(
+        format!("{LIVE_PATH}/arm"),
+        &LineStrips2D::new([links])
+            .with_colors([rgb])
+            .with_radii([Radius::new_ui_points(3.0)]),
+    )?;
+    rec.log_static(
+        format!("{LIVE_PATH}/joints"),
+        &Points2D::new(links[..2].iter().copied())
+            .with_colors([rgb])
+            .with_radii([Radius::new_ui_points(6.0)]),
+    )?;
+    rec.log_static(
+        format!("{LIVE_PATH}/reached"),
+        &Points2D::new([xy(arm.reached_m)])
+            .with_colors([rgb])
+            .with_radii([Radius::new_ui_points(5.0)]),
+    )?;
+    let commanded = Points2D::new([xy(arm.commanded_m)]).with_radii([Radius::new_ui_points(5.0)]);
+    let commanded = if arm.clamped {
+        commanded
+            .with_colors([Color::from_rgb(0xE0, 0x60, 0x50)])
+            .with_labels(["commanded: clamped"])
+    } else {
+        commanded
+            .with_colors([Color::from_rgb(0xE0, 0xA0, 0x40)])
+            .with_labels([""])
+    };
+    rec.log_static(format!("{LIVE_PATH}/commanded"), &commanded)?;
+    rec.log_static(
+        format!("{LIVE_PATH}/trail"),
+        &LineStrips2D::new([arm.trail_m.iter().map(|&p| xy(p)).collect::<Vec<_>>()])
+            .with_colors([rgb])
+            .with_radii([Radius::new_ui_points(1.0)]),
+    )?;
+    match arm.mimicked_m {
+        Some(p) => rec.log_static(
+            format!("{LIVE_PATH}/mimicked"),
+            &Points2D::new([xy(p)])
+                .with_colors([colour(palette::ROBOT)])
+                .with_radii([Radius::new_ui_points(4.0)])
+                .with_labels(["robot (mimicked)"]),
+        )?,
+        None => rec.log_static(format!("{LIVE_PATH}/mimicked"), &rerun::Clear::flat())?,
+    }
+    Ok(())
+}
+
+/// The robot path of the recording being replayed (static), or none.
+pub fn log_live_robot_path(
+    rec: &rerun::RecordingStream,
+    robot_m: Option<&[Point]>,
+) -> Result<(), LogError> {
+    let path = format!("{LIVE_PATH}/robot_path");
+    match robot_m {
+        Some(robot_m) => rec.log_static(
+            path,
+            &LineStrips2D::new([robot_m.iter().map(|&p| xy(p)).collect::<Vec<_>>()])
+                .with_colors([colour(palette::ROBOT)])
+                .with_radii([Radius::new_ui_points(0.75)]),
+        )?,
+        None => rec.log_static(path, &rerun::Clear::flat())?,
+    }
+    Ok(())
+}
+
+/// The window's layout while teleoperating: one 2-D view of the live arm.
+pub fn live_blueprint(model: Model) -> Blueprint {
+    let view = Spatial2DView::new(format!(
+        "teleoperation: the PR2 arm driven through the {} mapping",
+        model.label()
+    ))
+    .with_origin("/")
+    .with_contents([format!("+ /{LIVE_PATH}/**")]);
+    Blueprint::new(Vertical::new([ContainerLike::from(view)]))
+        .with_blueprint_panel(BlueprintPanel::from_state(
+            rerun::blueprint::components::PanelState::Collapsed,
+        ))
+        .with_selection_panel(SelectionPanel::from_state(
+            rerun::blueprint::components::PanelState::Collapsed,
+        ))
+        .with_time_panel(
+            TimePanel::new().with_state(rerun::blueprint::components::PanelState::Collapsed),
         )
 }

@@ -332,3 +332,148 @@ fn the_dimensions_switch_refits_the_study_in_space_and_back() {
     assert!((wb.panel.settings.segment_s - 0.5).abs() < 1e-9);
     assert!(harness.query_by_label_contains("(12 parameters)").is_some());
 }
+
+/// Steps the harness until `done` holds of the teleoperation state (the
+/// loop runs in real time on its own thread), or 20 s.
+fn step_until(
+    harness: &mut Harness<'_, Workbench>,
+    done: impl Fn(&warpbench::gui::teleop_loop::LoopState) -> bool,
+) -> warpbench::gui::teleop_loop::LoopState {
+    let start = std::time::Instant::now();
+    loop {
+        harness.step();
+        let state = harness.state().teleop.state.clone();
+        if done(&state) || start.elapsed() > Duration::from_secs(20) {
+            return state;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// The Teleoperate tab: the pointer on the pad is the subject's hand; the
+/// panel's mapping turns it into the command, and the arm (on the loop's
+/// thread) comes to it. A move of the pointer moves the reached point; at
+/// the pad's corner, outside the workspace, the command is out of reach:
+/// flagged, the arm at its full reach toward it, and the tab still works.
+/// (The similarity: a global map, so the corner's command is far; the
+/// variable similarity's fields, fitted on one other recording, may fold
+/// far from the data.)
+#[test]
+fn the_pointer_on_the_teleoperate_pad_drives_the_arm_and_is_clamped_outside() {
+    use warpbench::gui::teleop_tab::PAD_LABEL;
+    use warpbench::sim::pr2;
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(dir.path(), 1, &["s01_m1_v1", "s01_m2_v1"]);
+    let mut harness = workbench_harness(Settings {
+        model: warpbench::fit::Model::Similarity,
+        ..folder_settings(dir.path())
+    });
+    settle(&mut harness);
+    harness.get_by_label("Teleoperate").click();
+    harness.run_steps(3);
+    let pad = harness.get_by_label(PAD_LABEL).rect();
+    let wb = harness.state();
+    let refit = wb
+        .refit
+        .as_ref()
+        .and_then(|r| r.planar())
+        .expect("a 2-D refit");
+    let mapping = refit.recording_mappings[wb.panel.settings.model];
+    assert_eq!(
+        wb.teleop.mapping(),
+        Some(&mapping),
+        "the panel's mapping drives"
+    );
+    let workspace = wb.teleop.workspace().expect("the pad's workspace").clone();
+
+    let settled = |hand: warpbench::fit::Point| {
+        move |s: &warpbench::gui::teleop_loop::LoopState| {
+            s.hand_m.is_some_and(|h| (h - hand).norm() < 1e-9)
+                && s.reached_m
+                    .zip(s.commanded_m)
+                    .is_some_and(|(r, c)| s.clamped || (r - c).norm() < 1e-4)
+        }
+    };
+    // The pad's centre is the workspace's centre.
+    harness.hover_at(pad.center());
+    let hand = workspace.to_metres(pad, pad.center());
+    assert!((hand - workspace.centre_m).norm() < 1e-6);
+    let at_centre = step_until(&mut harness, settled(hand));
+    assert_eq!(at_centre.hand_m, Some(hand));
+    let commanded = at_centre.commanded_m.expect("a command");
+    assert!((commanded - mapping.apply(hand)).norm() < 1e-12);
+    assert!(!at_centre.clamped, "the workspace's centre is in reach");
+    let reached = at_centre.reached_m.unwrap();
+    assert!(
+        (reached - commanded).norm() < 1e-4,
+        "{reached} vs {commanded}"
+    );
+
+    // 60 points right: the hand, the command and the reached point move.
+    let right = pad.center() + egui::vec2(60.0, 0.0);
+    harness.hover_at(right);
+    let hand_right = workspace.to_metres(pad, right);
+    let moved = step_until(&mut harness, settled(hand_right));
+    let reached_right = moved.reached_m.unwrap();
+    assert!(!moved.clamped);
+    assert!((reached_right - mapping.apply(hand_right)).norm() < 1e-4);
+    assert!(
+        (reached_right - reached).norm() > 0.05,
+        "the arm moved with the pointer: {reached} → {reached_right}"
+    );
+
+    // The pad's far corner, forward and to the right of the workspace: out of reach.
+    let corner = pad.right_top() + egui::vec2(-2.0, 2.0);
+    harness.hover_at(corner);
+    let hand_out = workspace.to_metres(pad, corner);
+    let commanded_out = mapping.apply(hand_out);
+    assert!(commanded_out.coords.norm() > pr2::ARM_M, "{commanded_out}");
+    let toward = commanded_out.coords.normalize() * pr2::ARM_M;
+    let clamped = step_until(&mut harness, |s| {
+        s.clamped
+            && s.reached_m
+                .is_some_and(|r| (r.coords - toward).norm() < 1e-4)
+    });
+    assert!(clamped.clamped, "flagged: {clamped:?}");
+    assert_eq!(clamped.commanded_m, Some(commanded_out));
+    let reached_out = clamped.reached_m.unwrap();
+    assert!(
+        (reached_out.coords - toward).norm() < 1e-3,
+        "at full reach toward the command: {reached_out} vs {toward}"
+    );
+    assert!(
+        harness
+            .query_by_label_contains("clamped: the command")
+            .is_some()
+    );
+    // And back inside: the flag clears.
+    harness.hover_at(pad.center());
+    let back = step_until(&mut harness, settled(hand));
+    assert!(!back.clamped);
+
+    // "Replay recording": the recording's drive (`warpbench teleop`'s) at
+    // real speed, sample for sample; the pointer does not drive meanwhile.
+    harness.get_by_label("Replay recording").click();
+    let playing = step_until(&mut harness, |s| {
+        s.replay.as_ref().is_some_and(|r| r.sample >= 30)
+    });
+    let progress = playing.replay.as_ref().expect("a replay under way");
+    let wb = harness.state();
+    let refit = wb.refit.as_ref().and_then(|r| r.planar()).unwrap();
+    let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
+    assert_eq!(progress.recording, recording.name);
+    let pairs = recording.prepared.pairs.as_ref();
+    assert_eq!(progress.samples, pairs.len());
+    let steps = warpbench::teleop::drive(&mapping, pairs.human_m, warpbench::SAMPLE_RATE_HZ);
+    let step = &steps[progress.sample];
+    assert_eq!(playing.hand_m, Some(pairs.human_m[progress.sample]));
+    assert_eq!(playing.reached_m, Some(step.reached_m));
+    assert_eq!(playing.commanded_m, Some(step.commanded_m));
+    assert_eq!(progress.mimicked_m, pairs.robot_m[progress.sample]);
+    harness.hover_at(corner);
+    harness.run_steps(2);
+    assert!(harness.state().teleop.state.hand_m != Some(hand_out));
+    harness.get_by_label("Stop replay").click();
+    let stopped = step_until(&mut harness, |s| s.replay.is_none());
+    assert_eq!(stopped.replay, None);
+}
