@@ -67,6 +67,11 @@ enum Measured {
         ns_per_point: f64,
         target_ns: f64,
     },
+    /// Simulated time over the wall time it took: must reach the target.
+    RealTime {
+        times_real_time: f64,
+        target_times: f64,
+    },
 }
 
 impl Target {
@@ -80,6 +85,10 @@ impl Target {
                 ns_per_point,
                 target_ns,
             } => ns_per_point <= target_ns,
+            Measured::RealTime {
+                times_real_time,
+                target_times,
+            } => times_real_time >= target_times,
         };
         Self {
             name: name.to_owned(),
@@ -112,6 +121,14 @@ impl Target {
                 format!("{ns_per_point:.1} ns/pt"),
                 String::new(),
                 format!("{target_ns:.0} ns/pt"),
+            ],
+            Measured::RealTime {
+                times_real_time,
+                target_times,
+            } => [
+                format!("{times_real_time:.0}× real"),
+                String::new(),
+                format!("≥ {target_times:.0}×"),
             ],
         }
     }
@@ -282,6 +299,74 @@ fn apply_ns(mapping: &Mapping, points: &[Point]) -> f64 {
     best.as_secs_f64() * 1e9 / points.len() as f64
 }
 
+/// The teleoperation loop (issue 15): one recording's drive through the
+/// variable similarity (the dearest mapping) against real time; `teleop`'s
+/// study form on the loaded study (the CLI adds loading or simulating it);
+/// the window's loop thread from a pointer move to the state the next
+/// frame draws, over `moves` moves.
+fn teleop_targets(study: &Study, stats: &StudyStats, moves: usize) -> Result<Vec<Target>> {
+    use crate::gui::teleop_loop::{LoopInput, TeleopLoop};
+    let mut targets = Vec::new();
+    let mapping = eval::protocol::fit_unit(
+        study,
+        stats,
+        Test::OtherRecordings,
+        (0, 0),
+        Model::VariableSimilarity,
+        false,
+    )?;
+    let human_m = study.subjects[0].recordings[0]
+        .prepared
+        .pairs
+        .as_ref()
+        .human_m;
+    let best = (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            std::hint::black_box(crate::teleop::drive(
+                &mapping,
+                std::hint::black_box(human_m),
+                crate::SAMPLE_RATE_HZ,
+            ));
+            start.elapsed()
+        })
+        .min()
+        .unwrap_or_default();
+    targets.push(Target::new(
+        "teleop/drive",
+        Measured::RealTime {
+            times_real_time: human_m.len() as f64 / crate::SAMPLE_RATE_HZ / best.as_secs_f64(),
+            target_times: 50.0,
+        },
+    ));
+    targets.push(best_of("teleop/study", 3, 3000.0, || {
+        let _ = crate::cli::teleop::study_replay(study, stats, Test::OtherRecordings);
+    }));
+
+    let looper = TeleopLoop::spawn(|| {})?;
+    looper.send(LoopInput::Mapping(Some(mapping)));
+    let mut times = Vec::with_capacity(moves);
+    for i in 0..moves {
+        let hand_m = human_m[(i * 37) % human_m.len()];
+        let commanded = mapping.apply(hand_m);
+        let start = Instant::now();
+        looper.send(LoopInput::Hand(hand_m));
+        while looper.state().commanded_m != Some(commanded) {
+            if start.elapsed() > Duration::from_secs(1) {
+                anyhow::bail!("the teleoperation loop did not take a pointer move within 1 s");
+            }
+            // Polled as a frame would (not spun, which would hold the lock).
+            std::thread::sleep(Duration::from_micros(20));
+        }
+        times.push(start.elapsed());
+        // The arm in motion, as under a moving pointer.
+        std::thread::sleep(Duration::from_millis(8));
+    }
+    // One frame at 60 Hz.
+    targets.push(spread("teleop/pointer_to_arm", times, 1e3 / 60.0));
+    Ok(targets)
+}
+
 /// `warpbench bench`.
 pub fn bench_command(args: &BenchArgs) -> Result<()> {
     let profile = if cfg!(debug_assertions) {
@@ -400,6 +485,8 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
             },
         ));
     }
+
+    targets.extend(teleop_targets(&study, &stats, args.moves as usize)?);
 
     let report = Report { profile, targets };
     if args.json {
