@@ -1,6 +1,7 @@
 //! Benchmarks of the fitting core (issue 2): each fit on 10 000 pairs, the
 //! moments' accumulation rate, the variable similarity on 1 000 000 pairs in
-//! 140 recordings, and a warp of a ~10 000-vertex grid.
+//! 140 recordings, a warp of a ~10 000-vertex grid, `Mapping::apply` and
+//! the teleoperation loop's drive.
 //!
 //! Run: `cargo bench --bench fit`.
 
@@ -125,5 +126,42 @@ fn bench_grid(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_fits, bench_variable_similarity, bench_grid);
+/// `Mapping::apply` per point for each model (issue 15: ≤ 20 ns, ≤ 60 ns for
+/// the variable similarity), and one 83 s recording's drive of the
+/// teleoperation loop (`teleop::drive`, 1 kHz controller) as the real-time
+/// factor's denominator.
+fn bench_apply_and_drive(c: &mut Criterion) {
+    let pairs = recording(10_000, 0.3);
+    let stats = FitStats::from_pairs(pairs.as_ref(), 60).expect("valid");
+    let mut group = c.benchmark_group("apply_10k_points");
+    group.throughput(Throughput::Elements(pairs.len() as u64));
+    for model in Model::ALL {
+        let mapping = fit::fit(model, &stats, &options()).expect("fits");
+        group.bench_with_input(BenchmarkId::from_parameter(model), &mapping, |b, m| {
+            b.iter(|| {
+                pairs
+                    .human_m
+                    .iter()
+                    .map(|&p| m.apply(black_box(p)).coords.sum())
+                    .sum::<f64>()
+            })
+        });
+    }
+    group.finish();
+    let mapping = fit::fit(Model::VariableSimilarity, &stats, &options()).expect("fits");
+    let mut group = c.benchmark_group("teleop");
+    group.throughput(Throughput::Elements(pairs.len() as u64));
+    group.bench_function("drive_83s_variable_similarity", |b| {
+        b.iter(|| warpbench::teleop::drive(&mapping, black_box(&pairs.human_m), 120.0))
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_fits,
+    bench_variable_similarity,
+    bench_grid,
+    bench_apply_and_drive
+);
 criterion_main!(benches);

@@ -2,7 +2,7 @@
 //! (no criterion build needed), on the paper-sized demo study (9 × 14
 //! recordings). Each slider is moved through the window's own refit path
 //! (`gui::refit::Refitter`) and re-logged the way the window logs it
-//! (`gui::app::LoggedViews`) into an in-memory Rerun stream feeding a
+//! (`viz::refit_views::LoggedViews`) into an in-memory Rerun stream feeding a
 //! viewer log channel, then flushed — everything between a slider move and
 //! the viewer's next ingest, without a window.
 
@@ -16,14 +16,14 @@ use serde::Serialize;
 
 use crate::eval::{self, StudyStats, Test, ValidateOptions};
 use crate::fit::{self, Mapping, Model, Planar, Point, Position, Spatial};
-use crate::gui::app::LoggedViews;
-use crate::gui::refit::{RefitRequest, Refitter};
 use crate::io::mcap::{Compression, write_session};
 use crate::io::study_folder::{self, LoadOptions};
+use crate::live::refit::{RefitRequest, Refitter};
 use crate::progress::NoProgress;
 use crate::sim::{self, SimOptions};
 use crate::study::Study;
 use crate::viz::entities::APPLICATION_ID;
+use crate::viz::refit_views::LoggedViews;
 use crate::viz::views::ViewSpace;
 
 #[derive(Debug, Args)]

@@ -103,6 +103,7 @@ pub struct GuiArgs {
 }
 
 /// `--tab`: the panel's tabs by their command-line names.
+#[cfg(feature = "gui")]
 impl clap::ValueEnum for crate::gui::settings::PanelTab {
     fn value_variants<'a>() -> &'a [Self] {
         &Self::ALL

@@ -234,6 +234,7 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
         out.insert(model.name(), replay);
         driven.push((model, steps));
     }
+    #[cfg(feature = "rerun")]
     if let Some(path) = &args.rrd {
         let pairs = study.subjects[s].recordings[r].prepared.pairs.as_ref();
         let runs: Vec<crate::viz::rerun_teleop::ModelRun<'_>> = driven
@@ -258,6 +259,12 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
             bytes.len() as f64 / 1e6
         );
     }
+    #[cfg(not(feature = "rerun"))]
+    if args.rrd.is_some() {
+        bail!("--rrd needs the Rerun logger: build with the default features");
+    }
+    #[cfg(not(feature = "rerun"))]
+    drop(driven);
     let replay = Replay {
         recording: name.clone(),
         test: test.number(),

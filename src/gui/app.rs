@@ -3,7 +3,7 @@
 //! on its worker, and their results are logged here, on the UI thread, into
 //! the viewer's channel.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -13,20 +13,18 @@ use rerun::RecordingStream;
 
 use crate::eval::Validation;
 use crate::fit::{Model, Planar, Point, Spatial};
-use crate::gui::dims::AnyRefit;
-use crate::gui::refit::Refit;
 use crate::gui::settings::{PanelTab, Settings, StudyDims};
 use crate::gui::teleop_loop::LoopState;
 use crate::gui::workbench::Workbench;
-use crate::viz::entities::{self, FrontTab, SUBJECTS_PATH, ViewSelection};
+use crate::live::dims::AnyRefit;
+use crate::viz::entities::{FrontTab, SUBJECTS_PATH, ViewSelection};
+use crate::viz::refit_views::AnyLoggedViews;
 use crate::viz::rerun as rr;
 use crate::viz::rerun_teleop;
-use crate::viz::views::ViewSpace;
+use crate::viz::views::ViewSpace as _;
 
 /// eframe storage key of the panel settings.
 pub const SETTINGS_KEY: &str = "warpbench_settings";
-/// Pairs per logged sample in the window: 60 Hz paths, cursors and error series.
-pub const GUI_STEP: usize = 2;
 
 /// `--screenshot-to`: wait for the study and the first refit, then let the
 /// viewer draw for a moment, take the shot, save it, close.
@@ -48,7 +46,7 @@ pub struct WorkbenchApp {
     /// The recording whose time series are in the viewer now.
     logged_recording: Option<String>,
     /// What of the refits the viewer holds, in the study's dimension.
-    views: Option<DimViews>,
+    views: Option<AnyLoggedViews>,
     logged_selection: Option<(StudyDims, ViewSelection)>,
     /// A refit taken from the workbench, logged after the viewer's next
     /// `logic` (so the drop of the previous recording's entities runs first).
@@ -164,18 +162,12 @@ impl WorkbenchApp {
         let study_changed = std::mem::take(&mut self.workbench.study_changed);
         let views = match self.views.take() {
             Some(views) if !study_changed => views,
-            _ => DimViews::new(refit)?,
+            _ => AnyLoggedViews::new(refit)?,
         };
-        let views = self.views.insert(views);
-        let (path, selection) = match (refit, views) {
-            (AnyRefit::Planar(refit), DimViews::Planar(views)) => {
-                views.log(&self.rec, refit, study_changed, self.front)?
-            }
-            (AnyRefit::Spatial(refit), DimViews::Spatial(views)) => {
-                views.log(&self.rec, refit, study_changed, self.front)?
-            }
-            _ => unreachable!("the views are made for the refit's dimension"),
-        };
+        let (path, selection) =
+            self.views
+                .insert(views)
+                .log(&self.rec, refit, study_changed, self.front)?;
         self.logged_recording = Some(path);
         self.logged_selection = Some(selection);
         Ok(())
@@ -345,113 +337,6 @@ struct LiveLog {
     trail_m: VecDeque<Point>,
     /// `--screenshot-to` with the Teleoperate tab: the replay was started.
     screenshot_replay: bool,
-}
-
-/// The viewer's refit views in the study's dimension.
-enum DimViews {
-    Planar(LoggedViews<Planar>),
-    Spatial(LoggedViews<Spatial>),
-}
-
-impl DimViews {
-    fn new(refit: &AnyRefit) -> Result<Self, rr::LogError> {
-        Ok(match refit {
-            AnyRefit::Planar(_) => DimViews::Planar(LoggedViews::new()?),
-            AnyRefit::Spatial(_) => DimViews::Spatial(LoggedViews::new()?),
-        })
-    }
-}
-
-/// What of the refits is in the viewer: the lattice warps are drawn on and
-/// the warp each (subject, model) shows, so a refit re-logs only the warps
-/// that changed (a split, centring or recording change changes none of them).
-pub struct LoggedViews<S: ViewSpace = Planar> {
-    lattice: S::Lattice,
-    warps: HashMap<(String, Model), S::Mapping>,
-}
-
-impl<S: ViewSpace> LoggedViews<S> {
-    /// Nothing logged yet.
-    pub fn new() -> Result<Self, rr::LogError> {
-        Ok(Self {
-            lattice: S::lattice()?,
-            warps: HashMap::new(),
-        })
-    }
-
-    /// [`Self::log_refit`], after the study's frame when the study is new;
-    /// also returns the selection the blueprint shows.
-    fn log(
-        &mut self,
-        rec: &RecordingStream,
-        refit: &Refit<S>,
-        study_changed: bool,
-        front: FrontTab,
-    ) -> Result<(String, (StudyDims, ViewSelection)), rr::LogError> {
-        if study_changed {
-            S::log_study_frame(
-                rec,
-                refit.study.subjects.iter().map(|s| s.id.as_str()),
-                &self.lattice,
-            )?;
-        }
-        let path = self.log_refit(rec, refit)?;
-        let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
-        let selection = ViewSelection {
-            subject: refit.subject_id().to_owned(),
-            recording: recording.name.clone(),
-            model: refit.request.model,
-            subjects: refit.study.subjects.iter().map(|s| s.id.clone()).collect(),
-            front,
-        };
-        let dims = if <S::Point as crate::fit::Position>::DIMS == 3 {
-            StudyDims::Spatial
-        } else {
-            StudyDims::Planar
-        };
-        Ok((path, (dims, selection)))
-    }
-
-    /// Logs what a refit changes in the views: the selected recording's
-    /// paths and error series under its four mappings, the subject's four
-    /// warps, the selected model's warp of every other subject (those that
-    /// differ from what is shown). Returns the recording's entity path (its
-    /// time series are dropped before the next refit's).
-    pub fn log_refit(
-        &mut self,
-        rec: &RecordingStream,
-        refit: &Refit<S>,
-    ) -> Result<String, rr::LogError> {
-        let subject = refit.subject_id();
-        let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
-        S::log_recording(
-            rec,
-            subject,
-            recording,
-            &refit.recording_mappings.0,
-            GUI_STEP,
-            refit.request.centred,
-        )?;
-        let others = refit
-            .study
-            .subjects
-            .iter()
-            .zip(&refit.model_mappings)
-            .filter(|(other, _)| other.id != subject);
-        let warps = refit
-            .subject_mappings
-            .iter()
-            .map(|(model, m)| (subject, model, m))
-            .chain(others.map(|(other, m)| (other.id.as_str(), refit.request.model, m)));
-        for (id, model, mapping) in warps {
-            let key = (id.to_owned(), model);
-            if self.warps.get(&key) != Some(mapping) {
-                S::log_warp(rec, id, mapping, &self.lattice)?;
-                self.warps.insert(key, mapping.clone());
-            }
-        }
-        Ok(entities::recording_path(subject, &recording.name))
-    }
 }
 
 /// Encodes the renderer's image as PNG and writes it atomically.

@@ -3,15 +3,12 @@
 //! forwards every message into the viewer's own log channel.
 
 pub mod app;
-pub mod dims;
 pub mod import_form;
 pub mod panel;
-pub mod refit;
 pub mod settings;
 pub mod teleop_loop;
 pub mod teleop_tab;
 pub mod workbench;
-pub mod worker;
 
 use std::path::PathBuf;
 

@@ -9,9 +9,9 @@ use std::sync::Arc;
 use egui::{Color32, Pos2, Rect, RichText, Sense, Stroke, Vec2};
 
 use crate::fit::{Mapping, Model, Point};
-use crate::gui::refit::Refit;
 use crate::gui::teleop_loop::{LoopInput, LoopState, ReplayInput, TeleopLoop};
 use crate::gui::{ERROR_RED, REPORT_AMBER};
+use crate::live::refit::Refit;
 use crate::study::Study;
 use crate::viz::palette;
 

@@ -9,12 +9,12 @@ use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
 use crate::eval::Validation;
-use crate::gui::dims::{AnyRefit, AnyStudy};
 use crate::gui::import_form::{self, ImportAction, ImportUpdate};
 use crate::gui::panel::{ControlPanel, PanelAction, PanelView};
 use crate::gui::settings::{PanelTab, Settings, StudySource};
 use crate::gui::teleop_tab::{TeleopTab, TeleopView};
-use crate::gui::worker::{Job, Outcome, Worker};
+use crate::live::dims::{AnyRefit, AnyStudy};
+use crate::live::worker::{Job, Outcome, Worker};
 use crate::progress::NoProgress;
 use crate::viz::figures::{self, FigureName, FigureOptions, Format};
 use crate::viz::rerun::{self as rr, LogOptions};
@@ -401,7 +401,7 @@ impl Workbench {
     /// and a side view; the 2-D-only figures say so.
     fn export_figure3(
         &mut self,
-        refit: Arc<crate::gui::refit::Refit<crate::fit::Spatial>>,
+        refit: Arc<crate::live::refit::Refit<crate::fit::Spatial>>,
         figure: FigureName,
         format: Format,
         folder: PathBuf,
@@ -458,7 +458,7 @@ fn teleop_ui<S: crate::eval::EvalSpace>(
     panel: &mut ControlPanel,
     teleop: &mut TeleopTab,
     view: &PanelView<'_, S>,
-    planar: Option<&crate::gui::refit::Refit>,
+    planar: Option<&crate::live::refit::Refit>,
 ) -> Vec<PanelAction> {
     let mut actions = Vec::new();
     egui::ScrollArea::vertical()

@@ -11,6 +11,8 @@ pub mod figures;
 #[cfg(feature = "rerun")]
 pub mod blueprint;
 #[cfg(feature = "rerun")]
+pub mod refit_views;
+#[cfg(feature = "rerun")]
 pub mod rerun;
 #[cfg(feature = "rerun")]
 pub mod rerun_spatial;

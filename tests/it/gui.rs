@@ -13,9 +13,9 @@ use warpbench::eval::{Test, Validation};
 use warpbench::fit::Model;
 use warpbench::gui::import_form::ImportAction;
 use warpbench::gui::panel::{ControlPanel, PanelAction, PanelView};
-use warpbench::gui::refit::{Refit, Refitter};
 use warpbench::gui::settings::Settings;
 use warpbench::io::study_folder::demo_study;
+use warpbench::live::refit::{Refit, Refitter};
 use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
 use warpbench::study::Study;
@@ -635,7 +635,7 @@ fn settings_persist_and_tolerate_missing_fields() {
 #[test]
 fn opening_a_bad_folder_names_the_problem() {
     use warpbench::gui::settings::{StudyDims, StudySource};
-    use warpbench::gui::worker::load;
+    use warpbench::live::worker::load;
     let empty = tempfile::tempdir().unwrap();
     let error = load(
         &StudySource::Folder(empty.path().to_owned()),

@@ -334,6 +334,7 @@ fn log_dims_3_writes_3d_entities_rerun_verifies() {
 /// (x, y) to the (x, y) of f(x, y, z); the side view at x sends (y, z) to
 /// the (y, z) of f(x, y, z). An affine map with nine distinct entries
 /// catches any swapped axis.
+#[cfg(feature = "figures")]
 #[test]
 fn the_3d_figure_slices_and_side_view_project_the_warp_onto_their_planes() {
     use warpbench::fit::grid::{Grid, GridSpec};

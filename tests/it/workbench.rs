@@ -8,11 +8,11 @@ use std::time::Duration;
 use egui::accesskit;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
-use warpbench::gui::dims::AnyStudy;
-use warpbench::gui::refit::RefitRequest;
 use warpbench::gui::settings::{Settings, StudyDims, StudySource};
 use warpbench::gui::workbench::Workbench;
-use warpbench::gui::worker::{Job, Outcome, Worker};
+use warpbench::live::dims::AnyStudy;
+use warpbench::live::refit::RefitRequest;
+use warpbench::live::worker::{Job, Outcome, Worker};
 
 use crate::support::{arg, simulated_study3, stderr, warpbench};
 
@@ -243,7 +243,7 @@ fn the_workbench_drops_stale_refits() {
 /// --dims 3` prints), and back in the plane.
 #[test]
 fn the_dimensions_switch_refits_the_study_in_space_and_back() {
-    use warpbench::gui::dims::AnyRefit;
+    use warpbench::live::dims::AnyRefit;
     let dir = tempfile::tempdir().unwrap();
     let study = simulated_study3(dir.path());
     let mut harness = workbench_harness(folder_settings(&study));

@@ -5,8 +5,8 @@
 use std::sync::Arc;
 
 use crate::fit::{Planar, Point3, Spatial};
-use crate::gui::refit::{Refit, RefitError, RefitRequest, Refitter};
-use crate::gui::settings::StudyDims;
+use crate::live::refit::{Refit, RefitError, RefitRequest, Refitter};
+use crate::live::source::StudyDims;
 use crate::study::Study;
 
 /// A loaded study in its dimension.

@@ -9,10 +9,10 @@ use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 
 use crate::eval::Validation;
 use crate::fit::Point3;
-use crate::gui::dims::{AnyRefit, AnyRefitter, AnyStudy};
-use crate::gui::refit::RefitRequest;
-use crate::gui::settings::{StudyDims, StudySource};
 use crate::io::study_folder::{self, LoadOptions};
+use crate::live::dims::{AnyRefit, AnyRefitter, AnyStudy};
+use crate::live::refit::RefitRequest;
+use crate::live::source::{StudyDims, StudySource};
 use crate::prep::PrepOptions;
 use crate::progress::NoProgress;
 use crate::sim::SimOptions;

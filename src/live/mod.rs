@@ -1,0 +1,10 @@
+//! The live refit both faces of the workbench share — the window
+//! ([`crate::gui`]) and the served page ([`crate::web`]): the request a
+//! selection makes ([`refit::RefitRequest`]), the refitter with its caches
+//! ([`refit::Refitter`]), its 2-D/3-D variants ([`dims`]) and the worker
+//! thread on which the newest request wins ([`worker`]). No UI here.
+
+pub mod dims;
+pub mod refit;
+pub mod source;
+pub mod worker;
