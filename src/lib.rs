@@ -60,6 +60,8 @@ pub mod study;
 pub mod teleop;
 pub mod truth;
 pub mod viz;
+#[cfg(feature = "web")]
+pub mod web;
 
 /// Sample rate of the paired streams after pre-processing (DESIGN.md §2), in Hz.
 pub const SAMPLE_RATE_HZ: f64 = 120.0;

@@ -67,6 +67,11 @@ enum Measured {
         ns_per_point: f64,
         target_ns: f64,
     },
+    /// One measurement over another (a slowdown): must stay under the target.
+    Ratio {
+        ratio: f64,
+        target_ratio: f64,
+    },
     /// Simulated time over the wall time it took: must reach the target.
     RealTime {
         times_real_time: f64,
@@ -89,6 +94,10 @@ impl Target {
                 times_real_time,
                 target_times,
             } => times_real_time >= target_times,
+            Measured::Ratio {
+                ratio,
+                target_ratio,
+            } => ratio <= target_ratio,
         };
         Self {
             name: name.to_owned(),
@@ -121,6 +130,14 @@ impl Target {
                 format!("{ns_per_point:.1} ns/pt"),
                 String::new(),
                 format!("{target_ns:.0} ns/pt"),
+            ],
+            Measured::Ratio {
+                ratio,
+                target_ratio,
+            } => [
+                format!("{ratio:.2}×"),
+                String::new(),
+                format!("≤ {target_ratio:.0}×"),
             ],
             Measured::RealTime {
                 times_real_time,
@@ -487,6 +504,8 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     }
 
     targets.extend(teleop_targets(&study, &stats, args.moves as usize)?);
+    #[cfg(feature = "web")]
+    targets.extend(web_targets(&study, (args.moves as usize).min(60))?);
 
     let report = Report { profile, targets };
     if args.json {
@@ -506,4 +525,129 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The served workbench (issue 16) on loopback, in this process, on the demo
+/// study, its stream into memory: `moves` segment-length posts answered
+/// (selection → the panel's JSON) and logged (→ the stream updated), alone
+/// and while 20 clients poll `/api/state`.
+#[cfg(feature = "web")]
+fn web_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
+    use std::io::{Read as _, Write as _};
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    use crate::live::dims::AnyStudy;
+    use crate::live::source::StudySource;
+    use crate::web::WebWorkbench;
+    use crate::web::server::{ViewerPorts, WebServer};
+
+    let first = &study.subjects[0];
+    let request = RefitRequest {
+        subject: first.id.clone(),
+        recording: first.recordings[0].name.clone(),
+        model: Model::VariableSimilarity,
+        test: Test::OtherRecordings,
+        segment_s: fit::DEFAULT_SEGMENT_S,
+        trim_start_s: 20.0,
+        trim_end_s: 2.0,
+        centred: true,
+    };
+    let (rec, _storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID).memory()?;
+    let workbench = Arc::new(WebWorkbench::start(
+        StudySource::Demo,
+        AnyStudy::Planar(study.clone()),
+        request,
+        rec,
+    )?);
+    workbench.wait_idle(Duration::from_secs(60));
+    let server = WebServer::start(
+        "127.0.0.1:0".parse()?,
+        workbench.clone(),
+        ViewerPorts { viewer: 0, grpc: 0 },
+    )
+    .map_err(anyhow::Error::msg)?;
+    let address = server.address;
+    let http = move |method: &str, path: &str, body: &str| -> Result<Vec<u8>> {
+        let mut stream = std::net::TcpStream::connect(address)?;
+        write!(
+            stream,
+            "{method} {path} HTTP/1.0\r\nContent-Length: {}\r\n\r\n{body}",
+            body.len()
+        )?;
+        let mut answer = Vec::new();
+        stream.read_to_end(&mut answer)?;
+        Ok(answer)
+    };
+    let run = |label: &str| -> Result<Vec<Target>> {
+        let (mut answered, mut logged) = (Vec::new(), Vec::new());
+        for i in 0..moves {
+            // Alternate between two segment lengths, each a new refit.
+            let segment_s = if i % 2 == 0 { 0.45 } else { 0.55 };
+            let start = Instant::now();
+            let answer = http(
+                "POST",
+                "/api/selection",
+                &format!("{{\"segment_s\":{segment_s}}}"),
+            )?;
+            answered.push(start.elapsed());
+            anyhow::ensure!(
+                answer.starts_with(b"HTTP/1.1 200") || answer.starts_with(b"HTTP/1.0 200")
+            );
+            // The stream is logged right after the answer; wait for it.
+            let wanted = workbench.lock().generation;
+            while workbench.lock().logged_generation < wanted {
+                std::thread::sleep(Duration::from_micros(200));
+            }
+            logged.push(workbench.lock().logged_after.unwrap_or_default());
+            workbench.wait_idle(Duration::from_secs(10));
+        }
+        Ok(vec![
+            spread(&format!("web/{label}selection_to_json"), answered, 30.0),
+            spread(&format!("web/{label}selection_to_stream"), logged, 50.0),
+        ])
+    };
+    let mut targets = run("")?;
+    // 20 clients polling the state every 50 ms each (the page polls every
+    // 700 ms: 14 times the load of 20 open pages).
+    let stop = Arc::new(AtomicBool::new(false));
+    let polls = Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let pollers: Vec<_> = (0..20)
+        .map(|_| {
+            let (stop, polls) = (stop.clone(), polls.clone());
+            std::thread::spawn(move || {
+                while !stop.load(Ordering::Relaxed) {
+                    if http("GET", "/api/state", "").is_ok() {
+                        polls.fetch_add(1, Ordering::Relaxed);
+                    }
+                    std::thread::sleep(Duration::from_millis(50));
+                }
+            })
+        })
+        .collect();
+    let started = Instant::now();
+    targets.extend(run("polled_")?);
+    let seconds = started.elapsed().as_secs_f64();
+    stop.store(true, Ordering::Relaxed);
+    for poller in pollers {
+        let _ = poller.join();
+    }
+    eprintln!(
+        "bench: 20 pollers made {:.0} state requests a second during the polled moves",
+        polls.load(Ordering::Relaxed) as f64 / seconds
+    );
+    // The polled refit against twice the quiet one.
+    let p50 = |t: &Target| match t.measured {
+        Measured::Spread { p50_ms, .. } => p50_ms,
+        _ => f64::NAN,
+    };
+    let (quiet, polled) = (p50(&targets[0]), p50(&targets[2]));
+    targets.push(Target::new(
+        "web/polled_over_quiet_p50",
+        Measured::Ratio {
+            ratio: polled / quiet,
+            target_ratio: 2.0,
+        },
+    ));
+    drop(server);
+    Ok(targets)
 }

@@ -68,8 +68,9 @@ pub enum Command {
     /// The study, its fits and warp grids as a Rerun recording (.rrd) with a ready layout.
     #[cfg(feature = "rerun")]
     Log(stream::LogArgs),
-    /// The same stream live to Rerun's web viewer; prints the URL to open.
-    #[cfg(feature = "rerun")]
+    /// The workbench in a browser: the panel's controls beside Rerun's web
+    /// viewer, refitting live on this machine; prints the URL to open.
+    #[cfg(feature = "web")]
     Serve(stream::ServeArgs),
     /// DESIGN.md §5's targets measured by this binary: load, validation, sliders, apply.
     #[cfg(feature = "gui")]
@@ -290,7 +291,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Figure(args)) => figure::figure_command(&args),
         #[cfg(feature = "rerun")]
         Some(Command::Log(args)) => stream::log_command(&args),
-        #[cfg(feature = "rerun")]
+        #[cfg(feature = "web")]
         Some(Command::Serve(args)) => stream::serve_command(&args),
         #[cfg(feature = "gui")]
         Some(Command::Bench(args)) => bench::bench_command(&args),

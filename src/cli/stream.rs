@@ -13,9 +13,7 @@ use crate::fit;
 use crate::io::atomic::write_atomic;
 use crate::viz::blueprint::blueprint;
 use crate::viz::entities::APPLICATION_ID;
-use crate::viz::rerun::{self as rr, LogError, LogOptions, LogSummary};
-use rerun::RecordingStream;
-use rerun::blueprint::Blueprint;
+use crate::viz::rerun::{self as rr, LogOptions};
 
 /// What goes into the stream (shared by `log` and `serve`).
 #[derive(Debug, Args)]
@@ -65,9 +63,12 @@ pub struct LogArgs {
 pub struct ServeArgs {
     #[command(flatten)]
     pub stream: StreamArgs,
-    /// HTTP port of the web viewer's page.
+    /// HTTP port of the workbench's page and its API (the URL printed).
     #[arg(long, default_value_t = 9090)]
     pub port: u16,
+    /// HTTP port of Rerun's web viewer, which the page embeds.
+    #[arg(long, default_value_t = 9091)]
+    pub viewer_port: u16,
     /// Port of the gRPC server the page reads the data from.
     #[arg(long, default_value_t = 9876)]
     pub grpc_port: u16,
@@ -104,35 +105,40 @@ pub fn log_command(args: &LogArgs) -> Result<()> {
 }
 
 /// `warpbench serve`: the same stream over gRPC, with Rerun's web viewer.
+#[cfg(feature = "web")]
 pub fn serve_command(args: &ServeArgs) -> Result<()> {
+    use crate::live::dims::AnyStudy;
+    use crate::live::refit::RefitRequest;
+    use crate::live::source::StudySource;
     // First, so that an early Ctrl-C still stops cleanly.
     let (stop_tx, stop_rx) = std::sync::mpsc::channel();
     ctrlc::set_handler(move || {
         let _ = stop_tx.send(());
     })
     .context("installing the Ctrl-C handler")?;
+    if !args.bind.is_loopback() {
+        eprintln!(
+            "warning: serving on {}, reachable from other machines: anyone who can reach it \
+             can change the selection and download the study",
+            args.bind
+        );
+    }
     let options = args.stream.options()?;
+    let bind = args.bind.to_string();
     // The study, its layout and its logger, in the study's dimension.
-    type Logger =
-        Box<dyn FnOnce(&RecordingStream, &LogOptions, &Bar) -> Result<LogSummary, LogError>>;
-    let (layout, log): (Blueprint, Logger) = if args.stream.dims == 3 {
+    let (study, selection) = if args.stream.dims == 3 {
         let study = super::load_study3(&args.stream.study)?.study;
         let selection = rr::default_selection(&study, &options)?;
-        (
-            crate::viz::blueprint::blueprint3(&selection),
-            Box::new(move |rec, options, bar| {
-                crate::viz::rerun_spatial::log_study3(rec, &study, options, bar)
-            }),
-        )
+        (AnyStudy::Spatial(std::sync::Arc::new(study)), selection)
     } else {
         let study = super::load_study(&args.stream.study)?.study;
         let selection = rr::default_selection(&study, &options)?;
-        (
-            blueprint(&selection),
-            Box::new(move |rec, options, bar| rr::log_study(rec, &study, options, bar)),
-        )
+        (AnyStudy::Planar(std::sync::Arc::new(study)), selection)
     };
-    let bind = args.bind.to_string();
+    let layout = match &study {
+        AnyStudy::Planar(_) => blueprint(&selection),
+        AnyStudy::Spatial(_) => crate::viz::blueprint::blueprint3(&selection),
+    };
     let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .with_blueprint(layout)
         .serve_grpc_opts(&bind, args.grpc_port, rerun::ServerOptions::default())
@@ -150,31 +156,63 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     let grpc_url = format!("rerun+http://{host}:{}/proxy", args.grpc_port);
     let _web = rerun::web_viewer::WebViewerConfig {
         bind_ip: bind.clone(),
-        web_port: args.port.into(),
+        web_port: args.viewer_port.into(),
         connect_to: vec![grpc_url.clone()],
         open_browser: false,
         ..Default::default()
     }
     .host_web_viewer()
-    .with_context(|| format!("starting the web viewer on {bind}:{}", args.port))?;
-    let url = format!(
-        "http://{host}:{}/?url={}",
-        args.port,
-        grpc_url.replace('+', "%2B")
+    .with_context(|| format!("starting the web viewer on {bind}:{}", args.viewer_port))?;
+
+    // The stream shows what the selection shows, as the window does (the
+    // whole study, 34 MB for the demo, would keep a browser busy for
+    // half a minute): the live workbench logs its first refit at once.
+    let (subjects, recordings) = study.counts();
+    let request = RefitRequest {
+        subject: selection.subject.clone(),
+        recording: selection.recording.clone(),
+        model: selection.model,
+        test: crate::eval::Test::OtherRecordings,
+        segment_s: options.segment_s,
+        trim_start_s: args.stream.study.trim_start_s,
+        trim_end_s: args.stream.study.trim_end_s,
+        centred: true,
+    };
+    let source = match &args.stream.study.study {
+        Some(dir) => StudySource::Folder(dir.clone()),
+        None => StudySource::Demo,
+    };
+    let workbench = std::sync::Arc::new(
+        crate::web::WebWorkbench::start(source, study, request, rec.clone())
+            .context("starting the refit worker")?,
     );
+    let address = std::net::SocketAddr::new(args.bind, args.port);
+    let server = crate::web::server::WebServer::start(
+        address,
+        workbench,
+        crate::web::server::ViewerPorts {
+            viewer: args.viewer_port,
+            grpc: args.grpc_port,
+        },
+    )
+    .map_err(anyhow::Error::msg)
+    .with_context(|| format!("starting the workbench's page on {address}"))?;
+    let url = format!("http://{host}:{}/", args.port);
     println!("{url}");
     use std::io::Write as _;
     std::io::stdout().flush().ok();
-
-    let summary = log(&rec, &options, &Bar::new("logging", 0))?;
-    rec.flush_blocking().ok();
     eprintln!(
-        "serving {} recordings of {} subjects at {url} — Ctrl-C stops",
-        summary.recordings, summary.subjects
+        "serving {} recordings of {} subjects at {url} (Rerun's viewer alone: \
+         http://{host}:{}/?url={}) — Ctrl-C stops",
+        recordings,
+        subjects,
+        args.viewer_port,
+        grpc_url.replace('+', "%2B")
     );
 
     let _ = stop_rx.recv();
     eprintln!("stopping");
+    drop(server);
     drop(rec);
     Ok(())
 }

@@ -13,7 +13,10 @@ use egui::{Color32, RichText};
 use crate::eval::{EvalSpace, Test, Validation};
 use crate::fit::{self, Model, Planar};
 use crate::gui::import_form::{ImportAction, ImportForm, ImportUpdate};
-use crate::gui::settings::{FigureChoice, SEGMENT_RANGE_S, Settings, StudyDims, StudySource};
+use crate::gui::settings::{
+    FigureChoice, SEGMENT_RANGE_S, Settings, StudyDims, StudySource, TRIM_END_RANGE_S,
+    TRIM_START_RANGE_S,
+};
 use crate::gui::workbench::Messages;
 use crate::gui::{ERROR_RED, NOTICE_GREEN, REPORT_AMBER};
 use crate::live::refit::{Refit, RefitRequest};
@@ -359,12 +362,12 @@ impl ControlPanel {
                 .step_by(0.05),
         );
         ui.add(
-            egui::Slider::new(&mut s.trim_start_s, 0.0..=40.0)
+            egui::Slider::new(&mut s.trim_start_s, TRIM_START_RANGE_S)
                 .text("Trim start (s)")
                 .step_by(0.5),
         );
         ui.add(
-            egui::Slider::new(&mut s.trim_end_s, 0.0..=10.0)
+            egui::Slider::new(&mut s.trim_end_s, TRIM_END_RANGE_S)
                 .text("Trim end (s)")
                 .step_by(0.5),
         );

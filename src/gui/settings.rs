@@ -70,8 +70,7 @@ impl FigureChoice {
     }
 }
 
-/// Segment lengths the slider allows, seconds.
-pub const SEGMENT_RANGE_S: std::ops::RangeInclusive<f64> = 0.1..=3.0;
+pub use crate::live::refit::{SEGMENT_RANGE_S, TRIM_END_RANGE_S, TRIM_START_RANGE_S};
 /// How many recent folders are remembered.
 pub const RECENT_FOLDERS: usize = 8;
 

@@ -15,9 +15,7 @@ use crate::gui::settings::{PanelTab, Settings, StudySource};
 use crate::gui::teleop_tab::{TeleopTab, TeleopView};
 use crate::live::dims::{AnyRefit, AnyStudy};
 use crate::live::worker::{Job, Outcome, Worker};
-use crate::progress::NoProgress;
-use crate::viz::figures::{self, FigureName, FigureOptions, Format};
-use crate::viz::rerun::{self as rr, LogOptions};
+use crate::viz::figures::{self, FigureName, Format};
 
 /// What the panel tells the user, one slot per cause; each stays until its
 /// cause changes (a new load, refit, validation or action).
@@ -339,20 +337,10 @@ impl Workbench {
                 Some("nothing to save yet: the study is still loading".to_owned());
             return;
         };
-        let options = LogOptions {
-            segment_s: refit.request().segment_s,
-            ..LogOptions::default()
-        };
         let refit = refit.clone();
         self.messages.notice = Some(format!("saving {} …", path.display()));
         self.in_background(move || {
-            let (bytes, _) = match &refit {
-                AnyRefit::Planar(r) => rr::study_rrd(&r.study, &options, &NoProgress),
-                AnyRefit::Spatial(r) => {
-                    crate::viz::rerun_spatial::study3_rrd(&r.study, &options, &NoProgress)
-                }
-            }
-            .map_err(|e| e.to_string())?;
+            let bytes = crate::viz::refit_views::study_rrd_of(&refit).map_err(|e| e.to_string())?;
             crate::io::atomic::write_atomic(&path, &bytes)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
             Ok(format!(
@@ -366,47 +354,13 @@ impl Workbench {
     /// "Export figure…": `figure` of the current study, selection, segment
     /// length and trim (the refit's), drawn and written on a thread.
     pub fn export_figure(&mut self, figure: FigureName, format: Format, folder: PathBuf) {
-        let refit = match &self.refit {
-            Some(AnyRefit::Planar(refit)) => refit,
-            Some(AnyRefit::Spatial(refit)) => {
-                self.export_figure3(refit.clone(), figure, format, folder);
-                return;
-            }
-            None => {
-                self.messages.action_error =
-                    Some("nothing to export yet: the study is still loading".to_owned());
-                return;
-            }
+        let Some(refit) = self.refit.clone() else {
+            self.messages.action_error =
+                Some("nothing to export yet: the study is still loading".to_owned());
+            return;
         };
-        let study = refit.study.clone();
-        let request = &refit.request;
-        let options = FigureOptions {
-            subject: Some(request.subject.clone()),
-            recording: Some(request.recording.clone()),
-            model: None,
-            segment_s: request.segment_s,
-            width_in: None,
-            centred: request.centred,
-        };
-        self.messages.notice = Some(format!("exporting {} …", figure.label()));
-        self.in_background(move || {
-            exported(
-                figure,
-                figures::export_to_folder(&study, options, figure, format, &folder),
-            )
-        });
-    }
-
-    /// "Export figure…" of a 3-D study: Table I and Figs. 9–11 as slices
-    /// and a side view; the 2-D-only figures say so.
-    fn export_figure3(
-        &mut self,
-        refit: Arc<crate::live::refit::Refit<crate::fit::Spatial>>,
-        figure: FigureName,
-        format: Format,
-        folder: PathBuf,
-    ) {
-        if !FigureName::ALL_3D.contains(&figure) {
+        let spatial = matches!(refit, AnyRefit::Spatial(_));
+        if spatial && !FigureName::ALL_3D.contains(&figure) {
             self.messages.action_error = Some(format!(
                 "{}: {}; switch Dimensions to 2-D for it",
                 figure.label(),
@@ -414,20 +368,15 @@ impl Workbench {
             ));
             return;
         }
-        self.messages.notice = Some(format!("exporting {} (3-D) …", figure.label()));
+        self.messages.notice = Some(format!(
+            "exporting {}{} …",
+            figure.label(),
+            if spatial { " (3-D)" } else { "" }
+        ));
         self.in_background(move || {
-            let request = &refit.request;
-            let data = figures::FigureData3::new(
-                &refit.study,
-                Some(&request.subject),
-                request.segment_s,
-                None,
-            )
-            .map_err(|e| format!("{}: {e}", figure.label()))?;
-            exported(
-                figure,
-                figures::export3_to_folder(&data, figure, format, &folder),
-            )
+            let (stem, drawn) = figures::draw_for_refit(&refit, figure)
+                .map_err(|e| format!("{}: {e}", figure.label()))?;
+            exported(figure, figures::write_into(&folder, &stem, &drawn, format))
         });
     }
 

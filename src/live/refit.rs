@@ -17,6 +17,12 @@ use crate::fit::{self, Model, PerModel, Planar};
 use crate::prep::PrepOptions;
 use crate::study::Study;
 
+/// Segment lengths a selection may ask for, seconds (the panel's slider).
+pub const SEGMENT_RANGE_S: std::ops::RangeInclusive<f64> = 0.1..=3.0;
+/// Trims a selection may ask for, seconds (the panel's sliders).
+pub const TRIM_START_RANGE_S: std::ops::RangeInclusive<f64> = 0.0..=40.0;
+pub const TRIM_END_RANGE_S: std::ops::RangeInclusive<f64> = 0.0..=10.0;
+
 /// The part of the settings a refit depends on.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RefitRequest {

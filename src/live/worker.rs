@@ -21,6 +21,8 @@ use crate::sim::SimOptions;
 pub enum Job {
     /// Load a study in a dimension.
     Load(StudySource, StudyDims),
+    /// Refit this study, loaded already (it answers as a load does).
+    Adopt(StudySource, AnyStudy),
     Refit {
         generation: u64,
         request: RefitRequest,
@@ -51,10 +53,26 @@ pub enum Outcome {
 
 /// The handle the app keeps.
 pub struct Worker {
-    jobs: Sender<Job>,
+    sender: JobSender,
     pub outcomes: Receiver<Outcome>,
+}
+
+/// Sends jobs to the worker (a handle that can be shared between threads).
+#[derive(Clone)]
+pub struct JobSender {
+    jobs: Sender<Job>,
     /// The newest refit generation sent (the worker skips stage 2 of older ones).
     latest: Arc<AtomicU64>,
+}
+
+impl JobSender {
+    pub fn send(&self, job: Job) {
+        if let Job::Refit { generation, .. } = &job {
+            self.latest.fetch_max(*generation, Ordering::SeqCst);
+        }
+        // The thread only ends when every sender is dropped.
+        let _ = self.jobs.send(job);
+    }
 }
 
 /// Loads a study in `dims`: the demo in memory (the 3-D demo in 3-D), or a
@@ -104,18 +122,19 @@ impl Worker {
             .name("warpbench-refit".to_owned())
             .spawn(move || run(&job_rx, &out_tx, &latest_seen, &wake))?;
         Ok(Self {
-            jobs,
+            sender: JobSender { jobs, latest },
             outcomes,
-            latest,
         })
     }
 
     pub fn send(&self, job: Job) {
-        if let Job::Refit { generation, .. } = &job {
-            self.latest.fetch_max(*generation, Ordering::SeqCst);
-        }
-        // The thread only ends when this handle is dropped.
-        let _ = self.jobs.send(job);
+        self.sender.send(job);
+    }
+
+    /// The sending half and the outcomes, for a caller that reads the
+    /// outcomes on another thread than the one sending.
+    pub fn split(self) -> (JobSender, Receiver<Outcome>) {
+        (self.sender, self.outcomes)
     }
 }
 
@@ -129,7 +148,8 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
         // Everything queued: the newest load, the newest refit.
         let (mut load_job, mut refit_job) = (None, None);
         let mut take = |job| match job {
-            Job::Load(source, dims) => load_job = Some((source, dims)),
+            Job::Load(source, dims) => load_job = Some(Err((source, dims))),
+            Job::Adopt(source, study) => load_job = Some(Ok((source, study))),
             Job::Refit {
                 generation,
                 request,
@@ -143,8 +163,15 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
                 Err(TryRecvError::Disconnected) => return,
             }
         }
-        if let Some((source, dims)) = load_job {
-            match load(&source, dims) {
+        if let Some(job) = load_job {
+            let (source, loaded) = match job {
+                Ok((source, study)) => (source, Ok((study, Vec::new()))),
+                Err((source, dims)) => {
+                    let loaded = load(&source, dims);
+                    (source, loaded)
+                }
+            };
+            match loaded {
                 Ok((study, skipped)) => {
                     refitter = Some(AnyRefitter::new(&study));
                     send(Outcome::Loaded {

@@ -24,14 +24,41 @@ pub const LIVE_STEP: usize = 2;
 pub struct LoggedViews<S: ViewSpace = Planar> {
     lattice: S::Lattice,
     warps: HashMap<(String, Model), S::Mapping>,
+    /// A stream that cannot drop entities (the served one): each distinct
+    /// fit of a recording is logged once, under its own
+    /// `…/<recording>/fit<N>` path, so series never pile up on one entity.
+    fits: Option<HashMap<FitKey, String>>,
+}
+
+/// What a recording's four mappings depend on: the recording, the training
+/// split, the segment length, the trim and the centring of the error series.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+struct FitKey {
+    subject: String,
+    recording: String,
+    test: u8,
+    segment_s_bits: u64,
+    trim_bits: (u64, u64),
+    centred: bool,
 }
 
 impl<S: ViewSpace> LoggedViews<S> {
-    /// Nothing logged yet.
+    /// Nothing logged yet; the caller drops a recording's entities before
+    /// its next refit is logged (the window's viewer can).
     pub fn new() -> Result<Self, rr::LogError> {
         Ok(Self {
             lattice: S::lattice()?,
             warps: HashMap::new(),
+            fits: None,
+        })
+    }
+
+    /// Nothing logged yet, for a stream that cannot drop entities: each
+    /// distinct fit of a recording is logged once, under its own path.
+    pub fn keyed() -> Result<Self, rr::LogError> {
+        Ok(Self {
+            fits: Some(HashMap::new()),
+            ..Self::new()?
         })
     }
 
@@ -51,11 +78,10 @@ impl<S: ViewSpace> LoggedViews<S> {
                 &self.lattice,
             )?;
         }
-        let path = self.log_refit(rec, refit)?;
-        let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
+        let (path, shown_as) = self.log_refit(rec, refit)?;
         let selection = ViewSelection {
             subject: refit.subject_id().to_owned(),
-            recording: recording.name.clone(),
+            recording: shown_as,
             model: refit.request.model,
             subjects: refit.study.subjects.iter().map(|s| s.id.clone()).collect(),
             front,
@@ -72,22 +98,57 @@ impl<S: ViewSpace> LoggedViews<S> {
     /// paths and error series under its four mappings, the subject's four
     /// warps, the selected model's warp of every other subject (those that
     /// differ from what is shown). Returns the recording's entity path (its
-    /// time series are dropped before the next refit's).
+    /// time series are dropped before the next refit's) and the name it is
+    /// shown under (the recording's, or `<recording>/fit<N>` when keyed).
     pub fn log_refit(
         &mut self,
         rec: &RecordingStream,
         refit: &Refit<S>,
-    ) -> Result<String, rr::LogError> {
+    ) -> Result<(String, String), rr::LogError> {
         let subject = refit.subject_id();
         let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
-        S::log_recording(
-            rec,
-            subject,
-            recording,
-            &refit.recording_mappings.0,
-            LIVE_STEP,
-            refit.request.centred,
-        )?;
+        let request = &refit.request;
+        let (shown_as, fresh) = match &mut self.fits {
+            None => (recording.name.clone(), true),
+            Some(fits) => {
+                let key = FitKey {
+                    subject: subject.to_owned(),
+                    recording: recording.name.clone(),
+                    test: request.test.number(),
+                    segment_s_bits: request.segment_s.to_bits(),
+                    trim_bits: (request.trim_start_s.to_bits(), request.trim_end_s.to_bits()),
+                    centred: request.centred,
+                };
+                let next = fits.len() + 1;
+                match fits.entry(key) {
+                    std::collections::hash_map::Entry::Occupied(e) => (e.get().clone(), false),
+                    std::collections::hash_map::Entry::Vacant(e) => (
+                        e.insert(format!("{}/fit{next}", recording.name)).clone(),
+                        true,
+                    ),
+                }
+            }
+        };
+        if fresh {
+            let renamed;
+            let shown = if shown_as == recording.name {
+                recording
+            } else {
+                renamed = crate::study::Recording {
+                    name: shown_as.clone(),
+                    ..recording.clone()
+                };
+                &renamed
+            };
+            S::log_recording(
+                rec,
+                subject,
+                shown,
+                &refit.recording_mappings.0,
+                LIVE_STEP,
+                request.centred,
+            )?;
+        }
         let others = refit
             .study
             .subjects
@@ -106,7 +167,7 @@ impl<S: ViewSpace> LoggedViews<S> {
                 self.warps.insert(key, mapping.clone());
             }
         }
-        Ok(entities::recording_path(subject, &recording.name))
+        Ok((entities::recording_path(subject, &shown_as), shown_as))
     }
 }
 
@@ -122,6 +183,14 @@ impl AnyLoggedViews {
         Ok(match refit {
             AnyRefit::Planar(_) => AnyLoggedViews::Planar(LoggedViews::new()?),
             AnyRefit::Spatial(_) => AnyLoggedViews::Spatial(LoggedViews::new()?),
+        })
+    }
+
+    /// [`LoggedViews::keyed`] in `refit`'s dimension.
+    pub fn keyed(refit: &AnyRefit) -> Result<Self, rr::LogError> {
+        Ok(match refit {
+            AnyRefit::Planar(_) => AnyLoggedViews::Planar(LoggedViews::keyed()?),
+            AnyRefit::Spatial(_) => AnyLoggedViews::Spatial(LoggedViews::keyed()?),
         })
     }
 
@@ -146,4 +215,22 @@ impl AnyLoggedViews {
             }
         }
     }
+}
+
+/// What `warpbench log` writes for a live refit's study (trimmed as it is,
+/// with its segment length): the window's "Save session as .rrd" and the
+/// served page's download.
+pub fn study_rrd_of(refit: &AnyRefit) -> Result<Vec<u8>, rr::LogError> {
+    let options = rr::LogOptions {
+        segment_s: refit.request().segment_s,
+        ..rr::LogOptions::default()
+    };
+    let progress = crate::progress::NoProgress;
+    let (bytes, _) = match refit {
+        AnyRefit::Planar(r) => rr::study_rrd(&r.study, &options, &progress)?,
+        AnyRefit::Spatial(r) => {
+            crate::viz::rerun_spatial::study3_rrd(&r.study, &options, &progress)?
+        }
+    };
+    Ok(bytes)
 }

@@ -22,5 +22,7 @@ mod study3;
 mod support;
 mod teleop;
 mod validate;
+#[cfg(feature = "web")]
+mod web;
 #[cfg(feature = "gui")]
 mod workbench;

@@ -303,6 +303,7 @@ fn log_writes_a_verified_rrd_atomically() {
 
 /// `warpbench serve` prints the viewer URL first, serves the page on
 /// loopback, and stops cleanly on SIGINT.
+#[cfg(feature = "web")]
 #[test]
 fn serve_prints_the_url_serves_and_stops_on_ctrl_c() {
     let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
@@ -310,8 +311,9 @@ fn serve_prints_the_url_serves_and_stops_on_ctrl_c() {
     assert!(line.contains("serving 2 recordings"), "{line}");
 }
 
-/// `serve --dims 3` streams a 3-D study: all its recordings are logged
-/// through the 3-D logger before the server says it is serving.
+/// `serve --dims 3` serves a 3-D study: the 3-D loader, its 24 recordings
+/// counted when the server says it is serving.
+#[cfg(feature = "web")]
 #[test]
 fn serve_dims_3_streams_a_3d_study() {
     let dir = tempfile::tempdir().unwrap();
@@ -326,15 +328,27 @@ fn serve_dims_3_streams_a_3d_study() {
 /// Runs `serve ARGS` on ports of this process (`slot` keeps concurrent
 /// tests apart), checks the URL, the page and the gRPC port, waits for the
 /// "serving …" line, interrupts the server and checks it stopped cleanly.
+#[cfg(feature = "web")]
 fn serve_until_logged(args: &[&str], slot: u16) -> String {
     use std::io::{BufRead, BufReader, Read, Write};
-    // Slot 0: ports 20000–39999, slot 1: 40000–59999 (two per process id).
-    let base = 20000 + slot * 20000 + (std::process::id() % 10000) as u16 * 2;
-    let (port, grpc) = (base.to_string(), (base + 1).to_string());
+    // Slot 0: ports 20000–39999, slot 1: 40000–59999 (three per process id).
+    let base = 20000 + slot * 20000 + (std::process::id() % 6000) as u16 * 3;
+    let (port, grpc, viewer) = (
+        base.to_string(),
+        (base + 1).to_string(),
+        (base + 2).to_string(),
+    );
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_warpbench"))
         .arg("serve")
         .args(args)
-        .args(["--port", &port, "--grpc-port", &grpc])
+        .args([
+            "--port",
+            &port,
+            "--grpc-port",
+            &grpc,
+            "--viewer-port",
+            &viewer,
+        ])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -343,10 +357,7 @@ fn serve_until_logged(args: &[&str], slot: u16) -> String {
     BufReader::new(child.stdout.take().unwrap())
         .read_line(&mut first)
         .unwrap();
-    assert_eq!(
-        first.trim(),
-        format!("http://127.0.0.1:{port}/?url=rerun%2Bhttp://127.0.0.1:{grpc}/proxy")
-    );
+    assert_eq!(first.trim(), format!("http://127.0.0.1:{port}/"));
     let mut page = String::new();
     let mut stream = std::net::TcpStream::connect(("127.0.0.1", base)).unwrap();
     stream

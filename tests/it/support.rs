@@ -94,3 +94,22 @@ pub fn simulated_study3(dir: &Path) -> PathBuf {
     assert!(out.status.success(), "{}", stderr(&out));
     study
 }
+
+/// A two-subject study of two recordings each (motions 1 and 5), simulated
+/// into `dir`: the smallest study every test and the statistics run on.
+pub fn two_subject_study(dir: &Path) {
+    let out = warpbench([
+        "simulate",
+        "--out",
+        arg(dir),
+        "--subjects",
+        "2",
+        "--no-joint-states",
+        "--only",
+        "s01_m1_v1",
+        "s01_m5_v1",
+        "s02_m1_v1",
+        "s02_m5_v1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}

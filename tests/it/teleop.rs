@@ -170,20 +170,7 @@ fn teleop_replays_a_recording_under_every_model() {
 fn teleop_of_a_study_reports_per_subject_means_and_the_statistics() {
     use crate::support::{arg, stderr, warpbench};
     let dir = tempfile::tempdir().unwrap();
-    let out = warpbench([
-        "simulate",
-        "--out",
-        arg(dir.path()),
-        "--subjects",
-        "2",
-        "--no-joint-states",
-        "--only",
-        "s01_m1_v1",
-        "s01_m5_v1",
-        "s02_m1_v1",
-        "s02_m5_v1",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    crate::support::two_subject_study(dir.path());
     let out = warpbench(["teleop", "--study", arg(dir.path()), "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let teleop: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

@@ -1,0 +1,283 @@
+//! The served workbench (issue 16): `warpbench serve` gives a page with the
+//! panel's controls beside Rerun's web viewer. Every control change posts
+//! the selection; the server refits through the window's own path
+//! ([`crate::live`]: the worker, newest request wins), logs the result to
+//! the stream the viewer shows ([`crate::viz::refit_views`], each fit of a
+//! recording under its own path since a served stream cannot drop
+//! entities) and answers with the panel's numbers. One selection for every
+//! client: a shared workbench, as one window.
+
+pub mod selection;
+pub mod server;
+pub mod state;
+
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
+use std::time::{Duration, Instant};
+
+use rerun::RecordingStream;
+
+use crate::eval::Validation;
+use crate::live::dims::{AnyRefit, AnyStudy};
+use crate::live::refit::RefitRequest;
+use crate::live::source::StudySource;
+use crate::live::worker::{Job, JobSender, Outcome, Worker};
+use crate::viz::entities::FrontTab;
+use crate::viz::refit_views::AnyLoggedViews;
+use crate::viz::views::ViewSpace as _;
+use selection::{Catalogue, SelectionError, SelectionPatch};
+
+/// What every client sees.
+#[derive(Default)]
+pub struct Shared {
+    pub study: Option<AnyStudy>,
+    /// The selection (none before the study is in).
+    pub request: Option<RefitRequest>,
+    /// Counts selection changes.
+    pub generation: u64,
+    /// The generation of the refit (or refit error) that arrived last.
+    pub refit_generation: u64,
+    pub refit: Option<AnyRefit>,
+    pub refit_error: Option<String>,
+    /// The generation of the validation (or its error) that arrived last.
+    pub validation_generation: u64,
+    pub validation: Option<Arc<Validation>>,
+    pub validation_error: Option<String>,
+    /// The generation whose refit is logged to the stream.
+    pub logged_generation: u64,
+    /// Who made the last change (the page's client id), if anyone.
+    pub changed_by: Option<String>,
+    /// When the last change was posted and when its refit was logged.
+    pub posted_at: Option<Instant>,
+    pub logged_after: Option<Duration>,
+    /// Counts every change of the above (a cached answer is good while it holds).
+    pub version: u64,
+    /// `GET /api/state`'s answer for `.0`, serialised once for every poller.
+    pub state_answer: Option<(u64, Arc<Vec<u8>>)>,
+}
+
+impl Shared {
+    /// A refit or its validation of the current selection is still to come.
+    pub fn busy(&self) -> bool {
+        self.request.is_some()
+            && (self.refit_generation < self.generation
+                || (self.refit_error.is_none() && self.validation_generation < self.generation))
+    }
+}
+
+impl Catalogue for AnyStudy {
+    fn recordings(&self, subject: &str) -> Option<Vec<String>> {
+        let names = |recordings: Option<Vec<String>>| recordings;
+        match self {
+            AnyStudy::Planar(s) => names(
+                s.subject(subject)
+                    .map(|s| s.recordings.iter().map(|r| r.name.clone()).collect()),
+            ),
+            AnyStudy::Spatial(s) => names(
+                s.subject(subject)
+                    .map(|s| s.recordings.iter().map(|r| r.name.clone()).collect()),
+            ),
+        }
+    }
+
+    fn subjects(&self) -> Vec<String> {
+        match self {
+            AnyStudy::Planar(s) => s.subjects.iter().map(|s| s.id.clone()).collect(),
+            AnyStudy::Spatial(s) => s.subjects.iter().map(|s| s.id.clone()).collect(),
+        }
+    }
+}
+
+/// The workbench the server serves: the shared state, the worker's sending
+/// half; a thread takes the worker's outcomes and logs them to `rec`.
+pub struct WebWorkbench {
+    shared: Arc<(Mutex<Shared>, Condvar)>,
+    jobs: JobSender,
+}
+
+/// How long a selection post waits for its refit before answering busy.
+const REFIT_WAIT: Duration = Duration::from_secs(30);
+
+impl WebWorkbench {
+    /// Starts the worker on `study` (loaded already) with `request` as the
+    /// first selection, and the thread that logs its results to `rec`.
+    pub fn start(
+        source: StudySource,
+        study: AnyStudy,
+        request: RefitRequest,
+        rec: RecordingStream,
+    ) -> std::io::Result<Self> {
+        let shared = Arc::new((Mutex::new(Shared::default()), Condvar::new()));
+        let (jobs, outcomes) = Worker::spawn(|| {})?.split();
+        {
+            let mut s = lock(&shared.0);
+            s.study = Some(study.clone());
+            s.request = Some(request.clone());
+            s.generation = 1;
+            s.posted_at = Some(Instant::now());
+        }
+        jobs.send(Job::Adopt(source, study));
+        jobs.send(Job::Refit {
+            generation: 1,
+            request,
+        });
+        let logged = shared.clone();
+        std::thread::Builder::new()
+            .name("warpbench-web-log".to_owned())
+            .spawn(move || log_outcomes(&outcomes, &logged, &rec))?;
+        Ok(Self { shared, jobs })
+    }
+
+    /// The state under the lock.
+    pub fn lock(&self) -> MutexGuard<'_, Shared> {
+        lock(&self.shared.0)
+    }
+
+    /// Applies a posted selection: checked against the study (nothing
+    /// changes on an error), then refitted; waits for the refit (or a newer
+    /// one; the stream is logged right after) and returns with the state locked.
+    pub fn post(
+        &self,
+        patch: &SelectionPatch,
+        client: Option<String>,
+    ) -> Result<MutexGuard<'_, Shared>, SelectionError> {
+        let mut s = self.lock();
+        let (Some(study), Some(current)) = (&s.study, &s.request) else {
+            return Ok(s);
+        };
+        let next = patch.apply(current, study)?;
+        if &next == current {
+            return Ok(s);
+        }
+        s.generation += 1;
+        let generation = s.generation;
+        s.request = Some(next.clone());
+        s.changed_by = client;
+        s.posted_at = Some(Instant::now());
+        s.version += 1;
+        self.jobs.send(Job::Refit {
+            generation,
+            request: next,
+        });
+        let (s, _) = self
+            .shared
+            .1
+            .wait_timeout_while(s, REFIT_WAIT, |s| s.refit_generation < generation)
+            .unwrap_or_else(PoisonError::into_inner);
+        Ok(s)
+    }
+
+    /// Waits until nothing is pending (or `timeout`); true when settled.
+    pub fn wait_idle(&self, timeout: Duration) -> bool {
+        let (s, result) = self
+            .shared
+            .1
+            .wait_timeout_while(self.lock(), timeout, |s| s.busy())
+            .unwrap_or_else(PoisonError::into_inner);
+        drop(s);
+        !result.timed_out()
+    }
+}
+
+fn lock(mutex: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
+    mutex.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// The worker's outcomes into the shared state and the stream: a refit of
+/// the current selection is logged (then its generation marked logged), a
+/// validation's table too; stale results are dropped.
+fn log_outcomes(
+    outcomes: &std::sync::mpsc::Receiver<Outcome>,
+    shared: &(Mutex<Shared>, Condvar),
+    rec: &RecordingStream,
+) {
+    let mut views: Option<AnyLoggedViews> = None;
+    let mut layout = None;
+    let mut study_logged = false;
+    while let Ok(outcome) = outcomes.recv() {
+        match outcome {
+            Outcome::Loaded { .. } | Outcome::LoadFailed { .. } => {}
+            Outcome::Refit { generation, result } => {
+                if generation < lock(&shared.0).generation {
+                    continue;
+                }
+                // The numbers first (a waiting post answers), then the stream.
+                {
+                    let mut s = lock(&shared.0);
+                    s.refit_generation = s.refit_generation.max(generation);
+                    match &result {
+                        Ok(refit) => {
+                            s.refit = Some(refit.clone());
+                            s.refit_error = None;
+                        }
+                        Err(message) => s.refit_error = Some(message.clone()),
+                    }
+                    s.version += 1;
+                    shared.1.notify_all();
+                }
+                let mut error = None;
+                if let Ok(refit) = &result {
+                    let logged = match views.take() {
+                        Some(v) => Ok(v),
+                        None => AnyLoggedViews::keyed(refit),
+                    }
+                    .and_then(|mut v| {
+                        let out = v.log(rec, refit, !study_logged, FrontTab::TableI);
+                        views = Some(v);
+                        out
+                    });
+                    match logged {
+                        Ok((_, selection)) => {
+                            study_logged = true;
+                            if layout.as_ref() != Some(&selection) {
+                                let blueprint = match selection.0 {
+                                    crate::live::source::StudyDims::Planar => {
+                                        crate::fit::Planar::blueprint(&selection.1)
+                                    }
+                                    crate::live::source::StudyDims::Spatial => {
+                                        crate::fit::Spatial::blueprint(&selection.1)
+                                    }
+                                };
+                                let _ = blueprint
+                                    .send(rec, rerun::blueprint::BlueprintActivation::default());
+                                layout = Some(selection);
+                            }
+                            let _ = rec.flush_blocking();
+                        }
+                        Err(e) => error = Some(format!("logging to the stream: {e}")),
+                    }
+                }
+                let mut s = lock(&shared.0);
+                s.logged_generation = s.logged_generation.max(generation);
+                s.logged_after = s.posted_at.map(|t| t.elapsed());
+                if error.is_some() {
+                    s.refit_error = error;
+                }
+                s.version += 1;
+                shared.1.notify_all();
+            }
+            Outcome::Validation { generation, result } => {
+                if generation < lock(&shared.0).generation {
+                    continue;
+                }
+                let table = match &result {
+                    Ok(validation) => crate::viz::rerun::log_errors_table(rec, Ok(validation)),
+                    Err(message) => crate::viz::rerun::log_errors_table(rec, Err(message)),
+                };
+                let mut s = lock(&shared.0);
+                s.validation_generation = s.validation_generation.max(generation);
+                match result {
+                    Ok(validation) => {
+                        s.validation = Some(validation);
+                        s.validation_error = table.err().map(|e| e.to_string());
+                    }
+                    Err(message) => {
+                        s.validation = None;
+                        s.validation_error = Some(message);
+                    }
+                }
+                s.version += 1;
+                shared.1.notify_all();
+            }
+        }
+    }
+}

@@ -1,0 +1,317 @@
+//! The served workbench over HTTP (issue 16): every endpoint, every bad
+//! request, the shared selection, and the numbers against `validate --json`.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::support::{arg, stderr, two_subject_study, warpbench};
+
+/// A `serve` child on three ports of this process; interrupted when dropped.
+struct Served {
+    child: Child,
+    port: u16,
+}
+
+impl Served {
+    /// `serve --study DIR` on ports `slot` keeps apart from other tests'.
+    fn start(study: &std::path::Path, slot: u16) -> Self {
+        let base = 10000 + slot * 5000 + (std::process::id() % 1600) as u16 * 3;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_warpbench"))
+            .args(["serve", "--study", arg(study)])
+            .args(["--port", &base.to_string()])
+            .args(["--grpc-port", &(base + 1).to_string()])
+            .args(["--viewer-port", &(base + 2).to_string()])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut first = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut first)
+            .unwrap();
+        assert_eq!(first.trim(), format!("http://127.0.0.1:{base}/"));
+        Self { child, port: base }
+    }
+
+    /// One request; the status, the headers (lower-case names) and the body.
+    fn request(
+        &self,
+        method: &str,
+        path: &str,
+        headers: &[(&str, &str)],
+        body: &[u8],
+    ) -> (u16, Vec<(String, String)>, Vec<u8>) {
+        let mut stream = TcpStream::connect(("127.0.0.1", self.port)).unwrap();
+        stream
+            .set_read_timeout(Some(Duration::from_secs(120)))
+            .unwrap();
+        let mut head = format!(
+            "{method} {path} HTTP/1.0\r\nHost: localhost\r\nContent-Length: {}\r\n",
+            body.len()
+        );
+        for (k, v) in headers {
+            head.push_str(&format!("{k}: {v}\r\n"));
+        }
+        head.push_str("\r\n");
+        stream.write_all(head.as_bytes()).unwrap();
+        // A large body may be refused before it is all sent.
+        let _ = stream.write_all(body);
+        let mut raw = Vec::new();
+        let _ = stream.read_to_end(&mut raw);
+        let split = raw
+            .windows(4)
+            .position(|w| w == b"\r\n\r\n")
+            .expect("a complete answer");
+        let head = String::from_utf8_lossy(&raw[..split]).into_owned();
+        let mut lines = head.lines();
+        let status: u16 = lines
+            .next()
+            .unwrap()
+            .split(' ')
+            .nth(1)
+            .unwrap()
+            .parse()
+            .unwrap();
+        let headers = lines
+            .filter_map(|l| l.split_once(':'))
+            .map(|(k, v)| (k.trim().to_lowercase(), v.trim().to_owned()))
+            .collect();
+        (status, headers, raw[split + 4..].to_vec())
+    }
+
+    fn json(&self, method: &str, path: &str, body: &str) -> (u16, serde_json::Value) {
+        let (status, _, body) = self.request(
+            method,
+            path,
+            &[("Content-Type", "application/json")],
+            body.as_bytes(),
+        );
+        let value = serde_json::from_slice(&body).unwrap_or_else(|e| {
+            panic!("{path}: not JSON ({e}): {}", String::from_utf8_lossy(&body))
+        });
+        (status, value)
+    }
+
+    /// The state once nothing is pending (the validation arrived or failed).
+    fn settled_state(&self) -> serde_json::Value {
+        let start = Instant::now();
+        loop {
+            let (status, state) = self.json("GET", "/api/state", "");
+            assert_eq!(status, 200);
+            if state["busy"] == false && state["recording_error_m"].is_object() {
+                return state;
+            }
+            assert!(start.elapsed() < Duration::from_secs(120), "{state}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        let _ = Command::new("kill")
+            .args(["-INT", &self.child.id().to_string()])
+            .status();
+        let _ = self.child.wait();
+    }
+}
+
+/// Every endpoint: the page and its files, the state, a posted selection
+/// whose numbers are `validate --json`'s for that selection, the figures
+/// and the `.rrd` as downloads, who changed the selection.
+#[test]
+fn the_served_workbench_refits_a_posted_selection_to_validates_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    two_subject_study(dir.path());
+    let served = Served::start(dir.path(), 0);
+
+    let (status, headers, page) = served.request("GET", "/", &[], b"");
+    assert_eq!(status, 200);
+    assert!(
+        headers
+            .iter()
+            .any(|(k, v)| k == "content-type" && v.starts_with("text/html"))
+    );
+    let page = String::from_utf8(page).unwrap();
+    assert!(
+        page.contains("/app.js") && page.contains("id=\"viewer\""),
+        "{page:.300}"
+    );
+    for path in ["/app.js", "/style.css"] {
+        let (status, _, body) = served.request("GET", path, &[], b"");
+        assert_eq!(status, 200, "{path}");
+        assert!(!body.is_empty());
+    }
+
+    let first = served.settled_state();
+    assert_eq!(first["generation"], 1);
+    assert_eq!(first["selection"]["subject"], "01");
+    assert_eq!(
+        first["study"]["subjects"]["02"].as_array().unwrap().len(),
+        2
+    );
+
+    // Test 1 with 1 s segments, as the page posts a change of two controls.
+    let (status, posted) = served.json(
+        "POST",
+        "/api/selection",
+        r#"{"model":"affine","test":1,"segment_s":1.0,"recording":"s01_m1_v1"}"#,
+    );
+    assert_eq!(status, 200, "{posted}");
+    assert_eq!(posted["generation"], 2);
+    assert_eq!(posted["selection"]["model"], "affine");
+    assert_eq!(posted["selection"]["segment_s"], 1.0);
+    assert!(
+        posted["recording_error_m"].is_object(),
+        "the refit's numbers come back"
+    );
+    let m1 = served.settled_state();
+    let (status, _) = served.json("POST", "/api/selection", r#"{"recording":"s01_m5_v1"}"#);
+    assert_eq!(status, 200);
+    let m5 = served.settled_state();
+    assert_eq!(m5["selection"]["model"], "affine", "other keys unchanged");
+
+    let out = warpbench([
+        "validate",
+        "--study",
+        arg(dir.path()),
+        "--segment-s",
+        "1",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let validate: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for (t, test) in validate["tests"].as_array().unwrap().iter().enumerate() {
+        for (model, expected) in test["mean_error_m"]["01"].as_object().unwrap() {
+            let served_value = m5["subject_error_m"][(t + 1).to_string()][model]
+                .as_f64()
+                .unwrap();
+            assert!(
+                (served_value - expected.as_f64().unwrap()).abs() < 1e-12,
+                "test {} {model}",
+                t + 1
+            );
+        }
+    }
+    // Test 1 validates each recording on itself: subject 01's mean is the
+    // mean of its two recordings' errors.
+    for (model, expected) in validate["tests"][0]["mean_error_m"]["01"]
+        .as_object()
+        .unwrap()
+    {
+        let mean = 0.5
+            * (m1["recording_error_m"][model].as_f64().unwrap()
+                + m5["recording_error_m"][model].as_f64().unwrap());
+        assert!((mean - expected.as_f64().unwrap()).abs() < 1e-12, "{model}");
+    }
+    let anova = &m5["anova"];
+    assert!(
+        (anova["F"].as_f64().unwrap() - validate["tests"][0]["anova"]["F"].as_f64().unwrap()).abs()
+            < 1e-9
+    );
+
+    // Downloads of the current selection.
+    let (status, headers, svg) =
+        served.request("GET", "/api/figure?name=fig4&format=svg", &[], b"");
+    assert_eq!(status, 200);
+    assert!(
+        headers
+            .iter()
+            .any(|(k, v)| k == "content-type" && v == "image/svg+xml")
+    );
+    assert!(String::from_utf8_lossy(&svg).contains("<svg"));
+    let (status, headers, png) =
+        served.request("GET", "/api/figure?name=fig5&format=png", &[], b"");
+    assert_eq!(status, 200);
+    assert!(png.starts_with(b"\x89PNG"));
+    assert!(
+        headers
+            .iter()
+            .any(|(k, v)| k == "content-disposition" && v.contains("fig5-s01_m5_v1.png")),
+        "{headers:?}"
+    );
+    let (status, _, pdf) = served.request("GET", "/api/figure?name=table1&format=pdf", &[], b"");
+    assert_eq!(status, 200);
+    assert!(pdf.starts_with(b"%PDF"));
+    let (status, _, rrd) = served.request("GET", "/api/rrd", &[], b"");
+    assert_eq!(status, 200);
+    assert!(
+        rrd.starts_with(b"RRF"),
+        "an .rrd: {:?}",
+        &rrd[..8.min(rrd.len())]
+    );
+
+    // Another client's change shows whose it was.
+    let (status, _, _) = served.request(
+        "POST",
+        "/api/selection",
+        &[("X-Warpbench-Client", "laptop-2")],
+        br#"{"centred":false}"#,
+    );
+    assert_eq!(status, 200);
+    let (_, state) = served.json("GET", "/api/state", "");
+    assert_eq!(state["changed_by"], "laptop-2");
+    assert_eq!(state["selection"]["centred"], false);
+    assert_eq!(state["generation"], 4);
+}
+
+/// Bad requests: 400 with a JSON error that says what is wrong, and the
+/// selection unchanged; 413 past 64 KiB; 404 and 405; a client that leaves
+/// mid-download does not stop the server.
+#[test]
+fn the_served_workbench_refuses_bad_requests_and_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    two_subject_study(dir.path());
+    let served = Served::start(dir.path(), 1);
+    let before = served.settled_state();
+
+    let huge = format!(r#"{{"subject":"{}"}}"#, "x".repeat(70 * 1024));
+    let bad: [(&str, u16, &str); 10] = [
+        ("not json", 400, "not JSON"),
+        (r#"{"model":"affine""#, 400, "not JSON"),
+        (r#"{"colour":"red"}"#, 400, "unknown field"),
+        (r#"{"subject":"99"}"#, 400, "no subject \"99\""),
+        (r#"{"recording":"s09_m1_v1"}"#, 400, "no recording"),
+        (r#"{"model":"cubic"}"#, 400, "cubic"),
+        (r#"{"test":5}"#, 400, "no test 5"),
+        (r#"{"segment_s":10}"#, 400, "segment_s = 10"),
+        (r#"{"segment_s":NaN}"#, 400, "not JSON"),
+        (&huge, 413, "65536 bytes"),
+    ];
+    for (body, status, says) in bad {
+        let (got, value) = served.json("POST", "/api/selection", body);
+        assert_eq!(got, status, "{body:.80}: {value}");
+        let error = value["error"].as_str().unwrap();
+        assert!(error.contains(says), "{body:.80}: {error}");
+    }
+    let (_, after) = served.json("GET", "/api/state", "");
+    assert_eq!(after["generation"], before["generation"]);
+    assert_eq!(after["selection"], before["selection"]);
+
+    let (status, value) = served.json("GET", "/etc/passwd", "");
+    assert_eq!(status, 404);
+    assert!(value["error"].as_str().unwrap().contains("no such page"));
+    let (status, _) = served.json("DELETE", "/api/state", "");
+    assert_eq!(status, 405);
+    let (status, _) = served.json("GET", "/api/selection", "");
+    assert_eq!(status, 405);
+    for query in ["", "?name=fig2", "?name=fig4&format=gif"] {
+        let (status, value) = served.json("GET", &format!("/api/figure{query}"), "");
+        assert_eq!(status, 400, "{query}: {value}");
+    }
+
+    // A download abandoned after its first bytes.
+    for _ in 0..3 {
+        let mut stream = TcpStream::connect(("127.0.0.1", served.port)).unwrap();
+        stream
+            .write_all(b"GET /api/rrd HTTP/1.1\r\nHost: localhost\r\n\r\n")
+            .unwrap();
+        let mut some = [0u8; 64];
+        let _ = stream.read(&mut some);
+    }
+    let (status, state) = served.json("GET", "/api/state", "");
+    assert_eq!(status, 200);
+    assert_eq!(state["generation"], before["generation"]);
+}
