@@ -33,6 +33,7 @@
 //! | [`progress`] | the `Progress` trait the library reports through (only `cli` draws bars). |
 //! | [`viz`] | `entities` (paths, views), `rerun` / `rerun_spatial` (the 2-D and 3-D loggers), `views` (`ViewSpace`: the one interface over both), `blueprint`, `palette`, `figures` (with `warps3`: the 3-D Table I and Figs. 9–11). |
 //! | [`live`] | the live refit the window and the served page share: `refit` (generic over the dimension), `dims` (a study, refit and refitter in 2-D or 3-D at run time), `worker` (newest request wins), `source`. |
+//! | `web` | the served workbench: `selection` (the posted JSON, checked against the study), `state` (the panel's numbers as JSON), `server` (the page and the HTTP API); refits through [`live`]. |
 //! | `gui` | the window: `workbench` (state, messages), `app` (viewer shell), `panel`, `teleop_tab` + `teleop_loop` (the pad and its thread), `import_form`, `settings`. |
 //! | [`teleop`] | the teleoperation loop: a mapping drives the simulated planar arm (joint limits, the 1 kHz PD controller). Pure. |
 //! | [`cli`] | clap arguments and one handler a command; flag names and progress bars live only here. |

@@ -41,7 +41,7 @@ pub struct WebServer {
 }
 
 impl WebServer {
-    /// Binds `address` and answers on [`HANDLER_THREADS`] threads.
+    /// Binds `address` and answers on 8 threads (a download or a waiting post holds one).
     pub fn start(
         address: SocketAddr,
         workbench: Arc<WebWorkbench>,

@@ -315,3 +315,132 @@ fn the_served_workbench_refuses_bad_requests_and_changes_nothing() {
     assert_eq!(status, 200);
     assert_eq!(state["generation"], before["generation"]);
 }
+
+/// The page in a real browser (Debian's Chromium driven by playwright-core,
+/// `tests/browser/workbench.mjs`): a user picks the affine model and a 1 s
+/// segment; the panel's numbers follow to `validate --segment-s 1 --json`'s
+/// for that selection, and Rerun's viewer in the page draws. `scripts/test`
+/// installs both; outside CI the test says what is missing and skips.
+#[test]
+fn the_page_in_chromium_follows_the_controls_to_validates_numbers() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let chromium = std::env::var("CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".to_owned());
+    let driver = root.join("tests/browser/node_modules/playwright-core");
+    let node = Command::new("node").arg("--version").output().is_ok();
+    if !(std::path::Path::new(&chromium).exists() && driver.exists() && node) {
+        let missing = "Chromium (/usr/bin/chromium), node or tests/browser/node_modules \
+                       (scripts/test installs them)";
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must run the browser test: missing {missing}"
+        );
+        eprintln!("skipping the browser test: missing {missing}");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    two_subject_study(dir.path());
+    let served = Served::start(dir.path(), 2);
+    let shot = dir.path().join("page.png");
+    let out = Command::new("node")
+        .arg(root.join("tests/browser/workbench.mjs"))
+        .arg(format!("http://127.0.0.1:{}/", served.port))
+        .arg(&shot)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let shown: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        shown["problems"].as_array().unwrap().len(),
+        0,
+        "{}",
+        shown["problems"]
+    );
+    let state = &shown["state"];
+    assert_eq!(state["selection"]["model"], "affine");
+    assert_eq!(state["selection"]["segment_s"], 1.0);
+    assert_eq!(
+        shown["after"]["generation"], 3,
+        "two changes, one refit each"
+    );
+    assert_ne!(
+        shown["before"]["subject"], shown["after"]["subject"],
+        "the segment length changes the variable similarity's numbers"
+    );
+
+    // What the panel shows (mm, 2 decimals) is validate's for the selection.
+    let out = warpbench([
+        "validate",
+        "--study",
+        arg(dir.path()),
+        "--segment-s",
+        "1",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let validate: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = shown["after"]["subject"].as_array().unwrap();
+    let header: Vec<&str> = rows[0]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
+    let label_to_name = |label: &str| label.replace(' ', "_");
+    for (t, row) in rows[1..].iter().enumerate() {
+        let cells = row.as_array().unwrap();
+        assert_eq!(cells[0], format!("Test {}", t + 1));
+        for (label, cell) in header[1..].iter().zip(&cells[1..]) {
+            let expected_m = validate["tests"][t]["mean_error_m"]["01"][label_to_name(label)]
+                .as_f64()
+                .unwrap();
+            let shown_mm: f64 = cell.as_str().unwrap().parse().unwrap();
+            assert!(
+                (shown_mm - expected_m * 1e3).abs() <= 0.005 + 1e-9,
+                "test {} {label}: shown {shown_mm} mm, validate {} mm",
+                t + 1,
+                expected_m * 1e3
+            );
+        }
+    }
+    for row in &shown["after"]["recording"].as_array().unwrap()[1..] {
+        let cells = row.as_array().unwrap();
+        let name = label_to_name(cells[0].as_str().unwrap());
+        let shown_mm: f64 = cells[1].as_str().unwrap().parse().unwrap();
+        let served_m = state["recording_error_m"][&name].as_f64().unwrap();
+        assert!((shown_mm - served_m * 1e3).abs() <= 0.005 + 1e-9, "{name}");
+    }
+
+    // The viewer (right of the 380 px panel) drew: many colours, no one
+    // colour over nearly all of it.
+    let bytes = std::fs::read(&shot).unwrap();
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let frame = reader.next_frame(&mut pixels).unwrap();
+    let channels = frame.color_type.samples();
+    let (w, h) = (frame.width as usize, frame.height as usize);
+    let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
+    for y in 0..h {
+        for x in 420..w {
+            let i = (y * w + x) * channels;
+            *counts
+                .entry([pixels[i], pixels[i + 1], pixels[i + 2]])
+                .or_default() += 1;
+        }
+    }
+    let commonest = counts.values().copied().max().unwrap_or(0);
+    assert!(
+        counts.len() >= 64,
+        "the viewer has only {} colours",
+        counts.len()
+    );
+    assert!(
+        (commonest as f64) < 0.97 * ((w - 420) * h) as f64,
+        "one colour covers nearly all of the viewer"
+    );
+}
