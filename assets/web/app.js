@@ -167,8 +167,15 @@ function render(s) {
       a.tukey.map((t) => [`${labels[t.a]} – ${labels[t.b]}`, mm(t.diff_m), t.q.toFixed(2),
         t.p.toFixed(4), t.significant ? "*" : ""]));
   }
+  // A 3-D study has Table I and Figs. 9–11 only.
+  const spatial = study.dims === 3;
+  $("fig4").closest("section").hidden = spatial;
+  for (const o of $("figure").options) {
+    o.disabled = spatial && !["table1", "fig9", "fig10", "fig11"].includes(o.value);
+  }
+  if (spatial && $("figure").selectedOptions[0].disabled) $("figure").value = "table1";
   const key = `${sel.segment_s}|${sel.trim_start_s}|${sel.trim_end_s}|${sel.centred}|${sel.subject}`;
-  if (!s.busy && s.subject_error_m && key !== fig4Key) {
+  if (!spatial && !s.busy && s.subject_error_m && key !== fig4Key) {
     fig4Key = key;
     $("fig4").src = `/api/figure?name=fig4&format=svg&g=${s.generation}`;
   }

@@ -1,7 +1,47 @@
 //! The ROS 2 messages of a session, in CDR (little-endian, 4-byte
 //! encapsulation header) via the `cdr` crate, and their `ros2msg` schema texts.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
+
+/// A CDR string read as the sequence of bytes it is on the wire (a `u32`
+/// length with the terminating NUL, then the bytes), so a length the input
+/// cannot hold fails at the end of the input instead of allocating it
+/// first: the `cdr` crate's own string reader allocates the claimed length
+/// before it checks it (found by the fuzz tests: 1.8 GB for a 1.3 MB file).
+fn cdr_string<'de, D: Deserializer<'de>>(deserializer: D) -> Result<String, D::Error> {
+    struct Bytes;
+    impl<'de> serde::de::Visitor<'de> for Bytes {
+        type Value = Vec<u8>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a CDR string")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<u8>, A::Error> {
+            // Grown as bytes arrive, whatever the length says.
+            let mut bytes = Vec::new();
+            while let Some(b) = seq.next_element::<u8>()? {
+                bytes.push(b);
+            }
+            Ok(bytes)
+        }
+    }
+    let mut bytes = deserializer.deserialize_seq(Bytes)?;
+    if bytes.last() == Some(&0) {
+        bytes.pop();
+    }
+    String::from_utf8(bytes).map_err(serde::de::Error::custom)
+}
+
+/// A sequence of CDR strings, each read by [`cdr_string`].
+fn cdr_strings<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<String>, D::Error> {
+    struct Text(String);
+    impl<'de> Deserialize<'de> for Text {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            cdr_string(d).map(Text)
+        }
+    }
+    let texts: Vec<Text> = Vec::deserialize(deserializer)?;
+    Ok(texts.into_iter().map(|t| t.0).collect())
+}
 
 /// `builtin_interfaces/msg/Time`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -28,6 +68,7 @@ impl Time {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Header {
     pub stamp: Time,
+    #[serde(deserialize_with = "cdr_string")]
     pub frame_id: String,
 }
 
@@ -73,6 +114,7 @@ pub struct PoseStamped {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct JointState {
     pub header: Header,
+    #[serde(deserialize_with = "cdr_strings")]
     pub name: Vec<String>,
     pub position: Vec<f64>,
     pub velocity: Vec<f64>,
@@ -99,6 +141,7 @@ pub struct Transform {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TransformStamped {
     pub header: Header,
+    #[serde(deserialize_with = "cdr_string")]
     pub child_frame_id: String,
     pub transform: Transform,
 }

@@ -183,6 +183,18 @@ impl Collector {
         Ok(())
     }
 
+    /// A record parsed by the mcap crate once its fields are known to fit.
+    fn parsed(&mut self, op: u8, body: &[u8]) -> Result<(), SessionProblem> {
+        if !fields_fit(op, body) {
+            return Err(SessionProblem::Corrupt(format!(
+                "record 0x{op:02x}: a field's length runs past the record"
+            )));
+        }
+        let record = mcap::read::parse_record(op, body)
+            .map_err(|e| SessionProblem::Corrupt(e.to_string()))?;
+        self.record(record)
+    }
+
     fn message(&mut self, channel_id: u16, data: &[u8]) -> Result<(), SessionProblem> {
         let bad = |topic: &str, index: usize, e: ::cdr::Error| SessionProblem::BadMessage {
             topic: topic.to_owned(),
@@ -246,20 +258,38 @@ impl Collector {
             .ok_or_else(|| {
                 SessionProblem::Corrupt(format!("chunk of {} bytes", header.uncompressed_size))
             })?;
+        // A size far past what the data could plausibly hold is not
+        // reserved up front: the output grows as it actually decompresses.
+        let reserve = size.min(data.len().saturating_mul(64).saturating_add(1 << 20));
         let decompressed;
         let records: &[u8] = match header.compression.as_str() {
             "" => data,
-            "zstd" => {
+            "zstd" if reserve == size => {
                 decompressed = zstd::bulk::decompress(data, size)
                     .map_err(|e| SessionProblem::Corrupt(format!("zstd chunk: {e}")))?;
                 &decompressed
             }
+            "zstd" => {
+                let mut out = Vec::with_capacity(reserve);
+                let decoder = zstd::stream::read::Decoder::new(data)
+                    .map_err(|e| SessionProblem::Corrupt(format!("zstd chunk: {e}")))?;
+                std::io::Read::read_to_end(
+                    &mut std::io::Read::take(decoder, size as u64 + 1),
+                    &mut out,
+                )
+                .map_err(|e| SessionProblem::Corrupt(format!("zstd chunk: {e}")))?;
+                decompressed = out;
+                &decompressed
+            }
             "lz4" => {
-                let mut out = Vec::with_capacity(size);
-                let mut decoder = lz4::Decoder::new(data)
+                let mut out = Vec::with_capacity(reserve);
+                let decoder = lz4::Decoder::new(data)
                     .map_err(|e| SessionProblem::Corrupt(format!("lz4 chunk: {e}")))?;
-                std::io::Read::read_to_end(&mut decoder, &mut out)
-                    .map_err(|e| SessionProblem::Corrupt(format!("lz4 chunk: {e}")))?;
+                std::io::Read::read_to_end(
+                    &mut std::io::Read::take(decoder, size as u64 + 1),
+                    &mut out,
+                )
+                .map_err(|e| SessionProblem::Corrupt(format!("lz4 chunk: {e}")))?;
                 decompressed = out;
                 &decompressed
             }
@@ -275,25 +305,15 @@ impl Collector {
                 records.len()
             )));
         }
-        let truncated = || SessionProblem::Corrupt("truncated record inside a chunk".to_owned());
-        let mut rest = records;
-        while !rest.is_empty() {
-            let (&op, tail) = rest.split_first().ok_or_else(truncated)?;
-            let len_bytes: [u8; 8] = tail
-                .get(..8)
-                .and_then(|b| b.try_into().ok())
-                .ok_or_else(truncated)?;
-            let len = usize::try_from(u64::from_le_bytes(len_bytes)).map_err(|_| truncated())?;
-            let body = tail
-                .get(8..8usize.checked_add(len).ok_or_else(truncated)?)
-                .ok_or_else(truncated)?;
-            rest = &tail[8 + len..];
-            if op == MESSAGE_OPCODE && body.len() >= 22 {
-                self.message(u16::from_le_bytes([body[0], body[1]]), &body[22..])?;
-            } else {
-                let record = mcap::read::parse_record(op, body)
-                    .map_err(|e| SessionProblem::Corrupt(e.to_string()))?;
-                self.record(record)?;
+        for record in Records::new(records, "inside a chunk") {
+            let (op, body) = record?;
+            match op {
+                MESSAGE_OPCODE if body.len() >= 22 => {
+                    self.message(u16::from_le_bytes([body[0], body[1]]), &body[22..])?;
+                }
+                // The only other records a chunk may hold.
+                SCHEMA_OPCODE | CHANNEL_OPCODE => self.parsed(op, body)?,
+                _ => {}
             }
         }
         Ok(())
@@ -302,6 +322,121 @@ impl Collector {
 
 /// The opcode of an MCAP message record.
 const MESSAGE_OPCODE: u8 = 0x05;
+/// The other records a session reader uses (MCAP spec opcodes); every
+/// other record is skipped unparsed.
+const FOOTER_OPCODE: u8 = 0x02;
+const SCHEMA_OPCODE: u8 = 0x03;
+const CHANNEL_OPCODE: u8 = 0x04;
+const CHUNK_OPCODE: u8 = 0x06;
+const METADATA_OPCODE: u8 = 0x0C;
+
+/// The records of `bytes`, framed as MCAP frames them (an opcode, a `u64`
+/// length, the body), each body checked to fit before it is handed out.
+struct Records<'a> {
+    rest: &'a [u8],
+    /// Where the records are, for messages ("inside a chunk").
+    place: &'static str,
+    failed: bool,
+}
+
+impl<'a> Records<'a> {
+    fn new(bytes: &'a [u8], place: &'static str) -> Self {
+        Self {
+            rest: bytes,
+            place,
+            failed: false,
+        }
+    }
+}
+
+impl<'a> Iterator for Records<'a> {
+    type Item = Result<(u8, &'a [u8]), SessionProblem>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.rest.is_empty() || self.failed {
+            return None;
+        }
+        let place = self.place;
+        let truncated = || SessionProblem::Corrupt(format!("truncated record {place}"));
+        let framed = (|| {
+            let (&op, tail) = self.rest.split_first()?;
+            let len = u64::from_le_bytes(tail.get(..8)?.try_into().ok()?);
+            let len = usize::try_from(len).ok()?;
+            let body = tail.get(8..8usize.checked_add(len)?)?;
+            Some((op, body, &tail[8 + len..]))
+        })();
+        match framed {
+            Some((op, body, rest)) => {
+                self.rest = rest;
+                Some(Ok((op, body)))
+            }
+            None => {
+                self.failed = true;
+                Some(Err(truncated()))
+            }
+        }
+    }
+}
+
+/// Whether the length-prefixed fields of record `op` fit in its `body`:
+/// the mcap crate allocates a field's claimed length before it checks it
+/// (found by the fuzz tests: 1.2 GB for a 0.7 MB file), so the reader
+/// checks first.
+fn fields_fit(op: u8, body: &[u8]) -> bool {
+    let mut at = 0usize;
+    let fixed = |n: usize, at: &mut usize| -> bool {
+        *at = at.saturating_add(n);
+        *at <= body.len()
+    };
+    let prefixed = |width: usize, at: &mut usize| -> Option<usize> {
+        let bytes = body.get(*at..at.checked_add(width)?)?;
+        let mut word = [0u8; 8];
+        word[..width].copy_from_slice(bytes);
+        let len = usize::try_from(u64::from_le_bytes(word)).ok()?;
+        let end = at.checked_add(width)?.checked_add(len)?;
+        (end <= body.len()).then(|| {
+            let start = *at + width;
+            *at = end;
+            start
+        })
+    };
+    // A map<string, string>: a u32 byte length, then key and value strings.
+    let map = |at: &mut usize| -> bool {
+        let Some(start) = prefixed(4, at) else {
+            return false;
+        };
+        let end = *at;
+        let mut inner = start;
+        while inner < end {
+            for _ in 0..2 {
+                match prefixed(4, &mut inner) {
+                    Some(_) if inner <= end => {}
+                    _ => return false,
+                }
+            }
+        }
+        true
+    };
+    match op {
+        SCHEMA_OPCODE => {
+            fixed(2, &mut at)
+                && prefixed(4, &mut at).is_some()
+                && prefixed(4, &mut at).is_some()
+                && prefixed(4, &mut at).is_some()
+        }
+        CHANNEL_OPCODE => {
+            fixed(4, &mut at)
+                && prefixed(4, &mut at).is_some()
+                && prefixed(4, &mut at).is_some()
+                && map(&mut at)
+        }
+        METADATA_OPCODE => prefixed(4, &mut at).is_some() && map(&mut at),
+        CHUNK_OPCODE => {
+            fixed(28, &mut at) && prefixed(4, &mut at).is_some() && prefixed(8, &mut at).is_some()
+        }
+        _ => true,
+    }
+}
 
 /// Parses session bytes; `path` only names the source in errors.
 pub fn parse_session(path: &Path, bytes: &[u8]) -> Result<Session, SessionError> {
@@ -311,13 +446,41 @@ pub fn parse_session(path: &Path, bytes: &[u8]) -> Result<Session, SessionError>
     if !bytes.starts_with(mcap::MAGIC) {
         return Err(fail(path, SessionProblem::NotMcap));
     }
-    let records = mcap::read::LinearReader::new(bytes).map_err(|e| fail(path, corrupt(e)))?;
+    // The file: magic, records up to the footer, the magic again.
+    let magic = mcap::MAGIC.len();
+    let cut = || {
+        fail(
+            path,
+            SessionProblem::Corrupt("the file is cut short".to_owned()),
+        )
+    };
+    let body = bytes
+        .get(magic..)
+        .filter(|b| !b.is_empty())
+        .ok_or_else(cut)?;
     let mut collector = Collector::default();
-    for record in records {
-        let record = record.map_err(|e| fail(path, corrupt(e)))?;
-        collector
-            .record(record)
-            .map_err(|problem| fail(path, problem))?;
+    let mut footer_end = None;
+    let mut walked = 0usize;
+    for record in Records::new(body, "in the file") {
+        let (op, record) = record.map_err(|problem| fail(path, problem))?;
+        walked += 9 + record.len();
+        match op {
+            FOOTER_OPCODE => {
+                footer_end = Some(magic + walked);
+                break;
+            }
+            MESSAGE_OPCODE if record.len() >= 22 => collector
+                .message(u16::from_le_bytes([record[0], record[1]]), &record[22..])
+                .map_err(|problem| fail(path, problem))?,
+            SCHEMA_OPCODE | CHANNEL_OPCODE | CHUNK_OPCODE | METADATA_OPCODE => collector
+                .parsed(op, record)
+                .map_err(|problem| fail(path, problem))?,
+            _ => {}
+        }
+    }
+    match footer_end {
+        Some(end) if bytes.get(end..) == Some(mcap::MAGIC) => {}
+        _ => return Err(cut()),
     }
     let Collector {
         channels,
@@ -351,13 +514,6 @@ pub fn parse_session(path: &Path, bytes: &[u8]) -> Result<Session, SessionError>
         robot,
         joints,
     })
-}
-
-fn corrupt(error: mcap::McapError) -> SessionProblem {
-    match error {
-        mcap::McapError::BadMagic => SessionProblem::NotMcap,
-        other => SessionProblem::Corrupt(other.to_string()),
-    }
 }
 
 fn stamped(stamp: Time, point: Point3) -> StampedPoint {

@@ -1,6 +1,7 @@
 //! All integration tests in one binary (DESIGN.md §6: each file directly
 //! under `tests/` would link its own copy of everything).
 
+mod alloc_probe;
 mod apply;
 mod cli_fit;
 mod determinism;
@@ -10,6 +11,7 @@ mod fit3;
 mod fit_degenerate;
 mod fit_properties;
 mod fit_reference;
+mod fuzz;
 mod grid;
 #[cfg(feature = "gui")]
 mod gui;
@@ -26,3 +28,6 @@ mod validate;
 mod web;
 #[cfg(feature = "gui")]
 mod workbench;
+
+#[global_allocator]
+static ALLOCATOR: alloc_probe::Probe = alloc_probe::Probe;

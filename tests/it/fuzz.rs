@@ -1,0 +1,393 @@
+//! Every reader fuzzed on stable Rust (issue 17): valid files the test
+//! writes with the project's writers, mutated — truncated at every record
+//! boundary candidate and at random offsets, bytes flipped, inserted and
+//! deleted, two files spliced, random bytes, huge counts written over
+//! header words — must give `Ok` or a typed error: never a panic, never
+//! more than 1 s a case, never a single allocation past a small multiple of
+//! the input (a header that claims 4 G points must not allocate them).
+//! `WARPBENCH_FUZZ_CASES` sets the cases per reader (default 2 000;
+//! `scripts/fuzz` runs long campaigns).
+
+use std::panic::AssertUnwindSafe;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestRunner};
+
+use crate::alloc_probe::largest_allocation;
+
+/// One change to a file.
+#[derive(Clone, Debug)]
+enum Mutation {
+    /// Keep the first `at` (a fraction of the length) bytes.
+    Truncate(f64),
+    Flip {
+        at: f64,
+        bit: u8,
+    },
+    Insert {
+        at: f64,
+        bytes: Vec<u8>,
+    },
+    Delete {
+        at: f64,
+        len: usize,
+    },
+    /// Replace from `at` on by the other seed's bytes from `from` on.
+    Splice {
+        at: f64,
+        other: usize,
+        from: f64,
+    },
+    /// A 4- or 8-byte little-endian word of all ones (or a large power of
+    /// two) over the bytes at `at`: a count or size no file can hold.
+    HugeWord {
+        at: f64,
+        wide: bool,
+        power: u8,
+    },
+}
+
+fn mutation(seeds: usize) -> impl Strategy<Value = Mutation> {
+    let at = 0.0..1.0f64;
+    prop_oneof![
+        at.clone().prop_map(Mutation::Truncate),
+        (at.clone(), 0u8..8).prop_map(|(at, bit)| Mutation::Flip { at, bit }),
+        (at.clone(), proptest::collection::vec(any::<u8>(), 1..16))
+            .prop_map(|(at, bytes)| Mutation::Insert { at, bytes }),
+        (at.clone(), 1usize..64).prop_map(|(at, len)| Mutation::Delete { at, len }),
+        (at.clone(), 0..seeds, 0.0..1.0f64).prop_map(|(at, other, from)| Mutation::Splice {
+            at,
+            other,
+            from
+        }),
+        (at, any::<bool>(), 16u8..64).prop_map(|(at, wide, power)| Mutation::HugeWord {
+            at,
+            wide,
+            power
+        }),
+    ]
+}
+
+/// A case: a seed, random bytes instead, and the mutations applied in turn.
+#[derive(Clone, Debug)]
+enum Case {
+    Mutated {
+        seed: usize,
+        mutations: Vec<Mutation>,
+    },
+    Random(Vec<u8>),
+}
+
+fn case(seeds: usize) -> impl Strategy<Value = Case> {
+    prop_oneof![
+        9 => (0..seeds, proptest::collection::vec(mutation(seeds), 1..4))
+            .prop_map(|(seed, mutations)| Case::Mutated { seed, mutations }),
+        1 => proptest::collection::vec(any::<u8>(), 0..512).prop_map(Case::Random),
+    ]
+}
+
+fn offset(len: usize, at: f64) -> usize {
+    ((len as f64 * at) as usize).min(len)
+}
+
+fn apply(seeds: &[Vec<u8>], case: &Case) -> Vec<u8> {
+    let (seed, mutations) = match case {
+        Case::Random(bytes) => return bytes.clone(),
+        Case::Mutated { seed, mutations } => (*seed, mutations),
+    };
+    let mut bytes = seeds[seed].clone();
+    for m in mutations {
+        let len = bytes.len();
+        match m {
+            Mutation::Truncate(at) => bytes.truncate(offset(len, *at)),
+            Mutation::Flip { at, bit } => {
+                if len > 0 {
+                    let i = offset(len - 1, *at);
+                    bytes[i] ^= 1 << bit;
+                }
+            }
+            Mutation::Insert { at, bytes: new } => {
+                let i = offset(len, *at);
+                bytes.splice(i..i, new.iter().copied());
+            }
+            Mutation::Delete { at, len: n } => {
+                let i = offset(len, *at);
+                bytes.drain(i..(i + n).min(len));
+            }
+            Mutation::Splice { at, other, from } => {
+                let other = &seeds[*other];
+                bytes.truncate(offset(len, *at));
+                bytes.extend_from_slice(&other[offset(other.len(), *from)..]);
+            }
+            Mutation::HugeWord { at, wide, power } => {
+                let word: u64 = if *power >= 63 { u64::MAX } else { 1 << power };
+                let n = if *wide { 8 } else { 4 };
+                if len >= n {
+                    let i = offset(len - n, *at);
+                    bytes[i..i + n].copy_from_slice(&word.to_le_bytes()[..n]);
+                }
+            }
+        }
+    }
+    bytes
+}
+
+/// Cases per reader.
+fn cases() -> u32 {
+    std::env::var("WARPBENCH_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2000)
+}
+
+/// The largest single allocation a reader may make for `input` bytes.
+fn allocation_limit(input: usize) -> usize {
+    64 * input + (1 << 20)
+}
+
+/// Fuzzes `read` (true: `Ok`, false: a typed error) over mutations of `seeds`.
+fn fuzz(name: &str, seeds: Vec<Vec<u8>>, read: impl Fn(&[u8]) -> bool) {
+    assert!(seeds.iter().all(|s| !s.is_empty()), "{name}: empty seed");
+    // Every seed reads back: the mutations start from valid files.
+    for (i, seed) in seeds.iter().enumerate() {
+        assert!(read(seed), "{name}: seed {i} does not read");
+    }
+    let mut runner = TestRunner::new(Config {
+        cases: cases(),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let (ok, refused) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
+    let outcome = runner.run(&case(seeds.len()), |case| {
+        let input = apply(&seeds, &case);
+        let start = Instant::now();
+        let (result, largest) =
+            largest_allocation(|| std::panic::catch_unwind(AssertUnwindSafe(|| read(&input))));
+        let took = start.elapsed();
+        let Ok(read_ok) = result else {
+            return Err(TestCaseError::fail(format!(
+                "{name}: panicked on {} bytes",
+                input.len()
+            )));
+        };
+        prop_assert!(
+            took < Duration::from_secs(1),
+            "{name}: {took:?} on {} bytes",
+            input.len()
+        );
+        prop_assert!(
+            largest <= allocation_limit(input.len()),
+            "{name}: allocated {largest} bytes at once for {} bytes of input",
+            input.len()
+        );
+        let counter = if read_ok { &ok } else { &refused };
+        counter.set(counter.get() + 1);
+        Ok(())
+    });
+    if let Err(e) = outcome {
+        panic!("{e}");
+    }
+    let (ok, refused) = (ok.get(), refused.get());
+    eprintln!(
+        "fuzz {name}: {} cases, {ok} read, {refused} refused with an error",
+        ok + refused
+    );
+}
+
+/// A short session: `seconds` of a simulated recording.
+fn session_seed(compression: warpbench::io::mcap::Compression, seconds: f64) -> Vec<u8> {
+    let sim = warpbench::sim::Simulator::new(warpbench::sim::SimOptions::default());
+    let plan = sim.plan();
+    let mut session = sim.recording(&plan[0]);
+    let t0 = session.robot[0].stamp_ns;
+    let end = t0 + (seconds * 1e9) as i64;
+    session.human.retain(|p| p.stamp_ns < end);
+    session.robot.retain(|p| p.stamp_ns < end);
+    session.joints = None;
+    warpbench::io::mcap::session_bytes(&session, compression).unwrap()
+}
+
+#[test]
+fn fuzz_the_session_reader() {
+    use warpbench::io::mcap::Compression;
+    let seeds = vec![
+        session_seed(Compression::Zstd, 1.0),
+        session_seed(Compression::Lz4, 0.5),
+        session_seed(Compression::None, 0.3),
+    ];
+    fuzz("session MCAP", seeds, |bytes| {
+        warpbench::io::mcap::parse_session(Path::new("fuzz.mcap"), bytes).is_ok()
+    });
+}
+
+fn capture_points(frames: usize, markers: usize) -> Vec<Option<[f64; 3]>> {
+    (0..frames * markers)
+        .map(|i| {
+            (i % 7 != 3).then_some([i as f64 * 0.5, 100.0 - i as f64, 1200.0 + (i % 5) as f64])
+        })
+        .collect()
+}
+
+#[test]
+fn fuzz_the_c3d_reader() {
+    use warpbench::io::import::c3d::{C3dWrite, c3d_bytes, parse_c3d};
+    use warpbench::io::import::capture::LengthUnit;
+    let labels: Vec<String> = ["RFIN", "RSHO", "LSHO", "RELB"].map(String::from).to_vec();
+    let seeds = [(20, 4), (5, 2)]
+        .map(|(frames, markers)| {
+            c3d_bytes(&C3dWrite {
+                labels: &labels[..markers],
+                rate_hz: 120.0,
+                units: LengthUnit::Millimetre,
+                points: &capture_points(frames, markers),
+            })
+            .unwrap()
+        })
+        .to_vec();
+    fuzz("C3D", seeds, |bytes| parse_c3d(bytes).is_ok());
+}
+
+#[test]
+fn fuzz_the_trc_reader() {
+    use warpbench::io::import::capture::LengthUnit;
+    use warpbench::io::import::trc::{parse_trc, trc_text};
+    let labels: Vec<String> = ["RFIN", "RSHO", "LSHO"].map(String::from).to_vec();
+    let seeds = vec![
+        trc_text(
+            &labels,
+            120.0,
+            LengthUnit::Millimetre,
+            &capture_points(12, 3),
+        )
+        .into_bytes(),
+        trc_text(&labels[..1], 60.0, LengthUnit::Metre, &capture_points(4, 1)).into_bytes(),
+    ];
+    fuzz("TRC", seeds, |bytes| {
+        std::str::from_utf8(bytes).is_ok_and(|text| parse_trc(text).is_ok())
+    });
+}
+
+#[test]
+fn fuzz_the_pairs_csv_reader() {
+    let rows = |n: usize, name: &str| {
+        let mut text = String::from("recording,human_x_m,human_y_m,robot_x_m,robot_y_m\n");
+        for i in 0..n {
+            let t = i as f64 / 120.0;
+            text.push_str(&format!(
+                "{name},{:.6},{:.6},{:.6},{:.6}\n",
+                0.1 * t.sin(),
+                0.4 + 0.1 * t.cos(),
+                0.12 * t.sin() + 0.01,
+                0.5 + 0.12 * t.cos()
+            ));
+        }
+        text.into_bytes()
+    };
+    let seeds = vec![rows(130, "a"), rows(140, "b")];
+    fuzz("pairs CSV", seeds, |bytes| {
+        warpbench::io::pairs_csv::parse_pairs_csv(Path::new("fuzz.csv"), bytes).is_ok()
+    });
+}
+
+#[test]
+fn fuzz_the_manifest_reader() {
+    let dir = tempfile::tempdir().unwrap();
+    for file in ["h1.c3d", "r1.mcap", "h2.trc", "r2.mcap"] {
+        std::fs::write(dir.path().join(file), b"x").unwrap();
+    }
+    let seeds = vec![
+        b"subject,motion,viewing,human,robot\n01,1,1,h1.c3d,r1.mcap\n01,2,1,h2.trc,r2.mcap\n"
+            .to_vec(),
+        b"subject,motion,viewing,human,robot,human_arm_m\n02,3,2,h1.c3d,r2.mcap,0.61\n".to_vec(),
+    ];
+    let path = dir.path().join("manifest.csv");
+    fuzz("manifest CSV", seeds, |bytes| {
+        std::fs::write(&path, bytes).unwrap();
+        warpbench::io::import::manifest::read_manifest(&path).is_ok()
+    });
+}
+
+#[test]
+fn fuzz_the_mapping_json_reader() {
+    use warpbench::fit::{self, AnyMapping, FitOptions, FitStats, Model};
+    // The four models fitted to a warped circle, as `fit --out` writes them.
+    let pairs = crate::support::pairs_from(
+        &(0..600)
+            .map(|i| {
+                let a = i as f64 * 0.02;
+                let h = (0.2 * a.cos(), 0.4 + 0.15 * a.sin());
+                (
+                    h,
+                    (1.2 * h.0 + 0.1 * h.1 * h.1, 1.1 * h.1 - 0.05 + 0.2 * h.0),
+                )
+            })
+            .collect::<Vec<_>>(),
+    );
+    let stats = FitStats::from_pairs(pairs.as_ref(), 60).unwrap();
+    let options = FitOptions {
+        allow_reflection: false,
+        arms: fit::ArmLengths::new(0.62, 0.821).ok(),
+    };
+    let seeds: Vec<Vec<u8>> = Model::ALL
+        .into_iter()
+        .map(|m| {
+            fit::fit(m, &stats, &options)
+                .unwrap()
+                .to_json()
+                .into_bytes()
+        })
+        .collect();
+    fuzz("mapping JSON", seeds, |bytes| {
+        std::str::from_utf8(bytes).is_ok_and(|text| AnyMapping::from_json(text).is_ok())
+    });
+}
+
+#[cfg(feature = "web")]
+#[test]
+fn fuzz_the_selection_json_reader() {
+    use warpbench::web::selection::SelectionPatch;
+    let seeds = vec![
+        br#"{"subject":"01","recording":"s01_m1_v1","model":"affine","test":2,"segment_s":0.5,"trim_start_s":20,"trim_end_s":2,"centred":true}"#.to_vec(),
+        br#"{"segment_s":1.25}"#.to_vec(),
+    ];
+    fuzz("selection JSON", seeds, |bytes| {
+        SelectionPatch::parse(bytes).is_ok()
+    });
+}
+
+/// The inputs the fuzzing found a fault with (`tests/data/regressions/`),
+/// each now refused with its typed error and no allocation past the limit:
+/// a channel whose topic claims 1.1 GB (the mcap crate allocated it), a
+/// message whose CDR `frame_id` claims 1.9 GB (the cdr crate allocated it).
+#[test]
+fn the_regression_files_are_refused_without_allocating_their_claims() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/regressions");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let bytes = std::fs::read(&path).unwrap();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let (result, largest) =
+            largest_allocation(|| match path.extension().and_then(|e| e.to_str()) {
+                Some("mcap") => warpbench::io::mcap::parse_session(&path, &bytes)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string()),
+                other => panic!("{name}: no reader for {other:?}"),
+            });
+        let error = result.expect_err(&name);
+        let expected = if name.contains("channel") {
+            "a field's length runs past the record"
+        } else {
+            "/human/hand"
+        };
+        assert!(error.contains(expected), "{name}: {error}");
+        assert!(
+            largest <= allocation_limit(bytes.len()),
+            "{name}: {largest} bytes at once"
+        );
+        seen += 1;
+    }
+    assert_eq!(seen, 2);
+}
