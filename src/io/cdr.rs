@@ -281,3 +281,59 @@ pub fn decode_point_stamped_le(bytes: &[u8]) -> Option<(Time, [f64; 3])> {
         ],
     ))
 }
+
+/// A little-endian `sensor_msgs/msg/JointState` read directly: its stamp,
+/// its joint names (only when `with_names`: a session's names are read
+/// once) and positions; `None` when it is not exactly that layout (the
+/// caller then decodes it through serde, which reports what is wrong).
+/// Every length is checked against the bytes before anything is reserved.
+pub fn decode_joint_state_le(
+    bytes: &[u8],
+    with_names: bool,
+) -> Option<(Time, Vec<String>, Vec<f64>)> {
+    let body = bytes.strip_prefix(&[0x00, 0x01, 0x00, 0x00])?;
+    let u32_at = |at: usize| -> Option<u32> {
+        Some(u32::from_le_bytes(
+            body.get(at..at.checked_add(4)?)?.try_into().ok()?,
+        ))
+    };
+    let string_at = |at: usize| -> Option<(&[u8], usize)> {
+        let at = at.next_multiple_of(4);
+        let len = u32_at(at)? as usize;
+        let text = body.get(at + 4..(at + 4).checked_add(len)?)?;
+        let (&nul, text) = text.split_last()?;
+        (nul == 0).then_some((text, at + 4 + len))
+    };
+    let stamp = Time {
+        sec: u32_at(0)? as i32,
+        nanosec: u32_at(4)?,
+    };
+    let (_, mut at) = string_at(8)?;
+    let at_count = at.next_multiple_of(4);
+    let names = u32_at(at_count)? as usize;
+    // Each name takes at least 5 bytes: no more names than the bytes hold.
+    if names > body.len() / 5 {
+        return None;
+    }
+    at = at_count + 4;
+    let mut out_names = Vec::new();
+    for _ in 0..names {
+        let (text, next) = string_at(at)?;
+        if with_names {
+            out_names.push(String::from_utf8(text.to_vec()).ok()?);
+        }
+        at = next;
+    }
+    let at_count = at.next_multiple_of(4);
+    let positions = u32_at(at_count)? as usize;
+    if positions == 0 {
+        return Some((stamp, out_names, Vec::new()));
+    }
+    let first = (at_count + 4).next_multiple_of(8);
+    let values = body.get(first..first.checked_add(positions.checked_mul(8)?)?)?;
+    let out_positions = values
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap_or([0; 8])))
+        .collect();
+    Some((stamp, out_names, out_positions))
+}

@@ -232,12 +232,20 @@ impl Collector {
             }
             Some(&Decoder::Joints) => {
                 let index = self.joints.stamps_ns.len();
-                let msg: JointState = cdr::decode(data).map_err(|e| bad(JOINTS_TOPIC, index, e))?;
-                if self.joints.names.is_empty() {
-                    self.joints.names = msg.name;
+                let first = self.joints.names.is_empty();
+                let (stamp, names, positions) = match cdr::decode_joint_state_le(data, first) {
+                    Some(read) => read,
+                    None => {
+                        let msg: JointState =
+                            cdr::decode(data).map_err(|e| bad(JOINTS_TOPIC, index, e))?;
+                        (msg.header.stamp, msg.name, msg.position)
+                    }
+                };
+                if first {
+                    self.joints.names = names;
                 }
-                self.joints.stamps_ns.push(msg.header.stamp.to_ns());
-                self.joints.positions_rad.push(msg.position);
+                self.joints.stamps_ns.push(stamp.to_ns());
+                self.joints.positions_rad.push(positions);
             }
             Some(&Decoder::Ignore) | None => {}
         }

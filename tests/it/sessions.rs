@@ -554,3 +554,44 @@ proptest::proptest! {
         proptest::prop_assert_eq!(p.map(f64::to_bits), xyz.map(f64::to_bits));
     }
 }
+
+proptest::proptest! {
+    /// The direct JointState reader gives what the serde decoder gives, for
+    /// any names, frame and positions (the layout's alignment included);
+    /// cut short, it declines rather than read past the bytes.
+    #[test]
+    fn the_direct_joint_state_reader_equals_the_serde_decoder(
+        frame in "[a-z_]{0,12}",
+        names in proptest::collection::vec("[a-z_0-9]{0,24}", 0..9),
+        positions in proptest::collection::vec(-4.0..4.0f64, 0..9),
+        sec in 0i32..2_000_000_000,
+        nanosec in 0u32..1_000_000_000,
+        cut in 0usize..400,
+    ) {
+        use warpbench::io::cdr::{self, Header, JointState, Time};
+        let message = JointState {
+            header: Header { stamp: Time { sec, nanosec }, frame_id: frame },
+            name: names.clone(),
+            position: positions.clone(),
+            velocity: vec![0.5; positions.len()],
+            effort: Vec::new(),
+        };
+        let bytes = cdr::encode(&message).unwrap();
+        let (stamp, read_names, read_positions) =
+            cdr::decode_joint_state_le(&bytes, true).expect("its own layout");
+        let decoded: JointState = cdr::decode(&bytes).unwrap();
+        proptest::prop_assert_eq!(stamp, decoded.header.stamp);
+        proptest::prop_assert_eq!(&read_names, &decoded.name);
+        proptest::prop_assert_eq!(&read_positions, &decoded.position);
+        proptest::prop_assert_eq!(&read_names, &names);
+        let (_, skipped, _) = cdr::decode_joint_state_le(&bytes, false).unwrap();
+        proptest::prop_assert!(skipped.is_empty());
+        if cut < bytes.len() {
+            // Positions end before the velocities: a cut inside them declines.
+            let short = &bytes[..cut];
+            if let Some((_, _, p)) = cdr::decode_joint_state_le(short, true) {
+                proptest::prop_assert_eq!(p, positions);
+            }
+        }
+    }
+}
