@@ -4,6 +4,8 @@
 mod alloc_probe;
 mod apply;
 mod cli_fit;
+#[cfg(all(feature = "rerun", feature = "figures"))]
+mod crash;
 mod determinism;
 #[cfg(feature = "figures")]
 mod figures;
