@@ -111,6 +111,9 @@ impl Served {
 
 impl Drop for Served {
     fn drop(&mut self) {
+        if !matches!(self.child.try_wait(), Ok(None)) {
+            return;
+        }
         let _ = Command::new("kill")
             .args(["-INT", &self.child.id().to_string()])
             .status();
@@ -443,4 +446,108 @@ fn the_page_in_chromium_follows_the_controls_to_validates_numbers() {
         (commonest as f64) < 0.97 * ((w - 420) * h) as f64,
         "one colour covers nearly all of the viewer"
     );
+}
+
+/// The server under load (issue 17, item 3), loopback only and bounded:
+/// 50 clients at once fetch the page and the state; 20 connect to the gRPC
+/// port and hang up mid-handshake; 1 000 bad requests (bad JSON, unknown
+/// keys, out-of-range values, 404s, bodies cut off mid-way). It keeps
+/// answering, the selection is unchanged, its resident memory stays within
+/// 200 MB of where it started, and SIGTERM stops it.
+#[test]
+fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
+    let dir = tempfile::tempdir().unwrap();
+    two_subject_study(dir.path());
+    let mut served = Served::start(dir.path(), 3);
+    let before = served.settled_state();
+    let rss_kib = |pid: u32| -> u64 {
+        let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix("VmRSS:"))
+            .and_then(|v| v.trim().trim_end_matches(" kB").trim().parse().ok())
+            .unwrap()
+    };
+    let pid = served.child.id();
+    let rss_before = rss_kib(pid);
+    let port = served.port;
+
+    std::thread::scope(|scope| {
+        for client in 0..50 {
+            let served = &served;
+            scope.spawn(move || {
+                for _ in 0..4 {
+                    let (status, _, page) = served.request("GET", "/", &[], b"");
+                    assert_eq!(status, 200, "client {client}");
+                    assert!(!page.is_empty());
+                    let (status, _) = served.json("GET", "/api/state", "");
+                    assert_eq!(status, 200, "client {client}");
+                }
+            });
+        }
+        for _ in 0..20 {
+            scope.spawn(move || {
+                // Half an HTTP/2 preface to the gRPC port, then gone.
+                if let Ok(mut stream) = TcpStream::connect(("127.0.0.1", port + 1)) {
+                    let _ = stream.write_all(b"PRI * HTTP/2.0\r\n\r\nSM");
+                }
+            });
+        }
+        for worker in 0..10 {
+            let served = &served;
+            scope.spawn(move || {
+                for i in 0..100 {
+                    match (worker + i) % 5 {
+                        0 => assert_eq!(served.json("POST", "/api/selection", "{nope").0, 400),
+                        1 => assert_eq!(
+                            served.json("POST", "/api/selection", r#"{"segment_s":99}"#).0,
+                            400
+                        ),
+                        2 => assert_eq!(
+                            served.json("POST", "/api/selection", r#"{"who":1}"#).0,
+                            400
+                        ),
+                        3 => assert_eq!(served.json("GET", "/no/such/page", "").0, 404),
+                        _ => {
+                            // A body promised and never sent: the client hangs up.
+                            let mut stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
+                            let _ = stream.write_all(
+                                b"POST /api/selection HTTP/1.0\r\nContent-Length: 5000\r\n\r\n{\"mo",
+                            );
+                        }
+                    }
+                }
+            });
+        }
+    });
+
+    let (status, after) = served.json("GET", "/api/state", "");
+    assert_eq!(status, 200, "still answering");
+    assert_eq!(after["selection"], before["selection"]);
+    assert_eq!(after["generation"], before["generation"]);
+    let rss_after = rss_kib(pid);
+    eprintln!("serve under load: resident {rss_before} kB before, {rss_after} kB after");
+    assert!(
+        rss_after < rss_before + 200 * 1024,
+        "memory grew from {rss_before} to {rss_after} kB"
+    );
+
+    let start = Instant::now();
+    let status = Command::new("kill")
+        .args(["-TERM", &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    loop {
+        if let Some(status) = served.child.try_wait().unwrap() {
+            assert!(status.success(), "a clean exit on SIGTERM: {status}");
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "still running 10 s after SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    eprintln!("serve stopped {:?} after SIGTERM", start.elapsed());
 }
