@@ -45,6 +45,9 @@ impl Messages {
     }
 }
 
+/// Skipped files named in the load report; the rest are counted.
+pub const SKIPPED_SHOWN: usize = 12;
+
 /// The panel, its worker and what they produced.
 pub struct Workbench {
     pub panel: ControlPanel,
@@ -242,11 +245,17 @@ impl Workbench {
                 self.loading = false;
                 self.messages.load_error = None;
                 self.messages.load_report = (!skipped.is_empty()).then(|| {
+                    // The first few, so a folder of thousands stays readable.
+                    let shown = skipped.len().min(SKIPPED_SHOWN);
+                    let more = match skipped.len() - shown {
+                        0 => String::new(),
+                        n => format!("\n… and {n} more"),
+                    };
                     format!(
-                        "opened {}, skipping {} bad file(s):\n{}",
+                        "opened {}, skipping {} bad file(s):\n{}{more}",
                         source.label(),
                         skipped.len(),
-                        skipped.join("\n")
+                        skipped[..shown].join("\n")
                     )
                 });
                 self.messages.refit_error = None;

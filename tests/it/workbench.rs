@@ -477,3 +477,71 @@ fn the_pointer_on_the_teleoperate_pad_drives_the_arm_and_is_clamped_outside() {
     let stopped = step_until(&mut harness, |s| s.replay.is_none());
     assert_eq!(stopped.replay, None);
 }
+
+/// The window under faults (issue 17, item 4, worker level): the study's
+/// folder deleted after loading — refits go on from memory, a reload says
+/// the folder cannot be opened and keeps the study; the folder back with a
+/// session replaced by garbage and 2 000 tiny bad files — it opens the good
+/// sessions, counts the bad ones and names the first few.
+#[test]
+fn the_workbench_keeps_working_when_its_folder_goes_and_comes_back_broken() {
+    use warpbench::gui::panel::PanelAction;
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("study");
+    simulated_folder(&folder, 1, &["s01_m1_v1", "s01_m2_v1"]);
+    let mut harness = workbench_harness(folder_settings(&folder));
+    settle(&mut harness);
+    assert!(harness.state().refit.is_some());
+
+    std::fs::remove_dir_all(&folder).unwrap();
+    harness.state_mut().panel.settings.segment_s = 1.0;
+    harness.state_mut().handle(vec![PanelAction::Refit]);
+    settle(&mut harness);
+    let wb = harness.state();
+    assert_eq!(wb.messages.refit_error, None, "refits run from memory");
+    assert_eq!(wb.refit.as_ref().unwrap().request().segment_s, 1.0);
+
+    let source = StudySource::Folder(folder.clone());
+    harness
+        .state_mut()
+        .handle(vec![PanelAction::Load(source.clone())]);
+    settle(&mut harness);
+    let wb = harness.state();
+    let error = wb.messages.load_error.as_deref().expect("the reload fails");
+    assert!(
+        error.contains(&folder.display().to_string())
+            && error.contains("the current study stays open"),
+        "{error}"
+    );
+    assert_eq!(wb.study.as_ref().unwrap().counts(), (1, 2));
+
+    simulated_folder(&folder, 1, &["s01_m1_v1", "s01_m2_v1", "s01_m3_v1"]);
+    std::fs::write(folder.join("s01_m2_v1.mcap"), b"garbage, not a session").unwrap();
+    for i in 0..2000 {
+        std::fs::write(folder.join(format!("s02_m{i}_v1.mcap")), [i as u8; 16]).unwrap();
+    }
+    let start = std::time::Instant::now();
+    harness.state_mut().handle(vec![PanelAction::Load(source)]);
+    settle(&mut harness);
+    eprintln!("a folder of 2 003 files opened in {:?}", start.elapsed());
+    let wb = harness.state();
+    assert_eq!(wb.messages.load_error, None);
+    assert_eq!(
+        wb.study.as_ref().unwrap().counts(),
+        (1, 2),
+        "the two good sessions"
+    );
+    let report = wb.messages.load_report.as_deref().unwrap();
+    assert!(
+        report.contains("skipping 2001 bad file(s)"),
+        "{report:.300}"
+    );
+    assert!(report.contains("… and 1989 more"), "{report:.300}");
+    assert!(
+        report.lines().count() <= 14,
+        "{} lines",
+        report.lines().count()
+    );
+    assert!(wb.refit.is_some() && wb.messages.refit_error.is_none());
+    assert!(harness.query_by_label_contains("1989 more").is_some());
+}
