@@ -28,10 +28,14 @@ pub struct Subject<P = Point> {
 }
 
 impl<P> Subject<P> {
+    /// The recordings' names, in order.
+    pub fn recording_list(&self) -> Vec<String> {
+        self.recordings.iter().map(|r| r.name.clone()).collect()
+    }
+
     /// The recordings' names, comma-separated (for messages that list the valid ones).
     pub fn recording_names(&self) -> String {
-        let names: Vec<&str> = self.recordings.iter().map(|r| r.name.as_str()).collect();
-        names.join(", ")
+        self.recording_list().join(", ")
     }
 }
 

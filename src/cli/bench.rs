@@ -15,7 +15,7 @@ use clap::Args;
 use serde::Serialize;
 
 use crate::eval::{self, StudyStats, Test, ValidateOptions};
-use crate::fit::{self, Mapping, Model, Planar, Point, Position, Spatial};
+use crate::fit::{Mapping, Model, Planar, Point, Position, Spatial};
 use crate::io::mcap::{Compression, write_session};
 use crate::io::study_folder::{self, LoadOptions};
 use crate::live::refit::{RefitRequest, Refitter};
@@ -267,16 +267,11 @@ fn slider_targets<S: ViewSpace>(
     // Drained as the viewer would, so the channel never backs up.
     std::thread::spawn(move || while receiver.recv().is_ok() {});
     let first = &study.subjects[0];
-    let base = RefitRequest {
-        subject: first.id.clone(),
-        recording: first.recordings[0].name.clone(),
-        model: Model::VariableSimilarity,
-        test: Test::OtherRecordings,
-        segment_s: fit::default_segment_s(<S::Point as Position>::DIMS as u8),
-        trim_start_s: 20.0,
-        trim_end_s: 2.0,
-        centred: true,
-    };
+    let base = RefitRequest::opening(
+        &first.id,
+        &first.recordings[0].name,
+        <S::Point as Position>::DIMS as u8,
+    );
     let mut targets = Vec::new();
     for (name, change) in sliders::<S::Point>() {
         let mut refitter = Refitter::<S>::new(study.clone());
@@ -542,16 +537,7 @@ fn web_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
     use crate::web::server::{ViewerPorts, WebServer};
 
     let first = &study.subjects[0];
-    let request = RefitRequest {
-        subject: first.id.clone(),
-        recording: first.recordings[0].name.clone(),
-        model: Model::VariableSimilarity,
-        test: Test::OtherRecordings,
-        segment_s: fit::DEFAULT_SEGMENT_S,
-        trim_start_s: 20.0,
-        trim_end_s: 2.0,
-        centred: true,
-    };
+    let request = RefitRequest::opening(&first.id, &first.recordings[0].name, 2);
     let (rec, _storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID).memory()?;
     let workbench = Arc::new(WebWorkbench::start(
         StudySource::Demo,

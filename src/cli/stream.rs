@@ -169,14 +169,11 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     // half a minute): the live workbench logs its first refit at once.
     let (subjects, recordings) = study.counts();
     let request = RefitRequest {
-        subject: selection.subject.clone(),
-        recording: selection.recording.clone(),
         model: selection.model,
-        test: crate::eval::Test::OtherRecordings,
         segment_s: options.segment_s,
         trim_start_s: args.stream.study.trim_start_s,
         trim_end_s: args.stream.study.trim_end_s,
-        centred: true,
+        ..RefitRequest::opening(&selection.subject, &selection.recording, args.stream.dims)
     };
     let source = match &args.stream.study.study {
         Some(dir) => StudySource::Folder(dir.clone()),

@@ -116,8 +116,6 @@ pub struct TeleopTab {
     last_hand_m: Option<Point>,
     /// The loop's state as last drawn (the app logs it to the viewer).
     pub state: LoopState,
-    /// The pad's rectangle as last drawn, points.
-    pub pad_rect: Option<Rect>,
     /// The human path of the recording last replayed (drawn while it plays).
     replay_path_m: Vec<Point>,
 }
@@ -131,7 +129,6 @@ impl TeleopTab {
             workspace: None,
             last_hand_m: None,
             state: LoopState::default(),
-            pad_rect: None,
             replay_path_m: Vec::new(),
         })
     }
@@ -236,7 +233,6 @@ impl TeleopTab {
         let (rect, response) = ui.allocate_exact_size(Vec2::splat(side), Sense::hover());
         response
             .widget_info(|| egui::WidgetInfo::labeled(egui::WidgetType::Other, true, PAD_LABEL));
-        self.pad_rect = Some(rect);
         let Some(workspace) = &self.workspace else {
             return;
         };

@@ -37,6 +37,22 @@ pub struct RefitRequest {
 }
 
 impl RefitRequest {
+    /// What a workbench opens on for `subject`'s `recording`: the variable
+    /// similarity under test 3, the default trims, centred, with the
+    /// dimension's default segment length (`dims` 2 or 3).
+    pub fn opening(subject: &str, recording: &str, dims: u8) -> Self {
+        Self {
+            subject: subject.to_owned(),
+            recording: recording.to_owned(),
+            model: Model::VariableSimilarity,
+            test: Test::OtherRecordings,
+            segment_s: fit::default_segment_s(dims),
+            trim_start_s: crate::prep::PrepOptions::default().trim_start_s,
+            trim_end_s: crate::prep::PrepOptions::default().trim_end_s,
+            centred: true,
+        }
+    }
+
     fn trim_key(&self) -> TrimKey {
         (self.trim_start_s.to_bits(), self.trim_end_s.to_bits())
     }

@@ -66,16 +66,9 @@ impl Shared {
 
 impl Catalogue for AnyStudy {
     fn recordings(&self, subject: &str) -> Option<Vec<String>> {
-        let names = |recordings: Option<Vec<String>>| recordings;
         match self {
-            AnyStudy::Planar(s) => names(
-                s.subject(subject)
-                    .map(|s| s.recordings.iter().map(|r| r.name.clone()).collect()),
-            ),
-            AnyStudy::Spatial(s) => names(
-                s.subject(subject)
-                    .map(|s| s.recordings.iter().map(|r| r.name.clone()).collect()),
-            ),
+            AnyStudy::Planar(s) => s.subject(subject).map(|s| s.recording_list()),
+            AnyStudy::Spatial(s) => s.subject(subject).map(|s| s.recording_list()),
         }
     }
 

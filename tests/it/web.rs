@@ -121,6 +121,20 @@ impl Drop for Served {
     }
 }
 
+/// `validate --segment-s SEGMENT --json` of `study`.
+fn validate_json(study: &std::path::Path, segment_s: &str) -> serde_json::Value {
+    let out = warpbench([
+        "validate",
+        "--study",
+        arg(study),
+        "--segment-s",
+        segment_s,
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 /// Every endpoint: the page and its files, the state, a posted selection
 /// whose numbers are `validate --json`'s for that selection, the figures
 /// and the `.rrd` as downloads, who changed the selection.
@@ -176,16 +190,7 @@ fn the_served_workbench_refits_a_posted_selection_to_validates_numbers() {
     let m5 = served.settled_state();
     assert_eq!(m5["selection"]["model"], "affine", "other keys unchanged");
 
-    let out = warpbench([
-        "validate",
-        "--study",
-        arg(dir.path()),
-        "--segment-s",
-        "1",
-        "--json",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let validate: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let validate = validate_json(dir.path(), "1");
     for (t, test) in validate["tests"].as_array().unwrap().iter().enumerate() {
         for (model, expected) in test["mean_error_m"]["01"].as_object().unwrap() {
             let served_value = m5["subject_error_m"][(t + 1).to_string()][model]
@@ -375,16 +380,7 @@ fn the_page_in_chromium_follows_the_controls_to_validates_numbers() {
     );
 
     // What the panel shows (mm, 2 decimals) is validate's for the selection.
-    let out = warpbench([
-        "validate",
-        "--study",
-        arg(dir.path()),
-        "--segment-s",
-        "1",
-        "--json",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let validate: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let validate = validate_json(dir.path(), "1");
     let rows = shown["after"]["subject"].as_array().unwrap();
     let header: Vec<&str> = rows[0]
         .as_array()
