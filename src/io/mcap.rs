@@ -11,7 +11,7 @@
 //! on the hand topics (position used).
 
 use std::collections::{BTreeMap, HashMap};
-use std::io::Cursor;
+use std::io::{Cursor, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 use mcap::records::Record;
@@ -99,10 +99,13 @@ fn fail(path: &Path, problem: SessionProblem) -> SessionError {
     }
 }
 
-/// Reads a session file.
+/// Reads a session file, streamed front to back: memory holds the largest
+/// record the reader uses (a chunk, a few MB in practice) and the session,
+/// never the file; records it does not use (another topic's messages,
+/// indexes) are skipped unread.
 pub fn read_session(path: &Path) -> Result<Session, SessionError> {
-    let bytes = std::fs::read(path).map_err(|e| fail(path, SessionProblem::Read(e)))?;
-    parse_session(path, &bytes)
+    let file = std::fs::File::open(path).map_err(|e| fail(path, SessionProblem::Read(e)))?;
+    read_session_from(path, std::io::BufReader::with_capacity(1 << 16, file))
 }
 
 /// How the messages of one channel are decoded, and which stream they feed.
@@ -193,6 +196,12 @@ impl Collector {
         let record = mcap::read::parse_record(op, body)
             .map_err(|e| SessionProblem::Corrupt(e.to_string()))?;
         self.record(record)
+    }
+
+    /// Whether the messages of channel `channel_id` feed a stream (the
+    /// others are skipped unread).
+    fn wants(&self, channel_id: u16) -> bool {
+        matches!(self.channels.get(&channel_id), Some(d) if *d != Decoder::Ignore)
     }
 
     fn message(&mut self, channel_id: u16, data: &[u8]) -> Result<(), SessionProblem> {
@@ -448,46 +457,96 @@ fn fields_fit(op: u8, body: &[u8]) -> bool {
 
 /// Parses session bytes; `path` only names the source in errors.
 pub fn parse_session(path: &Path, bytes: &[u8]) -> Result<Session, SessionError> {
-    if bytes.is_empty() {
-        return Err(fail(path, SessionProblem::Empty));
-    }
-    if !bytes.starts_with(mcap::MAGIC) {
-        return Err(fail(path, SessionProblem::NotMcap));
-    }
-    // The file: magic, records up to the footer, the magic again.
-    let magic = mcap::MAGIC.len();
-    let cut = || {
-        fail(
-            path,
-            SessionProblem::Corrupt("the file is cut short".to_owned()),
-        )
+    read_session_from(path, Cursor::new(bytes))
+}
+
+/// The session read from `reader` (magic, records up to the footer, the
+/// magic again); `path` only names the source in errors. Every record's
+/// length is checked against what is left of the input before anything is
+/// read or allocated for it.
+fn read_session_from<R: Read + Seek>(path: &Path, mut reader: R) -> Result<Session, SessionError> {
+    let failed = |problem| fail(path, problem);
+    // A read that comes up short means the file shrank while it was read.
+    let io = |e: std::io::Error| {
+        if e.kind() == std::io::ErrorKind::UnexpectedEof {
+            failed(SessionProblem::Corrupt(
+                "the file is cut short (did it change while it was read?)".to_owned(),
+            ))
+        } else {
+            failed(SessionProblem::Read(e))
+        }
     };
-    let body = bytes
-        .get(magic..)
-        .filter(|b| !b.is_empty())
-        .ok_or_else(cut)?;
+    let total = reader.seek(SeekFrom::End(0)).map_err(io)?;
+    reader.seek(SeekFrom::Start(0)).map_err(io)?;
+    if total == 0 {
+        return Err(failed(SessionProblem::Empty));
+    }
+    let magic = mcap::MAGIC.len() as u64;
+    let mut word = [0u8; 9];
+    if total < magic {
+        return Err(failed(SessionProblem::NotMcap));
+    }
+    reader.read_exact(&mut word[..8]).map_err(io)?;
+    if word[..8] != *mcap::MAGIC {
+        return Err(failed(SessionProblem::NotMcap));
+    }
+    let cut = || failed(SessionProblem::Corrupt("the file is cut short".to_owned()));
+    if total == magic {
+        return Err(cut());
+    }
+    let truncated = || {
+        failed(SessionProblem::Corrupt(
+            "truncated record in the file".to_owned(),
+        ))
+    };
     let mut collector = Collector::default();
+    let mut body = Vec::new();
+    let mut at = magic;
     let mut footer_end = None;
-    let mut walked = 0usize;
-    for record in Records::new(body, "in the file") {
-        let (op, record) = record.map_err(|problem| fail(path, problem))?;
-        walked += 9 + record.len();
+    while at < total {
+        if total - at < 9 {
+            return Err(truncated());
+        }
+        reader.read_exact(&mut word).map_err(io)?;
+        at += 9;
+        let op = word[0];
+        let len = u64::from_le_bytes(word[1..].try_into().expect("8 bytes"));
+        if len > total - at {
+            return Err(truncated());
+        }
         match op {
             FOOTER_OPCODE => {
-                footer_end = Some(magic + walked);
+                reader.seek_relative(len as i64).map_err(io)?;
+                footer_end = Some(at + len);
                 break;
             }
-            MESSAGE_OPCODE if record.len() >= 22 => collector
-                .message(u16::from_le_bytes([record[0], record[1]]), &record[22..])
-                .map_err(|problem| fail(path, problem))?,
-            SCHEMA_OPCODE | CHANNEL_OPCODE | CHUNK_OPCODE | METADATA_OPCODE => collector
-                .parsed(op, record)
-                .map_err(|problem| fail(path, problem))?,
-            _ => {}
+            MESSAGE_OPCODE if len >= 22 => {
+                let mut head = [0u8; 22];
+                reader.read_exact(&mut head).map_err(io)?;
+                let channel_id = u16::from_le_bytes([head[0], head[1]]);
+                if collector.wants(channel_id) {
+                    read_into(&mut reader, &mut body, len - 22).map_err(io)?;
+                    collector.message(channel_id, &body).map_err(failed)?;
+                } else {
+                    reader.seek_relative(len as i64 - 22).map_err(io)?;
+                }
+            }
+            SCHEMA_OPCODE | CHANNEL_OPCODE | CHUNK_OPCODE | METADATA_OPCODE => {
+                read_into(&mut reader, &mut body, len).map_err(io)?;
+                collector.parsed(op, &body).map_err(failed)?;
+            }
+            _ => reader.seek_relative(len as i64).map_err(io)?,
         }
+        at += len;
     }
+    let mut tail = [0u8; 8];
     match footer_end {
-        Some(end) if bytes.get(end..) == Some(mcap::MAGIC) => {}
+        Some(end) if total - end == magic => {
+            reader.read_exact(&mut tail).map_err(io)?;
+            if tail != *mcap::MAGIC {
+                return Err(cut());
+            }
+        }
         _ => return Err(cut()),
     }
     let Collector {
@@ -522,6 +581,16 @@ pub fn parse_session(path: &Path, bytes: &[u8]) -> Result<Session, SessionError>
         robot,
         joints,
     })
+}
+
+/// Reads the next `len` bytes into `body` (its capacity is kept for the
+/// next record); `len` is known to fit in what is left of the input.
+fn read_into(reader: &mut impl Read, body: &mut Vec<u8>, len: u64) -> std::io::Result<()> {
+    body.clear();
+    // Exact: a doubled capacity would hold up to twice the largest record.
+    body.reserve_exact(len as usize);
+    body.resize(len as usize, 0);
+    reader.read_exact(body)
 }
 
 fn stamped(stamp: Time, point: Point3) -> StampedPoint {
@@ -722,4 +791,67 @@ pub fn write_session(
 ) -> Result<(), SessionError> {
     let bytes = session_bytes(session, compression).map_err(|problem| fail(path, problem))?;
     write_atomic(path, &bytes).map_err(|e| fail(path, SessionProblem::Write(e)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bytes that claim (to `seek`) to be longer than they are: a file that
+    /// shrinks after it is opened, as one overwritten while it is read.
+    struct Shrunk {
+        bytes: Cursor<Vec<u8>>,
+        claimed_len: u64,
+    }
+
+    impl Read for Shrunk {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            self.bytes.read(buf)
+        }
+    }
+
+    impl Seek for Shrunk {
+        fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+            match pos {
+                SeekFrom::End(offset) => Ok(self.claimed_len.saturating_add_signed(offset)),
+                other => self.bytes.seek(other),
+            }
+        }
+    }
+
+    #[test]
+    fn a_file_that_shrinks_while_it_is_read_is_reported_cut_short() {
+        let session = crate::session::Session {
+            meta: SessionMeta {
+                subject: "01".into(),
+                motion: "1".into(),
+                viewing: "1".into(),
+                human_arm_m: 0.6,
+                robot_arm_m: 0.8,
+            },
+            human: (0..100)
+                .map(|i| StampedPoint {
+                    stamp_ns: i * 10_000_000,
+                    position_m: Point::new(i as f64 * 1e-3, 0.0),
+                    z_m: 0.0,
+                })
+                .collect(),
+            robot: Vec::new(),
+            joints: None,
+        };
+        let bytes = session_bytes(&session, Compression::None).unwrap();
+        let whole = bytes.len() as u64;
+        let kept = bytes[..bytes.len() / 2].to_vec();
+        let reader = Shrunk {
+            bytes: Cursor::new(kept),
+            claimed_len: whole,
+        };
+        let error = read_session_from(Path::new("s.mcap"), reader).unwrap_err();
+        assert!(
+            error.to_string().starts_with(
+                "s.mcap: truncated or corrupt MCAP file: the file is cut short (did it change"
+            ),
+            "{error}"
+        );
+    }
 }

@@ -3,6 +3,7 @@
 
 mod alloc_probe;
 mod apply;
+mod big_session;
 mod cli_fit;
 #[cfg(all(feature = "rerun", feature = "figures"))]
 mod crash;
