@@ -17,8 +17,12 @@ use crate::viz::figures::{self, FigureName, Format};
 
 /// The largest request body taken, bytes.
 pub const MAX_BODY_BYTES: usize = 64 * 1024;
-/// Threads answering requests (a download or a waiting post holds one).
-const HANDLER_THREADS: usize = 8;
+/// Threads answering requests (a download, a waiting post or a body not
+/// yet sent holds one). tiny_http sets no socket timeouts and takes none
+/// (a listener's SO_RCVTIMEO would also time out its accept loop, which
+/// then stops), so a client that promises a body and keeps its connection
+/// open holds a thread until it sends or hangs up.
+pub const HANDLER_THREADS: usize = 16;
 
 /// The page and its two companions, compiled in.
 const INDEX_HTML: &str = include_str!("../../assets/web/index.html");
@@ -41,7 +45,7 @@ pub struct WebServer {
 }
 
 impl WebServer {
-    /// Binds `address` and answers on 8 threads (a download or a waiting post holds one).
+    /// Binds `address` and answers on [`HANDLER_THREADS`] threads.
     pub fn start(
         address: SocketAddr,
         workbench: Arc<WebWorkbench>,

@@ -444,12 +444,116 @@ fn the_page_in_chromium_follows_the_controls_to_validates_numbers() {
     );
 }
 
+/// Rerun's stream pulled as its web viewer pulls it: gRPC-web over
+/// HTTP/1.1, `ReadMessages` on the gRPC port (the history, then live).
+struct Pull {
+    stream: TcpStream,
+    raw: Vec<u8>,
+}
+
+impl Pull {
+    fn open(grpc_port: u16) -> Self {
+        let mut stream = TcpStream::connect(("127.0.0.1", grpc_port)).unwrap();
+        stream
+            .set_read_timeout(Some(Duration::from_millis(100)))
+            .unwrap();
+        // An empty ReadMessagesRequest in one gRPC frame: no flags, length 0.
+        stream
+            .write_all(
+                b"POST /rerun.sdk_comms.v1alpha1.MessageProxyService/ReadMessages HTTP/1.1\r\n\
+                  Host: 127.0.0.1\r\nContent-Type: application/grpc-web+proto\r\nX-Grpc-Web: 1\r\n\
+                  Content-Length: 5\r\n\r\n\0\0\0\0\0",
+            )
+            .unwrap();
+        Self {
+            stream,
+            raw: Vec::new(),
+        }
+    }
+
+    /// Reads until `enough` holds of this pull or `limit` passes; whether it held.
+    fn read_until(&mut self, enough: impl Fn(&Self) -> bool, limit: Duration) -> bool {
+        let start = Instant::now();
+        let mut buffer = [0u8; 64 * 1024];
+        while !enough(self) {
+            if start.elapsed() > limit {
+                return false;
+            }
+            match self.stream.read(&mut buffer) {
+                Ok(0) => return enough(self),
+                Ok(n) => self.raw.extend_from_slice(&buffer[..n]),
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                    ) => {}
+                Err(e) => panic!("pulling the stream: {e}"),
+            }
+        }
+        true
+    }
+
+    /// Reads until nothing has come for `quiet` (the history is in).
+    fn read_history(&mut self, quiet: Duration, limit: Duration) {
+        let start = Instant::now();
+        let mut last = (0, Instant::now());
+        while start.elapsed() < limit {
+            self.read_until(|p| p.raw.len() > last.0, Duration::from_millis(100));
+            if self.raw.len() > last.0 {
+                last = (self.raw.len(), Instant::now());
+            } else if last.1.elapsed() > quiet {
+                return;
+            }
+        }
+    }
+
+    /// The complete gRPC data frames received: `(count, payload bytes)`,
+    /// read from the HTTP/1.1 chunked body (panics on a non-200 answer).
+    fn frames(&self) -> (usize, usize) {
+        let Some(split) = self.raw.windows(4).position(|w| w == b"\r\n\r\n") else {
+            return (0, 0);
+        };
+        let head = String::from_utf8_lossy(&self.raw[..split]).to_lowercase();
+        assert!(head.starts_with("http/1.1 200"), "{head}");
+        assert!(head.contains("application/grpc-web"), "{head}");
+        let mut body = Vec::new();
+        let mut rest = &self.raw[split + 4..];
+        while let Some(line) = rest.windows(2).position(|w| w == b"\r\n") {
+            let size =
+                usize::from_str_radix(std::str::from_utf8(&rest[..line]).unwrap(), 16).unwrap();
+            let Some(chunk) = rest.get(line + 2..line + 2 + size) else {
+                break;
+            };
+            body.extend_from_slice(chunk);
+            rest = rest.get(line + 4 + size..).unwrap_or_default();
+        }
+        let (mut count, mut bytes, mut at) = (0, 0, 0);
+        while let Some(head) = body.get(at..at + 5) {
+            let len = u32::from_be_bytes(head[1..5].try_into().unwrap()) as usize;
+            if body.len() < at + 5 + len {
+                break;
+            }
+            // The high bit marks trailers; data frames have none.
+            if head[0] & 0x80 == 0 {
+                count += 1;
+                bytes += len;
+            }
+            at += 5 + len;
+        }
+        (count, bytes)
+    }
+}
+
 /// The server under load (issue 17, item 3), loopback only and bounded:
-/// 50 clients at once fetch the page and the state; 20 connect to the gRPC
-/// port and hang up mid-handshake; 1 000 bad requests (bad JSON, unknown
-/// keys, out-of-range values, 404s, bodies cut off mid-way). It keeps
-/// answering, the selection is unchanged, its resident memory stays within
-/// 200 MB of where it started, and SIGTERM stops it.
+/// 50 clients at once fetch the page and the state, then pull the Rerun
+/// stream as the web viewer does: 25 hang up mid-stream, 25 stay and see
+/// a posted selection change arrive; meanwhile 20 connect to the gRPC port
+/// and hang up mid-handshake, and 1 000 bad requests come in (bad JSON,
+/// unknown keys, out-of-range values, 404s, bodies cut off). Then twice
+/// 12 clients promise bodies they never send and keep their connections
+/// open, and a good request still gets through. It keeps answering,
+/// its resident memory stays within 200 MB of where it started, and
+/// SIGTERM stops it within 1 s with 10 streams still open.
 #[test]
 fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
     let dir = tempfile::tempdir().unwrap();
@@ -467,24 +571,51 @@ fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
     let pid = served.child.id();
     let rss_before = rss_kib(pid);
     let port = served.port;
+    let grpc_port = port + 1;
+    const LIMIT: Duration = Duration::from_secs(60);
 
+    let stayers = std::sync::Barrier::new(26);
+    let posted = std::sync::Barrier::new(26);
+    let history_bytes = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|scope| {
         for client in 0..50 {
-            let served = &served;
+            let (served, stayers, posted, history_bytes) =
+                (&served, &stayers, &posted, &history_bytes);
             scope.spawn(move || {
-                for _ in 0..4 {
+                for _ in 0..2 {
                     let (status, _, page) = served.request("GET", "/", &[], b"");
                     assert_eq!(status, 200, "client {client}");
                     assert!(!page.is_empty());
                     let (status, _) = served.json("GET", "/api/state", "");
                     assert_eq!(status, 200, "client {client}");
                 }
+                let mut pull = Pull::open(grpc_port);
+                if client % 2 == 1 {
+                    // Gone after the first 64 KiB: mid-history, mid-frame.
+                    assert!(
+                        pull.read_until(|p| p.raw.len() >= 64 * 1024, LIMIT),
+                        "client {client}: {} bytes",
+                        pull.raw.len()
+                    );
+                    return;
+                }
+                pull.read_history(Duration::from_millis(500), LIMIT);
+                let (frames, bytes) = pull.frames();
+                assert!(frames > 0, "client {client}: no frame");
+                history_bytes.lock().unwrap().push(bytes);
+                stayers.wait();
+                posted.wait();
+                // The posted change's refit reaches every stream still open.
+                assert!(
+                    pull.read_until(|p| p.frames().0 > frames, LIMIT),
+                    "client {client}: nothing new after the post"
+                );
             });
         }
         for _ in 0..20 {
             scope.spawn(move || {
                 // Half an HTTP/2 preface to the gRPC port, then gone.
-                if let Ok(mut stream) = TcpStream::connect(("127.0.0.1", port + 1)) {
+                if let Ok(mut stream) = TcpStream::connect(("127.0.0.1", grpc_port)) {
                     let _ = stream.write_all(b"PRI * HTTP/2.0\r\n\r\nSM");
                 }
             });
@@ -515,12 +646,52 @@ fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
                 }
             });
         }
+        stayers.wait();
+        let (status, _) = served.json("POST", "/api/selection", r#"{"segment_s":1}"#);
+        assert_eq!(status, 200);
+        posted.wait();
     });
+    let history = history_bytes.into_inner().unwrap();
+    eprintln!(
+        "25 pulls took the history ({}–{} B of frames each); 25 hung up after 64 KiB",
+        history.iter().min().unwrap(),
+        history.iter().max().unwrap()
+    );
+
+    // Bodies promised and never sent, their connections kept open: each
+    // holds a handler thread until its client hangs up. Twice 12 (of 16
+    // threads) one after the other: a good request is answered beside
+    // each dozen, which it would not be the second time if the first
+    // dozen's threads were not freed when their clients went.
+    for round in 0..2 {
+        let stalled: Vec<TcpStream> = (0..12)
+            .map(|_| {
+                let mut stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
+                stream
+                    .write_all(
+                        b"POST /api/selection HTTP/1.1\r\nHost: x\r\nContent-Length: 500\r\n\r\n{",
+                    )
+                    .unwrap();
+                stream
+            })
+            .collect();
+        // Time for the server to take all twelve to handler threads.
+        std::thread::sleep(Duration::from_millis(300));
+        let start = Instant::now();
+        let (status, _) = served.json("GET", "/api/state", "");
+        assert_eq!(status, 200);
+        eprintln!(
+            "beside 12 stalled bodies (round {round}) a request was answered in {:.2?}",
+            start.elapsed()
+        );
+        drop(stalled);
+    }
 
     let (status, after) = served.json("GET", "/api/state", "");
     assert_eq!(status, 200, "still answering");
-    assert_eq!(after["selection"], before["selection"]);
-    assert_eq!(after["generation"], before["generation"]);
+    assert_eq!(after["selection"]["segment_s"], 1.0, "the one good post");
+    assert_eq!(after["selection"]["model"], before["selection"]["model"]);
+    assert_eq!(after["generation"], 2);
     let rss_after = rss_kib(pid);
     eprintln!("serve under load: resident {rss_before} kB before, {rss_after} kB after");
     assert!(
@@ -528,6 +699,11 @@ fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
         "memory grew from {rss_before} to {rss_after} kB"
     );
 
+    // SIGTERM with 10 streams open.
+    let mut open: Vec<Pull> = (0..10).map(|_| Pull::open(grpc_port)).collect();
+    for pull in &mut open {
+        assert!(pull.read_until(|p| p.frames().0 > 0, LIMIT));
+    }
     let start = Instant::now();
     let status = Command::new("kill")
         .args(["-TERM", &pid.to_string()])
@@ -540,10 +716,14 @@ fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
             break;
         }
         assert!(
-            start.elapsed() < Duration::from_secs(10),
-            "still running 10 s after SIGTERM"
+            start.elapsed() < Duration::from_secs(1),
+            "still running 1 s after SIGTERM"
         );
-        std::thread::sleep(Duration::from_millis(10));
+        std::thread::sleep(Duration::from_millis(5));
     }
-    eprintln!("serve stopped {:?} after SIGTERM", start.elapsed());
+    eprintln!(
+        "serve stopped {:?} after SIGTERM, 10 streams open",
+        start.elapsed()
+    );
+    drop(open);
 }
