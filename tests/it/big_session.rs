@@ -3,7 +3,8 @@
 //! The reader streams it (its peak memory is measured, in the reader and in
 //! a whole `inspect`), gives the same session as the file without the
 //! frames, and the window's worker loads it, reports the file when it is
-//! overwritten with garbage while being loaded, and keeps working.
+//! overwritten with garbage while being loaded, answers when the whole
+//! folder is deleted mid-load, and keeps working.
 
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Read as _};
@@ -136,7 +137,7 @@ fn peak_rss_of(args: &[&str]) -> (String, u64) {
 }
 
 #[test]
-fn a_one_gigabyte_session_is_streamed_and_its_overwrite_mid_load_reported() {
+fn a_one_gigabyte_session_is_streamed_and_faults_mid_load_are_reported() {
     let dir = tempfile::tempdir().unwrap();
     two_subject_study(dir.path());
     let original = dir.path().join("s01_m1_v1.mcap");
@@ -182,17 +183,17 @@ fn a_one_gigabyte_session_is_streamed_and_its_overwrite_mid_load_reported() {
         rss_big < rss_small + (128 << 20),
         "inspect peaked at {rss_big} B against {rss_small} B"
     );
-    std::fs::remove_file(&small).unwrap();
-
     #[cfg(feature = "gui")]
-    window_worker_under_a_big_session(dir.path(), &original);
+    window_worker_under_a_big_session(dir.path(), &original, &small);
 }
 
 /// The window's worker loads the folder with the big session, refits;
 /// then, the session overwritten with garbage while a reload reads it,
-/// reports that file, keeps the others, and refits again.
+/// reports that file, keeps the others, and refits again; then, the big
+/// session back (from `small`) and the folder deleted while a reload reads
+/// it, answers for every recording, and says the folder is gone on the next.
 #[cfg(feature = "gui")]
-fn window_worker_under_a_big_session(folder: &Path, big: &Path) {
+fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
     use std::time::Duration;
     use warpbench::gui::settings::{StudyDims, StudySource};
     use warpbench::live::dims::AnyStudy;
@@ -269,4 +270,41 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path) {
         validation.contains("subject 01 has 1 recording(s)"),
         "{validation}"
     );
+
+    // The folder deleted 100 ms into a reload: what was open reads to the
+    // end (the files live on until closed), the rest is reported; either
+    // way every recording is accounted for, or the load names the folder.
+    write_big_session(small, big);
+    load();
+    std::thread::sleep(Duration::from_millis(100));
+    std::fs::remove_dir_all(folder).unwrap();
+    let shown = folder.display().to_string();
+    match worker.outcomes.recv_timeout(WAIT).unwrap() {
+        Outcome::Loaded {
+            study: AnyStudy::Planar(study),
+            skipped,
+            ..
+        } => {
+            assert_eq!(study.recordings().count() + skipped.len(), 4, "{skipped:?}");
+            assert!(
+                skipped.iter().all(|line| line.contains(&shown)),
+                "{skipped:?}"
+            );
+            eprintln!(
+                "the folder deleted mid-load: {} recordings read, {} reported",
+                study.recordings().count(),
+                skipped.len()
+            );
+        }
+        Outcome::LoadFailed { message, .. } => {
+            assert!(message.contains(&shown), "{message}");
+            eprintln!("the folder deleted mid-load: {message}");
+        }
+        _ => panic!("the load answers"),
+    }
+    load();
+    match worker.outcomes.recv_timeout(WAIT).unwrap() {
+        Outcome::LoadFailed { message, .. } => assert!(message.contains(&shown), "{message}"),
+        _ => panic!("a reload of a deleted folder fails"),
+    }
 }

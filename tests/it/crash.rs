@@ -1,15 +1,15 @@
 //! Crash safety (issue 17, item 2): `log`, `figure --figure all`,
 //! `import --manifest`, `simulate` and `fit --out` are killed (SIGKILL) at
 //! moments spread over their run, ten times each; every target is then
-//! absent or complete and valid (read back by the project's readers), the
-//! leftover temporary files are ignored by the study loader, and a re-run
-//! succeeds.
+//! absent or complete and valid (read back by the project's readers, the
+//! `.rrd` also by `rerun rrd verify`), leftover temporary files are ignored
+//! by the study loader, and a re-run succeeds.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
-use crate::support::{arg, stderr, two_subject_study, warpbench};
+use crate::support::{arg, rrd_verifies, stderr, two_subject_study, warpbench};
 
 /// Kills per command.
 const KILLS: u32 = 10;
@@ -94,7 +94,7 @@ fn killed_writers_leave_each_target_absent_or_complete() {
     two_subject_study(&study);
     let s = |p: &Path| arg(p).to_owned();
 
-    // log: the .rrd decodes whole.
+    // log: the .rrd decodes whole, and `rerun rrd verify` accepts it.
     let rrd = root.join("study.rrd");
     let args: Vec<String> = ["log", "--study", &s(&study), "--rrd", &s(&rrd)]
         .map(String::from)
@@ -106,6 +106,7 @@ fn killed_writers_leave_each_target_absent_or_complete() {
                 .collect::<Result<Vec<_>, _>>()
                 .unwrap_or_else(|e| panic!("{when}: the .rrd does not decode: {e}"));
             assert!(messages.len() > 10, "{when}: {} messages", messages.len());
+            rrd_verifies(&rrd, when);
         }
     });
 
@@ -187,6 +188,13 @@ fn killed_writers_leave_each_target_absent_or_complete() {
     });
     let leftovers = walkdir(&simulated).len() - outputs(&simulated).len();
     eprintln!("simulate: {leftovers} temporary files left by the kills");
+    // What a kill mid-write leaves, whether or not these kills did: the
+    // atomic writer's temporary file, half a session, here and one level down.
+    let session = std::fs::read(simulated.join("s01_m1_v1.mcap")).unwrap();
+    let half = &session[..session.len() / 2];
+    std::fs::write(simulated.join(".warpbench-k1Ll3d.tmp"), half).unwrap();
+    std::fs::create_dir_all(simulated.join("more")).unwrap();
+    std::fs::write(simulated.join("more/.warpbench-Xy7zQ0.tmp"), half).unwrap();
     let loaded = warpbench::io::study_folder::load_study(
         &simulated,
         &warpbench::io::study_folder::LoadOptions::default(),

@@ -262,19 +262,7 @@ fn log_writes_a_verified_rrd_atomically() {
         .collect();
     assert!(doc.contains("Not computed"), "{doc}");
 
-    if let Ok(verify) = std::process::Command::new("rerun")
-        .args(["rrd", "verify", arg(&rrd)])
-        .output()
-    {
-        assert!(
-            verify.status.success(),
-            "rerun rrd verify: {}{}",
-            String::from_utf8_lossy(&verify.stdout),
-            String::from_utf8_lossy(&verify.stderr)
-        );
-    } else if std::env::var_os("CI").is_some() {
-        panic!("the rerun CLI must be on PATH in CI (scripts/test installs rerun-sdk)");
-    }
+    crate::support::rrd_verifies(&rrd, &rrd.display().to_string());
 
     // An unknown subject: a clear error, no file written.
     let missing = dir.path().join("none.rrd");
@@ -463,18 +451,7 @@ fn teleop_rrd_holds_the_driven_arm_and_verifies() {
     assert_eq!(errors.len(), expected.len());
     assert!(errors.iter().all(|e| e.is_finite() && *e >= 0.0));
 
-    if let Ok(verify) = std::process::Command::new("rerun")
-        .args(["rrd", "verify", arg(&rrd)])
-        .output()
-    {
-        assert!(
-            verify.status.success(),
-            "rerun rrd verify: {}",
-            String::from_utf8_lossy(&verify.stderr)
-        );
-    } else if std::env::var_os("CI").is_some() {
-        panic!("the rerun CLI must be on PATH in CI (scripts/test installs rerun-sdk)");
-    }
+    crate::support::rrd_verifies(&rrd, &rrd.display().to_string());
     // --rrd needs one recording.
     let output = warpbench(["teleop", "--study", arg(&sessions), "--rrd", arg(&rrd)]);
     assert!(!output.status.success());

@@ -313,21 +313,7 @@ fn log_dims_3_writes_3d_entities_rerun_verifies() {
     assert!(chunks.contains_key("subject/01/s01_mv5_v2/error/affine"));
     assert!(chunks.contains_key("study/errors"));
 
-    match std::process::Command::new("rerun")
-        .args(["rrd", "verify", arg(&rrd)])
-        .output()
-    {
-        Ok(verify) => assert!(
-            verify.status.success(),
-            "rerun rrd verify: {}{}",
-            String::from_utf8_lossy(&verify.stdout),
-            String::from_utf8_lossy(&verify.stderr)
-        ),
-        Err(_) if std::env::var_os("CI").is_none() => {
-            eprintln!("skipped rerun rrd verify: the rerun CLI is not on PATH")
-        }
-        Err(e) => panic!("the rerun CLI must be on PATH in CI: {e}"),
-    }
+    crate::support::rrd_verifies(&rrd, "the 3-D study");
 }
 
 /// The 3-D figures' projections: a slice at height z sends the grid vertex

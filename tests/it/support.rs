@@ -113,3 +113,25 @@ pub fn two_subject_study(dir: &Path) {
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+/// `rerun rrd verify` (the official CLI) accepts `rrd`; `when` says which
+/// file in the message. In CI the CLI must be there (scripts/test installs
+/// rerun-sdk); elsewhere its absence skips, saying so.
+#[cfg(feature = "rerun")]
+pub fn rrd_verifies(rrd: &Path, when: &str) {
+    match std::process::Command::new("rerun")
+        .args(["rrd", "verify", arg(rrd)])
+        .output()
+    {
+        Ok(verify) => assert!(
+            verify.status.success(),
+            "{when}: rerun rrd verify: {}{}",
+            String::from_utf8_lossy(&verify.stdout),
+            String::from_utf8_lossy(&verify.stderr)
+        ),
+        Err(e) if std::env::var_os("CI").is_some() => {
+            panic!("the rerun CLI must be on PATH in CI (scripts/test installs rerun-sdk): {e}")
+        }
+        Err(_) => eprintln!("skipped rerun rrd verify: the rerun CLI is not on PATH"),
+    }
+}
