@@ -124,6 +124,15 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// The pre-processing a load uses: the paper's, with the panel's trims.
+    pub fn prep_options(&self) -> crate::prep::PrepOptions {
+        crate::prep::PrepOptions {
+            trim_start_s: self.trim_start_s,
+            trim_end_s: self.trim_end_s,
+            ..crate::prep::PrepOptions::default()
+        }
+    }
+
     /// Puts `dir` first in the recent folders (once), keeping at most [`RECENT_FOLDERS`].
     pub fn remember_folder(&mut self, dir: PathBuf) {
         self.recent_folders.retain(|d| d != &dir);

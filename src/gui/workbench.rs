@@ -85,7 +85,11 @@ impl Workbench {
         let wake = Arc::new(wake);
         let teleop_wake = wake.clone();
         let worker = Worker::spawn(move || wake())?;
-        worker.send(Job::Load(settings.source.clone(), settings.dims));
+        worker.send(Job::Load(
+            settings.source.clone(),
+            settings.dims,
+            settings.prep_options(),
+        ));
         Ok(Self {
             panel: ControlPanel::new(settings),
             worker,
@@ -323,8 +327,9 @@ impl Workbench {
             match action {
                 PanelAction::Load(source) => {
                     self.loading = true;
+                    let settings = &self.panel.settings;
                     self.worker
-                        .send(Job::Load(source, self.panel.settings.dims));
+                        .send(Job::Load(source, settings.dims, settings.prep_options()));
                 }
                 PanelAction::Refit => self.request_refit(),
                 PanelAction::SaveRrd(path) => self.save_rrd(path),

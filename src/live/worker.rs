@@ -19,8 +19,10 @@ use crate::sim::SimOptions;
 
 /// A request to the worker.
 pub enum Job {
-    /// Load a study in a dimension.
-    Load(StudySource, StudyDims),
+    /// Load a study in a dimension, pre-processed with these options (the
+    /// panel's trims: recordings shorter than the default 22 s of trims open
+    /// when the panel trims less).
+    Load(StudySource, StudyDims, PrepOptions),
     /// Refit this study, loaded already (it answers as a load does).
     Adopt(StudySource, AnyStudy),
     Refit {
@@ -75,10 +77,14 @@ impl JobSender {
     }
 }
 
-/// Loads a study in `dims`: the demo in memory (the 3-D demo in 3-D), or a
-/// folder (bad recordings skipped and reported).
-pub fn load(source: &StudySource, dims: StudyDims) -> Result<(AnyStudy, Vec<String>), String> {
-    let (sim, prep) = (SimOptions::default(), PrepOptions::default());
+/// Loads a study in `dims`, pre-processed with `prep`: the demo in memory
+/// (the 3-D demo in 3-D), or a folder (bad recordings skipped and reported).
+pub fn load(
+    source: &StudySource,
+    dims: StudyDims,
+    prep: PrepOptions,
+) -> Result<(AnyStudy, Vec<String>), String> {
+    let sim = SimOptions::default();
     let demo_error = |e: crate::prep::PrepError| format!("the built-in demo study: {e}");
     let options = LoadOptions {
         prep,
@@ -148,7 +154,7 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
         // Everything queued: the newest load, the newest refit.
         let (mut load_job, mut refit_job) = (None, None);
         let mut take = |job| match job {
-            Job::Load(source, dims) => load_job = Some(Err((source, dims))),
+            Job::Load(source, dims, prep) => load_job = Some(Err((source, dims, prep))),
             Job::Adopt(source, study) => load_job = Some(Ok((source, study))),
             Job::Refit {
                 generation,
@@ -166,8 +172,8 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
         if let Some(job) = load_job {
             let (source, loaded) = match job {
                 Ok((source, study)) => (source, Ok((study, Vec::new()))),
-                Err((source, dims)) => {
-                    let loaded = load(&source, dims);
+                Err((source, dims, prep)) => {
+                    let loaded = load(&source, dims, prep);
                     (source, loaded)
                 }
             };

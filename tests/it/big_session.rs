@@ -206,6 +206,7 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
         worker.send(Job::Load(
             StudySource::Folder(folder.to_owned()),
             StudyDims::Planar,
+            warpbench::prep::PrepOptions::default(),
         ))
     };
     let loaded = |worker: &Worker| match worker.outcomes.recv_timeout(WAIT).unwrap() {

@@ -640,6 +640,7 @@ fn opening_a_bad_folder_names_the_problem() {
     let error = load(
         &StudySource::Folder(empty.path().to_owned()),
         StudyDims::Planar,
+        warpbench::prep::PrepOptions::default(),
     )
     .unwrap_err();
     assert!(error.contains("no session files"), "{error}");
@@ -653,6 +654,7 @@ fn opening_a_bad_folder_names_the_problem() {
     let error = load(
         &StudySource::Folder(bad.path().to_owned()),
         StudyDims::Spatial,
+        warpbench::prep::PrepOptions::default(),
     )
     .unwrap_err();
     assert!(error.contains("s01_m1_v1.mcap"), "{error}");

@@ -178,6 +178,7 @@ fn the_worker_runs_only_the_newest_of_queued_refits() {
     worker.send(Job::Load(
         StudySource::Folder(dir.path().to_owned()),
         StudyDims::Planar,
+        warpbench::prep::PrepOptions::default(),
     ));
     let study = match worker.outcomes.recv_timeout(WAIT).unwrap() {
         Outcome::Loaded {
@@ -544,4 +545,92 @@ fn the_workbench_keeps_working_when_its_folder_goes_and_comes_back_broken() {
     );
     assert!(wb.refit.is_some() && wb.messages.refit_error.is_none());
     assert!(harness.query_by_label_contains("1989 more").is_some());
+}
+
+/// A study of 2 000 small sessions (100 subjects × 20 recordings of 20 s:
+/// the hand at its 120 Hz, the robot thinned to 100 Hz), cut from four
+/// simulated ones and trimmed by 1 s at each end: the window opens it
+/// whole, refits, and validates all four tests over the 100 subjects.
+#[test]
+fn a_study_of_2000_small_sessions_opens_refits_and_validates() {
+    use warpbench::io::mcap::{Compression, read_session, session_bytes};
+    use warpbench::session::Session;
+    let dir = tempfile::tempdir().unwrap();
+    let sources = dir.path().join("sources");
+    simulated_folder(
+        &sources,
+        2,
+        &["s01_m1_v1", "s01_m5_v1", "s02_m1_v1", "s02_m5_v1"],
+    );
+    let originals: Vec<Session> = ["s01_m1_v1", "s01_m5_v1", "s02_m1_v1", "s02_m5_v1"]
+        .iter()
+        .map(|stem| read_session(&sources.join(format!("{stem}.mcap"))).unwrap())
+        .collect();
+    // 30–50 s into a stream (past the start, where the subject barely
+    // moves), at most one sample per `spacing_ns`.
+    let cut = |stream: &[warpbench::session::StampedPoint], spacing_ns: i64| {
+        let t0 = stream[0].stamp_ns + 30_000_000_000;
+        let mut next = t0;
+        stream
+            .iter()
+            .filter(|s| (t0..t0 + 20_000_000_000).contains(&s.stamp_ns))
+            .filter(|s| {
+                let take = s.stamp_ns >= next;
+                if take {
+                    next = s.stamp_ns + spacing_ns;
+                }
+                take
+            })
+            .copied()
+            .collect::<Vec<_>>()
+    };
+    let folder = dir.path().join("study");
+    std::fs::create_dir(&folder).unwrap();
+    let mut bytes = Vec::new();
+    let written = std::time::Instant::now();
+    for k in 0..2000 {
+        let mut session = originals[k % 4].clone();
+        session.human = cut(&session.human, 0);
+        session.robot = cut(&session.robot, 10_000_000);
+        let (motion, viewing) = ((k % 20) / 2 + 1, k % 2 + 1);
+        session.meta.subject = format!("{:03}", k / 20 + 1);
+        session.meta.motion = motion.to_string();
+        session.meta.viewing = viewing.to_string();
+        let path = folder.join(format!(
+            "s{}_m{motion}_v{viewing}.mcap",
+            session.meta.subject
+        ));
+        // Written plainly: the atomic writer's fsync per file is not under test.
+        let data = session_bytes(&session, Compression::Zstd).unwrap();
+        std::fs::write(&path, &data).unwrap();
+        bytes.push(data.len());
+    }
+    eprintln!(
+        "2 000 sessions of {}–{} B written in {:.2?}",
+        bytes.iter().min().unwrap(),
+        bytes.iter().max().unwrap(),
+        written.elapsed()
+    );
+
+    let start = std::time::Instant::now();
+    let mut harness = workbench_harness(Settings {
+        trim_start_s: 1.0,
+        trim_end_s: 1.0,
+        ..folder_settings(&folder)
+    });
+    settle(&mut harness);
+    eprintln!(
+        "2 000 small sessions loaded, refitted and validated in {:.2?}",
+        start.elapsed()
+    );
+    let wb = harness.state();
+    assert_eq!(wb.messages.load_error, None);
+    assert_eq!(wb.messages.load_report, None, "no file skipped");
+    assert_eq!(wb.study.as_ref().unwrap().counts(), (100, 2000));
+    assert_eq!(wb.messages.refit_error, None);
+    assert!(wb.refit.is_some());
+    assert_eq!(wb.messages.validation_error, None);
+    let validation = wb.validation.as_ref().expect("the validation arrived");
+    assert_eq!(validation.subject_count(), 100);
+    assert_eq!(validation.recordings.len(), 2000);
 }
