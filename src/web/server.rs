@@ -17,12 +17,14 @@ use crate::viz::figures::{self, FigureName, Format};
 
 /// The largest request body taken, bytes.
 pub const MAX_BODY_BYTES: usize = 64 * 1024;
-/// Threads answering requests (a download, a waiting post or a body not
-/// yet sent holds one). tiny_http sets no socket timeouts and takes none
-/// (a listener's SO_RCVTIMEO would also time out its accept loop, which
-/// then stops), so a client that promises a body and keeps its connection
-/// open holds a thread until it sends or hangs up.
-pub const HANDLER_THREADS: usize = 16;
+/// Threads answering requests (a download or a post waiting for its refit
+/// holds one). A request whose body may keep it waiting on its client gets
+/// a thread of its own instead ([`may_wait_on_client`]): tiny_http sets no
+/// socket timeouts and takes none (a listener's SO_RCVTIMEO would also time
+/// out its accept loop, which then stops), so a client that promises a body
+/// and keeps its connection open holds that thread until it sends or hangs
+/// up, as it holds the connection's own thread in tiny_http.
+pub const HANDLER_THREADS: usize = 8;
 
 /// The page and its two companions, compiled in.
 const INDEX_HTML: &str = include_str!("../../assets/web/index.html");
@@ -45,7 +47,8 @@ pub struct WebServer {
 }
 
 impl WebServer {
-    /// Binds `address` and answers on [`HANDLER_THREADS`] threads.
+    /// Binds `address` and answers on [`HANDLER_THREADS`] threads (and
+    /// requests with large bodies on threads of their own).
     pub fn start(
         address: SocketAddr,
         workbench: Arc<WebWorkbench>,
@@ -63,7 +66,11 @@ impl WebServer {
                     .name(format!("warpbench-http-{i}"))
                     .spawn(move || {
                         while let Ok(request) = server.recv() {
-                            handle(request, &workbench, ports);
+                            if may_wait_on_client(&request) {
+                                spawn_handler(request, &workbench, ports);
+                            } else {
+                                handle(request, &workbench, ports);
+                            }
                         }
                     })
                     .map_err(|e| e.to_string())
@@ -123,6 +130,33 @@ fn query<'a>(url: &'a str, key: &str) -> Option<&'a str> {
         .filter_map(|pair| pair.split_once('='))
         .find(|(k, _)| *k == key)
         .map(|(_, v)| v)
+}
+
+/// Whether answering `request` may wait on its client: a body over 1 KiB
+/// or a chunked one. tiny_http reads bodies up to 1 KiB itself, on the
+/// connection's own thread, before a handler sees the request; a larger
+/// one is read as the handler reads it, and whatever is left of it is
+/// read to its end when the request is dropped, even after the answer.
+fn may_wait_on_client(request: &Request) -> bool {
+    match request.body_length() {
+        Some(n) => n > 1024,
+        None => request
+            .headers()
+            .iter()
+            .any(|h| h.field.equiv("Transfer-Encoding")),
+    }
+}
+
+/// `request` answered on a thread of its own (see [`may_wait_on_client`]).
+fn spawn_handler(request: Request, workbench: &Arc<WebWorkbench>, ports: ViewerPorts) {
+    let workbench = workbench.clone();
+    let spawned = std::thread::Builder::new()
+        .name("warpbench-http-body".to_owned())
+        .spawn(move || handle(request, &workbench, ports));
+    // The request went down with the closure (tiny_http answers 500).
+    if let Err(e) = spawned {
+        eprintln!("warpbench serve: no thread for a request with a body: {e}");
+    }
 }
 
 fn handle(mut request: Request, workbench: &WebWorkbench, ports: ViewerPorts) {

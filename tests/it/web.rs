@@ -549,9 +549,10 @@ impl Pull {
 /// stream as the web viewer does: 25 hang up mid-stream, 25 stay and see
 /// a posted selection change arrive; meanwhile 20 connect to the gRPC port
 /// and hang up mid-handshake, and 1 000 bad requests come in (bad JSON,
-/// unknown keys, out-of-range values, 404s, bodies cut off). Then twice
-/// 12 clients promise bodies they never send and keep their connections
-/// open, and a good request still gets through. It keeps answering,
+/// unknown keys, out-of-range values, 404s, bodies cut off). Then 90
+/// clients promise bodies they never send and keep their connections
+/// open: the page, the state and a post are still answered, and the
+/// threads they held go with them. It keeps answering,
 /// its resident memory stays within 200 MB of where it started, and
 /// SIGTERM stops it within 1 s with 10 streams still open.
 #[test]
@@ -658,40 +659,70 @@ fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
         history.iter().max().unwrap()
     );
 
-    // Bodies promised and never sent, their connections kept open: each
-    // holds a handler thread until its client hangs up. Twice 12 (of 16
-    // threads) one after the other: a good request is answered beside
-    // each dozen, which it would not be the second time if the first
-    // dozen's threads were not freed when their clients went.
-    for round in 0..2 {
-        let stalled: Vec<TcpStream> = (0..12)
-            .map(|_| {
-                let mut stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
-                stream
-                    .write_all(
-                        b"POST /api/selection HTTP/1.1\r\nHost: x\r\nContent-Length: 500\r\n\r\n{",
-                    )
-                    .unwrap();
-                stream
-            })
-            .collect();
-        // Time for the server to take all twelve to handler threads.
-        std::thread::sleep(Duration::from_millis(300));
-        let start = Instant::now();
-        let (status, _) = served.json("GET", "/api/state", "");
-        assert_eq!(status, 200);
-        eprintln!(
-            "beside 12 stalled bodies (round {round}) a request was answered in {:.2?}",
-            start.elapsed()
+    // 90 bodies promised and never sent, their connections kept open: 70
+    // posts and 20 GETs of the state. Each holds a thread of its own until
+    // its client hangs up, none of the 8 handler threads (with them on the
+    // handler threads, as before, the page was not answered at all): the
+    // page, the state and a post are still answered, and the threads go
+    // with the clients. (Over 1 KiB: tiny_http reads bodies up to 1 KiB
+    // itself, on its connection's thread, before a handler sees them.)
+    let threads = |pid: u32| -> u64 {
+        let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix("Threads:"))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap()
+    };
+    let threads_before = threads(pid);
+    let stalled: Vec<TcpStream> = (0..90)
+        .map(|i| {
+            let mut stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
+            let head: &[u8] = if i % 9 < 7 {
+                b"POST /api/selection HTTP/1.1\r\nHost: x\r\nContent-Length: 5000\r\n\r\n{"
+            } else {
+                b"GET /api/state HTTP/1.1\r\nHost: x\r\nContent-Length: 5000\r\n\r\n"
+            };
+            stream.write_all(head).unwrap();
+            stream
+        })
+        .collect();
+    // Time for the server to take them (a thread each, and tiny_http's own).
+    std::thread::sleep(Duration::from_millis(500));
+    let threads_stalled = threads(pid);
+    let start = Instant::now();
+    let (status, _, page) = served.request("GET", "/", &[], b"");
+    assert_eq!(status, 200);
+    assert!(!page.is_empty());
+    let (status, _) = served.json("GET", "/api/state", "");
+    assert_eq!(status, 200);
+    let (status, _) = served.json("POST", "/api/selection", r#"{"segment_s":0.8}"#);
+    assert_eq!(status, 200);
+    eprintln!(
+        "beside 90 stalled bodies the page, the state and a post were answered in {:.2?}",
+        start.elapsed()
+    );
+    drop(stalled);
+    let start = Instant::now();
+    while threads(pid) > threads_before + 4 {
+        assert!(
+            start.elapsed() < LIMIT,
+            "{} threads, {threads_before} before",
+            threads(pid)
         );
-        drop(stalled);
+        std::thread::sleep(Duration::from_millis(20));
     }
+    eprintln!(
+        "threads: {threads_before} before, {threads_stalled} with the stalled clients, {} {:.2?} after they went",
+        threads(pid),
+        start.elapsed()
+    );
 
     let (status, after) = served.json("GET", "/api/state", "");
     assert_eq!(status, 200, "still answering");
-    assert_eq!(after["selection"]["segment_s"], 1.0, "the one good post");
+    assert_eq!(after["selection"]["segment_s"], 0.8, "the last good post");
     assert_eq!(after["selection"]["model"], before["selection"]["model"]);
-    assert_eq!(after["generation"], 2);
+    assert_eq!(after["generation"], 3, "two good posts, nothing else");
     let rss_after = rss_kib(pid);
     eprintln!("serve under load: resident {rss_before} kB before, {rss_after} kB after");
     assert!(
