@@ -1,7 +1,7 @@
 //! `warpbench bench`: DESIGN.md §5's targets measured by the binary itself
 //! (no criterion build needed), on the paper-sized demo study (9 × 14
 //! recordings). Each slider is moved through the window's own refit path
-//! (`gui::refit::Refitter`) and re-logged the way the window logs it
+//! (`live::refit::Refitter`) and re-logged the way the window logs it
 //! (`viz::refit_views::LoggedViews`) into an in-memory Rerun stream feeding a
 //! viewer log channel, then flushed — everything between a slider move and
 //! the viewer's next ingest, without a window.
