@@ -6,7 +6,7 @@
 //! `ros2msg`, message encoding `cdr`, and a metadata record `warpbench`.
 //!
 //! Reading accepts what other ROS 2 tools write: chunked or not, zstd, lz4
-//! or uncompressed, with or without summary and indexes (the file is scanned
+//! or uncompressed, with or without summary and indexes (the file is streamed
 //! front to back), unknown topics ignored, `geometry_msgs/msg/PoseStamped`
 //! on the hand topics (position used).
 
@@ -322,7 +322,7 @@ impl Collector {
                 records.len()
             )));
         }
-        for record in Records::new(records, "inside a chunk") {
+        for record in Records::new(records) {
             let (op, body) = record?;
             match op {
                 MESSAGE_OPCODE if body.len() >= 22 => {
@@ -347,20 +347,19 @@ const CHANNEL_OPCODE: u8 = 0x04;
 const CHUNK_OPCODE: u8 = 0x06;
 const METADATA_OPCODE: u8 = 0x0C;
 
-/// The records of `bytes`, framed as MCAP frames them (an opcode, a `u64`
-/// length, the body), each body checked to fit before it is handed out.
+/// The records of a decompressed chunk, framed as MCAP frames them (an
+/// opcode, a `u64` length, the body), each body checked to fit before it
+/// is handed out. (The file's own records are walked by
+/// `read_session_from`, from the reader.)
 struct Records<'a> {
     rest: &'a [u8],
-    /// Where the records are, for messages ("inside a chunk").
-    place: &'static str,
     failed: bool,
 }
 
 impl<'a> Records<'a> {
-    fn new(bytes: &'a [u8], place: &'static str) -> Self {
+    fn new(bytes: &'a [u8]) -> Self {
         Self {
             rest: bytes,
-            place,
             failed: false,
         }
     }
@@ -373,8 +372,7 @@ impl<'a> Iterator for Records<'a> {
         if self.rest.is_empty() || self.failed {
             return None;
         }
-        let place = self.place;
-        let truncated = || SessionProblem::Corrupt(format!("truncated record {place}"));
+        let truncated = || SessionProblem::Corrupt("truncated record inside a chunk".to_owned());
         let framed = (|| {
             let (&op, tail) = self.rest.split_first()?;
             let len = u64::from_le_bytes(tail.get(..8)?.try_into().ok()?);
