@@ -77,6 +77,27 @@ impl JobSender {
     }
 }
 
+/// A folder's load error, with what to do when every recording was too
+/// short for the trims (they apply when a study is opened).
+fn load_error(error: study_folder::StudyError) -> String {
+    use crate::prep::PrepError;
+    use study_folder::{RecordingError, StudyError};
+    match &error {
+        StudyError::AllBad {
+            first:
+                RecordingError::Prep {
+                    error: PrepError::TooShortForTrim { .. },
+                    ..
+                },
+            ..
+        } => format!(
+            "{error} (the trims apply when a study is opened: lower Trim start and Trim end, \
+             then open the folder again)"
+        ),
+        _ => error.to_string(),
+    }
+}
+
 /// Loads a study in `dims`, pre-processed with `prep`: the demo in memory
 /// (the 3-D demo in 3-D), or a folder (bad recordings skipped and reported).
 pub fn load(
@@ -104,13 +125,13 @@ pub fn load(
         }
         (StudySource::Folder(dir), StudyDims::Planar) => {
             let loaded =
-                study_folder::load_study(dir, &options, &NoProgress).map_err(|e| e.to_string())?;
+                study_folder::load_study(dir, &options, &NoProgress).map_err(load_error)?;
             let skipped = skipped(&loaded.skipped);
             (AnyStudy::Planar(Arc::new(loaded.study)), skipped)
         }
         (StudySource::Folder(dir), StudyDims::Spatial) => {
             let loaded = study_folder::load_study_as::<Point3>(dir, &options, &NoProgress)
-                .map_err(|e| e.to_string())?;
+                .map_err(load_error)?;
             let skipped = skipped(&loaded.skipped);
             (AnyStudy::Spatial(Arc::new(loaded.study)), skipped)
         }

@@ -549,8 +549,9 @@ fn the_workbench_keeps_working_when_its_folder_goes_and_comes_back_broken() {
 
 /// A study of 2 000 small sessions (100 subjects × 20 recordings of 20 s:
 /// the hand at its 120 Hz, the robot thinned to 100 Hz), cut from four
-/// simulated ones and trimmed by 1 s at each end: the window opens it
-/// whole, refits, and validates all four tests over the 100 subjects.
+/// simulated ones. Under the paper's trims the window says how to open it;
+/// trimmed by 1 s at each end it opens it whole, refits, and validates all
+/// four tests over the 100 subjects.
 #[test]
 fn a_study_of_2000_small_sessions_opens_refits_and_validates() {
     use warpbench::io::mcap::{Compression, read_session, session_bytes};
@@ -612,12 +613,23 @@ fn a_study_of_2000_small_sessions_opens_refits_and_validates() {
         written.elapsed()
     );
 
+    // Opened with the paper's trims (20 s + 2 s) it cannot open, and says
+    // what to do; with the trims lowered and the folder opened again, it does.
+    let mut harness = workbench_harness(folder_settings(&folder));
+    settle(&mut harness);
+    let error = harness.state().messages.load_error.clone().unwrap();
+    assert!(
+        error.contains("too short for the trim") && error.contains("lower Trim start"),
+        "{error}"
+    );
     let start = std::time::Instant::now();
-    let mut harness = workbench_harness(Settings {
-        trim_start_s: 1.0,
-        trim_end_s: 1.0,
-        ..folder_settings(&folder)
-    });
+    let settings = &mut harness.state_mut().panel.settings;
+    (settings.trim_start_s, settings.trim_end_s) = (1.0, 1.0);
+    harness
+        .state_mut()
+        .handle(vec![warpbench::gui::panel::PanelAction::Load(
+            StudySource::Folder(folder.clone()),
+        )]);
     settle(&mut harness);
     eprintln!(
         "2 000 small sessions loaded, refitted and validated in {:.2?}",
