@@ -282,32 +282,17 @@ impl Collector {
         let records: &[u8] = match header.compression.as_str() {
             "" => data,
             "zstd" if reserve == size => {
-                decompressed = zstd::bulk::decompress(data, size)
-                    .map_err(|e| SessionProblem::Corrupt(format!("zstd chunk: {e}")))?;
+                decompressed = zstd::bulk::decompress(data, size).map_err(corrupt("zstd"))?;
                 &decompressed
             }
             "zstd" => {
-                let mut out = Vec::with_capacity(reserve);
-                let decoder = zstd::stream::read::Decoder::new(data)
-                    .map_err(|e| SessionProblem::Corrupt(format!("zstd chunk: {e}")))?;
-                std::io::Read::read_to_end(
-                    &mut std::io::Read::take(decoder, size as u64 + 1),
-                    &mut out,
-                )
-                .map_err(|e| SessionProblem::Corrupt(format!("zstd chunk: {e}")))?;
-                decompressed = out;
+                let decoder = zstd::stream::read::Decoder::new(data).map_err(corrupt("zstd"))?;
+                decompressed = read_capped(decoder, size, reserve).map_err(corrupt("zstd"))?;
                 &decompressed
             }
             "lz4" => {
-                let mut out = Vec::with_capacity(reserve);
-                let decoder = lz4::Decoder::new(data)
-                    .map_err(|e| SessionProblem::Corrupt(format!("lz4 chunk: {e}")))?;
-                std::io::Read::read_to_end(
-                    &mut std::io::Read::take(decoder, size as u64 + 1),
-                    &mut out,
-                )
-                .map_err(|e| SessionProblem::Corrupt(format!("lz4 chunk: {e}")))?;
-                decompressed = out;
+                let decoder = lz4::Decoder::new(data).map_err(corrupt("lz4"))?;
+                decompressed = read_capped(decoder, size, reserve).map_err(corrupt("lz4"))?;
                 &decompressed
             }
             other => {
@@ -507,8 +492,8 @@ fn read_session_from<R: Read + Seek>(path: &Path, mut reader: R) -> Result<Sessi
         }
         reader.read_exact(&mut word).map_err(io)?;
         at += 9;
-        let op = word[0];
-        let len = u64::from_le_bytes(word[1..].try_into().expect("8 bytes"));
+        let [op, len @ ..] = word;
+        let len = u64::from_le_bytes(len);
         if len > total - at {
             return Err(truncated());
         }
@@ -579,6 +564,19 @@ fn read_session_from<R: Read + Seek>(path: &Path, mut reader: R) -> Result<Sessi
         robot,
         joints,
     })
+}
+
+/// A chunk that did not decompress with `codec`.
+fn corrupt(codec: &'static str) -> impl Fn(std::io::Error) -> SessionProblem {
+    move |e| SessionProblem::Corrupt(format!("{codec} chunk: {e}"))
+}
+
+/// What `decoder` gives, up to one byte past `size` (so a chunk that says
+/// less than it holds is caught), growing from `reserve` bytes as it comes.
+fn read_capped(decoder: impl Read, size: usize, reserve: usize) -> std::io::Result<Vec<u8>> {
+    let mut out = Vec::with_capacity(reserve);
+    decoder.take(size as u64 + 1).read_to_end(&mut out)?;
+    Ok(out)
 }
 
 /// Reads the next `len` bytes into `body` (its capacity is kept for the

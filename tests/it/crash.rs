@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
-use crate::support::{arg, rrd_verifies, stderr, two_subject_study, warpbench};
+use crate::support::{arg, raw_import_args, rrd_verifies, stderr, two_subject_study, warpbench};
 
 /// Kills per command.
 const KILLS: u32 = 10;
@@ -208,32 +208,11 @@ fn killed_writers_leave_each_target_absent_or_complete() {
         loaded.skipped
     );
 
-    // import --manifest: each session written reads whole.
+    // import --manifest (the command IMPORT.txt gives): each session
+    // written reads whole.
     let imported = root.join("imported");
-    let args: Vec<String> = [
-        "import",
-        "--manifest",
-        &s(&raw.join("manifest.csv")),
-        "--hand",
-        "RFIN",
-        "--shoulder",
-        "RSHO",
-        "--medial",
-        "LSHO",
-        "--up",
-        "+y",
-        "--robot-topic",
-        "/r_hand_pose",
-        "--robot-origin-m",
-        "-0.05,-0.188,0.959",
-        "--robot-arm-m",
-        "0.821",
-        "--force",
-        "--out",
-        &format!("{}/", s(&imported)),
-    ]
-    .map(String::from)
-    .to_vec();
+    let mut args = raw_import_args(&raw, &imported);
+    args.push("--force".to_owned());
     kill_and_check("import", &args, &|when| {
         for file in outputs(&imported) {
             if file.extension().is_some_and(|e| e == "mcap") {

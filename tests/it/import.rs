@@ -1282,26 +1282,11 @@ fn simulated_raw_recordings_import_back_to_the_simulated_study() {
         let manifest = std::fs::read_to_string(raw.join("manifest.csv")).unwrap();
         assert_eq!(manifest.lines().count(), 3, "{manifest}");
         // The command IMPORT.txt gives, as written.
-        let readme = std::fs::read_to_string(raw.join("IMPORT.txt")).unwrap();
-        let command = readme
-            .lines()
-            .find(|l| l.starts_with("warpbench import"))
-            .unwrap();
-        let mut args: Vec<String> = command
-            .split_whitespace()
-            .skip(1)
-            .map(|a| {
-                if a == "STUDY_DIR" {
-                    arg(&imported).to_owned()
-                } else {
-                    a.to_owned()
-                }
-            })
-            .collect();
+        let mut args = crate::support::raw_import_args(&raw, &imported);
         assert!(args.iter().any(|a| a.ends_with("manifest.csv")));
         args.push("--force".to_owned());
         let output = warpbench(&args);
-        assert!(output.status.success(), "{command}: {}", stderr(&output));
+        assert!(output.status.success(), "{args:?}: {}", stderr(&output));
         assert_eq!(
             String::from_utf8_lossy(&output.stdout).lines().count(),
             2,

@@ -319,33 +319,9 @@ fn serve_dims_3_streams_a_3d_study() {
 #[cfg(feature = "web")]
 fn serve_until_logged(args: &[&str], slot: u16) -> String {
     use std::io::{BufRead, BufReader, Read, Write};
-    // Slot 0: ports 20000–39999, slot 1: 40000–59999 (three per process id).
-    let base = 20000 + slot * 20000 + (std::process::id() % 6000) as u16 * 3;
-    let (port, grpc, viewer) = (
-        base.to_string(),
-        (base + 1).to_string(),
-        (base + 2).to_string(),
-    );
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_warpbench"))
-        .arg("serve")
-        .args(args)
-        .args([
-            "--port",
-            &port,
-            "--grpc-port",
-            &grpc,
-            "--viewer-port",
-            &viewer,
-        ])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut first = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut first)
-        .unwrap();
-    assert_eq!(first.trim(), format!("http://127.0.0.1:{port}/"));
+    // Slots 4 and 5 (the web tests take 0–3).
+    let (mut child, base) =
+        crate::support::spawn_serve(args, 4 + slot, std::process::Stdio::piped());
     let mut page = String::new();
     let mut stream = std::net::TcpStream::connect(("127.0.0.1", base)).unwrap();
     stream

@@ -135,3 +135,56 @@ pub fn rrd_verifies(rrd: &Path, when: &str) {
         Err(_) => eprintln!("skipped rerun rrd verify: the rerun CLI is not on PATH"),
     }
 }
+
+/// `warpbench serve ARGS` on three ports of this process (the page, gRPC,
+/// the viewer: `port`, `port + 1`, `port + 2`), its first stdout line
+/// checked to be the page's URL; `slot` (0–5) keeps concurrent tests'
+/// servers apart. Returns the child, its stdout read past that line.
+#[cfg(feature = "web")]
+pub fn spawn_serve(
+    args: &[&str],
+    slot: u16,
+    stderr: std::process::Stdio,
+) -> (std::process::Child, u16) {
+    use std::io::{BufRead, BufReader};
+    assert!(slot < 6, "six slots of ports");
+    // Slot k: ports 10000 + 8000·k … + 7800, three per process id.
+    let port = 10000 + slot * 8000 + (std::process::id() % 2600) as u16 * 3;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_warpbench"))
+        .arg("serve")
+        .args(args)
+        .args(["--port", &port.to_string()])
+        .args(["--grpc-port", &(port + 1).to_string()])
+        .args(["--viewer-port", &(port + 2).to_string()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(stderr)
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert_eq!(first.trim(), format!("http://127.0.0.1:{port}/"));
+    (child, port)
+}
+
+/// The arguments of the `warpbench import …` command that `simulate --raw`
+/// wrote into `raw/IMPORT.txt`, as written, its `STUDY_DIR` made `into`.
+pub fn raw_import_args(raw: &Path, into: &Path) -> Vec<String> {
+    let readme = std::fs::read_to_string(raw.join("IMPORT.txt")).unwrap();
+    let command = readme
+        .lines()
+        .find(|l| l.starts_with("warpbench import"))
+        .expect("IMPORT.txt gives the import command");
+    command
+        .split_whitespace()
+        .skip(1)
+        .map(|a| {
+            if a == "STUDY_DIR" {
+                arg(into).to_owned()
+            } else {
+                a.to_owned()
+            }
+        })
+        .collect()
+}

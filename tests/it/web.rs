@@ -1,12 +1,12 @@
 //! The served workbench over HTTP (issue 16): every endpoint, every bad
 //! request, the shared selection, and the numbers against `validate --json`.
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::support::{arg, stderr, two_subject_study, warpbench};
+use crate::support::{arg, spawn_serve, stderr, two_subject_study, warpbench};
 
 /// A `serve` child on three ports of this process; interrupted when dropped.
 struct Served {
@@ -15,24 +15,10 @@ struct Served {
 }
 
 impl Served {
-    /// `serve --study DIR` on ports `slot` keeps apart from other tests'.
+    /// `serve --study DIR` on the ports of `slot` (see `spawn_serve`).
     fn start(study: &std::path::Path, slot: u16) -> Self {
-        let base = 10000 + slot * 5000 + (std::process::id() % 1600) as u16 * 3;
-        let mut child = Command::new(env!("CARGO_BIN_EXE_warpbench"))
-            .args(["serve", "--study", arg(study)])
-            .args(["--port", &base.to_string()])
-            .args(["--grpc-port", &(base + 1).to_string()])
-            .args(["--viewer-port", &(base + 2).to_string()])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let mut first = String::new();
-        BufReader::new(child.stdout.take().unwrap())
-            .read_line(&mut first)
-            .unwrap();
-        assert_eq!(first.trim(), format!("http://127.0.0.1:{base}/"));
-        Self { child, port: base }
+        let (child, port) = spawn_serve(&["--study", arg(study)], slot, Stdio::null());
+        Self { child, port }
     }
 
     /// One request; the status, the headers (lower-case names) and the body.
