@@ -198,6 +198,10 @@ pub struct InspectArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// 2: every recording seen from above (x, y); 3: each 3-D recording aligned in
+    /// its own coordinate plane, as `validate --dims 3` and the 3-D window align it.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
+    pub dims: u8,
 }
 
 #[derive(Debug, Args)]
@@ -665,32 +669,49 @@ struct InspectRow<'a> {
     subject: &'a str,
     motion: &'a str,
     viewing: &'a str,
+    /// The coordinate plane the recording was aligned in (`prep::AlignmentPlane`).
+    alignment_plane: &'static str,
     offset_samples: i64,
     offset_s: f64,
     alignment_cost_m: f64,
     pairs: usize,
+    duration_s: f64,
 }
 
 /// `warpbench inspect`: alignment and pairs per recording.
 fn inspect_command(args: &InspectArgs) -> Result<()> {
-    let study = load_study(&args.study)?.study;
-    if args.json {
-        let rows: std::collections::BTreeMap<&str, InspectRow> = study
-            .recordings()
-            .map(|r| {
-                let a = &r.prepared.alignment;
-                let row = InspectRow {
-                    subject: &r.meta.subject,
-                    motion: &r.meta.motion,
-                    viewing: &r.meta.viewing,
-                    offset_samples: a.offset_samples,
-                    offset_s: a.offset_samples as f64 / crate::SAMPLE_RATE_HZ,
-                    alignment_cost_m: a.cost_m,
-                    pairs: r.prepared.pairs.len(),
-                };
-                (r.name.as_str(), row)
-            })
-            .collect();
+    if args.dims == 3 {
+        print_inspection(&load_study3(&args.study)?.study, args.json)
+    } else {
+        print_inspection(&load_study(&args.study)?.study, args.json)
+    }
+}
+
+/// `inspect`'s table or JSON of a loaded study.
+fn print_inspection<P: crate::prep::SamplePosition>(
+    study: &crate::study::Study<P>,
+    json: bool,
+) -> Result<()> {
+    let rows: Vec<(&str, InspectRow)> = study
+        .recordings()
+        .map(|r| {
+            let a = &r.prepared.alignment;
+            let row = InspectRow {
+                subject: &r.meta.subject,
+                motion: &r.meta.motion,
+                viewing: &r.meta.viewing,
+                alignment_plane: P::alignment_plane(&r.prepared.robot_m).name(),
+                offset_samples: a.offset_samples,
+                offset_s: a.offset_samples as f64 / crate::SAMPLE_RATE_HZ,
+                alignment_cost_m: a.cost_m,
+                pairs: r.prepared.pairs.len(),
+                duration_s: r.prepared.duration_s(),
+            };
+            (r.name.as_str(), row)
+        })
+        .collect();
+    if json {
+        let rows: std::collections::BTreeMap<&str, InspectRow> = rows.into_iter().collect();
         println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({ "recordings": rows }))?
@@ -698,30 +719,31 @@ fn inspect_command(args: &InspectArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "{:<16} {:>7} {:>6} {:>7} {:>8} {:>9} {:>10} {:>7} {:>10}",
+        "{:<16} {:>7} {:>6} {:>7} {:>10} {:>8} {:>9} {:>10} {:>7} {:>10}",
         "recording",
         "subject",
         "motion",
         "viewing",
+        "plane",
         "offset",
         "offset_s",
         "cost_mm",
         "pairs",
         "duration_s"
     );
-    for r in study.recordings() {
-        let a = &r.prepared.alignment;
+    for (name, row) in rows {
         println!(
-            "{:<16} {:>7} {:>6} {:>7} {:>8} {:>9.3} {:>10.2} {:>7} {:>10.1}",
-            r.name,
-            r.meta.subject,
-            r.meta.motion,
-            r.meta.viewing,
-            a.offset_samples,
-            a.offset_samples as f64 / crate::SAMPLE_RATE_HZ,
-            a.cost_m * 1000.0,
-            r.prepared.pairs.len(),
-            r.prepared.duration_s()
+            "{:<16} {:>7} {:>6} {:>7} {:>10} {:>8} {:>9.3} {:>10.2} {:>7} {:>10.1}",
+            name,
+            row.subject,
+            row.motion,
+            row.viewing,
+            row.alignment_plane,
+            row.offset_samples,
+            row.offset_s,
+            row.alignment_cost_m * 1000.0,
+            row.pairs,
+            row.duration_s
         );
     }
     Ok(())

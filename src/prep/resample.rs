@@ -85,6 +85,15 @@ impl AlignmentPlane {
         Self::across(eigen.eigenvectors.column(least).into_owned())
     }
 
+    /// The plane's name as `inspect` prints it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Horizontal => "horizontal",
+            Self::Frontal => "frontal",
+            Self::Sagittal => "sagittal",
+        }
+    }
+
     /// `p` projected onto the plane.
     pub fn project(self, p: Point3) -> Point {
         match self {

@@ -186,6 +186,29 @@ fn simulate_and_validate_in_3d() {
             );
         }
     }
+    // `inspect --dims 3` reports the library's offsets and the plane each was
+    // found in; `inspect` sees every recording from above, and the horizontal
+    // ones align there exactly as in 3-D.
+    let inspect = |dims: &str| {
+        let out = warpbench(["inspect", "--json", "--dims", dims, "--study", arg(&study)]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let value: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        value["recordings"].as_object().unwrap().clone()
+    };
+    let (rows3, rows2) = (inspect("3"), inspect("2"));
+    assert_eq!(rows3.len(), loaded.study.recordings().count());
+    for recording in loaded.study.recordings() {
+        let (row3, row2) = (&rows3[&recording.name], &rows2[&recording.name]);
+        let offset = recording.prepared.alignment.offset_samples;
+        assert_eq!(row3["offset_samples"], offset, "{}", recording.name);
+        assert_eq!(row2["alignment_plane"], "horizontal", "{}", recording.name);
+        let vertical = recording.name.contains("_mv");
+        let plane = if vertical { "frontal" } else { "horizontal" };
+        assert_eq!(row3["alignment_plane"], plane, "{}", recording.name);
+        if !vertical {
+            assert_eq!(row2["offset_samples"], offset, "{}", recording.name);
+        }
+    }
     let n = warpbench::fit::segment_samples(warpbench::fit::DEFAULT_SEGMENT_3D_S).unwrap();
     let stats: warpbench::fit::FitStats<warpbench::fit::Spatial> = loaded.study.subjects[0]
         .recordings
