@@ -632,11 +632,7 @@ fn load_study_in<P: crate::prep::SamplePosition>(
     args: &StudyArgs,
     demo: impl FnOnce(&PrepOptions) -> Result<Loaded<P>>,
 ) -> Result<Loaded<P>> {
-    let prep = PrepOptions {
-        trim_start_s: args.trim_start_s,
-        trim_end_s: args.trim_end_s,
-        ..PrepOptions::default()
-    };
+    let prep = PrepOptions::with_trims(args.trim_start_s, args.trim_end_s);
     let Some(dir) = &args.study else {
         return demo(&prep);
     };

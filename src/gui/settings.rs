@@ -112,8 +112,8 @@ impl Default for Settings {
             model: Model::VariableSimilarity,
             test: Test::OtherRecordings,
             segment_s: fit::DEFAULT_SEGMENT_S,
-            trim_start_s: 20.0,
-            trim_end_s: 2.0,
+            trim_start_s: crate::prep::PrepOptions::default().trim_start_s,
+            trim_end_s: crate::prep::PrepOptions::default().trim_end_s,
             centred: true,
             figure: FigureChoice::MatchingView,
             figure_format: Format::Pdf,
@@ -126,11 +126,7 @@ impl Default for Settings {
 impl Settings {
     /// The pre-processing a load uses: the paper's, with the panel's trims.
     pub fn prep_options(&self) -> crate::prep::PrepOptions {
-        crate::prep::PrepOptions {
-            trim_start_s: self.trim_start_s,
-            trim_end_s: self.trim_end_s,
-            ..crate::prep::PrepOptions::default()
-        }
+        crate::prep::PrepOptions::with_trims(self.trim_start_s, self.trim_end_s)
     }
 
     /// Puts `dir` first in the recent folders (once), keeping at most [`RECENT_FOLDERS`].

@@ -36,6 +36,18 @@ impl Default for PrepOptions {
     }
 }
 
+impl PrepOptions {
+    /// The paper's pre-processing with these trims (the CLI's `--trim-*`
+    /// flags, the window's Trim sliders).
+    pub fn with_trims(trim_start_s: f64, trim_end_s: f64) -> Self {
+        Self {
+            trim_start_s,
+            trim_end_s,
+            ..Self::default()
+        }
+    }
+}
+
 /// Why a recording could not be pre-processed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PrepError {
