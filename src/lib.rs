@@ -25,7 +25,8 @@
 //! | [`fit`] | the shared fitting core: `Model`, `Mapping`, `PerModel`, one model a file, moments, warp grids; `Space` (`Planar`, `Spatial`) and the 3-D solvers in `fit::spatial`. Pure. |
 //! | [`prep`] | resample, align, trim; shoulder frames and capture rates for imports. Pure. |
 //! | [`eval`] | `protocol` (the four tests, `Test`, `PerTest`, `ValidationError`), `metric`, `stats`, `warps`, `recovery`, `validate` / `validate3`, written once over `EvalSpace`. Pure but for rayon over independent work. |
-//! | [`sim`] | the PR2 arm (planar; in space: `pr2_spatial`), the eight motions, synthetic subjects, the 3-D study (`spatial`), raw-file export. Pure. |
+//! | [`robot`] | the PR2: planar kinematics and URDF limits (`planar`), the arm in space (`spatial`), the joint `controller`, the eight `motions`. Pure. |
+//! | [`sim`] | synthetic subjects mimicking the robot, the simulated study (2-D; 3-D in `spatial`), raw-file export. Pure. |
 //! | [`study`] | the data model: `Study`, `Subject`, `Recording`. |
 //! | [`truth`] | a known warp to measure fits against (written by `sim`, read by `eval`). |
 //! | [`session`] | one recording as read or simulated (`Session`, `SessionMeta`). |
@@ -35,7 +36,7 @@
 //! | [`live`] | the live refit the window and the served page share: `refit` (generic over the dimension), `dims` (a study, refit and refitter in 2-D or 3-D at run time), `worker` (newest request wins), `source`. |
 //! | `web` | the served workbench: `selection` (the posted JSON, checked against the study), `state` (the panel's numbers as JSON), `server` (the page and the HTTP API); refits through [`live`]. |
 //! | `gui` | the window: `workbench` (state, messages), `app` (viewer shell), `panel`, `teleop_tab` + `teleop_loop` (the pad and its thread), `import_form`, `settings`. |
-//! | [`teleop`] | the teleoperation loop: a mapping drives the simulated planar arm (joint limits, the 1 kHz PD controller). Pure. |
+//! | [`teleop`] | the teleoperation loop: a mapping drives the planar arm of [`robot`] (its limits, the 1 kHz PD controller). Pure. |
 //! | [`cli`] | clap arguments and one handler a command; flag names and progress bars live only here. |
 //!
 //! Departures from DESIGN.md §1, kept because they read better: the study
@@ -55,6 +56,7 @@ pub mod io;
 pub mod live;
 pub mod prep;
 pub mod progress;
+pub mod robot;
 pub mod session;
 pub mod sim;
 pub mod study;

@@ -20,8 +20,9 @@ use crate::io::import::{
 };
 use crate::io::mcap::{Compression, session_bytes, write_session};
 use crate::prep::shoulder::UpAxis;
+use crate::robot::planar;
 use crate::session::Session;
-use crate::sim::{self, pr2, raw};
+use crate::sim::{self, raw};
 
 #[derive(Debug, Args)]
 pub struct ImportArgs {
@@ -81,7 +82,7 @@ pub struct ImportArgs {
     pub robot_joints: Vec<String>,
     /// JointState: the two links' lengths, metres.
     #[arg(long, value_name = "L1,L2", value_delimiter = ',',
-          default_values_t = pr2::LINKS_M.to_vec(), allow_hyphen_values = true)]
+          default_values_t = planar::LINKS_M.to_vec(), allow_hyphen_values = true)]
     pub robot_links_m: Vec<f64>,
     /// The robot's shoulder in the base frame, metres (subtracted first).
     #[arg(long, value_name = "x,y,z", value_delimiter = ',',
@@ -299,7 +300,7 @@ pub fn raw_import_command(raw_dir: &Path) -> String {
         raw::MARKERS[0],
         raw::MARKERS[1],
         raw::LAB_UP,
-        pr2::ARM_M
+        planar::ARM_M
     )
 }
 

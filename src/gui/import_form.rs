@@ -16,7 +16,7 @@ use crate::io::import::{
 };
 use crate::io::mcap::{Compression, write_session};
 use crate::prep::shoulder::UpAxis;
-use crate::sim::pr2;
+use crate::robot::planar;
 
 /// What the form asks the app to do.
 #[derive(Clone, Debug, PartialEq)]
@@ -157,7 +157,7 @@ impl Default for ImportForm {
             topic: String::new(),
             robot_frame: String::new(),
             robot_base: String::new(),
-            joints: pr2::JOINT_NAMES.map(String::from),
+            joints: planar::JOINT_NAMES.map(String::from),
             origin_m: "0, 0, 0".to_owned(),
             axes: RobotAxes::default(),
             subject: String::new(),
@@ -326,7 +326,7 @@ impl ImportForm {
                     base: text(&self.robot_base),
                     joints: (kind == Some(PositionType::Joints))
                         .then(|| self.joints.clone().map(|j| j.trim().to_owned())),
-                    links_m: pr2::LINKS_M,
+                    links_m: planar::LINKS_M,
                 },
                 origin_m: [ox, oy, oz],
                 axes: self.axes,

@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 use crate::fit::{Mapping, Point};
-use crate::sim::pr2::Joints;
+use crate::robot::planar::Joints;
 use crate::teleop::{self, Arm, CONTROL_RATE_HZ, TeleopStep};
 
 /// A recording's replay: its human stream driven through a mapping, and the
@@ -217,7 +217,7 @@ impl Looper {
             state.hand_m = playing.input.human_m.get(sample).copied();
             state.commanded_m = Some(step.commanded_m);
             state.reached_m = Some(step.reached_m);
-            state.elbow_m = Some(teleop::elbow_m(step.joints_rad));
+            state.elbow_m = Some(crate::robot::planar::elbow_m(step.joints_rad));
             state.joints_rad = step.joints_rad;
             state.clamped = step.clamped;
             state.replay = Some(ReplayProgress {

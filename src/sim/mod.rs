@@ -1,10 +1,7 @@
-//! The synthetic study (issue 3): a planar PR2 arm performing the eight
+//! The synthetic study: the planar PR2 arm ([`crate::robot`]) performing the eight
 //! motions and synthetic subjects mimicking it, written as sessions with
 //! ground truth. Pure and deterministic: the same seed, the same sessions.
 
-pub mod motions;
-pub mod pr2;
-pub mod pr2_spatial;
 pub mod raw;
 pub mod spatial;
 pub mod subject;
@@ -16,9 +13,11 @@ use serde::Serialize;
 
 use crate::fit::Point;
 use crate::fit::grid::{Grid, GridSpec};
+use crate::robot::controller::JointController;
+use crate::robot::motions::{Motion, recorded_motions};
+use crate::robot::planar;
 use crate::session::{JointStates, Session, SessionMeta, StampedPoint};
 use crate::truth::{TrueWarp, TrueWarps};
-pub use motions::{Motion, MotionPath, Speed, motions, recorded_motions};
 pub use subject::SubjectParams;
 
 /// Viewings of each motion per subject.
@@ -155,8 +154,8 @@ impl RobotTrack {
         RobotTrack::build(
             motion,
             &Arm {
-                inverse_kinematics: |p| pr2::inverse_kinematics(p).unwrap_or([0.5, 1.5]),
-                forward_kinematics: pr2::forward_kinematics,
+                inverse_kinematics: |p| planar::inverse_kinematics(p).unwrap_or([0.5, 1.5]),
+                forward_kinematics: planar::forward_kinematics,
                 embed: |p| p,
             },
         )
@@ -182,7 +181,7 @@ impl<const D: usize, const N: usize> RobotTrack<D, N> {
         let desired = |t: f64| (arm.inverse_kinematics)(hand_at(t));
         let steps = (duration_s / CONTROL_STEP_S).ceil() as usize;
         let mut q_prev = desired(0.0);
-        let mut controller = pr2::JointController::at_rest(q_prev);
+        let mut controller = JointController::at_rest(q_prev);
         let mut joints_rad = Vec::with_capacity(steps + 1);
         joints_rad.push(controller.q);
         for i in 1..=steps {
@@ -290,7 +289,14 @@ pub fn simulate_recording(
     planned: &PlannedRecording,
     track: &RobotTrack,
 ) -> Session {
-    simulate_recording_in(options, subject, planned, track, &pr2::JOINT_NAMES, |p| p)
+    simulate_recording_in(
+        options,
+        subject,
+        planned,
+        track,
+        &planar::JOINT_NAMES,
+        |p| p,
+    )
 }
 
 /// [`simulate_recording`] in `D` dimensions, the motion's planar path placed by `embed`.
@@ -408,7 +414,7 @@ pub(crate) fn simulate_recording_in<const D: usize, const N: usize>(
             motion: motion.id.clone(),
             viewing: planned.viewing.to_string(),
             human_arm_m: params.arm_m,
-            robot_arm_m: pr2::ARM_M,
+            robot_arm_m: planar::ARM_M,
         },
         human,
         robot,

@@ -1,5 +1,5 @@
 //! The 3-D synthetic study (DESIGN.md §2.1, issue 14): the PR2's right arm
-//! in space ([`super::pr2_spatial`]) performs the recorded motions in two
+//! in space ([`crate::robot::spatial`]) performs the recorded motions in two
 //! horizontal planes below the shoulder (`h5`, `h6` and, lower, `l5`, `l6`)
 //! and in a vertical plane in front of it (`v5`, `v6`); synthetic subjects
 //! mimic it with a distortion that has a vertical part, so their true warp
@@ -26,10 +26,12 @@ use serde::{Deserialize, Serialize};
 
 use super::subject::SubjectParams;
 use super::{
-    Arm, Mimic, PlannedRecording, RobotTrack, SimOptions, SimPoint, VIEWINGS, mix, pr2_spatial,
-    recorded_motions, simulate_recording_in, subject_id,
+    Arm, Mimic, PlannedRecording, RobotTrack, SimOptions, SimPoint, VIEWINGS, mix,
+    simulate_recording_in, subject_id,
 };
 use crate::fit::{Point, Point3};
+use crate::robot::motions::recorded_motions;
+use crate::robot::spatial as arm3;
 use crate::session::Session;
 use crate::truth::{TrueWarp3, TrueWarps3};
 
@@ -104,8 +106,8 @@ pub fn embed(motion_id: &str, p: Point) -> Point3 {
 
 fn arm(motion_id: &str) -> Arm<3, 3> {
     Arm {
-        inverse_kinematics: |p| pr2_spatial::inverse_kinematics(p).0,
-        forward_kinematics: pr2_spatial::forward_kinematics,
+        inverse_kinematics: |p| arm3::inverse_kinematics(p).0,
+        forward_kinematics: arm3::forward_kinematics,
         embed: embedding(motion_id),
     }
 }
@@ -276,7 +278,7 @@ impl Simulator3 {
     pub fn recording(&self, planned: &PlannedRecording) -> Session {
         let subject = &self.subjects[planned.subject];
         let embed = embedding(&planned.motion.id);
-        let names = &pr2_spatial::JOINT_NAMES;
+        let names = &arm3::JOINT_NAMES;
         match self.tracks.get(&planned.motion.id) {
             Some(track) => {
                 simulate_recording_in(&self.options, subject, planned, track, names, embed)

@@ -8,8 +8,8 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::pr2;
 use crate::fit::{Point, Similarity};
+use crate::robot::planar;
 
 /// Robot workspace centre the subjects' distortions turn about, robot frame, metres.
 pub const ROBOT_WORKSPACE_CENTRE_M: [f64; 2] = [0.15, 0.52];
@@ -57,7 +57,7 @@ impl SubjectParams {
     pub fn random(id: String, rng: &mut impl Rng) -> Self {
         let arm_m = rng.random_range(0.55..0.70);
         let similarity = Similarity {
-            scale: pr2::ARM_M / arm_m * (1.0 + 0.05 * gaussian(rng)),
+            scale: planar::ARM_M / arm_m * (1.0 + 0.05 * gaussian(rng)),
             theta_rad: 0.05 * gaussian(rng),
             offset_m: [0.015 * gaussian(rng), 0.015 * gaussian(rng)],
             reflection: false,

@@ -1,94 +1,20 @@
-//! Teleoperation preview (issue 15): a subject's mapping drives the
-//! simulated planar PR2 arm. For each human sample `h` (120 Hz) the command
-//! is `r* = f(h)` (the mapping's full form, offsets included); inverse
-//! kinematics gives the joints (the simulator's elbow-out solution,
-//! [`pr2::inverse_kinematics`]); a command out of reach or past a joint
-//! limit goes to the nearest reachable configuration and is flagged; the
-//! joint PD controller of [`crate::sim::pr2`] tracks it at 1 kHz; the hand
-//! is its forward kinematics. Pure: no I/O, no clock.
+//! Teleoperation preview: a subject's mapping drives the simulated planar
+//! PR2 arm ([`crate::robot::planar`]). For each human sample `h` (120 Hz)
+//! the command is `r* = f(h)` (the mapping's full form, offsets included);
+//! inverse kinematics gives the joints (the elbow-out solution); a command
+//! out of reach or past a joint limit goes to the nearest reachable
+//! configuration and is flagged ([`planar::reachable_joints`]); the joint
+//! PD controller of [`crate::robot::controller`] tracks it at 1 kHz; the
+//! hand is its forward kinematics. Pure: no I/O, no clock.
 
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::f64::consts::{PI, TAU};
 
 use crate::fit::{Mapping, Point};
-use crate::sim::pr2::{self, JointController, Joints};
-use crate::sim::pr2_spatial;
+use crate::robot::controller::JointController;
+use crate::robot::planar::{self, Joints, reachable_joints};
 
-/// Shoulder angle limits of the planar arm, radians: the URDF's
-/// `r_shoulder_pan_joint` limits (`shoulder_v0/shoulder.urdf.xacro`, right
-/// arm: −π/4 ∓ 1.5, 0 facing forward, positive to the left) in the planar
-/// convention of [`pr2::forward_kinematics`] (from +x counter-clockwise, so
-/// forward is π/2): `q1 = π/2 + pan`.
-pub const SHOULDER_LIMITS_RAD: [f64; 2] = [
-    FRAC_PI_2 + pr2_spatial::LIMITS_RAD[0][0],
-    FRAC_PI_2 + pr2_spatial::LIMITS_RAD[0][1],
-];
-/// Elbow angle limits of the planar arm, radians: the URDF's
-/// `r_elbow_flex_joint` −2.3213…0 (`upper_arm_v0/upper_arm.urdf.xacro`),
-/// flexing in the horizontal plane (upper-arm roll turned a quarter), in the
-/// planar convention where the elbow-out solution is `q2 ≥ 0`: `q2 = −flex`.
-pub const ELBOW_LIMITS_RAD: [f64; 2] = [
-    -pr2_spatial::LIMITS_RAD[2][1],
-    -pr2_spatial::LIMITS_RAD[2][0],
-];
 /// The controller's rate, Hz.
 pub const CONTROL_RATE_HZ: f64 = 1000.0;
-
-/// `angle` clamped into `[lower, upper]` on the circle: an angle outside
-/// goes to the nearer limit, measured the short way round.
-fn clamp_angle(angle: f64, [lower, upper]: [f64; 2]) -> f64 {
-    let angle = lower + (angle - lower).rem_euclid(TAU);
-    if angle <= upper {
-        return angle;
-    }
-    let (to_upper, to_lower) = (angle - upper, lower + TAU - angle);
-    if to_upper <= to_lower { upper } else { lower }
-}
-
-/// The joints the arm is sent to for a commanded hand position, and whether
-/// the command had to be changed: out of reach, its distance is brought
-/// into the arm's annulus `[|L1 − L2|, L1 + L2]` along the same direction;
-/// past a joint limit, that joint is clamped to its nearer limit (the elbow
-/// first, then the shoulder, which keeps the reach the elbow gives).
-pub fn reachable_joints(command_m: Point) -> (Joints, bool) {
-    let (l1, l2) = (pr2::UPPER_ARM_M, pr2::FOREARM_M);
-    let distance = command_m.coords.norm();
-    let (inner, outer) = ((l1 - l2).abs(), l1 + l2);
-    let reach = distance.clamp(inner * (1.0 + 1e-12), outer * (1.0 - 1e-12));
-    let mut clamped = reach != distance || !distance.is_finite();
-    let direction = if distance > 0.0 && distance.is_finite() {
-        command_m.coords / distance
-    } else {
-        nalgebra::Vector2::new(0.0, 1.0)
-    };
-    let target = Point::from(direction * reach);
-    let [mut q1, mut q2] = pr2::inverse_kinematics(target).unwrap_or([FRAC_PI_2, 0.0]);
-    let elbow = q2.clamp(ELBOW_LIMITS_RAD[0], ELBOW_LIMITS_RAD[1]);
-    if elbow != q2 {
-        // The elbow's reach kept, the shoulder turned to face the command.
-        clamped = true;
-        q2 = elbow;
-        let hand = pr2::forward_kinematics([0.0, q2]);
-        q1 = target.y.atan2(target.x) - hand.y.atan2(hand.x);
-    }
-    let shoulder = clamp_angle(q1, SHOULDER_LIMITS_RAD);
-    if (shoulder - q1)
-        .rem_euclid(TAU)
-        .min((q1 - shoulder).rem_euclid(TAU))
-        > 1e-12
-    {
-        clamped = true;
-    }
-    (
-        [shoulder, q2.clamp(ELBOW_LIMITS_RAD[0], ELBOW_LIMITS_RAD[1])],
-        clamped,
-    )
-}
-
-/// The elbow of the planar arm at joints `q`, metres: the upper arm's end,
-/// `L1·(cos q1, sin q1)`.
-pub fn elbow_m(q: Joints) -> Point {
-    Point::new(pr2::UPPER_ARM_M * q[0].cos(), pr2::UPPER_ARM_M * q[0].sin())
-}
 
 /// One human sample's step of the loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -107,7 +33,7 @@ pub struct TeleopStep {
 }
 
 /// The arm in the loop: the desired joints of the last command, held while
-/// the PD controller of [`crate::sim::pr2`] runs one tick at a time at
+/// the PD controller of [`crate::robot::controller`] runs one tick at a time at
 /// [`CONTROL_RATE_HZ`]. What [`drive`] steps through a recording, and the
 /// window's live pad steps in real time.
 #[derive(Clone, Copy, Debug)]
@@ -115,6 +41,7 @@ pub struct Arm {
     controller: JointController,
     desired_rad: Joints,
     desired_speed_rad_s: Joints,
+    desired_acceleration_rad_s2: Joints,
     /// The last command `f(h)`, metres, robot shoulder frame.
     pub commanded_m: Point,
     /// The last command was out of reach or past a joint limit.
@@ -129,6 +56,7 @@ impl Arm {
             controller: JointController::at_rest(desired_rad),
             desired_rad,
             desired_speed_rad_s: [0.0; 2],
+            desired_acceleration_rad_s2: [0.0; 2],
             commanded_m,
             clamped,
         }
@@ -136,18 +64,27 @@ impl Arm {
 
     /// A new command. With `rate_hz` (commands at a fixed rate) the desired
     /// joint speed is the change of the desired joints times the rate (the
-    /// shoulder's the short way round); without it, zero (commands at no
-    /// fixed rate, as a pointer's).
+    /// shoulder's the short way round) and the desired acceleration the
+    /// change of that speed times the rate, both fed forward (none across a
+    /// clamped command, whose jump is no motion to follow); without it, both
+    /// zero (commands at no fixed rate, as a pointer's).
     pub fn command(&mut self, commanded_m: Point, rate_hz: Option<f64>) {
         let (desired, clamped) = reachable_joints(commanded_m);
         let step = |a: f64, b: f64| (a - b + PI).rem_euclid(TAU) - PI;
-        self.desired_speed_rad_s = match rate_hz {
+        let speed = match rate_hz {
             Some(rate_hz) => [
                 step(desired[0], self.desired_rad[0]) * rate_hz,
                 (desired[1] - self.desired_rad[1]) * rate_hz,
             ],
             None => [0.0; 2],
         };
+        self.desired_acceleration_rad_s2 = match rate_hz {
+            Some(rate_hz) if !clamped && !self.clamped => {
+                std::array::from_fn(|j| (speed[j] - self.desired_speed_rad_s[j]) * rate_hz)
+            }
+            _ => [0.0; 2],
+        };
+        self.desired_speed_rad_s = speed;
         self.desired_rad = desired;
         self.commanded_m = commanded_m;
         self.clamped = clamped;
@@ -157,14 +94,18 @@ impl Arm {
     pub fn run_ticks(&mut self, ticks: u64) {
         let dt_s = 1.0 / CONTROL_RATE_HZ;
         for _ in 0..ticks {
-            self.controller
-                .step(self.desired_rad, self.desired_speed_rad_s, dt_s);
+            self.controller.step_with_acceleration(
+                self.desired_rad,
+                self.desired_speed_rad_s,
+                self.desired_acceleration_rad_s2,
+                dt_s,
+            );
         }
     }
 
     /// The hand: the joints' forward kinematics, metres.
     pub fn reached_m(&self) -> Point {
-        pr2::forward_kinematics(self.controller.q)
+        planar::forward_kinematics(self.controller.q)
     }
 
     pub fn joints_rad(&self) -> Joints {
@@ -177,7 +118,7 @@ impl Arm {
 
     /// The elbow, metres.
     pub fn elbow_m(&self) -> Point {
-        elbow_m(self.controller.q)
+        planar::elbow_m(self.controller.q)
     }
 
     /// At rest on its command: joints within `1e-9` rad of the desired

@@ -120,12 +120,22 @@ fn blueprint_of(selection: &ViewSelection, views: Views) -> Blueprint {
     ];
     tabs.sort_by_key(|(tab, _)| *tab != selection.front);
     let right = Tabs::new(tabs.into_iter().map(|(_, c)| c));
-    Blueprint::new(Horizontal::new([left.into(), right.into()]))
+    quiet_panels(
+        Blueprint::new(Horizontal::new([left.into(), right.into()])),
+        PanelState::Collapsed,
+    )
+}
+
+/// `layout` with the blueprint and selection panels collapsed and the time
+/// panel on [`TIMELINE`] in `time_panel`'s state: the views alone, as the
+/// workbench's layouts show them.
+pub fn quiet_panels(layout: Blueprint, time_panel: PanelState) -> Blueprint {
+    layout
         .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
         .with_time_panel(
             TimePanel::new()
-                .with_state(PanelState::Collapsed)
+                .with_state(time_panel)
                 .with_timeline(TIMELINE),
         )
 }

@@ -15,7 +15,7 @@ use super::entities::{APPLICATION_ID, TIMELINE};
 use super::palette;
 use super::rerun::{LogError, colour};
 use crate::fit::{Model, Point};
-use crate::sim::pr2;
+use crate::robot::planar;
 use crate::teleop::TeleopStep;
 
 /// Root of the replay's entities.
@@ -66,8 +66,8 @@ pub fn teleop_rrd(
             .iter()
             .map(|&i| {
                 let q = run.steps[i].joints_rad;
-                let elbow = crate::teleop::elbow_m(q);
-                vec![[0.0, 0.0], xy(elbow), xy(pr2::forward_kinematics(q))]
+                let elbow = crate::robot::planar::elbow_m(q);
+                vec![[0.0, 0.0], xy(elbow), xy(planar::forward_kinematics(q))]
             })
             .collect();
         rec.log_static(
@@ -168,18 +168,10 @@ fn blueprint(recording: &str, runs: &[ModelRun<'_>]) -> Blueprint {
     let errors: ContainerLike = TimeSeriesView::new("tracking error, m")
         .with_origin(format!("/{base}/tracking_error"))
         .into();
-    Blueprint::new(Vertical::new([view, errors]).with_row_shares([3.0, 1.0]))
-        .with_blueprint_panel(BlueprintPanel::from_state(
-            rerun::blueprint::components::PanelState::Collapsed,
-        ))
-        .with_selection_panel(SelectionPanel::from_state(
-            rerun::blueprint::components::PanelState::Collapsed,
-        ))
-        .with_time_panel(
-            TimePanel::new()
-                .with_state(rerun::blueprint::components::PanelState::Expanded)
-                .with_timeline(TIMELINE),
-        )
+    super::blueprint::quiet_panels(
+        Blueprint::new(Vertical::new([view, errors]).with_row_shares([3.0, 1.0])),
+        rerun::blueprint::components::PanelState::Expanded,
+    )
 }
 
 /// Root of the window's live arm (the "Teleoperate" tab).
@@ -201,7 +193,7 @@ pub struct LiveArm<'a> {
 
 /// What stays while teleoperating: the axis flip (+y forward up), the arm's
 /// reach (the annulus `|L1 − L2| … L1 + L2`) and the shoulder's limit rays
-/// ([`crate::teleop::SHOULDER_LIMITS_RAD`]), faint.
+/// ([`crate::robot::planar::SHOULDER_LIMITS_RAD`]), faint.
 pub fn log_live_frame(rec: &rerun::RecordingStream) -> Result<(), LogError> {
     rec.log_static(
         TELEOP_PATH,
@@ -215,10 +207,10 @@ pub fn log_live_frame(rec: &rerun::RecordingStream) -> Result<(), LogError> {
             })
             .collect()
     };
-    let limits = crate::teleop::SHOULDER_LIMITS_RAD.map(|a| {
+    let limits = crate::robot::planar::SHOULDER_LIMITS_RAD.map(|a| {
         vec![
             [0.0, 0.0],
-            xy(Point::new(pr2::ARM_M * a.cos(), pr2::ARM_M * a.sin())),
+            xy(Point::new(planar::ARM_M * a.cos(), planar::ARM_M * a.sin())),
         ]
     });
     let faint = Color::from_unmultiplied_rgba(0x88, 0x88, 0x88, 0x90);
@@ -226,8 +218,8 @@ pub fn log_live_frame(rec: &rerun::RecordingStream) -> Result<(), LogError> {
         format!("{LIVE_PATH}/reach"),
         &LineStrips2D::new(
             [
-                circle(pr2::ARM_M),
-                circle((pr2::UPPER_ARM_M - pr2::FOREARM_M).abs()),
+                circle(planar::ARM_M),
+                circle((planar::UPPER_ARM_M - planar::FOREARM_M).abs()),
             ]
             .into_iter()
             .chain(limits),

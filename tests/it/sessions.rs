@@ -226,7 +226,7 @@ fn simulation_is_deterministic_and_plausible() {
 
 #[test]
 fn motions_file_holds_eight_reachable_motions() {
-    let motions = sim::motions();
+    let motions = warpbench::robot::motions::motions();
     assert_eq!(motions.len(), 8);
     assert_eq!(motions[0].id, "practice");
     for m in &motions {
@@ -234,16 +234,19 @@ fn motions_file_holds_eight_reachable_motions() {
         for i in 0..200 {
             let p = path.hand_at(m.duration_s * i as f64 / 200.0);
             assert!(
-                sim::pr2::inverse_kinematics(p).is_some(),
+                warpbench::robot::planar::inverse_kinematics(p).is_some(),
                 "motion {} unreachable at {p:?}",
                 m.id
             );
         }
         assert!((6..=10).contains(&m.repetitions));
     }
-    let q = sim::pr2::inverse_kinematics(warpbench::fit::Point::new(0.2, 0.5)).unwrap();
+    let q =
+        warpbench::robot::planar::inverse_kinematics(warpbench::fit::Point::new(0.2, 0.5)).unwrap();
     assert!(
-        (sim::pr2::forward_kinematics(q) - warpbench::fit::Point::new(0.2, 0.5)).norm() < 1e-12
+        (warpbench::robot::planar::forward_kinematics(q) - warpbench::fit::Point::new(0.2, 0.5))
+            .norm()
+            < 1e-12
     );
 }
 

@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use warpbench::fit::Point3;
-use warpbench::sim::pr2_spatial::{self, LIMITS_RAD};
+use warpbench::robot::spatial::{self as pr2_spatial, LIMITS_RAD};
 use warpbench::sim::spatial::truth3;
 use warpbench::sim::{SimOptions, spatial};
 

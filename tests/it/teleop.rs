@@ -4,8 +4,9 @@
 
 use proptest::prelude::*;
 use warpbench::fit::{Mapping, Point};
-use warpbench::sim::pr2;
-use warpbench::teleop::{ELBOW_LIMITS_RAD, SHOULDER_LIMITS_RAD, drive, reachable_joints};
+use warpbench::robot::planar as pr2;
+use warpbench::robot::planar::{ELBOW_LIMITS_RAD, SHOULDER_LIMITS_RAD, reachable_joints};
+use warpbench::teleop::drive;
 
 fn within(q: f64, [lo, hi]: [f64; 2]) -> bool {
     q >= lo - 1e-12 && q <= hi + 1e-12

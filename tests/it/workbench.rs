@@ -362,7 +362,7 @@ fn step_until(
 #[test]
 fn the_pointer_on_the_teleoperate_pad_drives_the_arm_and_is_clamped_outside() {
     use warpbench::gui::teleop_tab::PAD_LABEL;
-    use warpbench::sim::pr2;
+    use warpbench::robot::planar as pr2;
     let dir = tempfile::tempdir().unwrap();
     simulated_folder(dir.path(), 1, &["s01_m1_v1", "s01_m2_v1"]);
     let mut harness = workbench_harness(Settings {

@@ -286,7 +286,7 @@ impl Bag {
                                 names: m.name.clone(),
                             })?;
                     }
-                    let hand = crate::sim::pr2::forward_kinematics_links(q, query.links_m);
+                    let hand = crate::robot::planar::forward_kinematics_links(q, query.links_m);
                     Ok((m.header.stamp, [hand.x, hand.y, 0.0]))
                 })?
             }

@@ -10,7 +10,7 @@ use super::panels::{self, MAP_MARGINS};
 use super::svg::{Stroke, Svg};
 use super::{FigureData, FigureError};
 use crate::fit::Point;
-use crate::sim::motions::{self, Motion};
+use crate::robot::motions::{self, Motion};
 
 /// Vertices of a programmed path (one loop).
 const PROGRAM_VERTICES: usize = 400;

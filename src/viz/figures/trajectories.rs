@@ -19,7 +19,7 @@ use crate::fit::{Model, Point};
 /// overlaid loops would hide the dashes): the motion program's period at
 /// 120 Hz from the first pair; the whole path for a motion not in the program.
 fn one_loop<'p>(robot_m: &'p [Point], motion_id: &str) -> &'p [Point] {
-    let period_samples = crate::sim::motions::motions()
+    let period_samples = crate::robot::motions::motions()
         .iter()
         .find(|m| m.id == motion_id)
         .map(|m| {

@@ -1,9 +1,8 @@
-//! The PR2's right arm in space (DESIGN.md §2.1, issue 14): shoulder pan,
-//! shoulder lift and elbow flex, from the PR2 URDF (pr2_description,
-//! `arm.urdf.xacro`): the lift axis 0.1 m out from the pan axis, a 0.4 m
-//! upper arm, a 0.321 m forearm (to the wrist). Frame: the robot's shoulder
-//! frame of DESIGN.md §3, X right, Y forward, Z up, origin on the pan axis
-//! at the lift axis' height.
+//! The PR2's right arm in space: shoulder pan, shoulder lift and elbow flex,
+//! from the PR2 URDF (pr2_description, `arm.urdf.xacro`): the lift axis
+//! 0.1 m out from the pan axis, a 0.4 m upper arm, a 0.321 m forearm (to
+//! the wrist). Frame: the robot's shoulder frame, X right, Y forward, Z up,
+//! origin on the pan axis at the lift axis' height.
 //!
 //! Joint conventions are the URDF's: pan about +Z, 0 facing forward,
 //! positive to the left; lift and elbow flex about the arm's pitch axis,
