@@ -30,12 +30,13 @@
 //! | [`study`] | the data model: `Study`, `Subject`, `Recording`. |
 //! | [`truth`] | a known warp to measure fits against (written by `sim`, read by `eval`). |
 //! | [`session`] | one recording as read or simulated (`Session`, `SessionMeta`). |
-//! | [`io`] | files: MCAP sessions, CDR, pairs CSV, imports (C3D, TRC, bags), the study loader, atomic writes. |
+//! | [`io`] | files: MCAP sessions and task sessions (one streamed reader), CDR, pairs CSV, imports (C3D, TRC, bags), the study loader, atomic writes. |
 //! | [`progress`] | the `Progress` trait the library reports through (only `cli` draws bars). |
 //! | [`viz`] | `entities` (paths, views), `rerun` / `rerun_spatial` (the 2-D and 3-D loggers), `views` (`ViewSpace`: the one interface over both), `blueprint`, `palette`, `figures` (with `warps3`: the 3-D Table I and Figs. 9–11). |
 //! | [`live`] | the live refit the window and the served page share: `refit` (generic over the dimension), `dims` (a study, refit and refitter in 2-D or 3-D at run time), `worker` (newest request wins), `source`. |
 //! | `web` | the served workbench: `selection` (the posted JSON, checked against the study), `state` (the panel's numbers as JSON), `server` (the page and the HTTP API); refits through [`live`]. |
 //! | `gui` | the window: `workbench` (state, messages), `app` (viewer shell), `panel`, `teleop_tab` + `teleop_loop` (the pad and its thread), `import_form`, `settings`. |
+//! | [`task`] | task studies: the ISO 9241-9 ring task (`ring`), the simulated operator (`operator`, `correspondence`, `plan`), a block as recorded (`block`), its measures (`score`), the mappings compared across subjects (`compare`). Pure but for rayon over independent blocks. |
 //! | [`teleop`] | the teleoperation loop: a mapping drives the planar arm of [`robot`] (its limits, the 1 kHz PD controller). Pure. |
 //! | [`cli`] | clap arguments and one handler a command; flag names and progress bars live only here. |
 //!
@@ -60,6 +61,7 @@ pub mod robot;
 pub mod session;
 pub mod sim;
 pub mod study;
+pub mod task;
 pub mod teleop;
 pub mod truth;
 pub mod viz;

@@ -379,6 +379,40 @@ fn teleop_targets(study: &Study, stats: &StudyStats, moves: usize) -> Result<Vec
     Ok(targets)
 }
 
+/// The simulated task study over every subject and mapping (test 3), and
+/// one block's measures.
+fn task_targets(
+    study: &Study,
+    stats: &StudyStats,
+    truth: Option<&[crate::sim::SubjectParams]>,
+) -> Result<Vec<Target>> {
+    use crate::task::{self, TaskStudyOptions};
+    let options = TaskStudyOptions {
+        spec: task::TaskSpec::default(),
+        test: Test::OtherRecordings,
+        models: Model::ALL.to_vec(),
+        subjects: (0..study.subjects.len()).collect(),
+        seed: task::DEFAULT_SEED,
+        params: task::OperatorParams::default(),
+    };
+    let mut blocks = Vec::new();
+    let mut targets = vec![best_of("task/study", 3, 3000.0, || {
+        blocks = std::hint::black_box(task::run_study(study, stats, truth, &options))
+            .unwrap_or_default();
+    })];
+    let block = blocks
+        .first()
+        .context("the task study ran no block (a study without a truth needs test 2–4)")?;
+    let mut times = Vec::with_capacity(50);
+    for _ in 0..50 {
+        let start = Instant::now();
+        std::hint::black_box(task::score::score_block(std::hint::black_box(block), false))?;
+        times.push(start.elapsed());
+    }
+    targets.push(spread("task/block_metrics", times, 1.0));
+    Ok(targets)
+}
+
 /// `warpbench bench`.
 pub fn bench_command(args: &BenchArgs) -> Result<()> {
     let profile = if cfg!(debug_assertions) {
@@ -499,6 +533,8 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     }
 
     targets.extend(teleop_targets(&study, &stats, args.moves as usize)?);
+    let truth = args.study.is_none().then(|| sim::subjects(&sim_options));
+    targets.extend(task_targets(&study, &stats, truth.as_deref())?);
     #[cfg(feature = "web")]
     targets.extend(web_targets(&study, (args.moves as usize).min(60))?);
 

@@ -22,7 +22,8 @@ pub struct FigureArgs {
     #[command(flatten)]
     pub study: StudyArgs,
     /// table1, fig1, fig3, fig4, fig5 … fig8, fig9, fig10, fig11, or all
-    /// (with --dims 3: table1, fig9, fig10, fig11).
+    /// (with --dims 3: table1, fig9, fig10, fig11); the task study's
+    /// task-throughput, task-fitts, task-paths.
     #[arg(long, value_name = "NAME")]
     pub figure: String,
     /// FILE.svg, FILE.pdf or FILE.png; or a folder (DIR/) for the figure in
@@ -49,6 +50,11 @@ pub struct FigureArgs {
     /// PNG resolution, dots per inch.
     #[arg(long, default_value_t = export::DEFAULT_DPI, value_name = "DPI")]
     pub dpi: f64,
+    /// The task figures (task-throughput, task-fitts, task-paths): the
+    /// validation test whose training gives each mapping of the simulated
+    /// task study (as `warpbench task --test`).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=4), value_name = "N")]
+    pub test: u8,
     /// 2: the paper's figures; 3: Table I and Figs. 9–11 of a 3-D study, each
     /// warp as horizontal slices and a side view (DESIGN.md §2.1).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
@@ -147,6 +153,57 @@ fn render(
     Ok(Rendered { bytes, failed })
 }
 
+/// A task figure: the simulated task study of `warpbench task` (every
+/// subject and mapping, the chosen test, the default design and seed), its
+/// paths of `--subject` (default the first).
+fn render_task(args: &FigureArgs, segment_s: f64, outputs: &[Output]) -> Result<Rendered> {
+    use crate::task::{self, TaskSpec, compare};
+    if args.dims == 3 {
+        bail!("the task figures are of the planar task: drop --dims 3");
+    }
+    let test = crate::eval::Test::from_number(args.test).context("--test")?;
+    let run = super::task::simulate(
+        &args.study,
+        TaskSpec::default(),
+        test,
+        Model::ALL.to_vec(),
+        "all",
+        task::DEFAULT_SEED,
+        segment_s,
+    )?;
+    let scores = super::task::score_blocks(&run.blocks, false)?;
+    let summary = compare::summarise(&scores);
+    let anova = compare::compare_all(&scores);
+    let subject = match &args.subject {
+        Some(id) => id.clone(),
+        None => run
+            .blocks
+            .first()
+            .map(|b| b.meta.subject.clone())
+            .unwrap_or_default(),
+    };
+    let subject_blocks: Vec<&task::TaskBlock> = run
+        .blocks
+        .iter()
+        .filter(|b| b.meta.subject == subject)
+        .collect();
+    if subject_blocks.is_empty() {
+        bail!(
+            "--subject {subject}: no such subject in the task study (subjects: {})",
+            scores.keys().cloned().collect::<Vec<_>>().join(", ")
+        );
+    }
+    let data = figures::task::TaskFigureData {
+        scores: &scores,
+        summary: &summary,
+        anova: &anova,
+        spec: &run.options.spec,
+        subject_blocks,
+        width_in: args.width_in,
+    };
+    render(|f| figures::task::draw(f, &data), outputs, args.dpi, false)
+}
+
 /// `warpbench figure`: renders everything first, then writes each file
 /// atomically and prints its path. With `--figure all`, figures the study
 /// cannot give (Fig. 4 and 8 need two subjects) are reported on stderr and
@@ -171,7 +228,9 @@ pub fn figure_command(args: &FigureArgs) -> Result<()> {
     let segment_s = args.segment_s.unwrap_or(fit::default_segment_s(args.dims));
     fit::segment_samples(segment_s).context("--segment-s")?;
     let outputs = outputs(&figures, &args.out, all)?;
-    let rendered = if args.dims == 3 {
+    let rendered = if FigureName::TASK.contains(&figures[0]) && !all {
+        render_task(args, segment_s, &outputs)?
+    } else if args.dims == 3 {
         let study = super::load_study3(&args.study)?.study;
         let data = FigureData3::new(&study, args.subject.as_deref(), segment_s, args.width_in)?;
         render(|f| figures::draw3(f, &data), &outputs, args.dpi, all)?

@@ -31,6 +31,7 @@ pub mod import;
 pub mod progress;
 #[cfg(feature = "rerun")]
 mod stream;
+mod task;
 pub(crate) mod teleop;
 
 /// warpbench — find the natural mapping from a person's arm motion to a robot's.
@@ -49,6 +50,9 @@ pub enum Command {
     Apply(apply::ApplyArgs),
     /// Replay a recording's human stream through a mapping into the simulated arm.
     Teleop(teleop::TeleopArgs),
+    /// Target acquisition through each mapping (ISO 9241-9): a simulated
+    /// operator per subject, or task sessions scored; throughput and the statistics.
+    Task(Box<task::TaskArgs>),
     /// Write a synthetic study (PR2 + synthetic subjects) as MCAP sessions and truth.json.
     Simulate(SimulateArgs),
     /// One row per recording: alignment offset and cost, pairs kept, duration.
@@ -250,6 +254,18 @@ fn parse_model(text: &str) -> Result<Model, String> {
     text.parse().map_err(|e: fit::UnknownModel| e.to_string())
 }
 
+/// `--model M|all`: the one model, or all four in the paper's order.
+fn parse_models(text: &str) -> Result<Vec<Model>> {
+    if text == "all" {
+        return Ok(Model::ALL.to_vec());
+    }
+    Ok(vec![
+        parse_model(text)
+            .map_err(anyhow::Error::msg)
+            .context("--model")?,
+    ])
+}
+
 /// Parses the command line, runs it, prints any error; the process exit code.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -291,6 +307,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Markers(args)) => import::markers_command(&args),
         Some(Command::Apply(args)) => apply::apply_command(&args),
         Some(Command::Teleop(args)) => teleop::teleop_command(&args),
+        Some(Command::Task(args)) => task::task_command(&args),
         #[cfg(feature = "figures")]
         Some(Command::Figure(args)) => figure::figure_command(&args),
         #[cfg(feature = "rerun")]

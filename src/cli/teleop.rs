@@ -157,15 +157,7 @@ pub(crate) fn study_replay(
 
 /// `warpbench teleop`.
 pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
-    let models: Vec<Model> = if args.model == "all" {
-        Model::ALL.to_vec()
-    } else {
-        vec![
-            super::parse_model(&args.model)
-                .map_err(anyhow::Error::msg)
-                .context("--model")?,
-        ]
-    };
+    let models = super::parse_models(&args.model)?;
     let test = Test::from_number(args.test).context("--test")?;
     let n = fit::segment_samples(args.segment_s).context("--segment-s")?;
     let study = super::load_study(&args.study)?.study;

@@ -152,7 +152,26 @@ pub struct TfMessage {
     pub transforms: Vec<TransformStamped>,
 }
 
+/// `warpbench_msgs/msg/TaskEvent`: a task's target onset, selection,
+/// time-out or clamp change (the task session format).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TaskEvent {
+    pub header: Header,
+    /// `onset`, `selection`, `timeout`, `clamp_on` or `clamp_off`.
+    #[serde(deserialize_with = "cdr_string")]
+    pub kind: String,
+    /// Index of the condition in the block's design.
+    pub condition: u32,
+    /// 0 starts the condition's sequence; 1 … N are its trials.
+    pub trial: u32,
+    pub amplitude_m: f64,
+    pub width_m: f64,
+    /// The trial's target centre, robot shoulder frame, metres (z 0).
+    pub target: Point3,
+}
+
 pub const POINT_STAMPED: &str = "geometry_msgs/msg/PointStamped";
+pub const TASK_EVENT: &str = "warpbench_msgs/msg/TaskEvent";
 pub const TRANSFORM_STAMPED: &str = "geometry_msgs/msg/TransformStamped";
 pub const TF_MESSAGE: &str = "tf2_msgs/msg/TFMessage";
 pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
@@ -214,6 +233,14 @@ pub fn joint_state_schema() -> String {
     format!(
         "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n\
          {SEPARATOR}{HEADER_DEF}{SEPARATOR}{TIME_DEF}"
+    )
+}
+
+/// The full concatenated `ros2msg` definition of `warpbench_msgs/msg/TaskEvent`.
+pub fn task_event_schema() -> String {
+    format!(
+        "std_msgs/Header header\nstring kind\nuint32 condition\nuint32 trial\nfloat64 amplitude_m\n\
+         float64 width_m\ngeometry_msgs/Point target\n{SEPARATOR}{HEADER_DEF}{SEPARATOR}{TIME_DEF}{SEPARATOR}{POINT_DEF}"
     )
 }
 

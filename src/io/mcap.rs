@@ -26,6 +26,62 @@ use crate::session::{
 
 /// Name of the metadata record that carries [`SessionMeta`].
 pub const METADATA_NAME: &str = "warpbench";
+/// Name of the metadata record of a task session (`io::task_session`).
+pub const TASK_METADATA_NAME: &str = "warpbench_task";
+/// The topic of a task session's events.
+pub const EVENTS_TOPIC: &str = "/task/events";
+
+/// What a task session file holds, as the streamed reader collected it:
+/// the hand topics (whichever were present), the events, the task's metadata.
+pub(crate) struct TaskScan {
+    pub has_human: bool,
+    pub has_robot: bool,
+    pub has_events: bool,
+    pub human: Vec<StampedPoint>,
+    pub robot: Vec<StampedPoint>,
+    pub events: Vec<cdr::TaskEvent>,
+    pub metadata: Option<BTreeMap<String, String>>,
+}
+
+/// Reads a task session file with the session reader ([`read_session`]'s
+/// streaming, checks and hand-topic decoding), each hand stream checked as
+/// a session's is when present.
+pub(crate) fn scan_task_file(path: &Path) -> Result<TaskScan, SessionError> {
+    let file = std::fs::File::open(path).map_err(|e| fail(path, SessionProblem::Read(e)))?;
+    scan_task(path, std::io::BufReader::with_capacity(1 << 16, file))
+}
+
+/// [`scan_task_file`] of bytes already in memory; `path` only names the source.
+pub(crate) fn scan_task_bytes(path: &Path, bytes: &[u8]) -> Result<TaskScan, SessionError> {
+    scan_task(path, Cursor::new(bytes))
+}
+
+fn scan_task<R: Read + Seek>(path: &Path, reader: R) -> Result<TaskScan, SessionError> {
+    let c = scan(path, reader)?;
+    let has = |stream: Stream| {
+        c.channels
+            .values()
+            .any(|d| matches!(d, Decoder::Point(s) | Decoder::Pose(s) if *s == stream))
+    };
+    let (has_human, has_robot) = (has(Stream::Human), has(Stream::Robot));
+    for (present, stream, topic) in [
+        (has_human, &c.human, HUMAN_TOPIC),
+        (has_robot, &c.robot, ROBOT_TOPIC),
+    ] {
+        if present {
+            check_stream(stream, topic).map_err(|problem| fail(path, problem))?;
+        }
+    }
+    Ok(TaskScan {
+        has_human,
+        has_robot,
+        has_events: c.channels.values().any(|d| *d == Decoder::Events),
+        human: c.human,
+        robot: c.robot,
+        events: c.events,
+        metadata: c.task_metadata,
+    })
+}
 
 /// A session file that could not be read or written: the file and the problem.
 #[derive(Debug, thiserror::Error)]
@@ -114,6 +170,8 @@ enum Decoder {
     Point(Stream),
     Pose(Stream),
     Joints,
+    /// A task session's events.
+    Events,
     Ignore,
 }
 
@@ -140,7 +198,9 @@ struct Collector {
     human: Vec<StampedPoint>,
     robot: Vec<StampedPoint>,
     joints: JointStates,
+    events: Vec<cdr::TaskEvent>,
     metadata: Option<BTreeMap<String, String>>,
+    task_metadata: Option<BTreeMap<String, String>>,
 }
 
 impl Collector {
@@ -172,6 +232,7 @@ impl Collector {
                         });
                     }
                     (None, JOINTS_TOPIC, cdr::JOINT_STATE) if cdr => Decoder::Joints,
+                    (None, EVENTS_TOPIC, cdr::TASK_EVENT) if cdr => Decoder::Events,
                     _ => Decoder::Ignore,
                 };
                 self.channels.insert(channel.id, decoder);
@@ -180,6 +241,9 @@ impl Collector {
             Record::Chunk { header, data } => self.chunk(&header, &data)?,
             Record::Metadata(record) if record.name == METADATA_NAME => {
                 self.metadata = Some(record.metadata)
+            }
+            Record::Metadata(record) if record.name == TASK_METADATA_NAME => {
+                self.task_metadata = Some(record.metadata)
             }
             _ => {}
         }
@@ -255,6 +319,12 @@ impl Collector {
                 }
                 self.joints.stamps_ns.push(stamp.to_ns());
                 self.joints.positions_rad.push(positions);
+            }
+            Some(&Decoder::Events) => {
+                let index = self.events.len();
+                let event: cdr::TaskEvent =
+                    cdr::decode(data).map_err(|e| bad(EVENTS_TOPIC, index, e))?;
+                self.events.push(event);
             }
             Some(&Decoder::Ignore) | None => {}
         }
@@ -443,11 +513,16 @@ pub fn parse_session(path: &Path, bytes: &[u8]) -> Result<Session, SessionError>
     read_session_from(path, Cursor::new(bytes))
 }
 
-/// The session read from `reader` (magic, records up to the footer, the
-/// magic again); `path` only names the source in errors. Every record's
-/// length is checked against what is left of the input before anything is
-/// read or allocated for it.
-fn read_session_from<R: Read + Seek>(path: &Path, mut reader: R) -> Result<Session, SessionError> {
+/// The session read from `reader` ([`scan`]); `path` only names the source in errors.
+fn read_session_from<R: Read + Seek>(path: &Path, reader: R) -> Result<Session, SessionError> {
+    session_of(path, scan(path, reader)?)
+}
+
+/// Every record of the input walked front to back into a [`Collector`]
+/// (magic, records up to the footer, the magic again); `path` only names
+/// the source in errors. Every record's length is checked against what is
+/// left of the input before anything is read or allocated for it.
+fn scan<R: Read + Seek>(path: &Path, mut reader: R) -> Result<Collector, SessionError> {
     let failed = |problem| fail(path, problem);
     // A read that comes up short means the file shrank while it was read.
     let io = |e: std::io::Error| {
@@ -532,6 +607,11 @@ fn read_session_from<R: Read + Seek>(path: &Path, mut reader: R) -> Result<Sessi
         }
         _ => return Err(cut()),
     }
+    Ok(collector)
+}
+
+/// The session of a scanned file: both hand topics, checked, and its metadata.
+fn session_of(path: &Path, collector: Collector) -> Result<Session, SessionError> {
     let Collector {
         channels,
         human,
@@ -672,47 +752,81 @@ pub enum Compression {
     None,
 }
 
-/// The session as MCAP bytes (deterministic: same session, same bytes).
-pub fn session_bytes(
-    session: &Session,
+/// A ROS 2 profile MCAP writer into memory, chunks compressed as asked.
+pub(crate) fn ros2_writer(
     compression: Compression,
-) -> Result<Vec<u8>, SessionProblem> {
-    let encode_error = |e: mcap::McapError| SessionProblem::Encode(e.to_string());
-    let options = mcap::WriteOptions::new()
+) -> Result<mcap::Writer<Cursor<Vec<u8>>>, SessionProblem> {
+    mcap::WriteOptions::new()
         .profile("ros2")
         .library(concat!("warpbench ", env!("CARGO_PKG_VERSION")))
         .compression(match compression {
             Compression::Zstd => Some(mcap::Compression::Zstd),
             Compression::Lz4 => Some(mcap::Compression::Lz4),
             Compression::None => None,
-        });
-    let mut writer = options
+        })
         .create(Cursor::new(Vec::new()))
-        .map_err(encode_error)?;
-    let point_schema = writer
+        .map_err(encode_error)
+}
+
+pub(crate) fn encode_error(e: mcap::McapError) -> SessionProblem {
+    SessionProblem::Encode(e.to_string())
+}
+
+/// The `geometry_msgs/msg/PointStamped` schema, added to `writer`.
+pub(crate) fn add_point_schema<W: std::io::Write + std::io::Seek>(
+    writer: &mut mcap::Writer<W>,
+) -> Result<u16, SessionProblem> {
+    writer
         .add_schema(
             cdr::POINT_STAMPED,
             "ros2msg",
             cdr::point_stamped_schema().as_bytes(),
         )
+        .map_err(encode_error)
+}
+
+/// A `PointStamped` topic in `frame` of `(stamp_ns, [x, y, z])` samples.
+pub(crate) fn write_point_topic<W: std::io::Write + std::io::Seek>(
+    writer: &mut mcap::Writer<W>,
+    point_schema: u16,
+    (topic, frame): (&str, &str),
+    samples: impl Iterator<Item = (i64, [f64; 3])>,
+    sequence: &mut u32,
+) -> Result<(), SessionProblem> {
+    let channel = writer
+        .add_channel(point_schema, topic, "cdr", &BTreeMap::new())
         .map_err(encode_error)?;
+    let mut data = Vec::with_capacity(64);
+    for (stamp_ns, point) in samples {
+        cdr::encode_point_stamped_le(&mut data, ros_time(stamp_ns)?, frame, point);
+        write_message(writer, channel, sequence, stamp_ns, &data).map_err(encode_error)?;
+    }
+    Ok(())
+}
+
+/// The session as MCAP bytes (deterministic: same session, same bytes).
+pub fn session_bytes(
+    session: &Session,
+    compression: Compression,
+) -> Result<Vec<u8>, SessionProblem> {
+    let mut writer = ros2_writer(compression)?;
+    let point_schema = add_point_schema(&mut writer)?;
     let no_metadata = BTreeMap::new();
     let mut sequence = 0u32;
     for (topic, frame, stream) in [
         (HUMAN_TOPIC, HUMAN_FRAME, &session.human),
         (ROBOT_TOPIC, ROBOT_FRAME, &session.robot),
     ] {
-        let channel = writer
-            .add_channel(point_schema, topic, "cdr", &no_metadata)
-            .map_err(encode_error)?;
-        let mut data = Vec::with_capacity(64);
-        for sample in stream {
-            let stamp = ros_time(sample.stamp_ns)?;
-            let point = [sample.position_m.x, sample.position_m.y, sample.z_m];
-            cdr::encode_point_stamped_le(&mut data, stamp, frame, point);
-            write_message(&mut writer, channel, &mut sequence, sample.stamp_ns, &data)
-                .map_err(encode_error)?;
-        }
+        let samples = stream
+            .iter()
+            .map(|s| (s.stamp_ns, [s.position_m.x, s.position_m.y, s.z_m]));
+        write_point_topic(
+            &mut writer,
+            point_schema,
+            (topic, frame),
+            samples,
+            &mut sequence,
+        )?;
     }
     if let Some(joints) = &session.joints {
         let schema = writer
@@ -751,7 +865,7 @@ pub fn session_bytes(
     Ok(writer.into_inner().into_inner())
 }
 
-fn ros_time(stamp_ns: i64) -> Result<Time, SessionProblem> {
+pub(crate) fn ros_time(stamp_ns: i64) -> Result<Time, SessionProblem> {
     if stamp_ns < 0 {
         return Err(SessionProblem::Encode(format!(
             "negative stamp {stamp_ns} ns"
@@ -761,7 +875,7 @@ fn ros_time(stamp_ns: i64) -> Result<Time, SessionProblem> {
         .ok_or_else(|| SessionProblem::Encode(format!("stamp {stamp_ns} ns out of range")))
 }
 
-fn write_message<W: std::io::Write + std::io::Seek>(
+pub(crate) fn write_message<W: std::io::Write + std::io::Seek>(
     writer: &mut mcap::Writer<W>,
     channel_id: u16,
     sequence: &mut u32,

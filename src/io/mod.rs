@@ -7,3 +7,4 @@ pub mod import;
 pub mod mcap;
 pub mod pairs_csv;
 pub mod study_folder;
+pub mod task_session;

@@ -100,13 +100,24 @@ impl CpuClock {
     }
 }
 
-/// Session files under `dir`, sorted by path.
+/// The folder of a study that holds its task sessions (one block of a task
+/// study a file, `io::task_session`): not recordings, so the loader skips it.
+pub const TASKS_FOLDER: &str = "tasks";
+
+/// Session files under `dir`, sorted by path (the study's own
+/// [`TASKS_FOLDER`] left out).
 pub fn session_files(dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
     if !dir.is_dir() {
         return Err(StudyError::NotAFolder(dir.to_owned()));
     }
     let mut files = Vec::new();
-    for entry in walkdir::WalkDir::new(dir).sort_by_file_name() {
+    let walk = walkdir::WalkDir::new(dir)
+        .sort_by_file_name()
+        .into_iter()
+        .filter_entry(|e| {
+            !(e.depth() == 1 && e.file_type().is_dir() && e.file_name() == TASKS_FOLDER)
+        });
+    for entry in walk {
         let entry = entry.map_err(|source| StudyError::Walk {
             path: dir.to_owned(),
             source,

@@ -17,6 +17,8 @@ pub mod rerun;
 #[cfg(feature = "rerun")]
 pub mod rerun_spatial;
 #[cfg(feature = "rerun")]
+pub mod rerun_task;
+#[cfg(feature = "rerun")]
 pub mod rerun_teleop;
 #[cfg(feature = "rerun")]
 pub mod views;

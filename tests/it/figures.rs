@@ -302,7 +302,10 @@ fn unknown_subjects_recordings_and_figures_name_the_valid_ones() {
     assert!(error.to_string().contains("no recording 'nope'"), "{error}");
     let error = FigureName::parse("fig2").unwrap_err().to_string();
     assert!(error.contains("table1, fig1, fig3, fig4"), "{error}");
-    assert!(error.ends_with("fig11, all"), "{error}");
+    assert!(
+        error.ends_with("fig11, task-throughput, task-fitts, task-paths, all"),
+        "{error}"
+    );
 }
 
 /// `--recording` alone picks that recording and its subject; the file stem

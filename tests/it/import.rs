@@ -303,7 +303,9 @@ fn mimicking_robot(
             clock_ns + tau_ns.round() as i64,
             [
                 1.4 * (c * x - s * y) + 0.05 + wobble,
-                1.4 * (s * x + c * y) + 0.45 - wobble,
+                // 0.6 m forward: in front of the PR2 arm, where a task's
+                // rings are reachable (nearer than 0.366 m its elbow cannot bend).
+                1.4 * (s * x + c * y) + 0.6 - wobble,
             ],
         ));
         tau_ns += 1e6 + 3e5 * (f64::from(i) * 0.7).sin();
@@ -642,6 +644,39 @@ fn imported_real_sessions_align_validate_log_and_draw() {
         .as_f64()
         .unwrap();
     assert!(similarity < 0.005, "test 1 similarity error {similarity} m");
+
+    // The task study on the imported recordings: no truth, so the operator
+    // is each subject's variable similarity of its other recording (test 3).
+    let mut task = vec![
+        "task",
+        "--json",
+        "--segment-s",
+        "0.25",
+        "--study",
+        arg(&study),
+    ];
+    task.extend(trim);
+    let output = warpbench(&task);
+    assert!(output.status.success(), "task: {}", stderr(&output));
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(
+        json["operator_model"]["correspondence"],
+        "held_out_variable_similarity"
+    );
+    for subject in ["01", "02"] {
+        for model in ["traditional", "similarity", "affine", "variable_similarity"] {
+            let block = &json["subjects"][subject][model];
+            let tp = block["throughput_bps"].as_f64().unwrap();
+            assert!(tp > 0.0 && tp.is_finite(), "{subject} {model}: {block}");
+            assert_eq!(block["conditions"].as_array().unwrap().len(), 6);
+            assert!(block["fitts"]["r2"].is_number(), "{subject} {model}");
+        }
+    }
+    assert_eq!(
+        json["anova"]["throughput_bps"]["df_error"], 3,
+        "{}",
+        json["anova"]
+    );
 
     #[cfg(feature = "rerun")]
     {

@@ -25,6 +25,7 @@ mod rerun_log;
 mod sessions;
 mod study3;
 mod support;
+mod task;
 mod teleop;
 mod validate;
 #[cfg(feature = "web")]

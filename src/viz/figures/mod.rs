@@ -14,6 +14,7 @@ mod fig4;
 mod panels;
 mod subject_warps;
 mod table1;
+pub mod task;
 mod trajectories;
 mod warps3;
 
@@ -63,9 +64,22 @@ pub enum FigureName {
     Fig9,
     Fig10,
     Fig11,
+    /// Task studies: throughput per mapping, mean ± s.e. over subjects, Tukey marks.
+    TaskThroughput,
+    /// Task studies: movement time against the index of difficulty per mapping, Fitts' lines.
+    TaskFitts,
+    /// Task studies: one subject's robot paths per mapping in the hardest condition.
+    TaskPaths,
 }
 
 impl FigureName {
+    /// The figures of a task study ([`task::draw`]), drawn from its blocks.
+    pub const TASK: [FigureName; 3] = [
+        FigureName::TaskThroughput,
+        FigureName::TaskFitts,
+        FigureName::TaskPaths,
+    ];
+
     /// The figures a 3-D study gives ([`draw3`]).
     pub const ALL_3D: [FigureName; 4] = [
         FigureName::Table1,
@@ -102,6 +116,9 @@ impl FigureName {
             FigureName::Fig9 => "fig9",
             FigureName::Fig10 => "fig10",
             FigureName::Fig11 => "fig11",
+            FigureName::TaskThroughput => "task-throughput",
+            FigureName::TaskFitts => "task-fitts",
+            FigureName::TaskPaths => "task-paths",
         }
     }
 
@@ -119,6 +136,9 @@ impl FigureName {
             FigureName::Fig9 => "Fig. 9",
             FigureName::Fig10 => "Fig. 10",
             FigureName::Fig11 => "Fig. 11",
+            FigureName::TaskThroughput => "Task throughput",
+            FigureName::TaskFitts => "Task Fitts' law",
+            FigureName::TaskPaths => "Task paths",
         }
     }
 
@@ -136,6 +156,9 @@ impl FigureName {
             FigureName::Fig9 => "all subjects' similarity warps",
             FigureName::Fig10 => "all subjects' affine warps",
             FigureName::Fig11 => "all subjects' variable-similarity warps",
+            FigureName::TaskThroughput => "throughput per mapping over subjects",
+            FigureName::TaskFitts => "movement time against difficulty per mapping",
+            FigureName::TaskPaths => "one subject's paths per mapping, hardest condition",
         }
     }
 
@@ -143,6 +166,7 @@ impl FigureName {
     pub fn parse(name: &str) -> Result<Self, FigureError> {
         Self::ALL
             .into_iter()
+            .chain(Self::TASK)
             .find(|f| f.name().eq_ignore_ascii_case(name))
             .ok_or_else(|| FigureError::UnknownFigure(name.to_owned()))
     }
@@ -169,7 +193,11 @@ impl FigureName {
 
 /// The valid `--figure` values, comma-separated.
 pub fn valid_names() -> String {
-    let mut names: Vec<&str> = FigureName::ALL.iter().map(|f| f.name()).collect();
+    let mut names: Vec<&str> = FigureName::ALL
+        .iter()
+        .chain(&FigureName::TASK)
+        .map(|f| f.name())
+        .collect();
     names.push("all");
     names.join(", ")
 }
@@ -213,6 +241,10 @@ pub enum FigureError {
         "{} is drawn of 2-D studies only; of a 3-D study: table1, fig9, fig10, fig11", .0.label()
     )]
     NotIn3d(FigureName),
+    #[error("{} is drawn of a task study: `warpbench figure --figure {}` runs one", .0.label(), .0.name())]
+    TaskFigure(FigureName),
+    #[error("{0}")]
+    Task(#[from] crate::task::TaskError),
 }
 
 /// What a figure is drawn of.
@@ -448,6 +480,9 @@ pub fn draw(figure: FigureName, data: &FigureData<'_>) -> Result<Figure, FigureE
         FigureName::Fig9 => subject_warps::draw(data, Model::Similarity, width_pt)?,
         FigureName::Fig10 => subject_warps::draw(data, Model::Affine, width_pt)?,
         FigureName::Fig11 => subject_warps::draw(data, Model::VariableSimilarity, width_pt)?,
+        FigureName::TaskThroughput | FigureName::TaskFitts | FigureName::TaskPaths => {
+            return Err(FigureError::TaskFigure(figure));
+        }
     };
     Ok(finish(figure, drawing))
 }
@@ -461,7 +496,7 @@ pub fn draw3(figure: FigureName, data: &FigureData3<'_>) -> Result<Figure, Figur
 }
 
 /// The drawing as a figure file, titled.
-fn finish(figure: FigureName, drawing: svg::Svg) -> Figure {
+pub(crate) fn finish(figure: FigureName, drawing: svg::Svg) -> Figure {
     let (width_in, height_in) = (
         drawing.width_pt() / svg::PT_PER_IN,
         drawing.height_pt() / svg::PT_PER_IN,

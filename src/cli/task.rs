@@ -1,0 +1,501 @@
+//! `warpbench task`: target acquisition through each mapping. Runs the
+//! simulated operator for the chosen subjects and mappings (each mapping
+//! trained as the chosen test trains it), or scores task sessions from any
+//! operator (`--report`); prints the paper-style table or the JSON, with the
+//! ANOVA and Tukey-Kramer of every measure across subjects.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use serde::Serialize;
+
+use super::StudyArgs;
+use crate::eval::{StudyStats, Test};
+use crate::fit::{self, Model};
+use crate::io::task_session;
+use crate::sim::{self, SimOptions, SubjectParams};
+use crate::task::compare::{self, Comparison, MeanSe, Measure};
+use crate::task::{self, BlockScore, OperatorParams, TaskBlock, TaskSpec, TaskStudyOptions};
+
+#[derive(Debug, Args)]
+pub struct TaskArgs {
+    #[command(flatten)]
+    pub study: StudyArgs,
+    /// The subject to run (metadata `subject`, e.g. 01), or all.
+    #[arg(long, default_value = "all", value_name = "ID|all")]
+    pub subject: String,
+    /// traditional | similarity | affine | variable_similarity | all.
+    #[arg(long, default_value = "all", value_name = "MODEL")]
+    pub model: String,
+    /// The validation test whose training gives each mapping (1 needs a
+    /// study with a truth: the demo, or a simulated study's truth.json).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=4), value_name = "N")]
+    pub test: u8,
+    /// Ring diameters, metres.
+    #[arg(long, value_delimiter = ',', default_values_t = task::ring::DEFAULT_AMPLITUDES_M.to_vec(), value_name = "A,…")]
+    pub amplitudes_m: Vec<f64>,
+    /// Target diameters, metres.
+    #[arg(long, value_delimiter = ',', default_values_t = task::ring::DEFAULT_WIDTHS_M.to_vec(), value_name = "W,…")]
+    pub widths_m: Vec<f64>,
+    /// Targets per ring (odd).
+    #[arg(long, default_value_t = task::ring::DEFAULT_TARGETS, value_name = "N")]
+    pub targets: usize,
+    /// Dwell inside a target that selects it, seconds.
+    #[arg(long, default_value_t = task::ring::DEFAULT_DWELL_S, value_name = "S")]
+    pub dwell_s: f64,
+    /// A trial not selected within this time is an error trial, seconds.
+    #[arg(long, default_value_t = task::ring::DEFAULT_TIMEOUT_S, value_name = "S")]
+    pub timeout_s: f64,
+    /// The simulated operator's seed: the same seed gives byte-identical output.
+    #[arg(long, default_value_t = task::DEFAULT_SEED, value_name = "N")]
+    pub seed: u64,
+    /// Variable-similarity segment length, seconds.
+    #[arg(long, default_value_t = fit::DEFAULT_SEGMENT_S, value_name = "S")]
+    pub segment_s: f64,
+    /// Write each block as a task session (MCAP) into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Overwrite task sessions already in --out.
+    #[arg(long)]
+    pub force: bool,
+    /// Score these task sessions (from any operator) instead of running the simulated one.
+    #[arg(long, value_name = "FILE.mcap", num_args = 1.., conflicts_with_all = ["out", "subject", "model"])]
+    pub report: Vec<PathBuf>,
+    /// Also write the blocks as a Rerun recording: per block the ring, the
+    /// current target, the robot and the operator's hand, each trial's path
+    /// and endpoint, the movement times (60 Hz of the 120 Hz streams).
+    #[arg(long, value_name = "FILE.rrd")]
+    pub rrd: Option<PathBuf>,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// With --json, list every trial under its condition.
+    #[arg(long, requires = "json")]
+    pub trials: bool,
+}
+
+/// The design as the JSON reports it.
+#[derive(Serialize)]
+struct TaskJson<'a> {
+    targets: usize,
+    amplitudes_m: &'a [f64],
+    widths_m: &'a [f64],
+    dwell_s: f64,
+    timeout_s: f64,
+}
+
+/// `task --json`.
+#[derive(Serialize)]
+struct Report<'a> {
+    task: TaskJson<'a>,
+    operator: &'a str,
+    /// The simulated operator's parameters and where its `g` came from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    operator_model: Option<OperatorModelJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    test: Option<u8>,
+    subjects: &'a BTreeMap<String, BTreeMap<Model, BlockScore>>,
+    /// Per measure and mapping: the mean ± s.e. over subjects.
+    summary: BTreeMap<&'static str, BTreeMap<&'static str, MeanSe>>,
+    anova: BTreeMap<&'static str, Comparison>,
+}
+
+#[derive(Serialize)]
+struct OperatorModelJson {
+    correspondence: &'static str,
+    seed: u64,
+    #[serde(flatten)]
+    params: OperatorParams,
+}
+
+/// `warpbench task`.
+pub fn task_command(args: &TaskArgs) -> Result<()> {
+    if !args.report.is_empty() {
+        return report_command(args);
+    }
+    let spec = TaskSpec {
+        targets: args.targets,
+        amplitudes_m: args.amplitudes_m.clone(),
+        widths_m: args.widths_m.clone(),
+        dwell_s: args.dwell_s,
+        timeout_s: args.timeout_s,
+    };
+    spec.check()?;
+    let test = Test::from_number(args.test).context("--test")?;
+    let models = super::parse_models(&args.model)?;
+    let run = simulate(
+        &args.study,
+        spec,
+        test,
+        models,
+        &args.subject,
+        args.seed,
+        args.segment_s,
+    )?;
+    let (blocks, truth, options) = (run.blocks, run.truth, run.options);
+    if let Some(out) = &args.out {
+        write_blocks(out, &blocks, args.force)?;
+    }
+    write_rrd(args.rrd.as_deref(), &blocks)?;
+    let scores = score_blocks(&blocks, args.trials)?;
+    let correspondence = if truth.is_some() {
+        "truth"
+    } else {
+        "held_out_variable_similarity"
+    };
+    print_report(
+        args,
+        &options.spec,
+        "simulated",
+        Some(OperatorModelJson {
+            correspondence,
+            seed: args.seed,
+            params: options.params,
+        }),
+        Some(test),
+        &scores,
+    )
+}
+
+/// A simulated task study: its blocks, whether the study had a truth, the options it ran with.
+pub(crate) struct SimulatedTask {
+    pub blocks: Vec<TaskBlock>,
+    pub truth: Option<Vec<SubjectParams>>,
+    pub options: TaskStudyOptions,
+}
+
+/// Loads the study and runs the simulated operator for `subject` (an id or
+/// `all`) and `models`, each mapping trained as `test` trains it.
+pub(crate) fn simulate(
+    study_args: &StudyArgs,
+    spec: TaskSpec,
+    test: Test,
+    models: Vec<Model>,
+    subject: &str,
+    seed: u64,
+    segment_s: f64,
+) -> Result<SimulatedTask> {
+    spec.check()?;
+    let n = fit::segment_samples(segment_s).context("--segment-s")?;
+    let study = super::load_study(study_args)?.study;
+    let subjects: Vec<usize> = if subject == "all" {
+        (0..study.subjects.len()).collect()
+    } else {
+        match study.subjects.iter().position(|s| s.id == subject) {
+            Some(s) => vec![s],
+            None => bail!(
+                "--subject {subject}: no such subject (subjects: {})",
+                study.subject_ids()
+            ),
+        }
+    };
+    let truth = load_truth_params(study_args)?;
+    let stats = StudyStats::new(&study, n)?;
+    let options = TaskStudyOptions {
+        spec,
+        test,
+        models,
+        subjects,
+        seed,
+        params: OperatorParams::default(),
+    };
+    let blocks = task::run_study(&study, &stats, truth.as_deref(), &options)?;
+    Ok(SimulatedTask {
+        blocks,
+        truth,
+        options,
+    })
+}
+
+/// The synthetic subjects' true parameters: the demo's own, or a simulated
+/// study's `truth.json`; `None` for a study without one.
+fn load_truth_params(args: &StudyArgs) -> Result<Option<Vec<SubjectParams>>> {
+    let Some(dir) = &args.study else {
+        return Ok(Some(sim::subjects(&SimOptions::default())));
+    };
+    let path = dir.join("truth.json");
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a warpbench truth file", path.display()))?;
+    if value.get("dims").and_then(|d| d.as_u64()) == Some(3) {
+        eprintln!(
+            "note: {} is the truth of a 3-D study; the task is planar, so the operator is modelled from held-out recordings",
+            path.display()
+        );
+        return Ok(None);
+    }
+    let truth: sim::Truth = serde_json::from_value(value)
+        .with_context(|| format!("{}: not a warpbench truth file", path.display()))?;
+    Ok(Some(
+        truth.subjects.into_values().map(|s| s.params).collect(),
+    ))
+}
+
+/// The task session file name of a block: `task_s<subject>_<model>.mcap`.
+fn block_file_name(block: &TaskBlock) -> String {
+    format!("task_s{}_{}.mcap", block.meta.subject, block.meta.model)
+}
+
+/// Writes every block (checked for clashes first), each atomically.
+fn write_blocks(out: &Path, blocks: &[TaskBlock], force: bool) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    let paths: Vec<PathBuf> = blocks
+        .iter()
+        .map(|b| out.join(block_file_name(b)))
+        .collect();
+    if !force && let Some(existing) = paths.iter().find(|p| p.exists()) {
+        bail!(
+            "{}: already exists (use --force to overwrite)",
+            existing.display()
+        );
+    }
+    for (block, path) in blocks.iter().zip(&paths) {
+        task_session::write_task_session(path, block)?;
+        println!("{}", path.display());
+    }
+    Ok(())
+}
+
+/// `--rrd`: the blocks as a Rerun recording, written atomically.
+fn write_rrd(path: Option<&Path>, blocks: &[TaskBlock]) -> Result<()> {
+    let Some(path) = path else {
+        return Ok(());
+    };
+    #[cfg(feature = "rerun")]
+    {
+        let bytes = crate::viz::rerun_task::task_rrd(blocks, 2)?;
+        crate::io::atomic::write_atomic(path, &bytes)
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+        eprintln!(
+            "wrote {} ({:.1} MB)",
+            path.display(),
+            bytes.len() as f64 / 1e6
+        );
+        Ok(())
+    }
+    #[cfg(not(feature = "rerun"))]
+    {
+        let _ = (path, blocks);
+        bail!("--rrd needs the Rerun logger: build with the default features")
+    }
+}
+
+/// Scores every block, keyed by subject and mapping.
+pub(crate) fn score_blocks(
+    blocks: &[TaskBlock],
+    keep_trials: bool,
+) -> Result<BTreeMap<String, BTreeMap<Model, BlockScore>>> {
+    let mut out: BTreeMap<String, BTreeMap<Model, BlockScore>> = BTreeMap::new();
+    for block in blocks {
+        let model: Model = block
+            .meta
+            .model
+            .parse()
+            .map_err(|e: fit::UnknownModel| anyhow::anyhow!("{e}"))?;
+        let score = task::score::score_block(block, keep_trials).with_context(|| {
+            format!(
+                "subject {}, {} mapping",
+                block.meta.subject, block.meta.model
+            )
+        })?;
+        out.entry(block.meta.subject.clone())
+            .or_default()
+            .insert(model, score);
+    }
+    Ok(out)
+}
+
+/// `task --report FILE…`: task sessions from any operator, scored.
+fn report_command(args: &TaskArgs) -> Result<()> {
+    let mut blocks = Vec::with_capacity(args.report.len());
+    for path in &args.report {
+        blocks.push(task_session::read_task_session(path)?);
+    }
+    let spec = blocks[0].meta.spec.clone();
+    if let Some((path, _)) = args
+        .report
+        .iter()
+        .zip(&blocks)
+        .find(|(_, b)| b.meta.spec != spec)
+    {
+        bail!(
+            "{}: its task design differs from {}'s: blocks compared together share one design",
+            path.display(),
+            args.report[0].display()
+        );
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for (path, block) in args.report.iter().zip(&blocks) {
+        if !seen.insert((block.meta.subject.clone(), block.meta.model.clone())) {
+            bail!(
+                "{}: a second block of subject {} through the {} mapping",
+                path.display(),
+                block.meta.subject,
+                block.meta.model
+            );
+        }
+    }
+    write_rrd(args.rrd.as_deref(), &blocks)?;
+    // Each block was checked to score when it was read.
+    let scores = score_blocks(&blocks, args.trials)?;
+    let operators: std::collections::BTreeSet<&str> =
+        blocks.iter().map(|b| b.meta.operator.name()).collect();
+    let operator = if operators.len() == 1 {
+        blocks[0].meta.operator.name()
+    } else {
+        "mixed"
+    };
+    let tests: std::collections::BTreeSet<Option<u8>> =
+        blocks.iter().map(|b| b.meta.test).collect();
+    let test = if tests.len() == 1 {
+        blocks[0].meta.test.and_then(Test::from_number)
+    } else {
+        None
+    };
+    print_report(args, &spec, operator, None, test, &scores)
+}
+
+/// The table, or the JSON.
+fn print_report(
+    args: &TaskArgs,
+    spec: &TaskSpec,
+    operator: &str,
+    operator_model: Option<OperatorModelJson>,
+    test: Option<Test>,
+    scores: &BTreeMap<String, BTreeMap<Model, BlockScore>>,
+) -> Result<()> {
+    let summary = compare::summarise(scores);
+    let anova = compare::compare_all(scores);
+    if args.json {
+        let report = Report {
+            task: TaskJson {
+                targets: spec.targets,
+                amplitudes_m: &spec.amplitudes_m,
+                widths_m: &spec.widths_m,
+                dwell_s: spec.dwell_s,
+                timeout_s: spec.timeout_s,
+            },
+            operator,
+            operator_model,
+            test: test.map(Test::number),
+            subjects: scores,
+            summary,
+            anova,
+        };
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    print!(
+        "{}",
+        report_text(spec, operator, test, scores, &summary, &anova)
+    );
+    Ok(())
+}
+
+/// The paper-style table: mean ± s.e. over subjects per mapping, then each
+/// measure's ANOVA and its significant pairs.
+fn report_text(
+    spec: &TaskSpec,
+    operator: &str,
+    test: Option<Test>,
+    scores: &BTreeMap<String, BTreeMap<Model, BlockScore>>,
+    summary: &BTreeMap<&'static str, BTreeMap<&'static str, MeanSe>>,
+    anova: &BTreeMap<&'static str, Comparison>,
+) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let trained = test.map_or(String::new(), |t| {
+        format!(
+            ", mappings trained as {t} trains them ({})",
+            t.description()
+        )
+    });
+    let _ = writeln!(
+        out,
+        "task: {} subject(s), {} operator{trained}",
+        scores.len(),
+        operator
+    );
+    let _ = writeln!(
+        out,
+        "      {} conditions (A {} m × W {} m) × {} targets, dwell {} s, time-out {} s",
+        spec.conditions().len(),
+        join(&spec.amplitudes_m),
+        join(&spec.widths_m),
+        spec.targets,
+        spec.dwell_s,
+        spec.timeout_s
+    );
+    let _ = writeln!(out, "mean ± s.e. over subjects:");
+    let _ = writeln!(
+        out,
+        "{:<20} {:>15} {:>15} {:>15} {:>15}",
+        "mapping", "TP bit/s", "MT s", "errors %", "path eff."
+    );
+    for model in Model::ALL {
+        let cell = |measure: Measure, scale: f64| {
+            summary
+                .get(measure.name())
+                .and_then(|m| m.get(model.name()))
+                .map(|v| format!("{:.3} ± {:.3}", v.mean * scale, v.se * scale))
+        };
+        let Some(tp) = cell(Measure::Throughput, 1.0) else {
+            continue;
+        };
+        let _ = writeln!(
+            out,
+            "{:<20} {:>15} {:>15} {:>15} {:>15}",
+            model.name(),
+            tp,
+            cell(Measure::MovementTime, 1.0).unwrap_or_default(),
+            cell(Measure::ErrorRate, 100.0).unwrap_or_default(),
+            cell(Measure::PathEfficiency, 1.0).unwrap_or_default(),
+        );
+    }
+    for measure in Measure::ALL {
+        match anova.get(measure.name()) {
+            Some(Comparison::Ran(a)) => {
+                let _ = writeln!(
+                    out,
+                    "{}: F({},{}) = {:.2}, p = {:.4}, partial η² = {:.3}",
+                    measure.name(),
+                    a.df_model,
+                    a.df_error,
+                    a.f,
+                    a.p,
+                    a.partial_eta_squared
+                );
+                for t in a.tukey.iter().filter(|t| t.significant) {
+                    let _ = writeln!(
+                        out,
+                        "  {} – {}: {:+.3} {}, p = {:.4} *",
+                        t.a.name(),
+                        t.b.name(),
+                        t.diff,
+                        a.unit,
+                        t.p
+                    );
+                }
+            }
+            Some(Comparison::Skipped { skipped }) => {
+                let _ = writeln!(out, "{}: not compared: {skipped}", measure.name());
+            }
+            None => {}
+        }
+    }
+    out
+}
+
+fn join(values: &[f64]) -> String {
+    values
+        .iter()
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
