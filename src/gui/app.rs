@@ -216,6 +216,16 @@ impl WorkbenchApp {
             teleop.start_replay(refit, self.workbench.panel.settings.model);
             self.live.screenshot_replay = true;
         }
+        let target = teleop.task.target();
+        if target != self.live.task_target {
+            rerun_teleop::log_live_task(
+                &self.rec,
+                target
+                    .as_ref()
+                    .map(|(ring, t, w)| (ring.as_slice(), *t, *w)),
+            )?;
+            self.live.task_target = target;
+        }
         let state = teleop.refresh();
         if self.live.logged.as_ref() == Some(state) {
             return Ok(());
@@ -337,6 +347,8 @@ struct LiveLog {
     trail_m: VecDeque<Point>,
     /// `--screenshot-to` with the Teleoperate tab: the replay was started.
     screenshot_replay: bool,
+    /// The Task mode's ring, target and width as last logged.
+    task_target: Option<(Vec<Point>, Point, f64)>,
 }
 
 /// Encodes the renderer's image as PNG and writes it atomically.

@@ -6,6 +6,7 @@ pub mod app;
 pub mod import_form;
 pub mod panel;
 pub mod settings;
+pub mod task_mode;
 pub mod teleop_loop;
 pub mod teleop_tab;
 pub mod workbench;

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use egui::{Color32, Pos2, Rect, RichText, Sense, Stroke, Vec2};
 
 use crate::fit::{Mapping, Model, Point};
+use crate::gui::task_mode::TaskMode;
 use crate::gui::teleop_loop::{LoopInput, LoopState, ReplayInput, TeleopLoop};
 use crate::gui::{ERROR_RED, REPORT_AMBER};
 use crate::live::refit::Refit;
@@ -106,6 +107,18 @@ pub struct TeleopView<'a> {
     pub model: Model,
     /// The study is 3-D: the planar arm cannot be driven.
     pub spatial: bool,
+    /// Where the Task mode saves its blocks (the study folder's `tasks/`;
+    /// none for the demo study).
+    pub tasks_dir: Option<std::path::PathBuf>,
+}
+
+/// What the pointer does in the tab.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TeleopMode {
+    /// The pointer drives the arm through the panel's mapping.
+    Free,
+    /// Target acquisition through each chosen mapping ([`TaskMode`]).
+    Task,
 }
 
 /// The tab's state: the loop, what it was sent, the pad's workspace.
@@ -118,6 +131,9 @@ pub struct TeleopTab {
     pub state: LoopState,
     /// The human path of the recording last replayed (drawn while it plays).
     replay_path_m: Vec<Point>,
+    pub mode: TeleopMode,
+    /// The Task mode's blocks.
+    pub task: TaskMode,
 }
 
 impl TeleopTab {
@@ -130,6 +146,8 @@ impl TeleopTab {
             last_hand_m: None,
             state: LoopState::default(),
             replay_path_m: Vec::new(),
+            mode: TeleopMode::Free,
+            task: TaskMode::default(),
         })
     }
 
@@ -164,7 +182,10 @@ impl TeleopTab {
 
     /// Keeps the loop's mapping and the pad's workspace those of `view`.
     fn follow(&mut self, view: &TeleopView<'_>) {
-        let mapping = view.refit.map(|refit| refit.recording_mappings[view.model]);
+        let mapping = match (self.mode, self.task.mapping()) {
+            (TeleopMode::Task, Some(block_mapping)) => Some(block_mapping),
+            _ => view.refit.map(|refit| refit.recording_mappings[view.model]),
+        };
         if mapping != self.sent_mapping {
             self.looper.send(LoopInput::Mapping(mapping));
             self.sent_mapping = mapping;
@@ -197,6 +218,32 @@ impl TeleopTab {
             return;
         };
         let recording = &refit.study.subjects[refit.subject].recordings[refit.recording];
+        ui.horizontal(|ui| {
+            let running = self.task.is_running();
+            ui.add_enabled_ui(!running, |ui| {
+                ui.selectable_value(&mut self.mode, TeleopMode::Free, "Free");
+                ui.selectable_value(&mut self.mode, TeleopMode::Task, "Task")
+                    .on_hover_text(
+                        "ISO 9241-9 target acquisition through each mapping (warpbench task)",
+                    );
+            });
+        });
+        if self.mode == TeleopMode::Task {
+            self.task.step(&self.state);
+            ui.label(
+                RichText::new(format!(
+                    "Subject {}'s mappings, trained by test {} for {}. The pad shows only your \
+                     pointer: watch the robot.",
+                    refit.subject_id(),
+                    refit.request.test.number(),
+                    recording.name
+                ))
+                .small(),
+            );
+            self.pad_ui(ui, view.model, true);
+            self.task.ui(ui, refit, view.tasks_dir.as_deref());
+            return;
+        }
         ui.label(
             RichText::new(format!(
                 "The pointer is subject {}'s hand (shoulder frame, to scale, over the \
@@ -208,7 +255,7 @@ impl TeleopTab {
             ))
             .small(),
         );
-        self.pad_ui(ui, view.model);
+        self.pad_ui(ui, view.model, false);
         self.readout_ui(ui);
         ui.horizontal(|ui| {
             if self.state.replay.is_some() {
@@ -228,7 +275,9 @@ impl TeleopTab {
         });
     }
 
-    fn pad_ui(&mut self, ui: &mut egui::Ui, model: Model) {
+    /// The pad; with `pointer_only` (the Task mode) it shows the pointer
+    /// alone: the person watches the robot, as in real teleoperation.
+    fn pad_ui(&mut self, ui: &mut egui::Ui, model: Model, pointer_only: bool) {
         let side = ui.available_width().clamp(200.0, 420.0);
         let (rect, response) = ui.allocate_exact_size(Vec2::splat(side), Sense::hover());
         response
@@ -239,6 +288,17 @@ impl TeleopTab {
         let painter = ui.painter_at(rect);
         let visuals = ui.visuals();
         painter.rect_filled(rect, 4.0, visuals.extreme_bg_color);
+        if pointer_only {
+            if let Some(pos) = response.hover_pos() {
+                let hand_m = workspace.to_metres(rect, pos);
+                if self.last_hand_m != Some(hand_m) {
+                    self.looper.send(LoopInput::Hand(hand_m));
+                    self.last_hand_m = Some(hand_m);
+                }
+                painter.circle_filled(pos, 5.0, visuals.text_color());
+            }
+            return;
+        }
         // A 10 cm grid, faint.
         let grid = Stroke::new(1.0, visuals.weak_text_color().gamma_multiply(0.25));
         let lo = workspace.to_metres(rect, rect.left_bottom());

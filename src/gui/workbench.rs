@@ -446,6 +446,12 @@ fn teleop_ui<S: crate::eval::EvalSpace>(
                     refit: planar,
                     model: panel.settings.model,
                     spatial: panel.settings.dims == crate::gui::settings::StudyDims::Spatial,
+                    tasks_dir: match &panel.settings.source {
+                        crate::live::source::StudySource::Folder(dir) => {
+                            Some(dir.join(crate::io::study_folder::TASKS_FOLDER))
+                        }
+                        crate::live::source::StudySource::Demo => None,
+                    },
                 },
             );
         });

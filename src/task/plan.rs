@@ -110,6 +110,11 @@ fn split(
     })
 }
 
+/// The rings' centre for subject `s`: the mean of its recorded robot paths, metres.
+pub fn robot_centre(study: &Study, s: usize) -> Point {
+    mean_position(study, s, |p| p.robot_m)
+}
+
 /// The mean of one side of subject `s`'s pairs (`human_m` or `robot_m`), metres.
 fn mean_position(study: &Study, s: usize, side: fn(PairsRef<'_>) -> &[Point]) -> Point {
     let (sum, n) = study.subjects[s]
@@ -183,8 +188,32 @@ pub fn plan_subject(
         subject: s,
         id: subject.id.clone(),
         // The centre of the subject's recorded robot paths.
-        centre_m: mean_position(study, s, |p| p.robot_m),
+        centre_m: robot_centre(study, s),
         operator,
         mappings,
     })
+}
+
+/// The order of `n` blocks for the subject at `subject_index`: row
+/// `subject_index mod n` of a Williams Latin square (Williams 1949). Its
+/// first row is `0, 1, n−1, 2, n−2, …` and row `r` adds `r` modulo `n`, so
+/// over `n` subjects every block comes once in each position and, for an
+/// even `n`, every block follows every other exactly once.
+pub fn block_order(subject_index: usize, n: usize) -> Vec<usize> {
+    if n == 0 {
+        return Vec::new();
+    }
+    let first: Vec<usize> = (0..n)
+        .map(|j| {
+            if j == 0 {
+                0
+            } else if j % 2 == 1 {
+                j.div_ceil(2)
+            } else {
+                n - j / 2
+            }
+        })
+        .collect();
+    let r = subject_index % n;
+    first.into_iter().map(|b| (b + r) % n).collect()
 }

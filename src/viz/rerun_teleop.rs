@@ -284,6 +284,37 @@ pub fn log_live(rec: &rerun::RecordingStream, arm: &LiveArm<'_>) -> Result<(), L
     Ok(())
 }
 
+/// The Task mode's ring (faint) and current target (a disc of its width),
+/// static; none clears them.
+pub fn log_live_task(
+    rec: &rerun::RecordingStream,
+    task: Option<(&[Point], Point, f64)>,
+) -> Result<(), LogError> {
+    let (ring_path, target_path) = (format!("{LIVE_PATH}/ring"), format!("{LIVE_PATH}/target"));
+    match task {
+        Some((ring, target, width_m)) => {
+            rec.log_static(
+                ring_path,
+                &Points2D::new(ring.iter().map(|&p| xy(p)))
+                    .with_colors([colour(palette::ROBOT)])
+                    .with_radii([Radius::new_scene_units((width_m / 2.0) as f32)]),
+            )?;
+            rec.log_static(
+                target_path,
+                &Points2D::new([xy(target)])
+                    .with_colors([Color::from_unmultiplied_rgba(0xE0, 0xA0, 0x40, 0xB0)])
+                    .with_radii([Radius::new_scene_units((width_m / 2.0) as f32)])
+                    .with_labels(["target"]),
+            )?;
+        }
+        None => {
+            rec.log_static(ring_path, &rerun::Clear::flat())?;
+            rec.log_static(target_path, &rerun::Clear::flat())?;
+        }
+    }
+    Ok(())
+}
+
 /// The robot path of the recording being replayed (static), or none.
 pub fn log_live_robot_path(
     rec: &rerun::RecordingStream,

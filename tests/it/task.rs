@@ -1024,3 +1024,36 @@ fn a_live_block_selects_by_dwell_times_out_and_refuses_to_end_early() {
     let error = interrupted.unwrap().finish().unwrap_err().to_string();
     assert!(error.contains("2 of its 4 trials ended"), "{error}");
 }
+
+#[test]
+fn blocks_run_in_a_williams_latin_square() {
+    assert_eq!(plan::block_order(0, 4), vec![0, 1, 3, 2]);
+    for n in 1..=8usize {
+        let rows: Vec<Vec<usize>> = (0..n).map(|s| plan::block_order(s, n)).collect();
+        for row in &rows {
+            let mut sorted = row.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, (0..n).collect::<Vec<_>>(), "a permutation: {row:?}");
+        }
+        for position in 0..n {
+            let mut column: Vec<usize> = rows.iter().map(|r| r[position]).collect();
+            column.sort_unstable();
+            assert_eq!(
+                column,
+                (0..n).collect::<Vec<_>>(),
+                "n {n}, position {position}"
+            );
+        }
+        if n % 2 == 0 {
+            let mut follows = std::collections::BTreeSet::new();
+            for row in &rows {
+                for w in row.windows(2) {
+                    assert!(follows.insert((w[0], w[1])), "n {n}: {w:?} twice");
+                }
+            }
+            assert_eq!(follows.len(), n * (n - 1));
+        }
+        // Keyed by the subject: the (n + 1)-th subject starts the square again.
+        assert_eq!(plan::block_order(n, n), rows[0]);
+    }
+}

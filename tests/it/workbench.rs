@@ -646,3 +646,119 @@ fn a_study_of_2000_small_sessions_opens_refits_and_validates() {
     assert_eq!(validation.subject_count(), 100);
     assert_eq!(validation.recordings.len(), 2000);
 }
+
+/// The Teleoperate tab's Task mode, one pointer block end to end: the
+/// pointer brings the arm (through the block's mapping, on the loop's
+/// thread) into each target the viewer would show, the dwell selects it,
+/// the block ends with the NASA-TLX form, and "Save block" writes a task
+/// session into the study's `tasks/` folder that scores to every trial
+/// selected; the running comparison lists it, and the study still opens.
+#[test]
+fn a_pointer_block_of_the_task_mode_runs_end_to_end_and_is_saved() {
+    use warpbench::fit::{Model, PerModel};
+    use warpbench::gui::task_mode::TaskState;
+    use warpbench::gui::teleop_tab::{PAD_LABEL, TeleopMode};
+    use warpbench::task::correspondence::{Correspondence, InverseMapping};
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(dir.path(), 1, &["s01_m1_v1", "s01_m2_v1"]);
+    let mut harness = workbench_harness(Settings {
+        model: Model::Similarity,
+        ..folder_settings(dir.path())
+    });
+    settle(&mut harness);
+    harness.get_by_label("Teleoperate").click();
+    harness.run_steps(3);
+    harness.get_by_label("Task").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().teleop.mode, TeleopMode::Task);
+    // A short design and one mapping, so the block takes seconds.
+    {
+        let task = &mut harness.state_mut().teleop.task;
+        task.spec = warpbench::task::TaskSpec {
+            targets: 3,
+            amplitudes_m: vec![0.1],
+            widths_m: vec![0.04],
+            dwell_s: 0.3,
+            timeout_s: 6.0,
+        };
+        task.chosen = PerModel([false, true, false, false]);
+    }
+    harness.run_steps(1);
+    harness.get_by_label("Start task").click();
+    harness.run_steps(2);
+    let mapping = harness
+        .state()
+        .teleop
+        .task
+        .mapping()
+        .expect("a block under way");
+    let refit_mapping = {
+        let wb = harness.state();
+        wb.refit
+            .as_ref()
+            .and_then(|r| r.planar())
+            .unwrap()
+            .recording_mappings[Model::Similarity]
+    };
+    assert_eq!(
+        mapping, refit_mapping,
+        "the block drives through the subject's similarity"
+    );
+    let pad = harness.get_by_label(PAD_LABEL).rect();
+    let workspace = harness.state().teleop.workspace().unwrap().clone();
+    let inverse = InverseMapping::new(mapping, workspace.centre_m).unwrap();
+    let start = std::time::Instant::now();
+    let mut targets_seen = std::collections::BTreeSet::new();
+    loop {
+        if let Some((ring, target, width)) = harness.state().teleop.task.target() {
+            assert_eq!(ring.len(), 3);
+            assert_eq!(width, 0.04);
+            targets_seen.insert(format!("{:.6},{:.6}", target.x, target.y));
+            harness.hover_at(workspace.to_screen(pad, inverse.hand_for(target)));
+        }
+        harness.step();
+        if matches!(harness.state().teleop.task.state, TaskState::Form { .. }) {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(40),
+            "the block did not finish: {:?}",
+            harness.state().teleop.task.target()
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert_eq!(targets_seen.len(), 3, "every target of the ring was shown");
+    assert!(harness.query_by_label_contains("How was it?").is_some());
+    harness.get_by_label("Save block").click();
+    harness.run_steps(3);
+    let saved = dir.path().join("tasks").join("task_s01_similarity.mcap");
+    let block = warpbench::io::task_session::read_task_session(&saved).unwrap();
+    assert_eq!(block.meta.operator, warpbench::task::OperatorKind::Pointer);
+    assert_eq!(block.meta.tlx.map(|t| t.mental), Some(50.0));
+    assert_eq!(block.meta.model, "similarity");
+    let trials = warpbench::task::score::trials(&block).unwrap();
+    assert_eq!(trials.len(), 3);
+    assert!(trials.iter().all(|t| t.selected), "{trials:?}");
+    // Each selection held the reached hand in the target for the dwell.
+    for t in &trials {
+        assert!((t.endpoint_m - t.target_m).norm() <= 0.02, "{t:?}");
+        assert!(t.movement_time_s >= 0.3, "{t:?}");
+    }
+    assert!(matches!(
+        harness.state().teleop.task.state,
+        TaskState::Setup
+    ));
+    assert!(
+        harness
+            .query_by_label_contains("1 block(s) finished")
+            .is_some()
+    );
+    // The study folder with its tasks/ still opens as the same two recordings.
+    let loaded = warpbench::io::study_folder::load_study(
+        dir.path(),
+        &warpbench::io::study_folder::LoadOptions::default(),
+        &warpbench::progress::NoProgress,
+    )
+    .unwrap();
+    assert_eq!(loaded.study.recordings().count(), 2);
+}
