@@ -105,6 +105,10 @@ pub struct GuiArgs {
     /// [default: the last one used, else analyse]
     #[arg(long, value_enum)]
     pub tab: Option<crate::gui::settings::PanelTab>,
+    /// With --tab teleoperate: `task` opens the Task mode (with
+    /// --screenshot-to, a block started and the pointer on its first target).
+    #[arg(long, value_enum, requires = "tab")]
+    pub teleop_mode: Option<crate::gui::teleop_tab::TeleopMode>,
 }
 
 /// `--tab`: the panel's tabs by their command-line names.
@@ -323,6 +327,7 @@ pub fn run(cli: Cli) -> Result<()> {
             window_size: args.window_size,
             front: args.view,
             tab: args.tab,
+            teleop_mode: args.teleop_mode,
             dims: args.dims.map(|d| {
                 if d == 3 {
                     crate::gui::settings::StudyDims::Spatial

@@ -75,6 +75,8 @@ pub struct AppOptions {
     pub started: Instant,
     /// The right-hand tab in front.
     pub front: FrontTab,
+    /// The Teleoperate tab's mode to open in (`gui --teleop-mode`).
+    pub teleop_mode: Option<crate::gui::teleop_tab::TeleopMode>,
 }
 
 impl WorkbenchApp {
@@ -91,9 +93,13 @@ impl WorkbenchApp {
             screenshot_error,
             started,
             front,
+            teleop_mode,
         } = options;
         let wake_ctx = ctx.clone();
-        let workbench = Workbench::new(settings, move || wake_ctx.request_repaint())?;
+        let mut workbench = Workbench::new(settings, move || wake_ctx.request_repaint())?;
+        if let Some(mode) = teleop_mode {
+            workbench.teleop.mode = mode;
+        }
         Ok(Self {
             viewer,
             rec,
@@ -179,7 +185,10 @@ impl WorkbenchApp {
         let settings = &self.workbench.panel.settings;
         let wanted = match settings.tab {
             PanelTab::Analyse => self.logged_selection.clone().map(Layout::Analyse),
-            PanelTab::Teleoperate => Some(Layout::Teleoperate(settings.model)),
+            // In the Task mode, the mapping of the block under way.
+            PanelTab::Teleoperate => Some(Layout::Teleoperate(
+                self.workbench.teleop.task.model().unwrap_or(settings.model),
+            )),
         };
         if wanted == self.layout {
             return Ok(());
@@ -212,10 +221,39 @@ impl WorkbenchApp {
             && !self.live.screenshot_replay
             && let Some(refit) = self.workbench.refit.as_ref().and_then(AnyRefit::planar)
         {
-            // The screenshot shows a replay under way.
-            teleop.start_replay(refit, self.workbench.panel.settings.model);
+            if teleop.mode == crate::gui::teleop_tab::TeleopMode::Task {
+                // The screenshot shows a block under way, the pointer on its
+                // first target (where the block's mapping sends the arm there).
+                match teleop.task.start(refit) {
+                    Ok(()) => {
+                        let aim = teleop.task.mapping().zip(teleop.task.target()).and_then(
+                            |(mapping, (_, target, _))| {
+                                // Newton starts from the pad's centre (a hand near the shoulder before it is drawn).
+                                let around = teleop
+                                    .workspace()
+                                    .map_or(crate::fit::Point::new(0.0, 0.4), |w| w.centre_m);
+                                use crate::task::correspondence::Correspondence as _;
+                                crate::task::correspondence::InverseMapping::new(mapping, around)
+                                    .map(|g| g.hand_for(target))
+                            },
+                        );
+                        if let Some(hand) = aim {
+                            teleop.point_at(hand);
+                        }
+                    }
+                    Err(e) => teleop.task.message = Some(Err(e)),
+                }
+            } else {
+                // The screenshot shows a replay under way.
+                teleop.start_replay(refit, self.workbench.panel.settings.model);
+            }
             self.live.screenshot_replay = true;
         }
+        // In the Task mode, the mapping of the block under way.
+        let live_model = teleop
+            .task
+            .model()
+            .unwrap_or(self.workbench.panel.settings.model);
         let target = teleop.task.target();
         if target != self.live.task_target {
             rerun_teleop::log_live_task(
@@ -254,7 +292,7 @@ impl WorkbenchApp {
             rerun_teleop::log_live(
                 &self.rec,
                 &rerun_teleop::LiveArm {
-                    model: self.workbench.panel.settings.model,
+                    model: live_model,
                     elbow_m,
                     reached_m,
                     commanded_m,

@@ -42,6 +42,8 @@ pub struct GuiOptions {
     pub dims: Option<settings::StudyDims>,
     /// The panel's tab instead of the one remembered.
     pub tab: Option<settings::PanelTab>,
+    /// The Teleoperate tab's mode (Free when none).
+    pub teleop_mode: Option<teleop_tab::TeleopMode>,
 }
 
 /// Parses `WxH` (e.g. `1600x1000`).
@@ -143,6 +145,7 @@ pub fn run(options: GuiOptions) -> Result<()> {
                     screenshot_error: error_slot,
                     started,
                     front: options.front,
+                    teleop_mode: options.teleop_mode,
                 },
             )?))
         }),

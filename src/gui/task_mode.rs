@@ -133,6 +133,14 @@ impl TaskMode {
         Some((ring, target, width))
     }
 
+    /// The mapping of the block under way, if any (what the viewer names and colours).
+    pub fn model(&self) -> Option<Model> {
+        match &self.state {
+            TaskState::Running { block, .. } => Some(block.model),
+            _ => None,
+        }
+    }
+
     /// Whether a block is under way.
     pub fn is_running(&self) -> bool {
         matches!(self.state, TaskState::Running { .. })

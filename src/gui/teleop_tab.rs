@@ -113,7 +113,7 @@ pub struct TeleopView<'a> {
 }
 
 /// What the pointer does in the tab.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum TeleopMode {
     /// The pointer drives the arm through the panel's mapping.
     Free,
@@ -165,6 +165,13 @@ impl TeleopTab {
     /// The mapping the loop drives with.
     pub fn mapping(&self) -> Option<&Mapping> {
         self.sent_mapping.as_ref()
+    }
+
+    /// Puts the hand at `hand_m` as the pointer would (the screenshot's
+    /// Task mode points at its first target).
+    pub fn point_at(&mut self, hand_m: Point) {
+        self.looper.send(LoopInput::Hand(hand_m));
+        self.last_hand_m = Some(hand_m);
     }
 
     /// Replays the refit's recording under the chosen model at real speed.
