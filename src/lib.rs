@@ -4,7 +4,7 @@
 //! Kuchenbecker, *A Data-Driven Method for Determining Natural Human-Robot
 //! Motion Mappings in Teleoperation* (IEEE BioRob 2012).
 //!
-//! Data flow (DESIGN.md §1, as built):
+//! Data flow (docs/architecture.md, as built):
 //!
 //! ```text
 //! sessions/*.mcap ─► io::mcap ─► Session ─► prep (grid · resample · align · trim) ─► study::Study
@@ -40,7 +40,7 @@
 //! | [`teleop`] | the teleoperation loop: a mapping drives the planar arm of [`robot`] (its limits, the 1 kHz PD controller). Pure. |
 //! | [`cli`] | clap arguments and one handler a command; flag names and progress bars live only here. |
 //!
-//! Departures from DESIGN.md §1, kept because they read better: the study
+//! Departures from docs/architecture.md, kept because they read better: the study
 //! loader is `io::study_folder` (beside the readers it calls) and the data
 //! model alone is `study`; the entity paths and view selection have their own
 //! module (`viz::entities`) so the logger and the blueprint share them
@@ -68,5 +68,5 @@ pub mod viz;
 #[cfg(feature = "web")]
 pub mod web;
 
-/// Sample rate of the paired streams after pre-processing (DESIGN.md §2), in Hz.
+/// Sample rate of the paired streams after pre-processing (docs/design.md §2), in Hz.
 pub const SAMPLE_RATE_HZ: f64 = 120.0;

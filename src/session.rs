@@ -1,4 +1,4 @@
-//! One recording as it was captured (DESIGN.md §3): the human and robot hand
+//! One recording as it was captured (docs/design.md §3): the human and robot hand
 //! streams on their own clocks, optional robot joint states, and metadata.
 //! Pure data; `io::mcap` reads and writes it, `sim` makes it, `prep` pairs it.
 

@@ -1,5 +1,5 @@
 //! The study data model: subjects and their pre-processed recordings
-//! (DESIGN.md §3). Subjects are grouped by the metadata key `subject` and
+//! (docs/design.md §3). Subjects are grouped by the metadata key `subject` and
 //! everything is sorted by name, so results never depend on the order the
 //! recordings came in. Where a study comes from (a folder of sessions, the
 //! built-in demo) is [`crate::io::study_folder`].
@@ -11,7 +11,7 @@ use crate::prep::{PrepError, PrepOptions, Prepared, SamplePosition, prepare};
 use crate::session::{Session, SessionMeta};
 
 /// One pre-processed recording; `P` is [`Point`] (the paper's 2-D study) or
-/// [`crate::fit::Point3`] (a 3-D study, DESIGN.md §2.1).
+/// [`crate::fit::Point3`] (a 3-D study, docs/design.md §2.1).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Recording<P = Point> {
     /// The file stem (or the simulator's name).
@@ -98,7 +98,7 @@ impl<P: Position> Study<P> {
         ids.join(", ")
     }
 
-    /// The study with every recording trimmed anew (DESIGN.md §2, step 4) —
+    /// The study with every recording trimmed anew (docs/design.md §2, step 4) —
     /// the alignment is kept, so this costs only the trim. The error names
     /// the first recording the new trim leaves too short.
     pub fn retrimmed(&self, options: &PrepOptions) -> Result<Study<P>, (String, PrepError)> {

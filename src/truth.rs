@@ -19,7 +19,7 @@ pub struct TrueWarp {
 /// The true warps of a study's subjects, by subject id.
 pub type TrueWarps = BTreeMap<String, TrueWarp>;
 
-/// One subject's true warp in 3-D (DESIGN.md §2.1): lattice points and their images, metres.
+/// One subject's true warp in 3-D (docs/design.md §2.1): lattice points and their images, metres.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrueWarp3 {
     pub human_m: Vec<[f64; 3]>,

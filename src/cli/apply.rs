@@ -1,5 +1,5 @@
 //! `warpbench apply`: rows of human positions through a mapping JSON, as a
-//! controller would stream them (issue 15's mapping runtime).
+//! controller would stream them (the mapping runtime).
 
 use std::io::{BufRead, Write};
 use std::path::PathBuf;

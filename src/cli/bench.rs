@@ -1,4 +1,4 @@
-//! `warpbench bench`: DESIGN.md §5's targets measured by the binary itself
+//! `warpbench bench`: docs/design.md §5's targets measured by the binary itself
 //! (no criterion build needed), on the paper-sized demo study (9 × 14
 //! recordings). Each slider is moved through the window's own refit path
 //! (`live::refit::Refitter`) and re-logged the way the window logs it
@@ -48,7 +48,7 @@ struct Target {
     holds: bool,
 }
 
-/// A measurement and its limit, in the units DESIGN.md §5 states it in.
+/// A measurement and its limit, in the units docs/design.md §5 states it in.
 #[derive(Clone, Debug, Serialize)]
 #[serde(untagged)]
 enum Measured {
@@ -311,7 +311,7 @@ fn apply_ns(mapping: &Mapping, points: &[Point]) -> f64 {
     best.as_secs_f64() * 1e9 / points.len() as f64
 }
 
-/// The teleoperation loop (issue 15): one recording's drive through the
+/// The teleoperation loop: one recording's drive through the
 /// variable similarity (the dearest mapping) against real time; `teleop`'s
 /// study form on the loaded study (the CLI adds loading or simulating it);
 /// the window's loop thread from a pointer move to the state the next
@@ -504,7 +504,7 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         args.moves as usize,
         "slider",
     )?);
-    // slider3/…: the window's refit of the 3-D demo (DESIGN.md §2.1).
+    // slider3/…: the window's refit of the 3-D demo (docs/design.md §2.1).
     targets.extend(slider_targets::<Spatial>(
         &study3,
         args.moves as usize,
@@ -558,7 +558,7 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// The served workbench (issue 16) on loopback, in this process, on the demo
+/// The served workbench on loopback, in this process, on the demo
 /// study, its stream into memory: `moves` segment-length posts answered
 /// (selection → the panel's JSON) and logged (→ the stream updated), alone
 /// and while 20 clients poll `/api/state`.

@@ -56,7 +56,7 @@ pub struct FigureArgs {
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=4), value_name = "N")]
     pub test: u8,
     /// 2: the paper's figures; 3: Table I and Figs. 9–11 of a 3-D study, each
-    /// warp as horizontal slices and a side view (DESIGN.md §2.1).
+    /// warp as horizontal slices and a side view (docs/design.md §2.1).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
     pub dims: u8,
 }

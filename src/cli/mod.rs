@@ -1,4 +1,4 @@
-//! The command line (DESIGN.md §4): clap definitions and subcommand handlers.
+//! The command line (docs/design.md §4): clap definitions and subcommand handlers.
 //! Handlers turn library errors into `anyhow` errors with context; `main`
 //! prints them and exits non-zero.
 
@@ -76,7 +76,7 @@ pub enum Command {
     /// viewer, refitting live on this machine; prints the URL to open.
     #[cfg(feature = "web")]
     Serve(stream::ServeArgs),
-    /// DESIGN.md §5's targets measured by this binary: load, validation, sliders, apply.
+    /// docs/design.md §5's targets measured by this binary: load, validation, sliders, apply.
     #[cfg(feature = "gui")]
     Bench(bench::BenchArgs),
 }
@@ -96,7 +96,7 @@ pub struct GuiArgs {
     /// The viewer tab in front on the right.
     #[arg(long, value_enum, default_value_t = crate::viz::entities::FrontTab::TableI)]
     pub view: crate::viz::entities::FrontTab,
-    /// 2: the paper's planar mappings; 3: their 3-D form (DESIGN.md §2.1)
+    /// 2: the paper's planar mappings; 3: their 3-D form (docs/design.md §2.1)
     /// [default: the last one used, else 2]
     #[arg(long, value_name = "2|3", value_parser = clap::value_parser!(u8).range(2..=3))]
     pub dims: Option<u8>,
@@ -141,13 +141,13 @@ pub struct ValidateArgs {
     /// Variable-similarity segment length, seconds [default: 0.5; 3 with --dims 3].
     #[arg(long, value_name = "S")]
     pub segment_s: Option<f64>,
-    /// Print the validation JSON (DESIGN.md §3) instead of the table.
+    /// Print the validation JSON (docs/design.md §3) instead of the table.
     #[arg(long)]
     pub json: bool,
     /// Print the time of each phase to stderr.
     #[arg(long)]
     pub timings: bool,
-    /// 2: the paper's planar study; 3: the 3-D study of DESIGN.md §2.1 (sessions' z kept).
+    /// 2: the paper's planar study; 3: the 3-D study of docs/design.md §2.1 (sessions' z kept).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
     pub dims: u8,
 }
@@ -249,7 +249,7 @@ pub struct FitArgs {
     /// Write the mapping JSON here (atomically) instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
-    /// 2: the paper's planar mappings; 3: their 3-D form (DESIGN.md §2.1).
+    /// 2: the paper's planar mappings; 3: their 3-D form (docs/design.md §2.1).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
     pub dims: u8,
 }

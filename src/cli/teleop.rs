@@ -1,5 +1,5 @@
 //! `warpbench teleop`: a recording's human stream drives the simulated arm
-//! through the mapping a validation test trains for it (issue 15): one
+//! through the mapping a validation test trains for it: one
 //! recording under each model, or every recording of the study with the
 //! per-subject means and `validate`'s ANOVA and Tukey-Kramer tests on the
 //! tracking error; `--rrd` logs one recording's replay for Rerun. (The

@@ -1,4 +1,4 @@
-//! The error of a mapping on a validation set (DESIGN.md §2):
+//! The error of a mapping on a validation set (docs/design.md §2):
 //! `median_i ‖(f(h_i) − mean f(h)) − (r_i − mean r)‖` — the centres are
 //! translated together first (proprioceptive drift), then the median
 //! Cartesian distance; for an even count the mean of the two middle values.
@@ -22,7 +22,7 @@ impl<P> Default for Scratch<P> {
     }
 }
 
-/// The error in 3-D (DESIGN.md §2.1): as [`median_error`], distances in space,
+/// The error in 3-D (docs/design.md §2.1): as [`median_error`], distances in space,
 /// `median_i ‖(f(h_i) − mean f(h)) − (r_i − mean r)‖` (or `‖f(h_i) − r_i‖`).
 pub fn median_error3(
     mapping: &Mapping3,
@@ -104,7 +104,7 @@ pub fn uncentred_median_error(
     median_by_selection(&mut scratch.distances_m)
 }
 
-/// The centred (DESIGN.md §2) or the uncentred median error.
+/// The centred (docs/design.md §2) or the uncentred median error.
 pub fn median_error(
     mapping: &Mapping,
     pairs: PairsRef<'_>,

@@ -1,4 +1,4 @@
-//! Evaluation (paper §V, DESIGN.md §2): the centred median error, the four
+//! Evaluation (paper §V, docs/design.md §2): the centred median error, the four
 //! validation tests, the statistics and the ground-truth recovery. Pure: a
 //! study in, numbers out; [`validate`] runs it all.
 
@@ -27,7 +27,7 @@ pub use warps::{fit_subject, subject_mappings};
 pub struct ValidateOptions {
     pub segment_s: f64,
     pub allow_reflection: bool,
-    /// Centre before measuring (DESIGN.md §2); off only in the GUI's "centring off".
+    /// Centre before measuring (docs/design.md §2); off only in the GUI's "centring off".
     pub centred: bool,
 }
 
@@ -99,7 +99,7 @@ impl TestReport {
     }
 }
 
-/// The validation of a study: DESIGN.md §3's JSON, plus `recovery_mm` with a truth.
+/// The validation of a study: docs/design.md §3's JSON, plus `recovery_mm` with a truth.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Validation {
     pub segment_s: f64,
@@ -138,7 +138,7 @@ pub fn validate(
     })
 }
 
-/// [`validate`] in 3-D (DESIGN.md §2.1): distances in space, the recovery
+/// [`validate`] in 3-D (docs/design.md §2.1): distances in space, the recovery
 /// against a 3-D true warp.
 pub fn validate3(
     study: &Study<fit::Point3>,

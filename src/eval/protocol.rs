@@ -1,4 +1,4 @@
-//! The validation protocol of the paper (§V, DESIGN.md §2): the four tests'
+//! The validation protocol of the paper (§V, docs/design.md §2): the four tests'
 //! training and validation sets, their fits and errors. The unit of
 //! validation is one recording; a subject's error in a test is the mean over
 //! its validation recordings.

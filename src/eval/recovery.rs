@@ -1,4 +1,4 @@
-//! Ground-truth recovery (issue 4): how far each fitted mapping is from a
+//! Ground-truth recovery: how far each fitted mapping is from a
 //! subject's true warp — the RMS distance, in mm, over the lattice points of
 //! the [`TrueWarp`] that lie within the bounding box of the subject's human
 //! data (outside it every model only extrapolates).

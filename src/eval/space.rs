@@ -1,6 +1,6 @@
 //! What the validation needs of a dimension ([`fit::Space`]) beyond the
 //! fits: positions the pre-processing carries, and the error of a mapping
-//! (DESIGN.md §2: distances in the plane, or in space for §2.1).
+//! (docs/design.md §2: distances in the plane, or in space for §2.1).
 
 use crate::fit::{self, PairsRef, Planar, Spatial};
 use crate::prep::SamplePosition;

@@ -1,4 +1,4 @@
-//! A mapping JSON of either dimension (DESIGN.md §3 and §2.1): the file
+//! A mapping JSON of either dimension (docs/design.md §3 and §2.1): the file
 //! `fit --out` writes, as a controller embeds it.
 //!
 //! ```

@@ -1,6 +1,6 @@
 //! The shared fitting core: the four human → robot mappings of Pierce &
 //! Kuchenbecker (2012), §IV, in the paper's row-vector convention
-//! `[x' y'] = [x y]·M + γ` (DESIGN.md §2).
+//! `[x' y'] = [x y]·M + γ` (docs/design.md §2).
 //!
 //! Pure: arrays in, values out. No I/O, no threads, no UI, no rerun.
 //!
@@ -54,7 +54,7 @@ pub const MIN_SPREAD_M: f64 = 1e-9;
 /// Default variable-similarity segment length, seconds (the paper's half second).
 pub const DEFAULT_SEGMENT_S: f64 = 0.5;
 
-/// Default segment length in 3-D, seconds. The 3-D segment rule (DESIGN.md
+/// Default segment length in 3-D, seconds. The 3-D segment rule (docs/design.md
 /// §2.1) needs a segment to bend by 5 mm (its second singular value over
 /// √n); at the 3-D study's speeds half a second of a circle or an edge bends
 /// by about 1 mm, so 0.5 s leaves almost no segment; 3 s spans the turns of
@@ -213,7 +213,7 @@ impl Model {
     }
 
     /// A one-line description for help texts and the GUI.
-    /// [`Self::description`] of the model in space (DESIGN.md §2.1).
+    /// [`Self::description`] of the model in space (docs/design.md §2.1).
     pub fn description3(self) -> &'static str {
         match self {
             Model::Traditional => "fixed scale L_robot/L_human and an offset (3 fitted parameters)",
@@ -406,7 +406,7 @@ pub struct Parameter {
 }
 
 /// A fitted mapping robot ← human. Serializes to the mapping JSON of
-/// DESIGN.md §3 (`{"model": "similarity", …}`).
+/// docs/design.md §3 (`{"model": "similarity", …}`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "snake_case")]
 pub enum Mapping {
@@ -527,7 +527,7 @@ impl Mapping {
         }
     }
 
-    /// The mapping JSON of DESIGN.md §3 (compact, deterministic).
+    /// The mapping JSON of docs/design.md §3 (compact, deterministic).
     pub fn to_json(&self) -> String {
         // A `Mapping` holds only numbers and strings: serialization cannot fail.
         serde_json::to_string(self).unwrap_or_default()

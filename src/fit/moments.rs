@@ -1,5 +1,5 @@
 //! Sufficient statistics of paired samples: count, means and centred
-//! co-moments of `z = (h_x, h_y, r_x, r_y)` — in 3-D (DESIGN.md §2.1)
+//! co-moments of `z = (h_x, h_y, r_x, r_y)` — in 3-D (docs/design.md §2.1)
 //! `z = (h_x, h_y, h_z, r_x, r_y, r_z)`: `C` components, `C/2` per position.
 //!
 //! Every global fit (traditional, similarity, affine) is a function of these

@@ -5,7 +5,7 @@ use super::{FitError, Point, Position};
 /// The paired samples of one recording, owned.
 ///
 /// `sample_index[i]` is the 120 Hz grid index of pair `i` (the robot sample
-/// index `k` of DESIGN.md §2); indices strictly increase, and a jump of more
+/// index `k` of docs/design.md §2); indices strictly increase, and a jump of more
 /// than one is a gap (a dropped human sample). Variable-similarity segments
 /// never span a gap.
 ///

@@ -1,5 +1,5 @@
 //! Positions the fits take: [`Point`] in the plane (the paper) and
-//! [`Point3`] in space (DESIGN.md §2.1). The statistics and the pair
+//! [`Point3`] in space (docs/design.md §2.1). The statistics and the pair
 //! bookkeeping are written once over [`Position`]; only the solvers differ.
 
 /// A 2-D position, metres.

@@ -1,4 +1,4 @@
-//! Variable-similarity segments, the same in 2-D and 3-D (DESIGN.md §2,
+//! Variable-similarity segments, the same in 2-D and 3-D (docs/design.md §2,
 //! §2.1): each recording is cut into consecutive, non-overlapping windows
 //! of `n = round(segment_s · 120)` grid samples starting at its first pair;
 //! a window that misses a sample (a gap) is skipped, as is one whose rotation

@@ -1,4 +1,4 @@
-//! The dimension a study is fitted in, chosen once per study (DESIGN.md
+//! The dimension a study is fitted in, chosen once per study (docs/design.md
 //! §2.1): [`Planar`] is the paper's 2-D form, [`Spatial`] the 3-D one.
 //! Everything above the solvers — pairs, statistics, segment scan, the
 //! validation protocol — is written once over [`Space`].
@@ -65,7 +65,7 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Planar;
 
-/// The 3-D models of DESIGN.md §2.1.
+/// The 3-D models of docs/design.md §2.1.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Spatial;
 

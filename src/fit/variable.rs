@@ -3,7 +3,7 @@
 //! `[x' y'] = [x y]·c(x,y)·T(θ(x,y)) + [γ1(x,y) γ2(x,y)]`, each of θ, c, γ1, γ2
 //! a plane `p(x, y) = a·x + b·y + c` (12 parameters).
 //!
-//! Fitting (DESIGN.md §2): each recording is cut into consecutive,
+//! Fitting (docs/design.md §2): each recording is cut into consecutive,
 //! non-overlapping windows of `n = round(segment_s · 120)` grid samples,
 //! starting at its first pair; a window that misses a sample (a gap) is
 //! skipped, as is one whose human RMS spread about its mean is below 5 mm;

@@ -1,4 +1,4 @@
-//! The workbench (DESIGN.md §4): one eframe window with the control panel
+//! The workbench (docs/design.md §4): one eframe window with the control panel
 //! and the Rerun viewer embedded in-process — a `RecordingStream` whose sink
 //! forwards every message into the viewer's own log channel.
 

@@ -200,7 +200,7 @@ impl ControlPanel {
                     .on_hover_text(dims.description());
                 if chosen.changed() {
                     // The study is fitted anew in the other dimension, with its
-                    // default segment length (3-D segments must bend: DESIGN.md §2.1).
+                    // default segment length (3-D segments must bend: docs/design.md §2.1).
                     self.settings.segment_s = fit::default_segment_s(dims.number());
                     actions.push(PanelAction::Load(self.settings.source.clone()));
                 }

@@ -13,7 +13,7 @@ use crate::viz::figures::{FigureName, Format};
 pub use crate::live::source::{StudyDims, StudySource};
 
 /// The panel's tab: the analysis (fits, validation, exports) or the
-/// teleoperation preview (issue 15).
+/// teleoperation preview.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum PanelTab {
     #[default]
@@ -91,7 +91,7 @@ pub struct Settings {
     pub segment_s: f64,
     pub trim_start_s: f64,
     pub trim_end_s: f64,
-    /// Translate the centres together before measuring (DESIGN.md §2).
+    /// Translate the centres together before measuring (docs/design.md §2).
     pub centred: bool,
     /// "Export figure…": which figure, in which format, into which folder.
     pub figure: FigureChoice,

@@ -58,8 +58,8 @@ pub struct TaskMode {
     /// The mappings to compare.
     pub chosen: PerModel<bool>,
     pub state: TaskState,
-    /// The blocks finished in this window, in order.
-    pub finished: Vec<TaskBlock>,
+    /// The blocks finished in this window, in order, each scored once.
+    pub finished: Vec<(TaskBlock, Result<score::BlockScore, String>)>,
     /// The last save or error.
     pub message: Option<Result<String, String>>,
 }
@@ -287,7 +287,8 @@ impl TaskMode {
                 Ok("kept in this window (the demo study has no folder to save into)".to_owned())
             }
         });
-        self.finished.push(block);
+        let scored = score::score_block(&block, false).map_err(|e| e.to_string());
+        self.finished.push((block, scored));
         if index + 1 < order.len() {
             self.begin(order, index + 1, refit);
         }
@@ -427,17 +428,17 @@ impl TaskMode {
                     ui.label(RichText::new(head).strong());
                 }
                 ui.end_row();
-                for block in &self.finished {
+                for (block, scored) in &self.finished {
                     ui.label(&block.meta.subject);
                     ui.label(&block.meta.model);
-                    match score::score_block(block, false) {
+                    match scored {
                         Ok(s) => {
                             ui.label(format!("{:.2}", s.throughput_bps));
                             ui.label(format!("{:.2}", s.movement_time_s));
                             ui.label(format!("{:.0} %", 100.0 * s.error_rate));
                         }
                         Err(e) => {
-                            ui.colored_label(REPORT_AMBER, e.to_string());
+                            ui.colored_label(REPORT_AMBER, e);
                         }
                     }
                     ui.end_row();

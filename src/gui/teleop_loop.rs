@@ -1,4 +1,4 @@
-//! The window's teleoperation loop (issue 15), on its own thread so the UI
+//! The window's teleoperation loop, on its own thread so the UI
 //! never waits: the pure [`teleop::Arm`] stepped at its 1 kHz on the wall
 //! clock, commanded by the pad's hand through the chosen mapping, or a
 //! recording's replay ([`teleop::drive`]) played back at real speed. The UI

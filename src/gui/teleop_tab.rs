@@ -1,4 +1,4 @@
-//! The panel's "Teleoperate" tab (issue 15): a pad in which the pointer is
+//! The panel's "Teleoperate" tab: a pad in which the pointer is
 //! the subject's hand, in the subject's shoulder frame and to scale, over
 //! the subject's recorded workspace; the chosen mapping turns it into the
 //! simulated arm's command on [`TeleopLoop`]'s thread. "Replay recording"

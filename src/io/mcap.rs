@@ -1,4 +1,4 @@
-//! Sessions as ROS 2 compatible MCAP files (DESIGN.md §3).
+//! Sessions as ROS 2 compatible MCAP files (docs/design.md §3).
 //!
 //! Writing: profile `ros2`, zstd chunks, topics `/human/hand` and
 //! `/robot/hand` (`geometry_msgs/msg/PointStamped`), optionally

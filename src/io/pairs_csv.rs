@@ -1,4 +1,4 @@
-//! The pairs CSV of `warpbench fit --pairs` (DESIGN.md §4): header
+//! The pairs CSV of `warpbench fit --pairs` (docs/design.md §4): header
 //! `recording,human_x_m,human_y_m,robot_x_m,robot_y_m` (`recording`
 //! optional, rows of one recording contiguous, 120 Hz implied, no gaps);
 //! in 3-D (`--dims 3`) `recording,human_x_m,human_y_m,human_z_m,robot_x_m,

@@ -150,7 +150,7 @@ pub fn load_study(
 }
 
 /// [`load_study`] keeping positions of type `P`: [`crate::fit::Point3`] loads a 3-D
-/// study (the sessions' z kept, DESIGN.md §2.1).
+/// study (the sessions' z kept, docs/design.md §2.1).
 pub fn load_study_as<P: SamplePosition>(
     dir: &Path,
     options: &LoadOptions,
@@ -226,7 +226,7 @@ pub fn demo_study(
     )
 }
 
-/// The 3-D demo study (DESIGN.md §2.1): [`sim::spatial::Simulator3`] in memory.
+/// The 3-D demo study (docs/design.md §2.1): [`sim::spatial::Simulator3`] in memory.
 pub fn demo_study3(
     sim_options: &SimOptions,
     prep: &PrepOptions,

@@ -1,5 +1,5 @@
 //! The window's two dimensions at run time: a study, a refit and a refitter
-//! are each 2-D ([`Planar`], the paper) or 3-D ([`Spatial`], DESIGN.md
+//! are each 2-D ([`Planar`], the paper) or 3-D ([`Spatial`], docs/design.md
 //! §2.1). Everything behind them is written once over the dimension.
 
 use std::sync::Arc;

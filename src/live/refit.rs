@@ -7,7 +7,7 @@
 //! [`Refitter`] caches what does not change with the selection: the
 //! re-trimmed study, its sufficient statistics, the validations. Both run
 //! in either dimension (`S`: [`Planar`], the paper, or [`fit::Spatial`],
-//! DESIGN.md §2.1), through the same protocol as `validate`.
+//! docs/design.md §2.1), through the same protocol as `validate`.
 
 use std::collections::HashMap;
 use std::sync::Arc;

@@ -24,7 +24,7 @@ impl StudySource {
     }
 }
 
-/// The dimension a study is fitted in (DESIGN.md §2.1): the paper's plane,
+/// The dimension a study is fitted in (docs/design.md §2.1): the paper's plane,
 /// or space with the z the sessions carry.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum StudyDims {
@@ -55,7 +55,7 @@ impl StudyDims {
         match self {
             StudyDims::Planar => "The paper's planar mappings: x and y of every session, z ignored",
             StudyDims::Spatial => {
-                "The mappings in space (DESIGN.md §2.1) with the z the sessions carry; \
+                "The mappings in space (docs/design.md §2.1) with the z the sessions carry; \
                  the demo becomes the 3-D PR2 study"
             }
         }

@@ -1,4 +1,4 @@
-//! Exhaustive time alignment (DESIGN.md §2, step 3).
+//! Exhaustive time alignment (docs/design.md §2, step 3).
 //!
 //! For every integer offset `j` (the human grid index of robot sample 0)
 //! whose index overlap `|{k < M : 0 ≤ k + j < G}|` is at least

@@ -1,4 +1,4 @@
-//! An imported capture's hand at 120 Hz (DESIGN.md §3 "Import", *Times*):
+//! An imported capture's hand at 120 Hz (docs/design.md §3 "Import", *Times*):
 //! resample at `t_0 + k/120`, `k = 0 … floor((t_last − t_0)·120)`, `t_0` and
 //! `t_last` the first and last valid samples. A grid time on a valid sample
 //! takes it; one strictly between two consecutive (adjacent) source samples

@@ -1,4 +1,4 @@
-//! Pre-processing of one recording (DESIGN.md §2): human samples onto the
+//! Pre-processing of one recording (docs/design.md §2): human samples onto the
 //! 120 Hz grid, robot stream resampled to 120 Hz, exhaustive time alignment,
 //! trim. Pure: a [`Session`] in, aligned and trimmed pairs ([`TrimmedPairs`]) out.
 
@@ -88,7 +88,7 @@ pub enum PrepError {
 /// One recording after pre-processing.
 ///
 /// `P` is [`Point`] (the paper's planar pipeline) or [`crate::fit::Point3`]
-/// (DESIGN.md §2.1: z kept; the alignment compares the streams in the
+/// (docs/design.md §2.1: z kept; the alignment compares the streams in the
 /// coordinate plane of the robot path, [`AlignmentPlane`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prepared<P = Point> {

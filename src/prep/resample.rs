@@ -1,4 +1,4 @@
-//! The two streams onto the 120 Hz grid (DESIGN.md §2, steps 1–2).
+//! The two streams onto the 120 Hz grid (docs/design.md §2, steps 1–2).
 
 use std::borrow::Cow;
 
@@ -26,7 +26,7 @@ pub trait SamplePosition: Position + Default {
 
 /// A coordinate plane of the shoulder frame, as the time alignment sees a
 /// recording: a 2-D similarity (proper rotation) is fitted to the two
-/// streams' orthographic projections onto it (DESIGN.md §2, step 3).
+/// streams' orthographic projections onto it (docs/design.md §2, step 3).
 ///
 /// A 3-D recording is seen in the coordinate plane most nearly parallel to
 /// its robot path: the plane across the axis with the largest component of

@@ -1,4 +1,4 @@
-//! The paper's shoulder frame, fixed for a recording (DESIGN.md §3
+//! The paper's shoulder frame, fixed for a recording (docs/design.md §3
 //! "Import"): origin `o` at the shoulder marker, `Z = u` the lab's up axis,
 //! `X = normalize(d − (d·u)u)` with `d = o − m` (`m` a marker medial on the
 //! shoulder line), `Y = Z × X` (out of the chest). A lab point `h` becomes

@@ -1,4 +1,4 @@
-//! Trim (DESIGN.md §2, step 4): keep pairs whose robot index satisfies
+//! Trim (docs/design.md §2, step 4): keep pairs whose robot index satisfies
 //! `round(trim_start_s·120) ≤ k ≤ (M−1) − round(trim_end_s·120)` and whose
 //! human sample is not a gap.
 //!

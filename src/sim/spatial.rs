@@ -1,4 +1,4 @@
-//! The 3-D synthetic study (DESIGN.md §2.1, issue 14): the PR2's right arm
+//! The 3-D synthetic study (docs/design.md §2.1): the PR2's right arm
 //! in space ([`crate::robot::spatial`]) performs the recorded motions in two
 //! horizontal planes below the shoulder (`h5`, `h6` and, lower, `l5`, `l6`)
 //! and in a vertical plane in front of it (`v5`, `v6`); synthetic subjects
@@ -17,7 +17,7 @@
 //! Only the motions that curve throughout (5, the circle, and 6, the figure
 //! eight) are performed: a straight path determines no rotation about
 //! itself in space, so the segments along a line or a polygon's edges fail
-//! the 3-D segment rule (DESIGN.md §2.1), and tests 1 and 2 could not fit a
+//! the 3-D segment rule (docs/design.md §2.1), and tests 1 and 2 could not fit a
 //! variable similarity to one recording (or its half).
 
 use rand::SeedableRng;

@@ -1,4 +1,4 @@
-//! Synthetic subjects who mimic the robot (issue 3): each sees the robot's
+//! Synthetic subjects who mimic the robot: each sees the robot's
 //! hand at `r` and puts their own hand at `h = D(r)`, where `D` undoes a
 //! similarity (scale near the arm-length ratio) and adds a Ghez-style
 //! position-dependent directional error and an extent error. Their true

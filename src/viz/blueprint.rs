@@ -23,7 +23,7 @@ use crate::viz::entities::{
     ERRORS_PATH, FrontTab, ORIGINAL_GRID, TIMELINE, ViewSelection, recording_path, warp_path,
 };
 
-/// The spatial views' kind: 2-D (the paper's study) or 3-D (DESIGN.md §2.1).
+/// The spatial views' kind: 2-D (the paper's study) or 3-D (docs/design.md §2.1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Views {
     Planar,

@@ -1,4 +1,4 @@
-//! Rerun logging of a study (DESIGN.md §3): the one code path behind
+//! Rerun logging of a study (docs/design.md §3): the one code path behind
 //! `warpbench log`, `warpbench serve` and the GUI's embedded viewer. What
 //! goes where is [`super::entities`].
 //!
@@ -152,7 +152,7 @@ fn log_path(
 
 /// Logs one recording: robot, raw human and the human mapped by each of
 /// `mappings`, with their cursors, and each mapping's per-pair error series
-/// (after centring, DESIGN.md §2, unless `centred` is false).
+/// (after centring, docs/design.md §2, unless `centred` is false).
 /// Every `step`-th pair is logged, in columns (one chunk per entity).
 pub fn log_recording(
     rec: &RecordingStream,

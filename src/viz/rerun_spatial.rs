@@ -1,4 +1,4 @@
-//! Rerun logging of a 3-D study (DESIGN.md §2.1, issue 14): the entities of
+//! Rerun logging of a 3-D study (docs/design.md §2.1): the entities of
 //! [`super::entities`] with `LineStrips3D`/`Points3D`, in the shoulder frame
 //! (X right, Y forward, Z up: `ViewCoordinates::RIGHT_HAND_Z_UP` on the
 //! root), and each subject's warps as a 3-D lattice: lines along x and y on

@@ -1,4 +1,4 @@
-//! Rerun logging of a teleoperation replay (issue 15, `teleop --rrd`): per
+//! Rerun logging of a teleoperation replay (`teleop --rrd`): per
 //! model, the arm's links (`LineStrips2D`) and joints (`Points2D`) moving on
 //! [`TIMELINE`], the commanded and the reached hand, the robot path the
 //! subject mimicked (static), and the tracking error as `Scalars`; with a

@@ -1,4 +1,4 @@
-//! The served workbench (issue 16): `warpbench serve` gives a page with the
+//! The served workbench: `warpbench serve` gives a page with the
 //! panel's controls beside Rerun's web viewer. Every control change posts
 //! the selection; the server refits through the window's own path
 //! ([`crate::live`]: the worker, newest request wins), logs the result to

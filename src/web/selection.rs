@@ -1,4 +1,4 @@
-//! The served workbench's selection (issue 16): the JSON the page posts,
+//! The served workbench's selection: the JSON the page posts,
 //! `{"subject":"01","recording":"s01_m1_v1","model":"affine","test":2,
 //! "segment_s":0.5,"trim_start_s":20,"trim_end_s":2,"centred":true}`, any
 //! subset of the keys changing just those, checked against the study

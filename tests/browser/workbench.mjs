@@ -3,7 +3,7 @@
 // panel's numbers to follow, waits for Rerun's viewer to draw, saves a
 // screenshot and prints what the panel showed as JSON on stdout.
 //   node tests/browser/workbench.mjs URL SCREENSHOT.png
-// Chromium is Debian's (software rendering); flags from DESIGN.md §6.
+// Chromium is Debian's (software rendering); flags from docs/design.md §6.
 import { chromium } from "playwright-core";
 
 const [url, screenshot] = process.argv.slice(2);

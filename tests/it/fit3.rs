@@ -1,4 +1,4 @@
-//! The 3-D core (DESIGN.md §2.1): against an independent implementation
+//! The 3-D core (docs/design.md §2.1): against an independent implementation
 //! (`tests/reference/fit3_reference.py`: scikit-image's 3-D
 //! SimilarityTransform, scipy's Rotation.align_vectors, numpy.linalg.lstsq,
 //! a numpy variable similarity), against transforms the tests construct, on

@@ -1,4 +1,4 @@
-//! All integration tests in one binary (DESIGN.md §6: each file directly
+//! All integration tests in one binary (docs/design.md §6: each file directly
 //! under `tests/` would link its own copy of everything).
 
 mod alloc_probe;

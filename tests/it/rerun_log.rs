@@ -111,7 +111,7 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
     assert_eq!(summary.recordings, study.recordings().count());
     assert_eq!(summary.subjects, 2);
 
-    // Every entity of DESIGN.md §3, and nothing else but the axis flip.
+    // Every entity of docs/design.md §3, and nothing else but the axis flip.
     let mut expected = BTreeSet::from(["study/errors".to_owned(), "subject".to_owned()]);
     for subject in &study.subjects {
         for name in [

@@ -1,4 +1,4 @@
-//! The 3-D study end to end (DESIGN.md §2.1): the PR2's arm in space, the
+//! The 3-D study end to end (docs/design.md §2.1): the PR2's arm in space, the
 //! 3-D subjects, `simulate --dims 3` → `validate --dims 3`.
 
 use proptest::prelude::*;

@@ -130,7 +130,7 @@ fn centred_error_ignores_translation_and_measures_the_rest() {
 
 /// `validate --json` on a study the code was not tuned on (seed 31, three
 /// subjects, two recordings each) against `tests/reference/validate_reference.py`,
-/// a plain numpy/scipy/statsmodels implementation of DESIGN.md §2, whose
+/// a plain numpy/scipy/statsmodels implementation of docs/design.md §2, whose
 /// output is `tests/data/validate_reference_seed31.json`.
 #[test]
 fn validate_json_matches_the_independent_implementation() {

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Independent reference values for the 3-D fitting core (tests/it/fit3.rs,
-DESIGN.md §2.1).
+docs/design.md §2.1).
 
 Writes 3-D pairs CSVs under tests/data/ and prints, for each, the mappings an
 independent implementation gives:

@@ -2,7 +2,7 @@
 """Independent reference values for the fitting core (tests/it/fit.rs).
 
 Writes the pairs CSVs under tests/data/ and prints, for each, the mappings an
-independent implementation of DESIGN.md §2 gives:
+independent implementation of docs/design.md §2 gives:
   * similarity: scikit-image's SimilarityTransform estimate (Umeyama),
   * affine: numpy.linalg.lstsq on [x y 1] (ordinary least squares; NOT
     scikit-image's AffineTransform, which is a normalized DLT),

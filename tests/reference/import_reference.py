@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Reference values of `warpbench import` on the real captures of ../shared/data.
 
-An independent implementation of DESIGN.md §3 "Import" (the human side):
+An independent implementation of docs/design.md §3 "Import" (the human side):
 the captures are read by the `c3d` package (pip install c3d==0.6.0), the
 shoulder frame, the hand and the 120 Hz resampling computed with numpy.
 The printed numbers are hard-coded in tests/it/import.rs.

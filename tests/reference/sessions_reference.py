@@ -5,7 +5,7 @@
    into tests/data/python_sessions/, in the shapes other tools produce:
    zstd chunks with an extra topic, lz4 chunks, no chunks and no summary,
    PoseStamped instead of PointStamped.
-2. Pre-processes each exactly as DESIGN.md §2 says, the plain way (numpy:
+2. Pre-processes each exactly as docs/design.md §2 says, the plain way (numpy:
    np.interp resampling, every offset fitted with scikit-image's
    SimilarityTransform and costed with a mean of distances), and prints
    offset, cost and pair count: tests/it/sessions.rs hard-codes them.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""An independent, straightforward implementation of DESIGN.md §2 evaluation.
+"""An independent, straightforward implementation of docs/design.md §2 evaluation.
 
 Reads a study folder of sessions (the Python ROS 2 MCAP reader), pre-processes
 every recording the plain way (sessions_reference.align_plain), fits the four

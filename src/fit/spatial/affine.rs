@@ -1,4 +1,4 @@
-//! The affine map in 3-D (DESIGN.md §2.1): `[x' y' z'] = [x y z]·M + γ`,
+//! The affine map in 3-D (docs/design.md §2.1): `[x' y' z'] = [x y z]·M + γ`,
 //! ordinary least squares on `[x y z 1]` from the centred moments:
 //! `C_hh·M = C_hr`, `γ = r̄ − h̄·M`. Planar human points make `C_hh`
 //! rank 2: `M = C_hh⁺·C_hr` (the minimum-norm solution); collinear ones

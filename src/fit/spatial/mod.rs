@@ -1,4 +1,4 @@
-//! The four mappings in 3-D (DESIGN.md §2.1), row vectors
+//! The four mappings in 3-D (docs/design.md §2.1), row vectors
 //! `[x' y' z'] = [x y z]·A + γ` in the shoulder frames (Z up):
 //! traditional `S·h + γ`; similarity `A = c·T`, `T ∈ SO(3)` (Umeyama);
 //! affine, OLS on `[x y z 1]`; variable similarity, per-segment 3-D
@@ -120,7 +120,7 @@ impl Traditional3 {
 }
 
 /// A fitted 3-D mapping robot ← human. Serialises to the mapping JSON of
-/// DESIGN.md §3 with `"dims": 3` after the model.
+/// docs/design.md §3 with `"dims": 3` after the model.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "snake_case")]
 pub enum Mapping3 {

@@ -1,4 +1,4 @@
-//! The similarity in 3-D (DESIGN.md §2.1): `[x' y' z'] = [x y z]·c·T + γ`,
+//! The similarity in 3-D (docs/design.md §2.1): `[x' y' z'] = [x y z]·c·T + γ`,
 //! `T = Rᵀ`, `R ∈ SO(3)` the column-vector rotation — least squares after
 //! Umeyama (1991): with `C_rh = Σ (r − r̄)(h − h̄)ᵀ = U·D·Vᵀ` (SVD),
 //! `R = U·S·Vᵀ`, `S = diag(1, 1, det(U)·det(V))` (a proper rotation; `S = I`

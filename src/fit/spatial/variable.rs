@@ -1,4 +1,4 @@
-//! The variable similarity in 3-D (DESIGN.md §2.1). Segments as in 2-D
+//! The variable similarity in 3-D (docs/design.md §2.1). Segments as in 2-D
 //! ([`crate::fit::segments`]); a segment is used only when the second
 //! singular value of its centred human points, divided by `√n`, is at least
 //! 5 mm (`√(λ2/n)`, `λ2` the scatter's second eigenvalue: a nearly collinear

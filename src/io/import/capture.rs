@@ -1,5 +1,5 @@
 //! A motion capture as the readers return it: labelled markers on common
-//! frames, in metres, invalid samples as `None` (DESIGN.md §3 "Import").
+//! frames, in metres, invalid samples as `None` (docs/design.md §3 "Import").
 
 use serde::Serialize;
 

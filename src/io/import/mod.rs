@@ -1,4 +1,4 @@
-//! Import (DESIGN.md §3 "Import"): a lab's raw recordings — a motion
+//! Import (docs/design.md §3 "Import"): a lab's raw recordings — a motion
 //! capture of the person (C3D, TRC, or a ROS 2 bag topic) and a ROS 2 bag of
 //! the robot — become one session in the format every other part reads.
 //!

@@ -1,4 +1,4 @@
-//! Paper figures (DESIGN.md §4): Table I and Figs. 1, 3–11 of Pierce &
+//! Paper figures (docs/design.md §4): Table I and Figs. 1, 3–11 of Pierce &
 //! Kuchenbecker (2012), drawn once as SVG ([`svg`]) and converted to PDF and
 //! PNG ([`export`]). Every number comes from the fitting core and `eval` —
 //! the same functions the GUI and the Rerun stream call — through
@@ -259,7 +259,7 @@ pub struct FigureOptions {
     pub segment_s: f64,
     /// Default: [`FigureName::default_width_in`].
     pub width_in: Option<f64>,
-    /// Centre before measuring (DESIGN.md §2; the paper's metric). Off only
+    /// Centre before measuring (docs/design.md §2; the paper's metric). Off only
     /// for a GUI export with "centring off", so the figure shows the
     /// numbers the window shows.
     pub centred: bool,

@@ -1,4 +1,4 @@
-//! Table I and Figs. 9–11 of a 3-D study (DESIGN.md §2.1, issue 14): each
+//! Table I and Figs. 9–11 of a 3-D study (docs/design.md §2.1): each
 //! 3-D mapping drawn as its horizontal slices — the workspace grid at three
 //! heights, warped and seen from above, one panel per height — plus a side
 //! view, the grid of the (y, z) plane through the workspace's middle x,
