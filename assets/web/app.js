@@ -157,9 +157,25 @@ function render(s) {
   } else if (s.validation_error) {
     table($("subject_errors"), [`Not validated: ${s.validation_error}`], []);
   }
+  $("anova_title").textContent = `Test ${sel.test}: ANOVA and Tukey-Kramer`;
+  if (s.skipped) {
+    // What the study's design leaves out of the validation, and why.
+    const list = $("skipped");
+    list.replaceChildren(...s.skipped.map((k) => {
+      const li = document.createElement("li");
+      li.textContent = k.sentence;
+      li.dataset.test = k.test;
+      return li;
+    }));
+    list.closest("section").hidden = s.skipped.length === 0;
+    if (!s.anova) {
+      const why = s.skipped.find((k) => k.test === sel.test && !k.subject && !k.recording);
+      $("anova").textContent = why ? why.sentence : "";
+      table($("tukey"), [], []);
+    }
+  }
   if (s.anova) {
     const a = s.anova;
-    $("anova_title").textContent = `Test ${sel.test}: ANOVA and Tukey-Kramer`;
     $("anova").textContent =
       `F(${a.df_model},${a.df_error}) = ${a.F.toFixed(2)}, p = ${a.p.toFixed(4)}, ` +
       `η² = ${a.eta_squared.toFixed(3)}, partial η² = ${a.partial_eta_squared.toFixed(3)}`;

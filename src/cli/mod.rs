@@ -16,7 +16,7 @@ use crate::io::atomic::write_atomic;
 use crate::io::mcap::{Compression, write_session};
 use crate::io::pairs_csv::{CsvPosition, read_pairs_csv_of};
 use crate::io::study_folder::{self, LoadOptions, Loaded, StudyError};
-use crate::prep::PrepOptions;
+use crate::prep::{PrepOptions, TrimRule};
 use crate::progress::Progress as _;
 use crate::sim::{self, SimOptions};
 use crate::truth::TrueWarps;
@@ -109,6 +109,17 @@ pub struct GuiArgs {
     /// --screenshot-to, a block started and the pointer on its first target).
     #[arg(long, value_enum, requires = "tab")]
     pub teleop_mode: Option<crate::gui::teleop_tab::TeleopMode>,
+    /// Seconds trimmed at the start of each recording [default: the last one used, else 20].
+    #[arg(long, value_name = "S")]
+    pub trim_start_s: Option<f64>,
+    /// Seconds trimmed at the end of each recording [default: the last one used, else 2].
+    #[arg(long, value_name = "S")]
+    pub trim_end_s: Option<f64>,
+    /// `auto`: a recording the trims would leave with less than half of its
+    /// length loses 10 % of it at each end instead; `fixed`: the trims for
+    /// every recording [default: the last one used, else fixed].
+    #[arg(long, value_enum, value_name = "fixed|auto")]
+    pub trim: Option<TrimRule>,
 }
 
 /// `--tab`: the panel's tabs by their command-line names.
@@ -191,12 +202,49 @@ pub struct StudyArgs {
     /// Report and skip bad recordings instead of failing on the first.
     #[arg(long)]
     pub skip_bad: bool,
+    #[command(flatten)]
+    pub trims: TrimArgs,
+}
+
+/// How each recording of a study is trimmed.
+#[derive(Debug, Args)]
+pub struct TrimArgs {
     /// Seconds trimmed at the start of each recording (learning transient).
     #[arg(long, default_value_t = 20.0, value_name = "S")]
     pub trim_start_s: f64,
     /// Seconds trimmed at the end of each recording.
     #[arg(long, default_value_t = 2.0, value_name = "S")]
     pub trim_end_s: f64,
+    /// `auto`: a recording these trims would leave with less than half of
+    /// its length loses 10 % of it at each end instead (at most the trims);
+    /// `fixed`: these trims for every recording.
+    #[arg(long, value_enum, default_value_t = TrimRule::Fixed, value_name = "fixed|auto")]
+    pub trim: TrimRule,
+}
+
+impl TrimArgs {
+    /// The pre-processing of the trim flags.
+    pub fn prep(&self) -> PrepOptions {
+        PrepOptions::with_trims(self.trim_start_s, self.trim_end_s).with_rule(self.trim)
+    }
+}
+
+impl StudyArgs {
+    /// The pre-processing of the trim flags.
+    pub fn prep(&self) -> PrepOptions {
+        self.trims.prep()
+    }
+}
+
+/// `--trim`: the trim rules by their command-line names.
+impl clap::ValueEnum for TrimRule {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[TrimRule::Fixed, TrimRule::Auto]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()))
+    }
 }
 
 #[derive(Debug, Args)]
@@ -229,6 +277,9 @@ pub struct FitArgs {
     /// The subject of --study (metadata `subject`, e.g. 01).
     #[arg(long, value_name = "ID", requires = "study")]
     pub subject: Option<String>,
+    /// With --study: how each recording is trimmed.
+    #[command(flatten)]
+    pub trims: TrimArgs,
     /// The mapping to fit.
     #[arg(long, value_parser = parse_model, value_name = "MODEL",
           help = "traditional | similarity | affine | variable_similarity")]
@@ -328,6 +379,9 @@ pub fn run(cli: Cli) -> Result<()> {
             front: args.view,
             tab: args.tab,
             teleop_mode: args.teleop_mode,
+            trim_start_s: args.trim_start_s,
+            trim_end_s: args.trim_end_s,
+            trim: args.trim,
             dims: args.dims.map(|d| {
                 if d == 3 {
                     crate::gui::settings::StudyDims::Spatial
@@ -399,13 +453,14 @@ where
 {
     let mut stats = FitStats::<S>::default();
     let source = if let (Some(dir), Some(id)) = (&args.study, &args.subject) {
-        let study = study_folder::load_study_as::<S::Point>(
-            dir,
-            &LoadOptions::default(),
-            &Bar::new("loading", 0),
-        )
-        .map_err(with_skip_bad_hint)?
-        .study;
+        let prep = args.trims.prep();
+        let options = LoadOptions {
+            prep,
+            skip_bad: false,
+        };
+        let study = study_folder::load_study_as::<S::Point>(dir, &options, &Bar::new("loading", 0))
+            .map_err(|e| with_skip_bad_hint(e, prep.trim_rule))?
+            .study;
         let Some(subject) = study.subject(id) else {
             let known: Vec<&str> = study.subjects.iter().map(|s| s.id.as_str()).collect();
             bail!(
@@ -654,7 +709,7 @@ fn load_study_in<P: crate::prep::SamplePosition>(
     args: &StudyArgs,
     demo: impl FnOnce(&PrepOptions) -> Result<Loaded<P>>,
 ) -> Result<Loaded<P>> {
-    let prep = PrepOptions::with_trims(args.trim_start_s, args.trim_end_s);
+    let prep = args.prep();
     let Some(dir) = &args.study else {
         return demo(&prep);
     };
@@ -663,20 +718,34 @@ fn load_study_in<P: crate::prep::SamplePosition>(
         skip_bad: args.skip_bad,
     };
     let loaded = study_folder::load_study_as::<P>(dir, &options, &Bar::new("loading", 0))
-        .map_err(with_skip_bad_hint)?;
+        .map_err(|e| with_skip_bad_hint(e, prep.trim_rule))?;
     for skipped in &loaded.skipped {
         eprintln!("skipped: {skipped}");
     }
     Ok(loaded)
 }
 
-/// A bad recording stopped the load: say how to skip it.
-fn with_skip_bad_hint(error: StudyError) -> anyhow::Error {
+/// A bad recording stopped the load: say how to skip it, or, when the
+/// fixed trims left it too short, how to trim it to fit.
+fn with_skip_bad_hint(error: StudyError, rule: TrimRule) -> anyhow::Error {
+    let too_short = match &error {
+        StudyError::Recording(e) | StudyError::AllBad { first: e, .. } => {
+            e.is_too_short_for_trim() && rule == TrimRule::Fixed
+        }
+        _ => false,
+    };
+    let fit_hint = "use --trim auto for trims that fit short recordings, or lower \
+                    --trim-start-s and --trim-end-s";
     match error {
+        StudyError::Recording(_) if too_short => anyhow::anyhow!(
+            "{} ({fit_hint}; --skip-bad reports and skips bad recordings)",
+            error_text(&error.into())
+        ),
         StudyError::Recording(_) => anyhow::anyhow!(
             "{} (use --skip-bad to report and skip bad recordings)",
             error_text(&error.into())
         ),
+        other if too_short => anyhow::anyhow!("{} ({fit_hint})", error_text(&other.into())),
         other => other.into(),
     }
 }
@@ -694,26 +763,44 @@ struct InspectRow<'a> {
     alignment_cost_m: f64,
     pairs: usize,
     duration_s: f64,
+    /// The trims this recording got (the auto rule shortens them for a short one).
+    trim_start_s: f64,
+    trim_end_s: f64,
 }
 
 /// `warpbench inspect`: alignment and pairs per recording.
 fn inspect_command(args: &InspectArgs) -> Result<()> {
+    let prep = args.study.prep();
     if args.dims == 3 {
-        print_inspection(&load_study3(&args.study)?.study, args.json)
+        print_inspection(&load_study3(&args.study)?.study, &prep, args.json)
     } else {
-        print_inspection(&load_study(&args.study)?.study, args.json)
+        print_inspection(&load_study(&args.study)?.study, &prep, args.json)
     }
+}
+
+/// The trims of `study`'s recordings under `prep`, in one line.
+fn trim_summary<P: crate::fit::Position>(
+    study: &crate::study::Study<P>,
+    prep: &PrepOptions,
+) -> String {
+    let durations: Vec<f64> = study
+        .recordings()
+        .map(|r| r.prepared.duration_s())
+        .collect();
+    prep.trim_summary(&durations)
 }
 
 /// `inspect`'s table or JSON of a loaded study.
 fn print_inspection<P: crate::prep::SamplePosition>(
     study: &crate::study::Study<P>,
+    prep: &PrepOptions,
     json: bool,
 ) -> Result<()> {
     let rows: Vec<(&str, InspectRow)> = study
         .recordings()
         .map(|r| {
             let a = &r.prepared.alignment;
+            let trim = prep.trims_for(r.prepared.duration_s());
             let row = InspectRow {
                 subject: &r.meta.subject,
                 motion: &r.meta.motion,
@@ -724,6 +811,8 @@ fn print_inspection<P: crate::prep::SamplePosition>(
                 alignment_cost_m: a.cost_m,
                 pairs: r.prepared.pairs.len(),
                 duration_s: r.prepared.duration_s(),
+                trim_start_s: trim.start_s,
+                trim_end_s: trim.end_s,
             };
             (r.name.as_str(), row)
         })
@@ -736,6 +825,7 @@ fn print_inspection<P: crate::prep::SamplePosition>(
         );
         return Ok(());
     }
+    println!("{}", trim_summary(study, prep));
     println!(
         "{:<16} {:>7} {:>6} {:>7} {:>10} {:>8} {:>9} {:>10} {:>7} {:>10}",
         "recording",
@@ -776,18 +866,31 @@ fn validate_command(args: &ValidateArgs) -> Result<()> {
         segment_s,
         ..Default::default()
     };
-    let (loaded_times, load_wall, (validation, timings)) = if args.dims == 3 {
+    let prep = args.study.prep();
+    let (loaded_times, load_wall, trims, (validation, timings)) = if args.dims == 3 {
         let loaded = load_study3(&args.study)?;
         let truth = load_truth3(&args.study)?;
         let load_wall = start.elapsed();
         let result = crate::eval::validate3(&loaded.study, truth.as_ref(), &options)?;
-        ((loaded.read_cpu, loaded.prepare_cpu), load_wall, result)
+        let trims = trim_summary(&loaded.study, &prep);
+        (
+            (loaded.read_cpu, loaded.prepare_cpu),
+            load_wall,
+            trims,
+            result,
+        )
     } else {
         let loaded = load_study(&args.study)?;
         let truth = load_truth(&args.study)?;
         let load_wall = start.elapsed();
         let result = crate::eval::validate(&loaded.study, truth.as_ref(), &options)?;
-        ((loaded.read_cpu, loaded.prepare_cpu), load_wall, result)
+        let trims = trim_summary(&loaded.study, &prep);
+        (
+            (loaded.read_cpu, loaded.prepare_cpu),
+            load_wall,
+            trims,
+            result,
+        )
     };
     if args.timings {
         let read = if args.study.study.is_some() {
@@ -818,6 +921,7 @@ fn validate_command(args: &ValidateArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&validation)?);
     } else {
         print!("{}", crate::eval::report_text(&validation));
+        println!("\n{}{}.", trims[..1].to_uppercase(), &trims[1..]);
     }
     Ok(())
 }

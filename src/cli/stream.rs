@@ -104,6 +104,18 @@ pub fn log_command(args: &LogArgs) -> Result<()> {
     Ok(())
 }
 
+/// The test a served study opens on for `subject`: test 3 where the design
+/// allows it, else test 2.
+#[cfg(feature = "web")]
+fn opening_test<P>(study: &crate::study::Study<P>, subject: &str) -> crate::eval::Test {
+    let s = study
+        .subjects
+        .iter()
+        .position(|x| x.id == subject)
+        .unwrap_or(0);
+    crate::eval::protocol::allowed_test(study, s, crate::eval::Test::OtherRecordings)
+}
+
 /// `warpbench serve`: the same stream over gRPC, with Rerun's web viewer.
 #[cfg(feature = "web")]
 pub fn serve_command(args: &ServeArgs) -> Result<()> {
@@ -126,14 +138,25 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     let options = args.stream.options()?;
     let bind = args.bind.to_string();
     // The study, its layout and its logger, in the study's dimension.
-    let (study, selection) = if args.stream.dims == 3 {
+    // The page opens on test 3 where the design allows it (else test 2).
+    let (study, selection, test) = if args.stream.dims == 3 {
         let study = super::load_study3(&args.stream.study)?.study;
         let selection = rr::default_selection(&study, &options)?;
-        (AnyStudy::Spatial(std::sync::Arc::new(study)), selection)
+        let test = opening_test(&study, &selection.subject);
+        (
+            AnyStudy::Spatial(std::sync::Arc::new(study)),
+            selection,
+            test,
+        )
     } else {
         let study = super::load_study(&args.stream.study)?.study;
         let selection = rr::default_selection(&study, &options)?;
-        (AnyStudy::Planar(std::sync::Arc::new(study)), selection)
+        let test = opening_test(&study, &selection.subject);
+        (
+            AnyStudy::Planar(std::sync::Arc::new(study)),
+            selection,
+            test,
+        )
     };
     let layout = match &study {
         AnyStudy::Planar(_) => blueprint(&selection),
@@ -171,8 +194,10 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     let request = RefitRequest {
         model: selection.model,
         segment_s: options.segment_s,
-        trim_start_s: args.stream.study.trim_start_s,
-        trim_end_s: args.stream.study.trim_end_s,
+        trim_start_s: args.stream.study.trims.trim_start_s,
+        trim_end_s: args.stream.study.trims.trim_end_s,
+        trim_rule: args.stream.study.trims.trim,
+        test,
         ..RefitRequest::opening(&selection.subject, &selection.recording, args.stream.dims)
     };
     let source = match &args.stream.study.study {

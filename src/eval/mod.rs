@@ -17,7 +17,10 @@ use serde::Serialize;
 use crate::fit::{self, Model, PerModel};
 use crate::study::Study;
 use crate::truth::TrueWarps;
-pub use protocol::{FitUnit, PerTest, StudyStats, Test, ValidationError};
+pub use protocol::{
+    DesignVerdict, FitUnit, PerTest, Skipped, StudyStats, Test, ValidationError, design_allows,
+    design_forbids,
+};
 pub use space::EvalSpace;
 pub use stats::{Anova, StatsError, TukeyPair};
 pub use warps::{fit_subject, subject_mappings};
@@ -50,8 +53,9 @@ pub enum EvalError {
     Fit(#[from] ValidationError),
     #[error("{test}: {error}")]
     Stats { test: Test, error: StatsError },
-    #[error("{0}")]
-    StudyTooSmall(String),
+    /// No test can run on the study: every reason, joined.
+    #[error("no validation test can run: {0}")]
+    NothingToValidate(String),
 }
 
 /// One recording in the validation JSON.
@@ -66,9 +70,10 @@ pub struct RecordingSummary {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TestReport {
     pub test: Test,
-    /// `mean_error_m[subject][model]`.
+    /// `mean_error_m[subject][model]`, for the subjects the test ran on.
     pub mean_error_m: BTreeMap<String, PerModel<f64>>,
-    pub anova: Anova,
+    /// None when fewer than two subjects have the test's errors (see [`Skipped`]).
+    pub anova: Option<Anova>,
     /// Per recording and model, metres (not in the JSON).
     #[serde(skip)]
     pub recording_errors_m: BTreeMap<String, PerModel<f64>>,
@@ -97,6 +102,11 @@ impl TestReport {
             }
         })
     }
+
+    /// The subjects the test ran on.
+    pub fn subject_count(&self) -> usize {
+        self.mean_error_m.len()
+    }
 }
 
 /// The validation of a study: docs/design.md §3's JSON, plus `recovery_mm` with a truth.
@@ -104,15 +114,40 @@ impl TestReport {
 pub struct Validation {
     pub segment_s: f64,
     pub recordings: BTreeMap<String, RecordingSummary>,
-    pub tests: PerTest<TestReport>,
+    /// The tests that ran, in the paper's order.
+    pub tests: Vec<TestReport>,
+    /// What the study's design did not allow, and why (empty for a full study).
+    pub skipped: Vec<Skipped>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recovery_mm: Option<BTreeMap<String, PerModel<f64>>>,
 }
 
 impl Validation {
-    /// The subjects validated (every test has each of them).
+    /// The subjects of the study.
     pub fn subject_count(&self) -> usize {
-        self.tests[Test::SameRecording].mean_error_m.len()
+        let subjects: std::collections::BTreeSet<&str> = self
+            .recordings
+            .values()
+            .map(|r| r.subject.as_str())
+            .collect();
+        subjects.len()
+    }
+
+    /// The report of `test`, when it ran.
+    pub fn test(&self, test: Test) -> Option<&TestReport> {
+        self.tests.iter().find(|r| r.test == test)
+    }
+
+    /// Why `test` did not run at all, when it did not.
+    pub fn why_not(&self, test: Test) -> Option<&Skipped> {
+        self.skipped
+            .iter()
+            .find(|s| s.test == test && s.is_whole_test())
+    }
+
+    /// What the study left out of `test` (the whole test, a part of it, its statistics).
+    pub fn skipped_in(&self, test: Test) -> impl Iterator<Item = &Skipped> {
+        self.skipped.iter().filter(move |s| s.test == test)
     }
 }
 
@@ -156,8 +191,12 @@ pub fn validate3(
 type Recovery = Option<BTreeMap<String, PerModel<f64>>>;
 
 /// Tests 1–4, their statistics, and `recovery` (given the study's statistics)
-/// in space `S`. `known` are this study's statistics when the caller has them
-/// already (used when their segment length is the options'; computed otherwise).
+/// in space `S`, as far as the study's design allows
+/// ([`protocol::design_allows`]; test 2 also leaves out a recording whose
+/// first half cannot be fitted); what could not run is in
+/// [`Validation::skipped`]. `known` are this study's statistics when the
+/// caller has them already (used when their segment length is the options';
+/// computed otherwise).
 pub fn validate_in<S: EvalSpace>(
     study: &Study<S::Point>,
     options: &ValidateOptions,
@@ -166,18 +205,20 @@ pub fn validate_in<S: EvalSpace>(
 ) -> Result<(Validation, Timings), EvalError> {
     let mut timings = Timings::default();
     let segment_samples = fit::segment_samples(options.segment_s).map_err(EvalError::Segment)?;
-    if study.subjects.len() < 2 {
-        return Err(EvalError::StudyTooSmall(format!(
-            "the study has {} subject(s); test 4 (leave one subject out) and the ANOVA need at least 2 subjects",
-            study.subjects.len()
-        )));
-    }
-    if let Some(subject) = study.subjects.iter().find(|s| s.recordings.len() < 2) {
-        return Err(EvalError::StudyTooSmall(format!(
-            "subject {} has {} recording(s); test 3 (the subject's other recordings) needs at least 2 per subject",
-            subject.id,
-            subject.recordings.len()
-        )));
+    let mut skipped = Vec::new();
+    // Each test's units as far as the design allows: [test][subject] → recordings.
+    let allowed: Vec<Vec<bool>> = Test::ALL
+        .iter()
+        .map(|&test| {
+            let verdicts = protocol::design_allows(study, test);
+            skipped.extend(verdicts.skipped);
+            verdicts.subjects
+        })
+        .collect();
+    if study.recordings().next().is_none() {
+        return Err(EvalError::NothingToValidate(
+            "the study has no recordings".to_owned(),
+        ));
     }
     let start = Instant::now();
     let computed;
@@ -191,35 +232,108 @@ pub fn validate_in<S: EvalSpace>(
     timings.fit_statistics = start.elapsed();
 
     let start = Instant::now();
-    let mappings = Test::ALL
+    let fitted = Test::ALL
         .iter()
-        .map(|&test| protocol::fit_test(study, stats, test, options.allow_reflection))
+        .map(|&test| {
+            protocol::fit_test(
+                study,
+                stats,
+                test,
+                &allowed[test.index()],
+                options.allow_reflection,
+            )
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let recovery = recovery(stats)?;
     timings.fit = start.elapsed();
+
+    // Recordings whose training pairs do not determine a model (test 2: a
+    // first half too short), said per recording, or for the whole test.
+    let mut ran = [true; 4];
+    for (test, mappings) in Test::ALL.iter().zip(&fitted) {
+        let mut units = 0;
+        let mut failures = Vec::new();
+        for (subject, recordings) in study.subjects.iter().zip(mappings) {
+            for (recording, unit) in subject.recordings.iter().zip(recordings) {
+                match unit {
+                    None => {}
+                    Some(Ok(_)) => units += 1,
+                    Some(Err(e)) => {
+                        units += 1;
+                        failures.push((subject, recording, e));
+                    }
+                }
+            }
+        }
+        if units == 0 {
+            ran[test.index()] = false;
+        } else if failures.len() == units {
+            ran[test.index()] = false;
+            let (_, recording, error) = failures[0];
+            let what = match test {
+                Test::SplitRecording => "no recording's first half can be fitted",
+                _ => "no recording's training set can be fitted",
+            };
+            skipped.push(Skipped::test(
+                *test,
+                format!(
+                    "{what} (recording {}: {})",
+                    recording.name,
+                    unit_failure(error)
+                ),
+            ));
+        } else {
+            for (subject, recording, error) in failures {
+                skipped.push(Skipped {
+                    subject: Some(subject.id.clone()),
+                    recording: Some(recording.name.clone()),
+                    ..Skipped::test(
+                        *test,
+                        match test {
+                            Test::SplitRecording => format!(
+                                "its first half ({} pairs) does not determine the {}",
+                                recording.prepared.pairs.len() / 2,
+                                unit_failure(error)
+                            ),
+                            _ => format!(
+                                "its training pairs do not determine the {}",
+                                unit_failure(error)
+                            ),
+                        },
+                    )
+                });
+            }
+        }
+    }
 
     let start = Instant::now();
     let errors: Vec<_> = {
         use rayon::prelude::*;
         Test::ALL
             .par_iter()
-            .zip(&mappings)
+            .zip(&fitted)
             .map(|(&test, m)| protocol::evaluate_test::<S>(study, test, m, options.centred))
             .collect()
     };
     timings.evaluate = start.elapsed();
 
     let start = Instant::now();
-    let report = |test: Test| -> Result<TestReport, EvalError> {
+    let report = |test: Test| -> Result<Option<TestReport>, EvalError> {
+        if !ran[test.index()] {
+            return Ok(None);
+        }
         let errors = &errors[test.index()];
-        let means = protocol::subject_means(errors);
-        let anova =
-            stats::anova_two_way(&means).map_err(|error| EvalError::Stats { test, error })?;
-        let mean_error_m = study
-            .subjects
+        // Subjects with at least one validated recording, and their means.
+        let subjects: Vec<(usize, PerModel<f64>)> = protocol::subject_means(errors);
+        let table: Vec<PerModel<f64>> = subjects.iter().map(|(_, m)| *m).collect();
+        let anova = if table.len() < 2 {
+            None
+        } else {
+            Some(stats::anova_two_way(&table).map_err(|error| EvalError::Stats { test, error })?)
+        };
+        let mean_error_m = subjects
             .iter()
-            .zip(&means)
-            .map(|(s, m)| (s.id.clone(), *m))
+            .map(|(s, m)| (study.subjects[*s].id.clone(), *m))
             .collect();
         let recording_errors_m = study
             .subjects
@@ -229,15 +343,15 @@ pub fn validate_in<S: EvalSpace>(
                 s.recordings
                     .iter()
                     .zip(e)
-                    .map(|(r, e)| (r.name.clone(), *e))
+                    .filter_map(|(r, e)| e.map(|e| (r.name.clone(), e)))
             })
             .collect();
-        Ok(TestReport {
+        Ok(Some(TestReport {
             test,
             mean_error_m,
             anova,
             recording_errors_m,
-        })
+        }))
     };
     // The four tests' statistics (their Tukey p-values are quadratures) in parallel.
     let [one, two, three, four] = Test::ALL;
@@ -245,8 +359,29 @@ pub fn validate_in<S: EvalSpace>(
         || rayon::join(|| report(one), || report(two)),
         || rayon::join(|| report(three), || report(four)),
     );
-    let reports = PerTest([t1?, t2?, t3?, t4?]);
+    let reports: Vec<TestReport> = [t1?, t2?, t3?, t4?].into_iter().flatten().collect();
     timings.statistics = start.elapsed();
+    for report in &reports {
+        if report.anova.is_none() {
+            skipped.push(Skipped {
+                statistic: Some("anova"),
+                ..Skipped::test(
+                    report.test,
+                    format!(
+                        "the ANOVA and Tukey-Kramer comparisons need at least 2 subjects with \
+                         every model's error; {} has {}",
+                        report.test,
+                        report.subject_count()
+                    ),
+                )
+            });
+        }
+    }
+    if reports.is_empty() {
+        let reasons: Vec<String> = skipped.iter().map(Skipped::sentence).collect();
+        return Err(EvalError::NothingToValidate(reasons.join(" ")));
+    }
+    skipped.sort_by_key(|s| (s.test, s.statistic.is_some()));
 
     let recordings = study
         .recordings()
@@ -264,10 +399,19 @@ pub fn validate_in<S: EvalSpace>(
             segment_s: options.segment_s,
             recordings,
             tests: reports,
+            skipped,
             recovery_mm: recovery,
         },
         timings,
     ))
+}
+
+/// "variable similarity mapping: no usable segment …".
+fn unit_failure(error: &ValidationError) -> String {
+    match error.model {
+        Some(model) => format!("{} mapping: {}", model.label(), error.error),
+        None => error.error.to_string(),
+    }
 }
 
 fn join_and(items: &[String]) -> String {
@@ -286,9 +430,18 @@ fn p_text(p: f64) -> String {
     }
 }
 
-/// One sentence in the style of the paper's §V for a test's statistics.
+/// One sentence in the style of the paper's §V for a test's statistics
+/// (a test without them says so).
 pub fn test_sentence(report: &TestReport) -> String {
-    let a = &report.anova;
+    let test = report.test;
+    let Some(a) = &report.anova else {
+        return format!(
+            "Test {} ({}): validated on {} subject(s), too few for the ANOVA.",
+            test.number(),
+            test.description(),
+            report.subject_count()
+        );
+    };
     let stats = format!(
         "F({},{}) = {:.2}, {}, η² = {:.4}",
         a.df_model,
@@ -297,7 +450,6 @@ pub fn test_sentence(report: &TestReport) -> String {
         p_text(a.p),
         a.eta_squared
     );
-    let test = report.test;
     if a.p >= stats::ALPHA {
         return format!(
             "Test {} ({}): the four mappings did not differ significantly ({stats}).",
@@ -348,32 +500,50 @@ pub fn test_sentence(report: &TestReport) -> String {
 }
 
 /// The readable report: errors in mm per test × model (mean ± standard error
-/// over subjects, like Fig. 4), a sentence per test, and the recovery.
+/// over the subjects the test ran on, like Fig. 4), a sentence per test, what
+/// the study's design left out and why, and the recovery.
 pub fn report_text(validation: &Validation) -> String {
     use std::fmt::Write;
     let mut out = String::new();
+    let subjects = validation.subject_count();
     let _ = writeln!(
         out,
-        "Validation errors, mm (mean ± s.e. over {} subjects; segment {} s)",
-        validation.subject_count(),
+        "Validation errors, mm (mean ± s.e. over the n subjects a test ran on, of {subjects}; \
+         segment {} s)",
         validation.segment_s
     );
-    let _ = write!(out, "{:<8}", "test");
+    let _ = write!(out, "{:<8} {:>3}", "test", "n");
     for model in Model::ALL {
         let _ = write!(out, " {:>21}", model.label());
     }
     let _ = writeln!(out);
-    for report in validation.tests.values() {
-        let _ = write!(out, "{:<8}", format!("Test {}", report.test.number()));
+    for test in Test::ALL {
+        let _ = write!(out, "{:<8}", format!("Test {}", test.number()));
+        let Some(report) = validation.test(test) else {
+            let _ = writeln!(out, " {:>3} {:>21}", "-", "not run (see below)");
+            continue;
+        };
+        let _ = write!(out, " {:>3}", report.subject_count());
         for summary in report.model_summary().values() {
             let (mean, se) = (summary.mean_m * 1000.0, summary.standard_error_m * 1000.0);
-            let _ = write!(out, " {:>21}", format!("{mean:.2} ± {se:.2}"));
+            // One subject has no standard error.
+            let cell = if report.subject_count() > 1 {
+                format!("{mean:.2} ± {se:.2}")
+            } else {
+                format!("{mean:.2}")
+            };
+            let _ = write!(out, " {cell:>21}");
         }
         let _ = writeln!(out);
     }
     let _ = writeln!(out);
-    for report in validation.tests.values() {
-        let _ = writeln!(out, "{}", test_sentence(report));
+    for report in &validation.tests {
+        if report.anova.is_some() {
+            let _ = writeln!(out, "{}", test_sentence(report));
+        }
+    }
+    for skipped in &validation.skipped {
+        let _ = writeln!(out, "{}", skipped.sentence());
     }
     if let Some(recovery) = &validation.recovery_mm {
         let _ = writeln!(

@@ -280,14 +280,150 @@ pub fn fit_unit<S: EvalSpace>(
     S::fit(model, &stats.training(test, s, r), &options).map_err(fail)
 }
 
-/// The mappings of one test: `[subject][recording][model]`.
-pub type TestMappings<M = crate::fit::Mapping> = Vec<Vec<PerModel<M>>>;
+/// A test, a subject's or a recording's part of one, or a test's statistics
+/// that the study's design does not allow, and why.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Skipped {
+    pub test: Test,
+    /// The subject left out of the test (none: the whole test, or its statistics).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub subject: Option<String>,
+    /// The recording left out of the test.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recording: Option<String>,
+    /// `"anova"`: the test ran, its ANOVA and Tukey-Kramer comparisons did not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub statistic: Option<&'static str>,
+    pub reason: String,
+}
 
-/// Fits the four models for every validation recording of `test`.
+impl Skipped {
+    /// The whole of `test`, for `reason`.
+    pub fn test(test: Test, reason: String) -> Self {
+        Self {
+            test,
+            subject: None,
+            recording: None,
+            statistic: None,
+            reason,
+        }
+    }
+
+    /// True when the whole test did not run.
+    pub fn is_whole_test(&self) -> bool {
+        self.subject.is_none() && self.recording.is_none() && self.statistic.is_none()
+    }
+
+    /// "Test 3 not run: …", "Test 2 leaves out recording x: …", "Test 1, statistics: …".
+    pub fn sentence(&self) -> String {
+        let test = self.test.number();
+        match (&self.recording, &self.subject, self.statistic) {
+            (_, _, Some(_)) => format!("Test {test}, statistics: {}.", self.reason),
+            (Some(recording), _, _) => {
+                format!(
+                    "Test {test} leaves out recording {recording}: {}.",
+                    self.reason
+                )
+            }
+            (None, Some(subject), _) => {
+                format!("Test {test} leaves out subject {subject}: {}.", self.reason)
+            }
+            (None, None, None) => format!("Test {test} not run: {}.", self.reason),
+        }
+    }
+}
+
+/// Which subjects a test can validate by the study's design, and what it leaves out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesignVerdict {
+    /// Per subject (study order): true when the test validates its recordings.
+    pub subjects: Vec<bool>,
+    pub skipped: Vec<Skipped>,
+}
+
+/// Why the design of `study` does not allow `test` for subject `s`, if it does not:
+/// test 3 trains on the subject's other recordings (it needs two), test 4 on
+/// the other subjects (it needs two subjects).
+pub fn design_forbids<P>(study: &Study<P>, test: Test, s: usize) -> Option<String> {
+    match test {
+        Test::SameRecording | Test::SplitRecording => None,
+        Test::OtherRecordings => {
+            let subject = &study.subjects[s];
+            (subject.recordings.len() < 2).then(|| {
+                format!(
+                    "subject {} has one recording; test 3 trains on the subject's other \
+                     recordings and needs a second recording per subject",
+                    subject.id
+                )
+            })
+        }
+        Test::OtherSubjects => (study.subjects.len() < 2).then(|| {
+            "the study has one subject; test 4 trains on the other subjects and needs a \
+             second subject"
+                .to_owned()
+        }),
+    }
+}
+
+/// `wanted` when the design allows it for subject `s`, else test 2 (the
+/// held-out half of the same recording, which every design allows).
+pub fn allowed_test<P>(study: &Study<P>, s: usize, wanted: Test) -> Test {
+    if design_forbids(study, wanted, s).is_none() {
+        wanted
+    } else {
+        Test::SplitRecording
+    }
+}
+
+/// The subjects `test` can validate ([`design_forbids`]); a test no subject
+/// allows is skipped whole, with the reason.
+pub fn design_allows<P>(study: &Study<P>, test: Test) -> DesignVerdict {
+    let reasons: Vec<Option<String>> = (0..study.subjects.len())
+        .map(|s| design_forbids(study, test, s))
+        .collect();
+    let subjects: Vec<bool> = reasons.iter().map(Option::is_none).collect();
+    let skipped = if subjects.iter().any(|&ok| ok) {
+        study
+            .subjects
+            .iter()
+            .zip(&reasons)
+            .filter_map(|(subject, reason)| {
+                Some(Skipped {
+                    subject: Some(subject.id.clone()),
+                    ..Skipped::test(test, reason.clone()?)
+                })
+            })
+            .collect()
+    } else {
+        let reason = match test {
+            Test::OtherRecordings if study.subjects.len() > 1 => {
+                "every subject has one recording; test 3 trains on the subject's other \
+                 recordings and needs a second recording per subject"
+                    .to_owned()
+            }
+            _ => reasons.into_iter().flatten().next().unwrap_or_default(),
+        };
+        vec![Skipped::test(test, reason)]
+    };
+    DesignVerdict { subjects, skipped }
+}
+
+/// One validation unit's four mappings: none where the design leaves the
+/// subject out; the error where the training pairs do not determine a model
+/// ([`FitError::is_undetermined_by_data`]: too short, too still).
+pub type UnitMappings<M> = Option<Result<PerModel<M>, ValidationError>>;
+
+/// The mappings of one test: `[subject][recording]`.
+pub type TestMappings<M = crate::fit::Mapping> = Vec<Vec<UnitMappings<M>>>;
+
+/// Fits the four models for every validation recording of `test` of the
+/// subjects `allowed` (by [`design_allows`]). A fit its training pairs do
+/// not determine leaves that recording out of the test; any other failure is an error.
 pub fn fit_test<S: EvalSpace>(
     study: &Study<S::Point>,
     stats: &StudyStats<S>,
     test: Test,
+    allowed: &[bool],
     allow_reflection: bool,
 ) -> Result<TestMappings<S::Mapping>, ValidationError> {
     study
@@ -300,18 +436,26 @@ pub fn fit_test<S: EvalSpace>(
                 .iter()
                 .enumerate()
                 .map(|(r, _)| {
-                    PerModel::from_fn(|model| {
+                    if !allowed[s] {
+                        return Ok(None);
+                    }
+                    let four = PerModel::from_fn(|model| {
                         fit_unit(study, stats, test, (s, r), model, allow_reflection)
                     })
-                    .transpose()
+                    .transpose();
+                    match four {
+                        Ok(four) => Ok(Some(Ok(four))),
+                        Err(e) if e.error.is_undetermined_by_data() => Ok(Some(Err(e))),
+                        Err(e) => Err(e),
+                    }
                 })
                 .collect()
         })
         .collect()
 }
 
-/// Errors of one test, metres: `[subject][recording][model]`.
-pub type TestErrors = Vec<Vec<PerModel<f64>>>;
+/// Errors of one test, metres: `[subject][recording][model]`, none where it did not validate.
+pub type TestErrors = Vec<Vec<Option<PerModel<f64>>>>;
 
 /// The centred median error of every mapping on its validation recording.
 pub fn evaluate_test<S: EvalSpace>(
@@ -331,21 +475,32 @@ pub fn evaluate_test<S: EvalSpace>(
                 .iter()
                 .zip(subject_mappings)
                 .map(|(recording, four)| {
+                    let four = four.as_ref()?.as_ref().ok()?;
                     let pairs = validation_pairs(test, recording);
-                    PerModel::from_fn(|m| S::median_error(&four[m], pairs, centred, &mut scratch))
+                    Some(PerModel::from_fn(|m| {
+                        S::median_error(&four[m], pairs, centred, &mut scratch)
+                    }))
                 })
                 .collect()
         })
         .collect()
 }
 
-/// A subject's error per model: the mean over its validation recordings.
-pub fn subject_means(errors: &TestErrors) -> Vec<PerModel<f64>> {
+/// Each subject's error per model, the mean over its validated recordings:
+/// `(subject index, means)` for the subjects with at least one.
+pub fn subject_means(errors: &TestErrors) -> Vec<(usize, PerModel<f64>)> {
     errors
         .iter()
-        .map(|recordings| {
-            let n = recordings.len() as f64;
-            PerModel::from_fn(|m| recordings.iter().map(|e| e[m]).sum::<f64>() / n)
+        .enumerate()
+        .filter_map(|(s, recordings)| {
+            let validated: Vec<&PerModel<f64>> = recordings.iter().flatten().collect();
+            let n = validated.len() as f64;
+            (!validated.is_empty()).then(|| {
+                (
+                    s,
+                    PerModel::from_fn(|m| validated.iter().map(|e| e[m]).sum::<f64>() / n),
+                )
+            })
         })
         .collect()
 }

@@ -124,6 +124,23 @@ pub enum FitError {
     TooManyPairs(usize),
 }
 
+impl FitError {
+    /// True when the pairs are too few, or move too little, to determine the
+    /// model (a short or still recording), as opposed to bad input or options.
+    pub fn is_undetermined_by_data(&self) -> bool {
+        matches!(
+            self,
+            FitError::TooFewPairs { .. }
+                | FitError::TooFewSegments { .. }
+                | FitError::CollinearSegments { .. }
+                | FitError::HumanPointsEqual
+                | FitError::RobotPointsEqual
+                | FitError::Collinear
+                | FitError::RotationUndetermined
+        )
+    }
+}
+
 fn non_finite_message(pair: Option<usize>) -> String {
     match pair {
         Some(i) => format!("pair {i} has a non-finite coordinate (NaN or infinite)"),

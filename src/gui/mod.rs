@@ -44,6 +44,10 @@ pub struct GuiOptions {
     pub tab: Option<settings::PanelTab>,
     /// The Teleoperate tab's mode (Free when none).
     pub teleop_mode: Option<teleop_tab::TeleopMode>,
+    /// Trims and their rule instead of the ones remembered.
+    pub trim_start_s: Option<f64>,
+    pub trim_end_s: Option<f64>,
+    pub trim: Option<crate::prep::TrimRule>,
 }
 
 /// Parses `WxH` (e.g. `1600x1000`).
@@ -127,6 +131,15 @@ pub fn run(options: GuiOptions) -> Result<()> {
             }
             if let Some(tab) = options.tab {
                 settings.tab = tab;
+            }
+            if let Some(start_s) = options.trim_start_s {
+                settings.trim_start_s = start_s;
+            }
+            if let Some(end_s) = options.trim_end_s {
+                settings.trim_end_s = end_s;
+            }
+            if let Some(rule) = options.trim {
+                settings.trim_auto = rule == crate::prep::TrimRule::Auto;
             }
             if let Some(dims) = options.dims
                 && dims != settings.dims

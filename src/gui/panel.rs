@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use egui::{Color32, RichText};
 
-use crate::eval::{EvalSpace, Test, Validation};
+use crate::eval::{EvalSpace, Skipped, Test, Validation};
 use crate::fit::{self, Model, Planar};
 use crate::gui::import_form::{ImportAction, ImportForm, ImportUpdate};
 use crate::gui::settings::{
@@ -20,6 +20,7 @@ use crate::gui::settings::{
 use crate::gui::workbench::Messages;
 use crate::gui::{ERROR_RED, NOTICE_GREEN, REPORT_AMBER};
 use crate::live::refit::{Refit, RefitRequest};
+use crate::prep::TrimRule;
 use crate::study::Study;
 use crate::viz::figures::{FigureName, Format};
 use crate::viz::palette;
@@ -104,6 +105,7 @@ impl ControlPanel {
             segment_s: s.segment_s,
             trim_start_s: s.trim_start_s,
             trim_end_s: s.trim_end_s,
+            trim_rule: s.trim_rule(),
             centred: s.centred,
         }
     }
@@ -141,6 +143,16 @@ impl ControlPanel {
                     .unwrap_or_default();
             }
         }
+        self.keep_test_allowed(study);
+    }
+
+    /// A training split the study's design does not allow for the selected
+    /// subject (test 3 with one recording, test 4 with one subject) gives way to test 2.
+    fn keep_test_allowed<P>(&mut self, study: &Study<P>) {
+        let s = &mut self.settings;
+        if let Some(index) = study.subjects.iter().position(|x| x.id == s.subject) {
+            s.test = crate::eval::protocol::allowed_test(study, index, s.test);
+        }
     }
 
     /// Draws the panel; returns what the user asked for this frame.
@@ -158,12 +170,10 @@ impl ControlPanel {
                 ui.separator();
                 self.source_ui(ui, view, &mut actions);
                 if let Some(messages) = view.messages {
-                    messages_ui(ui, messages);
+                    self.messages_ui(ui, messages, &mut actions);
                 }
                 ui.separator();
-                if self.selection_ui(ui, view) {
-                    actions.push(PanelAction::Refit);
-                }
+                self.selection_ui(ui, view, &mut actions);
                 ui.separator();
                 numbers_ui(ui, &self.settings, view);
                 ui.separator();
@@ -321,10 +331,26 @@ impl ControlPanel {
         self.request() != before
     }
 
-    /// The controls a refit depends on; true when one changed.
-    fn selection_ui<S: EvalSpace>(&mut self, ui: &mut egui::Ui, view: &PanelView<'_, S>) -> bool {
+    /// The controls a refit depends on: a change asks for a refit (or, for
+    /// the trim rule, a new load).
+    fn selection_ui<S: EvalSpace>(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: &PanelView<'_, S>,
+        actions: &mut Vec<PanelAction>,
+    ) {
         let before = self.request();
+        let mut reload = false;
         self.recording_ui(ui, view);
+        if let Some(study) = view.study {
+            self.keep_test_allowed(study);
+        }
+        let subject_index = view.study.and_then(|study| {
+            study
+                .subjects
+                .iter()
+                .position(|x| x.id == self.settings.subject)
+        });
         let s = &mut self.settings;
         ui.add_space(4.0);
         ui.strong("Model");
@@ -349,11 +375,21 @@ impl ControlPanel {
         ui.add_space(4.0);
         ui.strong("Training split");
         for test in Test::ALL {
-            ui.radio_value(
-                &mut s.test,
-                test,
-                format!("Test {}: {}", test.number(), test.description()),
+            let forbidden = view
+                .study
+                .zip(subject_index)
+                .and_then(|(study, index)| crate::eval::design_forbids(study, test, index));
+            let label = format!("Test {}: {}", test.number(), test.description());
+            let radio = ui.add_enabled(
+                forbidden.is_none(),
+                egui::RadioButton::new(s.test == test, label),
             );
+            if radio.clicked() {
+                s.test = test;
+            }
+            if let Some(why) = forbidden {
+                radio.on_disabled_hover_text(why);
+            }
         }
         ui.add_space(4.0);
         ui.add(
@@ -371,6 +407,20 @@ impl ControlPanel {
                 .text("Trim end (s)")
                 .step_by(0.5),
         );
+        let auto = ui
+            .checkbox(&mut s.trim_auto, "Trims that fit short recordings")
+            .on_hover_text(
+                s.prep_options()
+                    .with_rule(TrimRule::Auto)
+                    .trim_description(),
+            );
+        if auto.changed() {
+            // Recordings the old rule left out are only read by a new load.
+            reload = true;
+        }
+        if s.trim_auto {
+            ui.label(RichText::new(trim_summary(s, view.study)).small().weak());
+        }
         ui.checkbox(
             &mut s.centred,
             "Centring (translate the centres together first)",
@@ -381,7 +431,11 @@ impl ControlPanel {
                 ui.label("refitting…");
             }
         });
-        self.request() != before
+        if reload {
+            actions.push(PanelAction::Load(self.settings.source.clone()));
+        } else if self.request() != before {
+            actions.push(PanelAction::Refit);
+        }
     }
 
     fn session_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<PanelAction>) {
@@ -443,8 +497,42 @@ impl ControlPanel {
     }
 }
 
-/// The load, refit and action messages (the validation's stands with its numbers).
-pub fn messages_ui(ui: &mut egui::Ui, messages: &Messages) {
+impl ControlPanel {
+    /// The load, refit and action messages (the validation's stands with its
+    /// numbers); when the trims left recordings too short, the one click
+    /// that reopens the study with trims that fit them.
+    pub fn messages_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        messages: &Messages,
+        actions: &mut Vec<PanelAction>,
+    ) {
+        plain_messages_ui(ui, messages);
+        if messages.offer_fitting_trims && !self.settings.trim_auto {
+            let rule = self.settings.prep_options().with_rule(TrimRule::Auto);
+            let button = ui
+                .button(FITTING_TRIMS_LABEL)
+                .on_hover_text(format!("Reopen with trims {}", rule.trim_description()));
+            if button.clicked() {
+                self.settings.trim_auto = true;
+                actions.push(PanelAction::Load(self.settings.source.clone()));
+            }
+        }
+    }
+}
+
+/// What the auto trims did to the loaded study's recordings.
+fn trim_summary<P: fit::Position>(settings: &Settings, study: Option<&Study<P>>) -> String {
+    let durations: Vec<f64> = study
+        .map(|s| s.recordings().map(|r| r.prepared.duration_s()).collect())
+        .unwrap_or_default();
+    settings.prep_options().trim_summary(&durations)
+}
+
+/// The button that reopens a study of short recordings with trims that fit them.
+pub const FITTING_TRIMS_LABEL: &str = "Use trims that fit these recordings";
+
+fn plain_messages_ui(ui: &mut egui::Ui, messages: &Messages) {
     for error in [
         &messages.load_error,
         &messages.refit_error,
@@ -517,11 +605,20 @@ fn numbers_ui<S: EvalSpace>(ui: &mut egui::Ui, settings: &Settings, view: &Panel
                 ui.label(RichText::new(model.label()).small());
             }
             ui.end_row();
-            for (test, report) in validation.tests.iter() {
+            for test in Test::ALL {
                 ui.label(format!("Test {}", test.number()));
-                if let Some(per_model) = report.mean_error_m.get(refit.subject_id()) {
-                    for error_m in per_model.values() {
-                        ui.label(mm(*error_m));
+                let errors = validation
+                    .test(test)
+                    .and_then(|report| report.mean_error_m.get(refit.subject_id()));
+                match errors {
+                    Some(per_model) => {
+                        for error_m in per_model.values() {
+                            ui.label(mm(*error_m));
+                        }
+                    }
+                    None => {
+                        ui.label(RichText::new("not run").color(REPORT_AMBER))
+                            .on_hover_text(not_run_reason(validation, test, refit.subject_id()));
                     }
                 }
                 ui.end_row();
@@ -530,30 +627,62 @@ fn numbers_ui<S: EvalSpace>(ui: &mut egui::Ui, settings: &Settings, view: &Panel
     ui.add_space(4.0);
     ui.strong("Fig. 4: error per test, mean ± s.e. over subjects");
     fig4_ui(ui, validation);
+    ui.add_space(4.0);
+    ui.strong(format!("Test {}: ANOVA and Tukey-Kramer", test.number()));
+    match validation
+        .test(test)
+        .and_then(|r| r.anova.as_ref().map(|a| (r, a)))
     {
-        let report = &validation.tests[test];
-        ui.add_space(4.0);
-        ui.strong(format!("Test {}: ANOVA and Tukey-Kramer", test.number()));
-        let a = &report.anova;
-        ui.label(format!(
-            "F({},{}) = {:.2}, p = {:.4}, η² = {:.3}, partial η² = {:.3}",
-            a.df_model, a.df_error, a.f, a.p, a.eta_squared, a.partial_eta_squared
-        ));
-        egui::Grid::new("tukey").striped(true).show(ui, |ui| {
-            for label in ["pair", "diff mm", "q", "p", ""] {
-                ui.label(RichText::new(label).small());
-            }
-            ui.end_row();
-            for t in &a.tukey {
-                ui.label(format!("{} – {}", t.a.label(), t.b.label()));
-                ui.label(mm(t.diff_m));
-                ui.label(format!("{:.2}", t.q));
-                ui.label(format!("{:.4}", t.p));
-                ui.label(if t.significant { "*" } else { "" });
+        Some((report, a)) => {
+            ui.label(format!(
+                "F({},{}) = {:.2}, p = {:.4}, η² = {:.3}, partial η² = {:.3}",
+                a.df_model, a.df_error, a.f, a.p, a.eta_squared, a.partial_eta_squared
+            ));
+            egui::Grid::new("tukey").striped(true).show(ui, |ui| {
+                for label in ["pair", "diff mm", "q", "p", ""] {
+                    ui.label(RichText::new(label).small());
+                }
                 ui.end_row();
-            }
-        });
-        ui.label(RichText::new(crate::eval::test_sentence(report)).small());
+                for t in &a.tukey {
+                    ui.label(format!("{} – {}", t.a.label(), t.b.label()));
+                    ui.label(mm(t.diff_m));
+                    ui.label(format!("{:.2}", t.q));
+                    ui.label(format!("{:.4}", t.p));
+                    ui.label(if t.significant { "*" } else { "" });
+                    ui.end_row();
+                }
+            });
+            ui.label(RichText::new(crate::eval::test_sentence(report)).small());
+        }
+        None => {
+            let why = validation
+                .skipped_in(test)
+                .find(|s| s.is_whole_test() || s.statistic.is_some())
+                .map_or_else(|| "not computed".to_owned(), |s| s.sentence());
+            ui.colored_label(REPORT_AMBER, why);
+        }
+    }
+    if !validation.skipped.is_empty() {
+        ui.add_space(4.0);
+        ui.strong("What this study cannot validate");
+        for skipped in &validation.skipped {
+            ui.colored_label(REPORT_AMBER, skipped.sentence());
+        }
+    }
+}
+
+/// Why `subject` has no errors in `test`: the test's, the subject's or its recordings' reason.
+fn not_run_reason(validation: &Validation, test: Test, subject: &str) -> String {
+    let reasons: Vec<String> = validation
+        .skipped_in(test)
+        .filter(|s| s.statistic.is_none())
+        .filter(|s| s.subject.as_deref().is_none_or(|id| id == subject))
+        .map(Skipped::sentence)
+        .collect();
+    if reasons.is_empty() {
+        "not computed".to_owned()
+    } else {
+        reasons.join("\n")
     }
 }
 
@@ -580,9 +709,9 @@ fn fig4_ui(ui: &mut egui::Ui, validation: &Validation) {
                 let [r, g, b] = palette::model_colour(model);
                 let colour = Color32::from_rgb(r, g, b);
                 let mut bars = Vec::new();
-                for (test, report) in validation.tests.iter() {
+                for report in &validation.tests {
                     let summary = report.model_summary()[model];
-                    let x = f64::from(test.number()) + (m as f64 - 1.5) * width;
+                    let x = f64::from(report.test.number()) + (m as f64 - 1.5) * width;
                     bars.push(Bar::new(x, summary.mean_m * 1e3).width(width * 0.9));
                     let (lo, hi) = (
                         (summary.mean_m - summary.standard_error_m) * 1e3,

@@ -91,6 +91,9 @@ pub struct Settings {
     pub segment_s: f64,
     pub trim_start_s: f64,
     pub trim_end_s: f64,
+    /// Recordings too short for the trims lose 10 % at each end instead
+    /// (the auto trim rule); off: the trims for every recording.
+    pub trim_auto: bool,
     /// Translate the centres together before measuring (docs/design.md §2).
     pub centred: bool,
     /// "Export figure…": which figure, in which format, into which folder.
@@ -114,6 +117,7 @@ impl Default for Settings {
             segment_s: fit::DEFAULT_SEGMENT_S,
             trim_start_s: crate::prep::PrepOptions::default().trim_start_s,
             trim_end_s: crate::prep::PrepOptions::default().trim_end_s,
+            trim_auto: false,
             centred: true,
             figure: FigureChoice::MatchingView,
             figure_format: Format::Pdf,
@@ -124,9 +128,19 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// The pre-processing a load uses: the paper's, with the panel's trims.
+    /// The pre-processing a load uses: the paper's, with the panel's trims and rule.
     pub fn prep_options(&self) -> crate::prep::PrepOptions {
         crate::prep::PrepOptions::with_trims(self.trim_start_s, self.trim_end_s)
+            .with_rule(self.trim_rule())
+    }
+
+    /// The trim rule of the "Trims that fit short recordings" box.
+    pub fn trim_rule(&self) -> crate::prep::TrimRule {
+        if self.trim_auto {
+            crate::prep::TrimRule::Auto
+        } else {
+            crate::prep::TrimRule::Fixed
+        }
     }
 
     /// Puts `dir` first in the recent folders (once), keeping at most [`RECENT_FOLDERS`].

@@ -29,6 +29,8 @@ pub struct Messages {
     pub refit_error: Option<String>,
     /// Why the validation (Fig. 4, the ANOVA) cannot run on this study.
     pub validation_error: Option<String>,
+    /// The fixed trims left recordings too short: offer trims that fit them.
+    pub offer_fitting_trims: bool,
     /// A save, export, import or viewer log failed.
     pub action_error: Option<String>,
     /// The last confirmation (file saved, exported).
@@ -245,9 +247,11 @@ impl Workbench {
                 source,
                 study,
                 skipped,
+                too_short_for_trims,
             } => {
                 self.loading = false;
                 self.messages.load_error = None;
+                self.messages.offer_fitting_trims = too_short_for_trims > 0;
                 self.messages.load_report = (!skipped.is_empty()).then(|| {
                     // The first few, so a folder of thousands stays readable.
                     let shown = skipped.len().min(SKIPPED_SHOWN);
@@ -279,8 +283,13 @@ impl Workbench {
                 self.validation = None;
                 self.request_refit();
             }
-            Outcome::LoadFailed { source, message } => {
+            Outcome::LoadFailed {
+                source,
+                message,
+                too_short_for_trims,
+            } => {
                 self.loading = false;
+                self.messages.offer_fitting_trims = too_short_for_trims;
                 let kept = if self.study.is_some() {
                     "; the current study stays open"
                 } else {
@@ -434,7 +443,7 @@ fn teleop_ui<S: crate::eval::EvalSpace>(
                 }
             });
             if let Some(messages) = view.messages {
-                crate::gui::panel::messages_ui(ui, messages);
+                panel.messages_ui(ui, messages, &mut actions);
             }
             if panel.teleop_selection_ui(ui, view) {
                 actions.push(PanelAction::Refit);

@@ -24,6 +24,19 @@ pub enum RecordingError {
     Prep { path: PathBuf, error: PrepError },
 }
 
+impl RecordingError {
+    /// True when the trims left too few pairs (other trims would open it).
+    pub fn is_too_short_for_trim(&self) -> bool {
+        matches!(
+            self,
+            RecordingError::Prep {
+                error: PrepError::TooShortForTrim { .. },
+                ..
+            }
+        )
+    }
+}
+
 /// Why a study could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {

@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 use crate::eval::{self, EvalSpace, StudyStats, Test, Validation};
 use crate::fit::{self, Model, PerModel, Planar};
-use crate::prep::PrepOptions;
+use crate::prep::{PrepOptions, TrimRule};
 use crate::study::Study;
 
 /// Segment lengths a selection may ask for, seconds (the panel's slider).
@@ -33,6 +33,8 @@ pub struct RefitRequest {
     pub segment_s: f64,
     pub trim_start_s: f64,
     pub trim_end_s: f64,
+    /// How a recording too short for the trims is trimmed.
+    pub trim_rule: TrimRule,
     pub centred: bool,
 }
 
@@ -49,12 +51,23 @@ impl RefitRequest {
             segment_s: fit::default_segment_s(dims),
             trim_start_s: crate::prep::PrepOptions::default().trim_start_s,
             trim_end_s: crate::prep::PrepOptions::default().trim_end_s,
+            trim_rule: TrimRule::Fixed,
             centred: true,
         }
     }
 
-    fn trim_key(&self) -> TrimKey {
-        (self.trim_start_s.to_bits(), self.trim_end_s.to_bits())
+    /// The pre-processing of this request's trims.
+    pub fn prep_options(&self) -> PrepOptions {
+        PrepOptions::with_trims(self.trim_start_s, self.trim_end_s).with_rule(self.trim_rule)
+    }
+
+    /// The trims and their rule, bit for bit (the caches' key).
+    pub fn trim_key(&self) -> TrimKey {
+        (
+            self.trim_start_s.to_bits(),
+            self.trim_end_s.to_bits(),
+            self.trim_rule,
+        )
     }
 }
 
@@ -73,8 +86,10 @@ pub struct Refit<S: EvalSpace = Planar> {
     pub recording_errors_m: PerModel<f64>,
     /// The subject's own four mappings (all its recordings combined): Table I.
     pub subject_mappings: PerModel<S::Mapping>,
-    /// The selected model fitted to each subject's recordings combined: Figs. 9–11.
-    pub model_mappings: Vec<S::Mapping>,
+    /// The selected model fitted to each subject's recordings combined:
+    /// Figs. 9–11 (none for a subject whose recordings do not determine it:
+    /// too short or too still).
+    pub model_mappings: Vec<Option<S::Mapping>>,
 }
 
 impl<S: EvalSpace> Refit<S> {
@@ -83,8 +98,8 @@ impl<S: EvalSpace> Refit<S> {
     }
 }
 
-/// A trim's start and end, bit for bit (the caches' key).
-type TrimKey = (u64, u64);
+/// A trim's start and end, bit for bit, and its rule (the caches' key).
+pub type TrimKey = (u64, u64, TrimRule);
 
 /// Why a refit failed (shown in the panel; the previous result stays).
 pub type RefitError = String;
@@ -94,7 +109,7 @@ pub struct Refitter<S: EvalSpace = Planar> {
     base: Arc<Study<S::Point>>,
     trimmed: Option<(TrimKey, Arc<Study<S::Point>>)>,
     stats: Option<(TrimKey, usize, Arc<StudyStats<S>>)>,
-    validations: HashMap<((u64, u64), u64, bool), Arc<Validation>>,
+    validations: HashMap<(TrimKey, u64, bool), Arc<Validation>>,
 }
 
 impl<S: EvalSpace> Refitter<S> {
@@ -119,11 +134,7 @@ impl<S: EvalSpace> Refitter<S> {
         {
             return Ok(study.clone());
         }
-        let options = PrepOptions {
-            trim_start_s: request.trim_start_s,
-            trim_end_s: request.trim_end_s,
-            ..PrepOptions::default()
-        };
+        let options = request.prep_options();
         let study = Arc::new(
             self.base
                 .retrimmed(&options)
@@ -170,6 +181,9 @@ impl<S: EvalSpace> Refitter<S> {
                     request.subject, request.recording
                 )
             })?;
+        if let Some(why) = eval::design_forbids(&study, request.test, s) {
+            return Err(why);
+        }
         let text = |e: eval::ValidationError| e.to_string();
         let recording_mappings = PerModel::from_fn(|model| {
             eval::protocol::fit_unit(&study, &stats, request.test, (s, r), model, false)
@@ -187,9 +201,13 @@ impl<S: EvalSpace> Refitter<S> {
         })
         .transpose()?;
         let model_mappings = (0..study.subjects.len())
-            .map(|subject| {
-                eval::fit_subject(&study, &stats, subject, request.model, false).map_err(text)
-            })
+            .map(
+                |subject| match eval::fit_subject(&study, &stats, subject, request.model, false) {
+                    Ok(mapping) => Ok(Some(mapping)),
+                    Err(e) if e.error.is_undetermined_by_data() => Ok(None),
+                    Err(e) => Err(text(e)),
+                },
+            )
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Refit {
             request: request.clone(),
@@ -210,7 +228,7 @@ impl<S: EvalSpace> Refitter<S> {
             .cloned()
     }
 
-    fn validation_key(request: &RefitRequest) -> ((u64, u64), u64, bool) {
+    fn validation_key(request: &RefitRequest) -> (TrimKey, u64, bool) {
         (
             request.trim_key(),
             request.segment_s.to_bits(),

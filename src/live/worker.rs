@@ -13,7 +13,7 @@ use crate::io::study_folder::{self, LoadOptions};
 use crate::live::dims::{AnyRefit, AnyRefitter, AnyStudy};
 use crate::live::refit::RefitRequest;
 use crate::live::source::{StudyDims, StudySource};
-use crate::prep::PrepOptions;
+use crate::prep::{PrepOptions, TrimRule};
 use crate::progress::NoProgress;
 use crate::sim::SimOptions;
 
@@ -38,10 +38,14 @@ pub enum Outcome {
         study: AnyStudy,
         /// Recordings skipped as bad, one line each.
         skipped: Vec<String>,
+        /// How many of them the fixed trims left too short (trims that fit would open them).
+        too_short_for_trims: usize,
     },
     LoadFailed {
         source: StudySource,
         message: String,
+        /// True when the fixed trims left every recording too short.
+        too_short_for_trims: bool,
     },
     Refit {
         generation: u64,
@@ -77,26 +81,40 @@ impl JobSender {
     }
 }
 
+/// Why a load failed: the message, and whether trims that fit would open the study.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LoadFailure {
+    pub message: String,
+    /// Every recording was too short for the fixed trims.
+    pub too_short_for_trims: bool,
+}
+
 /// A folder's load error, with what to do when every recording was too
 /// short for the trims (they apply when a study is opened).
-fn load_error(error: study_folder::StudyError) -> String {
-    use crate::prep::PrepError;
-    use study_folder::{RecordingError, StudyError};
-    match &error {
-        StudyError::AllBad {
-            first:
-                RecordingError::Prep {
-                    error: PrepError::TooShortForTrim { .. },
-                    ..
-                },
-            ..
-        } => format!(
-            "{error} (the trims apply when a study is opened: lower Trim start and Trim end, \
-             then open the folder again)"
-        ),
-        _ => error.to_string(),
+fn load_error(prep: PrepOptions) -> impl Fn(study_folder::StudyError) -> LoadFailure {
+    move |error| {
+        let too_short = matches!(
+            &error,
+            study_folder::StudyError::AllBad { first, .. } if first.is_too_short_for_trim()
+        ) && prep.trim_rule == TrimRule::Fixed;
+        let message = if too_short {
+            format!(
+                "{error} (the trims apply when a study is opened: use trims that fit these \
+                 recordings, or lower Trim start and Trim end and open the folder again)"
+            )
+        } else {
+            error.to_string()
+        };
+        LoadFailure {
+            message,
+            too_short_for_trims: too_short,
+        }
     }
 }
+
+/// A study as loaded: it, its skipped recordings (one line each), and how
+/// many of those the fixed trims left too short.
+pub type LoadedStudy = (AnyStudy, Vec<String>, usize);
 
 /// Loads a study in `dims`, pre-processed with `prep`: the demo in memory
 /// (the 3-D demo in 3-D), or a folder (bad recordings skipped and reported).
@@ -104,36 +122,49 @@ pub fn load(
     source: &StudySource,
     dims: StudyDims,
     prep: PrepOptions,
-) -> Result<(AnyStudy, Vec<String>), String> {
+) -> Result<LoadedStudy, LoadFailure> {
     let sim = SimOptions::default();
-    let demo_error = |e: crate::prep::PrepError| format!("the built-in demo study: {e}");
+    let demo_error = |e: crate::prep::PrepError| LoadFailure {
+        message: format!("the built-in demo study: {e}"),
+        too_short_for_trims: false,
+    };
     let options = LoadOptions {
         prep,
         skip_bad: true,
     };
-    let skipped = |errors: &[study_folder::RecordingError]| -> Vec<String> {
-        errors.iter().map(|e| e.to_string()).collect()
+    let skipped = |errors: &[study_folder::RecordingError]| -> (Vec<String>, usize) {
+        let too_short = errors.iter().filter(|e| e.is_too_short_for_trim()).count();
+        let too_short = if prep.trim_rule == TrimRule::Fixed {
+            too_short
+        } else {
+            0
+        };
+        (errors.iter().map(|e| e.to_string()).collect(), too_short)
     };
     Ok(match (source, dims) {
         (StudySource::Demo, StudyDims::Planar) => {
             let loaded = study_folder::demo_study(&sim, &prep, &NoProgress).map_err(demo_error)?;
-            (AnyStudy::Planar(Arc::new(loaded.study)), Vec::new())
+            (AnyStudy::Planar(Arc::new(loaded.study)), Vec::new(), 0)
         }
         (StudySource::Demo, StudyDims::Spatial) => {
             let loaded = study_folder::demo_study3(&sim, &prep, &NoProgress).map_err(demo_error)?;
-            (AnyStudy::Spatial(Arc::new(loaded.study)), Vec::new())
+            (AnyStudy::Spatial(Arc::new(loaded.study)), Vec::new(), 0)
         }
         (StudySource::Folder(dir), StudyDims::Planar) => {
             let loaded =
-                study_folder::load_study(dir, &options, &NoProgress).map_err(load_error)?;
-            let skipped = skipped(&loaded.skipped);
-            (AnyStudy::Planar(Arc::new(loaded.study)), skipped)
+                study_folder::load_study(dir, &options, &NoProgress).map_err(load_error(prep))?;
+            let (skipped, too_short) = skipped(&loaded.skipped);
+            (AnyStudy::Planar(Arc::new(loaded.study)), skipped, too_short)
         }
         (StudySource::Folder(dir), StudyDims::Spatial) => {
             let loaded = study_folder::load_study_as::<Point3>(dir, &options, &NoProgress)
-                .map_err(load_error)?;
-            let skipped = skipped(&loaded.skipped);
-            (AnyStudy::Spatial(Arc::new(loaded.study)), skipped)
+                .map_err(load_error(prep))?;
+            let (skipped, too_short) = skipped(&loaded.skipped);
+            (
+                AnyStudy::Spatial(Arc::new(loaded.study)),
+                skipped,
+                too_short,
+            )
         }
     })
 }
@@ -192,22 +223,27 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
         }
         if let Some(job) = load_job {
             let (source, loaded) = match job {
-                Ok((source, study)) => (source, Ok((study, Vec::new()))),
+                Ok((source, study)) => (source, Ok((study, Vec::new(), 0))),
                 Err((source, dims, prep)) => {
                     let loaded = load(&source, dims, prep);
                     (source, loaded)
                 }
             };
             match loaded {
-                Ok((study, skipped)) => {
+                Ok((study, skipped, too_short_for_trims)) => {
                     refitter = Some(AnyRefitter::new(&study));
                     send(Outcome::Loaded {
                         source,
                         study,
                         skipped,
+                        too_short_for_trims,
                     });
                 }
-                Err(message) => send(Outcome::LoadFailed { source, message }),
+                Err(failure) => send(Outcome::LoadFailed {
+                    source,
+                    message: failure.message,
+                    too_short_for_trims: failure.too_short_for_trims,
+                }),
             }
         }
         let (Some((generation, request)), Some(refitter)) = (refit_job, refitter.as_mut()) else {

@@ -13,7 +13,7 @@ use crate::session::Session;
 
 pub use align::{Alignment, align, align_direct, alignment_cost};
 pub use resample::{AlignmentPlane, HumanGrid, SamplePosition, human_grid, resample_robot};
-pub use trim::{TrimmedPairs, trim_pairs};
+pub use trim::{AUTO_TRIM_FRACTION, AppliedTrim, TrimRule, TrimmedPairs, trim_pairs};
 
 /// Options of the pre-processing; the defaults are the paper's.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,6 +24,8 @@ pub struct PrepOptions {
     pub trim_end_s: f64,
     /// Fewest robot samples an alignment offset must overlap, as a fraction of M.
     pub min_overlap: f64,
+    /// How a recording too short for the trims is trimmed ([`TrimRule`]).
+    pub trim_rule: TrimRule,
 }
 
 impl Default for PrepOptions {
@@ -32,6 +34,7 @@ impl Default for PrepOptions {
             trim_start_s: 20.0,
             trim_end_s: 2.0,
             min_overlap: 0.9,
+            trim_rule: TrimRule::Fixed,
         }
     }
 }
@@ -45,6 +48,11 @@ impl PrepOptions {
             trim_end_s,
             ..Self::default()
         }
+    }
+
+    /// These options with the trim rule `rule`.
+    pub fn with_rule(self, trim_rule: TrimRule) -> Self {
+        Self { trim_rule, ..self }
     }
 }
 

@@ -38,7 +38,7 @@ struct FitKey {
     recording: String,
     test: u8,
     segment_s_bits: u64,
-    trim_bits: (u64, u64),
+    trim: crate::live::refit::TrimKey,
     centred: bool,
 }
 
@@ -116,7 +116,7 @@ impl<S: ViewSpace> LoggedViews<S> {
                     recording: recording.name.clone(),
                     test: request.test.number(),
                     segment_s_bits: request.segment_s.to_bits(),
-                    trim_bits: (request.trim_start_s.to_bits(), request.trim_end_s.to_bits()),
+                    trim: request.trim_key(),
                     centred: request.centred,
                 };
                 let next = fits.len() + 1;
@@ -154,7 +154,8 @@ impl<S: ViewSpace> LoggedViews<S> {
             .subjects
             .iter()
             .zip(&refit.model_mappings)
-            .filter(|(other, _)| other.id != subject);
+            .filter(|(other, _)| other.id != subject)
+            .filter_map(|(other, m)| Some((other, m.as_ref()?)));
         let warps = refit
             .subject_mappings
             .iter()

@@ -300,13 +300,18 @@ pub fn validation_markdown(validation: &Validation) -> String {
     let subjects = validation.subject_count();
     let _ = writeln!(
         out,
-        "# Validation errors\n\nMedian error after centring, mm: mean ± s.e. over {subjects} subjects \
-         (segment {} s).\n",
+        "# Validation errors\n\nMedian error after centring, mm: mean ± s.e. over the n subjects \
+         each test ran on, of {subjects} (segment {} s).\n",
         validation.segment_s
     );
     header(&mut out, "test");
-    for report in validation.tests.values() {
-        let _ = write!(out, "| Test {} |", report.test.number());
+    for report in &validation.tests {
+        let _ = write!(
+            out,
+            "| Test {} (n = {}) |",
+            report.test.number(),
+            report.subject_count()
+        );
         for s in report.model_summary().values() {
             let _ = write!(
                 out,
@@ -318,10 +323,14 @@ pub fn validation_markdown(validation: &Validation) -> String {
         let _ = writeln!(out);
     }
     let _ = writeln!(out);
-    for report in validation.tests.values() {
+    for report in &validation.tests {
         let _ = writeln!(out, "- {}", eval::test_sentence(report));
     }
-    for (test, report) in validation.tests.iter() {
+    for skipped in &validation.skipped {
+        let _ = writeln!(out, "- {}", skipped.sentence());
+    }
+    for report in &validation.tests {
+        let test = report.test;
         let _ = writeln!(out, "\n## Test {}: {}\n", test.number(), test.description());
         header(&mut out, "subject");
         for (subject, per_model) in &report.mean_error_m {
@@ -346,7 +355,7 @@ pub(crate) fn log_validation(
             log_errors_table(rec, Ok(&validation))?;
             Ok(Some(validation))
         }
-        Err(EvalError::StudyTooSmall(why)) => {
+        Err(EvalError::NothingToValidate(why)) => {
             log_errors_table(rec, Err(&why))?;
             Ok(None)
         }

@@ -78,6 +78,21 @@ impl Catalogue for AnyStudy {
             AnyStudy::Spatial(s) => s.subjects.iter().map(|s| s.id.clone()).collect(),
         }
     }
+
+    fn test_forbidden(&self, subject: &str, test: crate::eval::Test) -> Option<String> {
+        fn forbidden<P>(
+            study: &crate::study::Study<P>,
+            subject: &str,
+            test: crate::eval::Test,
+        ) -> Option<String> {
+            let s = study.subjects.iter().position(|x| x.id == subject)?;
+            crate::eval::design_forbids(study, test, s)
+        }
+        match self {
+            AnyStudy::Planar(s) => forbidden(s, subject, test),
+            AnyStudy::Spatial(s) => forbidden(s, subject, test),
+        }
+    }
 }
 
 /// The workbench the server serves: the shared state, the worker's sending

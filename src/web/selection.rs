@@ -1,6 +1,6 @@
 //! The served workbench's selection: the JSON the page posts,
 //! `{"subject":"01","recording":"s01_m1_v1","model":"affine","test":2,
-//! "segment_s":0.5,"trim_start_s":20,"trim_end_s":2,"centred":true}`, any
+//! "segment_s":0.5,"trim_start_s":20,"trim_end_s":2,"trim":"fixed","centred":true}`, any
 //! subset of the keys changing just those, checked against the study
 //! before anything changes.
 
@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::eval::Test;
 use crate::fit::Model;
 use crate::live::refit::{RefitRequest, SEGMENT_RANGE_S, TRIM_END_RANGE_S, TRIM_START_RANGE_S};
+use crate::prep::TrimRule;
 
 /// A request as JSON: the whole selection.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -20,6 +21,8 @@ pub struct Selection {
     pub segment_s: f64,
     pub trim_start_s: f64,
     pub trim_end_s: f64,
+    /// `fixed` or `auto` (recordings too short for the trims lose 10 % at each end).
+    pub trim: &'static str,
     pub centred: bool,
 }
 
@@ -33,6 +36,7 @@ impl Selection {
             segment_s: request.segment_s,
             trim_start_s: request.trim_start_s,
             trim_end_s: request.trim_end_s,
+            trim: request.trim_rule.name(),
             centred: request.centred,
         }
     }
@@ -49,6 +53,7 @@ pub struct SelectionPatch {
     pub segment_s: Option<f64>,
     pub trim_start_s: Option<f64>,
     pub trim_end_s: Option<f64>,
+    pub trim: Option<String>,
     pub centred: Option<bool>,
 }
 
@@ -57,6 +62,8 @@ pub struct SelectionPatch {
 pub enum SelectionError {
     #[error("the selection is not JSON of the selection's keys: {0}")]
     Json(String),
+    #[error("no trim rule {0:?} (fixed or auto)")]
+    Trim(String),
     #[error("no subject {given:?} in the study (subjects: {valid})")]
     UnknownSubject { given: String, valid: String },
     #[error("subject {subject} has no recording {given:?} (recordings: {valid})")]
@@ -69,6 +76,9 @@ pub enum SelectionError {
     Model(String),
     #[error("no test {0}: tests are 1, 2, 3 and 4")]
     Test(u8),
+    /// The study's design does not allow the test for the subject (the reason).
+    #[error("{0}")]
+    TestNotAllowed(String),
     #[error("{key} = {value}: must be a number in {low}–{high} s")]
     OutOfRange {
         key: &'static str,
@@ -83,6 +93,8 @@ pub trait Catalogue {
     /// The recordings of `subject`, or `None` if there is no such subject.
     fn recordings(&self, subject: &str) -> Option<Vec<String>>;
     fn subjects(&self) -> Vec<String>;
+    /// Why the study's design does not allow `test` for `subject`, if it does not.
+    fn test_forbidden(&self, subject: &str, test: Test) -> Option<String>;
 }
 
 impl SelectionPatch {
@@ -129,8 +141,18 @@ impl SelectionPatch {
                 .parse::<Model>()
                 .map_err(|e| SelectionError::Model(e.to_string()))?;
         }
-        if let Some(test) = self.test {
-            next.test = Test::from_number(test).ok_or(SelectionError::Test(test))?;
+        match self.test {
+            Some(test) => {
+                next.test = Test::from_number(test).ok_or(SelectionError::Test(test))?;
+                if let Some(why) = catalogue.test_forbidden(&next.subject, next.test) {
+                    return Err(SelectionError::TestNotAllowed(why));
+                }
+            }
+            // Another subject may not allow the test: it gives way to test 2, as in the window.
+            None if catalogue.test_forbidden(&next.subject, next.test).is_some() => {
+                next.test = Test::SplitRecording;
+            }
+            None => {}
         }
         let in_range = |key, value: Option<f64>, range: &std::ops::RangeInclusive<f64>| match value
         {
@@ -151,6 +173,13 @@ impl SelectionPatch {
         }
         if let Some(v) = in_range("trim_end_s", self.trim_end_s, &TRIM_END_RANGE_S)? {
             next.trim_end_s = v;
+        }
+        if let Some(rule) = &self.trim {
+            next.trim_rule = match rule.as_str() {
+                "fixed" => TrimRule::Fixed,
+                "auto" => TrimRule::Auto,
+                _ => return Err(SelectionError::Trim(rule.clone())),
+            };
         }
         if let Some(centred) = self.centred {
             next.centred = centred;

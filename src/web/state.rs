@@ -2,8 +2,9 @@
 //! selection, as JSON: `{"generation":N,"selection":{…},
 //! "recording_error_m":{"<model>":…},"subject_error_m":{"<test>":{"<model>":…}},
 //! "busy":false, …}` plus the study's subjects and recordings (for the
-//! page's choosers), the current test's ANOVA and Tukey-Kramer table, the
-//! messages, and who changed the selection last.
+//! page's choosers), the current test's ANOVA and Tukey-Kramer table, what
+//! the study's design leaves out of the validation (`"skipped"`, as in
+//! `validate --json`), the messages, and who changed the selection last.
 
 use std::collections::BTreeMap;
 
@@ -11,7 +12,7 @@ use serde::Serialize;
 
 use super::Shared;
 use super::selection::{Catalogue, Selection};
-use crate::eval::Anova;
+use crate::eval::{Anova, Skipped};
 use crate::fit::Model;
 
 #[derive(Debug, Serialize)]
@@ -23,8 +24,12 @@ pub struct State {
     pub recording_error_m: Option<BTreeMap<&'static str, f64>>,
     /// The subject's mean error per test (`"1"`…`"4"`) and model, metres.
     pub subject_error_m: Option<BTreeMap<String, BTreeMap<&'static str, f64>>>,
-    /// The chosen test's ANOVA with its Tukey-Kramer pairs.
+    /// The chosen test's ANOVA with its Tukey-Kramer pairs (none when the
+    /// test, or its statistics, did not run: see `skipped`).
     pub anova: Option<Anova>,
+    /// What the validation could not run, and why (the validation's list,
+    /// each with the sentence the window shows).
+    pub skipped: Option<Vec<SkippedLine>>,
     pub busy: bool,
     pub refit_error: Option<String>,
     pub validation_error: Option<String>,
@@ -35,6 +40,14 @@ pub struct State {
     pub logged_generation: u64,
     pub logged_after_ms: Option<f64>,
     pub study: Option<StudySummary>,
+}
+
+/// One entry of the validation's `skipped`, with its sentence.
+#[derive(Debug, Serialize)]
+pub struct SkippedLine {
+    #[serde(flatten)]
+    pub skipped: Skipped,
+    pub sentence: String,
 }
 
 /// What the choosers offer.
@@ -84,10 +97,10 @@ impl State {
             (Some(v), Some(request)) => Some(
                 v.tests
                     .iter()
-                    .filter_map(|(test, report)| {
+                    .filter_map(|report| {
                         let per_model = report.mean_error_m.get(&request.subject)?;
                         Some((
-                            test.number().to_string(),
+                            report.test.number().to_string(),
                             per_model.iter().map(|(m, e)| (m.name(), *e)).collect(),
                         ))
                     })
@@ -96,15 +109,25 @@ impl State {
             _ => None,
         };
         let anova = match (validation, &s.request) {
-            (Some(v), Some(request)) => Some(v.tests[request.test].anova.clone()),
+            (Some(v), Some(request)) => v.test(request.test).and_then(|r| r.anova.clone()),
             _ => None,
         };
+        let skipped = validation.map(|v| {
+            v.skipped
+                .iter()
+                .map(|k| SkippedLine {
+                    skipped: k.clone(),
+                    sentence: k.sentence(),
+                })
+                .collect()
+        });
         Self {
             generation: s.generation,
             selection: s.request.as_ref().map(Selection::of),
             recording_error_m,
             subject_error_m,
             anova,
+            skipped,
             busy: s.busy(),
             refit_error: s.refit_error.clone(),
             validation_error: s.validation_error.clone(),

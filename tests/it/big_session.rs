@@ -235,7 +235,7 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
             _ => panic!("the refit answers"),
         }
         match worker.outcomes.recv_timeout(WAIT).unwrap() {
-            Outcome::Validation { result, .. } => result.map(|_| ()),
+            Outcome::Validation { result, .. } => result,
             _ => panic!("the validation follows"),
         }
     };
@@ -244,7 +244,8 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
     let (study, skipped) = loaded(&worker);
     assert!(skipped.is_empty(), "{skipped:?}");
     assert_eq!((study.subjects.len(), study.recordings().count()), (2, 4));
-    assert_eq!(refits(&worker, &study, 1), Ok(()));
+    let full = refits(&worker, &study, 1).expect("the full study validates");
+    assert!(full.skipped.is_empty(), "{:?}", full.skipped);
 
     // Overwritten in place (truncated, then garbage) as the reload reads
     // it: 100 ms in, of the 0.2 s its read takes (what the error says
@@ -265,11 +266,20 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
     );
     eprintln!("the session overwritten mid-load: {}", skipped[0]);
     assert_eq!((study.subjects.len(), study.recordings().count()), (2, 3));
-    // The refit runs; the validation says why test 3 cannot run now.
-    let validation = refits(&worker, &study, 2).unwrap_err();
+    // The refit runs; the validation leaves subject 01 out of test 3 and says why.
+    let validation = refits(&worker, &study, 2).expect("validated as far as it goes");
+    let test3 = validation
+        .test(warpbench::eval::Test::OtherRecordings)
+        .unwrap();
+    assert_eq!(test3.mean_error_m.keys().collect::<Vec<_>>(), ["02"]);
+    let skipped = &validation.skipped[0];
+    assert_eq!(
+        (skipped.test.number(), skipped.subject.as_deref()),
+        (3, Some("01"))
+    );
     assert!(
-        validation.contains("subject 01 has 1 recording(s)"),
-        "{validation}"
+        skipped.reason.contains("subject 01 has one recording"),
+        "{skipped:?}"
     );
 
     // The folder deleted 100 ms into a reload: what was open reads to the

@@ -596,18 +596,30 @@ fn figure_all_on_a_one_subject_study_writes_what_it_can() {
     assert!(!out.status.success());
     let message = stderr(&out);
     assert!(
-        message.contains("2 of 11 figures could not be drawn"),
+        message.contains("1 of 11 figures could not be drawn"),
         "{message}"
     );
+    // Fig. 8 is test 4, which trains on other subjects: the design's reason.
     assert!(
-        message.contains("Fig. 4 (fig4): the study has 1 subject"),
+        message.contains(
+            "Fig. 8 (fig8): the study has one subject; test 4 trains on the other subjects"
+        ),
         "{message}"
     );
-    assert!(message.contains("Fig. 8 (fig8): test 4"), "{message}");
     let written = std::fs::read_dir(&out_dir).unwrap().count();
-    assert_eq!(written, 9 * 3);
-    assert!(!out_dir.join("fig4.svg").exists() && !out_dir.join("fig8.png").exists());
-    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 27);
+    assert_eq!(written, 10 * 3);
+    assert!(!out_dir.join("fig8.png").exists());
+    // Fig. 4 draws the tests one subject allows, each marked n = 1 (no ANOVA).
+    let fig4 = std::fs::read_to_string(out_dir.join("fig4.svg")).unwrap();
+    for test in 1..=3 {
+        assert!(
+            fig4.contains(&format!("data-test=\"{test}\"")),
+            "test {test} drawn"
+        );
+    }
+    assert!(!fig4.contains("data-test=\"4\""), "test 4 is not drawn");
+    assert_eq!(fig4.matches("n = 1").count(), 3);
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 30);
 }
 
 #[test]

@@ -132,7 +132,7 @@ fn changing_the_model_refits_the_model_grids() {
         before
             .model_mappings
             .iter()
-            .all(|m| m.model() == Model::VariableSimilarity)
+            .all(|m| m.as_ref().unwrap().model() == Model::VariableSimilarity)
     );
 
     harness
@@ -148,7 +148,7 @@ fn changing_the_model_refits_the_model_grids() {
         after
             .model_mappings
             .iter()
-            .all(|m| m.model() == Model::Affine)
+            .all(|m| m.as_ref().unwrap().model() == Model::Affine)
     );
     // Table I does not depend on the model: the same four mappings.
     assert_eq!(after.subject_mappings, before.subject_mappings);
@@ -642,7 +642,8 @@ fn opening_a_bad_folder_names_the_problem() {
         StudyDims::Planar,
         warpbench::prep::PrepOptions::default(),
     )
-    .unwrap_err();
+    .unwrap_err()
+    .message;
     assert!(error.contains("no session files"), "{error}");
     assert!(
         error.contains(&empty.path().display().to_string()),
@@ -656,6 +657,7 @@ fn opening_a_bad_folder_names_the_problem() {
         StudyDims::Spatial,
         warpbench::prep::PrepOptions::default(),
     )
-    .unwrap_err();
+    .unwrap_err()
+    .message;
     assert!(error.contains("s01_m1_v1.mcap"), "{error}");
 }

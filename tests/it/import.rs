@@ -21,7 +21,7 @@ use warpbench::session::Session;
 use crate::support::{arg, data_path, stderr, warpbench};
 
 /// `../shared/data` beside the checkout: required under CI, else the test skips.
-fn shared_data() -> Option<PathBuf> {
+pub(crate) fn shared_data() -> Option<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
     if dir.join("kinematics_tennis_serve.c3d").is_file() {
         Some(dir)
@@ -254,7 +254,7 @@ fn check_reference(session: &Session, reference: &Reference, name: &str) {
 
 /// A PoseStamped robot bag (`/arm/pose`, REP 103 base frame) of positions
 /// given in the session's robot frame.
-fn write_pose_bag(path: &Path, samples: &[(i64, [f64; 2])], origin_m: [f64; 3]) {
+pub(crate) fn write_pose_bag(path: &Path, samples: &[(i64, [f64; 2])], origin_m: [f64; 3]) {
     // REP 103: x forward (= Y), y left (= −X).
     let base = samples
         .iter()
@@ -263,13 +263,13 @@ fn write_pose_bag(path: &Path, samples: &[(i64, [f64; 2])], origin_m: [f64; 3]) 
     std::fs::write(path, bag_bytes(&[topic]).unwrap()).unwrap();
 }
 
-const ROBOT_ORIGIN: [f64; 3] = [-0.05, -0.188, 0.959];
+pub(crate) const ROBOT_ORIGIN: [f64; 3] = [-0.05, -0.188, 0.959];
 const ROBOT_ORIGIN_ARG: &str = "-0.05,-0.188,0.959";
 
 /// A robot that mimics the person: robot sample 0 at human grid index
 /// `offset`, ~1 kHz irregular stamps on a clock of its own, over `fraction`
 /// of the human stream; position `S·R(θ)·h + γ` plus a small smooth wobble.
-fn mimicking_robot(
+pub(crate) fn mimicking_robot(
     human: &Session,
     offset: usize,
     fraction: f64,
@@ -315,7 +315,13 @@ fn mimicking_robot(
 }
 
 /// `warpbench import` of one capture; panics with the message on failure.
-fn import(human: &Path, robot: &Path, flags: &[&str], meta: [&str; 3], out: &Path) -> Session {
+pub(crate) fn import(
+    human: &Path,
+    robot: &Path,
+    flags: &[&str],
+    meta: [&str; 3],
+    out: &Path,
+) -> Session {
     let mut args = vec![
         "import",
         "--human",
@@ -353,7 +359,7 @@ fn import(human: &Path, robot: &Path, flags: &[&str], meta: [&str; 3], out: &Pat
     read_session(out).expect("the imported session reads back")
 }
 
-const TENNIS_FLAGS: [&str; 10] = [
+pub(crate) const TENNIS_FLAGS: [&str; 10] = [
     "--hand",
     "RWRA,RWRB",
     "--shoulder",
@@ -365,7 +371,7 @@ const TENNIS_FLAGS: [&str; 10] = [
     "--up",
     "+z",
 ];
-const BKIN_FLAGS: [&str; 8] = [
+pub(crate) const BKIN_FLAGS: [&str; 8] = [
     "--hand",
     "Right_Hand",
     "--shoulder",
@@ -375,7 +381,7 @@ const BKIN_FLAGS: [&str; 8] = [
     "--human-arm-m",
     "0.6",
 ];
-const SAMPLE02_FLAGS: [&str; 8] = [
+pub(crate) const SAMPLE02_FLAGS: [&str; 8] = [
     "--hand",
     "RFA1,RFA2",
     "--shoulder",

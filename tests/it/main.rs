@@ -19,6 +19,7 @@ mod grid;
 #[cfg(feature = "gui")]
 mod gui;
 mod import;
+mod pilot;
 mod prep;
 #[cfg(feature = "rerun")]
 mod rerun_log;

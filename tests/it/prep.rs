@@ -235,3 +235,62 @@ fn a_planar_path_is_aligned_from_above() {
         Point::new(1.0, 3.0)
     );
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// The auto rule: the set trims wherever they keep at least half of the
+    /// recording (`d ≥ 2·(a + b)`), else 10 % of `d` at each end, never more
+    /// than the set trim; the fixed rule: the set trims always. The trimmed
+    /// pairs are exactly those of the fixed rule with the trims it chose.
+    #[test]
+    fn auto_trims_fit_a_short_recording_by_the_stated_rule(
+        seed in any::<u64>(), m in 40usize..3000,
+        start_s in 0.0f64..25.0, end_s in 0.0f64..5.0,
+    ) {
+        let duration_s = (m - 1) as f64 / 120.0;
+        let fixed = PrepOptions::with_trims(start_s, end_s);
+        let auto = fixed.with_rule(prep::TrimRule::Auto);
+        prop_assert_eq!(
+            fixed.trims_for(duration_s),
+            prep::AppliedTrim { start_s, end_s, shortened: false }
+        );
+        let chosen = auto.trims_for(duration_s);
+        if duration_s >= 2.0 * (start_s + end_s) {
+            prop_assert_eq!(chosen, prep::AppliedTrim { start_s, end_s, shortened: false });
+        } else {
+            prop_assert!(chosen.shortened);
+            prop_assert_eq!(chosen.start_s, (0.1 * duration_s).min(start_s));
+            prop_assert_eq!(chosen.end_s, (0.1 * duration_s).min(end_s));
+        }
+        let (human, robot) = recording(seed, m, 0, &[]);
+        let as_chosen = PrepOptions::with_trims(chosen.start_s, chosen.end_s);
+        match (
+            prep::trim_pairs(&human, &robot, 0, &auto),
+            prep::trim_pairs(&human, &robot, 0, &as_chosen),
+        ) {
+            (Ok(a), Ok(b)) => prop_assert_eq!(a, b),
+            (Err(a), Err(b)) => prop_assert_eq!(a, b),
+            (a, b) => prop_assert!(false, "auto {a:?}, as chosen {b:?}"),
+        }
+    }
+}
+
+/// The auto rule in words, and what it did to a study's recordings.
+#[test]
+fn the_trim_summary_says_what_the_rule_did() {
+    let fixed = PrepOptions::default();
+    assert_eq!(fixed.trim_summary(&[7.4, 93.0]), "trims 20 s + 2 s");
+    let auto = fixed.with_rule(prep::TrimRule::Auto);
+    assert_eq!(
+        auto.trim_summary(&[93.0, 60.0]),
+        "trims auto: every recording takes 20 s + 2 s"
+    );
+    assert_eq!(
+        auto.trim_summary(&[7.4, 5.0, 93.0]),
+        "trims auto: 2 of 3 recordings (under 44 s) lose 10 % at each end (0.5–0.7 s), the others 20 s + 2 s"
+    );
+    assert_eq!(
+        auto.trim_summary(&[8.0, 8.0]),
+        "trims auto: 2 of 2 recordings (under 44 s) lose 10 % at each end (0.8 s)"
+    );
+}

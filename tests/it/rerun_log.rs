@@ -209,7 +209,7 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
         .collect();
     assert_eq!(doc.len(), 1);
     let validation = summary.validation.expect("2 subjects validate");
-    let test4 = &validation.tests[eval::Test::OtherSubjects];
+    let test4 = validation.test(eval::Test::OtherSubjects).unwrap();
     let mean_mm = test4.model_summary()[Model::Similarity].mean_m * 1e3;
     assert!(doc[0].contains(&format!("{mean_mm:.2} ±")), "{}", doc[0]);
     assert!(doc[0].contains(&eval::test_sentence(test4)));
@@ -250,7 +250,7 @@ fn log_writes_a_verified_rrd_atomically() {
     let blueprint_msgs = msgs.iter().filter(|m| !m.store_id().is_recording()).count();
     assert!(blueprint_msgs > 5, "the blueprint is in the file");
     let chunks = recording_chunks(msgs);
-    // The sample: one subject, two recordings — too small to validate, said so.
+    // The sample: one subject, two recordings — validated as far as it goes.
     assert!(chunks.contains_key("subject/01/s01_m1_v1/human_mapped/variable_similarity"));
     assert!(chunks.contains_key("subject/01/s01_m5_v2/error/affine"));
     assert!(chunks.contains_key("subject/01/warp/similarity"));
@@ -260,7 +260,13 @@ fn log_writes_a_verified_rrd_atomically() {
         .flat_map(|c| c.iter_component::<rerun::components::Text>(text_component))
         .flat_map(|b| b.iter().map(|t| t.as_str().to_owned()).collect::<Vec<_>>())
         .collect();
-    assert!(doc.contains("Not computed"), "{doc}");
+    // One subject: tests 1–3 are validated, test 4 and the ANOVA say why not.
+    assert!(doc.contains("| Test 3 (n = 1) |"), "{doc}");
+    assert!(
+        doc.contains("Test 4 not run: the study has one subject"),
+        "{doc}"
+    );
+    assert!(doc.contains("Test 1, statistics: the ANOVA"), "{doc}");
 
     crate::support::rrd_verifies(&rrd, &rrd.display().to_string());
 

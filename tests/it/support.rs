@@ -147,9 +147,9 @@ pub fn spawn_serve(
     stderr: std::process::Stdio,
 ) -> (std::process::Child, u16) {
     use std::io::{BufRead, BufReader};
-    assert!(slot < 6, "six slots of ports");
-    // Slot k: ports 10000 + 8000·k … + 7800, three per process id.
-    let port = 10000 + slot * 8000 + (std::process::id() % 2600) as u16 * 3;
+    assert!(slot < 7, "seven slots of ports");
+    // Slot k: ports 10000 + 7800·k … + 7797, three per process id.
+    let port = 10000 + slot * 7800 + (std::process::id() % 2600) as u16 * 3;
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_warpbench"))
         .arg("serve")
         .args(args)

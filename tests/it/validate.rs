@@ -236,17 +236,59 @@ fn compare(
 }
 
 #[test]
-fn validating_a_single_subject_is_a_clear_error() {
+fn a_single_subject_validates_tests_1_to_3_and_says_why_not_test_4() {
     let study = data_path("python_sessions");
-    let output = warpbench(["validate", "--timings", "--study", arg(&study)]);
-    // One subject cannot be validated across subjects: a clear error, no panic.
-    assert!(!output.status.success());
-    let message = stderr(&output);
+    let output = warpbench(["validate", "--json", "--study", arg(&study)]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let tests: Vec<u64> = json["tests"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["test"].as_u64().unwrap())
+        .collect();
+    assert_eq!(tests, [1, 2, 3]);
+    for test in json["tests"].as_array().unwrap() {
+        assert!(test["anova"].is_null(), "one subject, no ANOVA: {test}");
+        assert_eq!(test["mean_error_m"].as_object().unwrap().len(), 1);
+    }
+    let skipped = json["skipped"].as_array().unwrap();
+    assert_eq!(skipped.len(), 4, "{skipped:?}");
+    assert_eq!(skipped[3]["test"], 4);
+    assert!(skipped[3].get("statistic").is_none());
     assert!(
-        message.contains("1 subject(s)") && message.contains("at least 2 subjects"),
-        "{message}"
+        skipped[3]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("the study has one subject"),
+        "{skipped:?}"
     );
-    assert!(!message.contains("panicked"), "{message}");
+    for (entry, test) in skipped[..3].iter().zip(1..) {
+        assert_eq!(
+            (entry["test"].as_u64(), entry["statistic"].as_str()),
+            (Some(test), Some("anova"))
+        );
+    }
+
+    // The table says the same in words, with no standard error for one subject.
+    let output = warpbench(["validate", "--study", arg(&study)]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let table = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        table.contains("Test 4     -   not run (see below)"),
+        "{table}"
+    );
+    assert!(
+        table.contains(
+            "Test 4 not run: the study has one subject; test 4 trains on the other subjects"
+        ),
+        "{table}"
+    );
+    let test1 = table.lines().find(|l| l.starts_with("Test 1 ")).unwrap();
+    assert!(
+        !test1.contains('±'),
+        "one subject has no standard error: {test1}"
+    );
 }
 
 /// The one-test-one-model path (the GUI's refit) gives exactly the numbers of the full validation.
@@ -273,11 +315,184 @@ fn run_one_agrees_with_the_full_validation() {
                 for (recording, (mapping, error)) in subject.recordings.iter().zip(results) {
                     assert_eq!(mapping.model(), model);
                     assert_eq!(
-                        *error, validation.tests[test].recording_errors_m[&recording.name][model],
+                        *error,
+                        validation.test(test).unwrap().recording_errors_m[&recording.name][model],
                         "{test:?} {model}"
                     );
                 }
             }
         }
     }
+}
+
+/// The demo study of `subjects` subjects (seed 5).
+fn demo(subjects: usize) -> warpbench::study::Study {
+    let options = SimOptions { seed: 5, subjects };
+    warpbench::io::study_folder::demo_study(
+        &options,
+        &Default::default(),
+        &warpbench::progress::NoProgress,
+    )
+    .unwrap()
+    .study
+}
+
+/// `study` with only the first `keep` recordings of each subject.
+fn first_recordings(study: &warpbench::study::Study, keep: usize) -> warpbench::study::Study {
+    warpbench::study::Study {
+        subjects: study
+            .subjects
+            .iter()
+            .map(|s| warpbench::study::Subject {
+                id: s.id.clone(),
+                recordings: s.recordings[..keep].to_vec(),
+            })
+            .collect(),
+    }
+}
+
+/// One recording per subject: tests 1, 2 and 4 run, test 3 is skipped with
+/// its reason. Tests 1 and 2 of a recording do not depend on the others, so
+/// their errors equal the full study's bit for bit; test 4's equal the
+/// protocol's one-test path on the same study.
+#[test]
+fn one_recording_subjects_validate_tests_1_2_and_4_and_skip_test_3() {
+    let full = demo(3);
+    let pilot = first_recordings(&full, 1);
+    let (all, _) = eval::validate(&full, None, &Default::default()).unwrap();
+    let (partial, _) = eval::validate(&pilot, None, &Default::default()).unwrap();
+    let ran: Vec<u8> = partial.tests.iter().map(|r| r.test.number()).collect();
+    assert_eq!(ran, [1, 2, 4]);
+    assert_eq!(partial.skipped.len(), 1, "{:?}", partial.skipped);
+    let skipped = &partial.skipped[0];
+    assert!(skipped.is_whole_test() && skipped.test == eval::Test::OtherRecordings);
+    assert!(
+        skipped
+            .reason
+            .contains("needs a second recording per subject"),
+        "{}",
+        skipped.reason
+    );
+    assert_eq!(partial.why_not(eval::Test::OtherRecordings), Some(skipped));
+    for test in [eval::Test::SameRecording, eval::Test::SplitRecording] {
+        let (mine, theirs) = (partial.test(test).unwrap(), all.test(test).unwrap());
+        assert_eq!(mine.recording_errors_m.len(), 3);
+        for (name, errors) in &mine.recording_errors_m {
+            assert_eq!(errors, &theirs.recording_errors_m[name], "{test} {name}");
+        }
+        // One recording a subject: its mean is that recording's error.
+        for (subject, means) in &mine.mean_error_m {
+            let name = &pilot.subject(subject).unwrap().recordings[0].name;
+            assert_eq!(means, &mine.recording_errors_m[name]);
+        }
+        assert_eq!(mine.anova.as_ref().unwrap().df_error, 6);
+    }
+    let stats = eval::StudyStats::new(&pilot, 60).unwrap();
+    let test4 = partial.test(eval::Test::OtherSubjects).unwrap();
+    for model in Model::ALL {
+        let one = eval::protocol::run_one(
+            &pilot,
+            &stats,
+            eval::Test::OtherSubjects,
+            model,
+            false,
+            true,
+        )
+        .unwrap();
+        for (subject, results) in pilot.subjects.iter().zip(&one) {
+            assert_eq!(test4.mean_error_m[&subject.id][model], results[0].1);
+        }
+    }
+    // The JSON keeps its schema and lists what was skipped.
+    let json = serde_json::to_value(&partial).unwrap();
+    assert_eq!(json["tests"].as_array().unwrap().len(), 3);
+    assert_eq!(
+        json["skipped"],
+        serde_json::json!([{"test": 3, "reason": skipped.reason}])
+    );
+}
+
+/// One subject: tests 1–3 run (test 3 as in the full study: it trains on the
+/// subject's own recordings), test 4 and every ANOVA are skipped with reasons.
+#[test]
+fn one_subject_skips_test_4_and_the_anova() {
+    let full = demo(2);
+    let alone = warpbench::study::Study {
+        subjects: vec![full.subjects[0].clone()],
+    };
+    let (all, _) = eval::validate(&full, None, &Default::default()).unwrap();
+    let (one, _) = eval::validate(&alone, None, &Default::default()).unwrap();
+    let ran: Vec<u8> = one.tests.iter().map(|r| r.test.number()).collect();
+    assert_eq!(ran, [1, 2, 3]);
+    for report in &one.tests {
+        assert!(report.anova.is_none());
+        let theirs = all.test(report.test).unwrap();
+        for (name, errors) in &report.recording_errors_m {
+            assert_eq!(
+                errors, &theirs.recording_errors_m[name],
+                "{} {name}",
+                report.test
+            );
+        }
+    }
+    let whole: Vec<u8> = one
+        .skipped
+        .iter()
+        .filter(|s| s.is_whole_test())
+        .map(|s| s.test.number())
+        .collect();
+    assert_eq!(whole, [4]);
+    let statistics: Vec<u8> = one
+        .skipped
+        .iter()
+        .filter(|s| s.statistic == Some("anova"))
+        .map(|s| s.test.number())
+        .collect();
+    assert_eq!(statistics, [1, 2, 3]);
+    let text = eval::report_text(&one);
+    assert!(
+        text.contains("Test 4 not run: the study has one subject; test 4 trains on the other subjects and needs a second subject."),
+        "{text}"
+    );
+}
+
+/// A subject with one recording among others: test 3 runs on the others,
+/// leaves that subject out and names it; the rest of the study is unchanged.
+#[test]
+fn a_one_recording_subject_is_left_out_of_test_3_only() {
+    let full = demo(3);
+    let mut mixed = full.clone();
+    mixed.subjects[1].recordings.truncate(1);
+    let (partial, _) = eval::validate(&mixed, None, &Default::default()).unwrap();
+    assert_eq!(partial.tests.len(), 4);
+    let test3 = partial.test(eval::Test::OtherRecordings).unwrap();
+    let subjects: Vec<&String> = test3.mean_error_m.keys().collect();
+    assert_eq!(subjects, ["01", "03"]);
+    assert_eq!(partial.skipped.len(), 1);
+    let skipped = &partial.skipped[0];
+    assert_eq!(
+        (
+            skipped.test,
+            skipped.subject.as_deref(),
+            skipped.recording.as_deref()
+        ),
+        (eval::Test::OtherRecordings, Some("02"), None)
+    );
+    assert_eq!(
+        skipped.sentence(),
+        "Test 3 leaves out subject 02: subject 02 has one recording; test 3 trains on the \
+         subject's other recordings and needs a second recording per subject."
+    );
+    // Test 3's ANOVA is over the two subjects it ran on.
+    assert_eq!(test3.anova.as_ref().unwrap().df_error, 3);
+}
+
+#[test]
+fn a_study_without_recordings_is_an_error() {
+    let empty = warpbench::study::Study { subjects: vec![] };
+    let error = eval::validate(&empty, None, &Default::default()).unwrap_err();
+    assert!(
+        error.to_string().contains("no validation test can run"),
+        "{error}"
+    );
 }

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use crate::support::{arg, spawn_serve, stderr, two_subject_study, warpbench};
 
 /// A `serve` child on three ports of this process; interrupted when dropped.
-struct Served {
+pub(crate) struct Served {
     child: Child,
     port: u16,
 }
@@ -17,7 +17,12 @@ struct Served {
 impl Served {
     /// `serve --study DIR` on the ports of `slot` (see `spawn_serve`).
     fn start(study: &std::path::Path, slot: u16) -> Self {
-        let (child, port) = spawn_serve(&["--study", arg(study)], slot, Stdio::null());
+        Self::start_with(&["--study", arg(study)], slot)
+    }
+
+    /// `serve ARGS…` on the ports of `slot`.
+    pub(crate) fn start_with(args: &[&str], slot: u16) -> Self {
+        let (child, port) = spawn_serve(args, slot, Stdio::null());
         Self { child, port }
     }
 
@@ -67,7 +72,7 @@ impl Served {
         (status, headers, raw[split + 4..].to_vec())
     }
 
-    fn json(&self, method: &str, path: &str, body: &str) -> (u16, serde_json::Value) {
+    pub(crate) fn json(&self, method: &str, path: &str, body: &str) -> (u16, serde_json::Value) {
         let (status, _, body) = self.request(
             method,
             path,
@@ -81,7 +86,7 @@ impl Served {
     }
 
     /// The state once nothing is pending (the validation arrived or failed).
-    fn settled_state(&self) -> serde_json::Value {
+    pub(crate) fn settled_state(&self) -> serde_json::Value {
         let start = Instant::now();
         loop {
             let (status, state) = self.json("GET", "/api/state", "");

@@ -36,21 +36,21 @@ fn simulated_folder(dir: &Path, subjects: u16, stems: &[&str]) {
     assert!(output.status.success(), "{}", stderr(&output));
 }
 
-fn folder_settings(dir: &Path) -> Settings {
+pub(crate) fn folder_settings(dir: &Path) -> Settings {
     Settings {
         source: StudySource::Folder(dir.to_owned()),
         ..Settings::default()
     }
 }
 
-fn workbench_harness(settings: Settings) -> Harness<'static, Workbench> {
+pub(crate) fn workbench_harness(settings: Settings) -> Harness<'static, Workbench> {
     let workbench = Workbench::new(settings, || {}).expect("worker starts");
     Harness::builder()
         .with_size([420.0, 1600.0])
         .build_ui_state(|ui, wb: &mut Workbench| wb.panel_ui(ui), workbench)
 }
 
-fn settle(harness: &mut Harness<'_, Workbench>) {
+pub(crate) fn settle(harness: &mut Harness<'_, Workbench>) {
     assert!(harness.state_mut().wait_idle(WAIT), "the workbench settles");
     harness.run_steps(2);
 }
@@ -75,21 +75,23 @@ fn a_one_subject_folder_with_a_broken_file_reports_each_problem() {
         report.contains("s01_m3_v1.mcap") && report.contains("1 bad file"),
         "{report}"
     );
-    let why = wb
-        .messages
-        .validation_error
-        .as_deref()
-        .expect("why not validated");
-    assert!(why.contains("1 subject(s)"), "{why}");
+    // One subject validates tests 1–3; test 4 and the ANOVA say why not.
+    let validation = wb.validation.as_ref().expect("validated as far as it goes");
+    assert_eq!(validation.tests.len(), 3);
+    assert_eq!(wb.messages.validation_error, None);
     assert_eq!(wb.messages.refit_error, None);
     assert_eq!(wb.messages.load_error, None);
 
-    // On screen: the skipped file, the reason, and no spinner.
+    // On screen: the skipped file, the reasons, and no spinner.
     assert!(harness.query_by_label_contains("s01_m3_v1.mcap").is_some());
     assert!(
         harness
-            .query_by_label_contains("Not validated: the study has 1 subject(s)")
+            .query_by_label_contains("Test 4 not run: the study has one subject")
             .is_some()
+    );
+    assert!(
+        harness.query_by_label("not run").is_some(),
+        "the subject row of test 4"
     );
     assert!(harness.query_by_label_contains("validating…").is_none());
     // The recording's own numbers are there all the same.
@@ -160,6 +162,7 @@ fn request(study: &warpbench::study::Study, segment_s: f64) -> RefitRequest {
         segment_s,
         trim_start_s: 20.0,
         trim_end_s: 2.0,
+        trim_rule: warpbench::prep::TrimRule::Fixed,
         centred: true,
     }
 }
@@ -287,7 +290,7 @@ fn the_dimensions_switch_refits_the_study_in_space_and_back() {
     assert!(out.status.success(), "{}", stderr(&out));
     let cli: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let validation = wb.validation.as_ref().expect("validated in 3-D");
-    for (t, (_, report)) in validation.tests.iter().enumerate() {
+    for (t, report) in validation.tests.iter().enumerate() {
         for (model, error_m) in report.mean_error_m["01"].iter() {
             let expected = cli["tests"][t]["mean_error_m"]["01"][model.name()]
                 .as_f64()

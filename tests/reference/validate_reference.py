@@ -136,7 +136,7 @@ def main():
     subjects = sorted({x["meta"]["subject"] for x in recs.values()})
     by_subject = {s: sorted(n for n, x in recs.items() if x["meta"]["subject"] == s) for s in subjects}
     arms = {n: (float(x["meta"]["human_arm_m"]), float(x["meta"]["robot_arm_m"])) for n, x in recs.items()}
-    out = {"segment_s": SEGMENT_S, "recordings": {}, "tests": []}
+    out = {"segment_s": SEGMENT_S, "recordings": {}, "tests": [], "skipped": []}
     for n, x in sorted(recs.items()):
         out["recordings"][n] = {"subject": x["meta"]["subject"], "offset_samples": int(x["offset"]), "pairs": len(x["k"])}
     for test in [1, 2, 3, 4]:

@@ -3,7 +3,8 @@
 //! numbers of `warpbench validate`), and the Tukey-Kramer comparisons that
 //! differ at α = 0.05 as brackets over the bars (`*` p < 0.05, `**` < 0.01,
 //! `***` < 0.001), drawn only where the test's ANOVA is significant; "n.s."
-//! marks a test whose ANOVA is not.
+//! marks a test whose ANOVA is not, "n = 1" a test with too few subjects
+//! for one. Only the tests the study's design allows are drawn.
 
 use super::axes::{self, Axes, AxisLabels, LABEL_PT, Range, Rect, TICK_PT};
 use super::panels::{self, Mark};
@@ -33,7 +34,16 @@ pub fn stars(p: f64) -> &'static str {
 
 /// Whether the test's ANOVA finds the models' errors different at α.
 fn anova_significant(report: &TestReport) -> bool {
-    report.anova.p < ALPHA
+    report.anova.as_ref().is_some_and(|a| a.p < ALPHA)
+}
+
+/// The mark over a test whose bars carry no brackets: "n.s.", or "n = 1" without an ANOVA.
+fn plain_mark(report: &TestReport) -> Option<String> {
+    match &report.anova {
+        Some(a) if a.p < ALPHA => None,
+        Some(_) => Some("n.s.".to_owned()),
+        None => Some(format!("n = {}", report.subject_count())),
+    }
 }
 
 /// A bracket between bars `from` and `to` (model indices) at `level_pt` above the baseline.
@@ -47,11 +57,10 @@ struct Bracket {
 /// The significant pairs of a test, stacked: shortest spans first, each
 /// above whatever already stands under its span (bars or brackets).
 fn stack_brackets(report: &TestReport, bar_tops_pt: &[f64; 4]) -> Vec<Bracket> {
-    if !anova_significant(report) {
+    let Some(anova) = report.anova.as_ref().filter(|_| anova_significant(report)) else {
         return Vec::new();
-    }
-    let mut pairs: Vec<(usize, usize, f64)> = report
-        .anova
+    };
+    let mut pairs: Vec<(usize, usize, f64)> = anova
         .tukey
         .iter()
         .filter(|pair| pair.significant)
@@ -105,7 +114,7 @@ fn bar_tops_pt(summary: &[ModelSummary; 4], pt_per_mm: f64) -> [f64; 4] {
 
 pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
     let validation = data.validation()?;
-    let reports: Vec<&TestReport> = validation.tests.values().collect();
+    let reports: Vec<&TestReport> = validation.tests.iter().collect();
     let summaries: Vec<[ModelSummary; 4]> = reports.iter().map(|r| r.model_summary().0).collect();
     let entries: Vec<(Mark, String)> = Model::ALL
         .iter()
@@ -230,14 +239,14 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
                         },
                     );
                 }
-                if !anova_significant(report) {
+                if let Some(mark) = plain_mark(report) {
                     let bars = tops.iter().copied().fold(0.0, f64::max);
                     svg.text(
                         (
                             area.x_pt + (t as f64 + 0.5) * group_w,
                             area.bottom() - bars - BRACKET_GAP_PT,
                         ),
-                        "n.s.",
+                        &mark,
                         TextStyle::new(TICK_PT, Anchor::Middle),
                         &[("class", "not-significant".to_owned())],
                     );

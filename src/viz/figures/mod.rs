@@ -227,6 +227,9 @@ pub enum FigureError {
     Dpi(f64),
     #[error(transparent)]
     Segment(fit::FitError),
+    /// The study's design does not allow the figure's test (the reason).
+    #[error("{0}")]
+    TestNotAllowed(String),
     #[error(transparent)]
     Fit(#[from] ValidationError),
     #[error(transparent)]

@@ -34,6 +34,9 @@ fn one_loop<'p>(robot_m: &'p [Point], motion_id: &str) -> &'p [Point] {
 
 pub fn draw(data: &FigureData<'_>, test: Test, width_pt: f64) -> Result<Svg, FigureError> {
     let recording = data.chosen_recording();
+    if let Some(why) = protocol::design_forbids(data.study, test, data.subject) {
+        return Err(FigureError::TestNotAllowed(why));
+    }
     let pairs = protocol::validation_pairs(test, recording);
     let models: Vec<Model> = match data.options.model {
         Some(model) => vec![model],
