@@ -99,6 +99,7 @@ function setControls(selection) {
     $(key + "_out").textContent = Number(selection[key]).toFixed(2);
   }
   $("centred").checked = selection.centred;
+  $("trim_auto").checked = selection.trim === "auto";
 }
 
 function table(el, header, rows) {
@@ -139,6 +140,12 @@ function render(s) {
     shownGeneration = s.generation;
   }
   $("busy").hidden = !s.busy;
+  // A split the study's design does not allow for this subject is greyed out, the reason on hover.
+  for (const input of document.querySelectorAll("input[name=test]")) {
+    const why = (s.forbidden_tests || {})[input.value];
+    input.disabled = Boolean(why);
+    input.closest("label").title = why || "";
+  }
   const labels = Object.fromEntries(study.models.map((m) => [m.name, m.label]));
   const names = study.models.map((m) => m.name);
   if (s.refit_error) showError(s.refit_error);
@@ -190,7 +197,7 @@ function render(s) {
     o.disabled = spatial && !["table1", "fig9", "fig10", "fig11"].includes(o.value);
   }
   if (spatial && $("figure").selectedOptions[0].disabled) $("figure").value = "table1";
-  const key = `${sel.segment_s}|${sel.trim_start_s}|${sel.trim_end_s}|${sel.centred}|${sel.subject}`;
+  const key = `${sel.segment_s}|${sel.trim_start_s}|${sel.trim_end_s}|${sel.trim}|${sel.centred}|${sel.subject}`;
   if (!spatial && !s.busy && s.subject_error_m && key !== fig4Key) {
     fig4Key = key;
     $("fig4").src = `/api/figure?name=fig4&format=svg&g=${s.generation}`;
@@ -221,6 +228,7 @@ function wire() {
     $(key).addEventListener("change", (e) => post({ [key]: Number(e.target.value) }));
   }
   $("centred").addEventListener("change", (e) => post({ centred: e.target.checked }));
+  $("trim_auto").addEventListener("change", (e) => post({ trim: e.target.checked ? "auto" : "fixed" }));
   for (const id of ["figure", "format"]) $(id).addEventListener("change", () => state && render(state));
 }
 

@@ -518,7 +518,8 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         .pairs
         .as_ref()
         .human_m;
-    for (model, mapping) in mappings[0].iter() {
+    let first = mappings[0].clone()?;
+    for (model, mapping) in first.iter() {
         targets.push(Target::new(
             &format!("apply/{}", model.name()),
             Measured::PerPoint {

@@ -89,6 +89,9 @@ pub fn log_command(args: &LogArgs) -> Result<()> {
         rr::study_rrd(&loaded.study, &options, &progress)?
     };
     write_atomic(&args.rrd, &bytes).with_context(|| format!("writing {}", args.rrd.display()))?;
+    for why in &summary.left_out {
+        eprintln!("no warps or mapped paths: {why}");
+    }
     eprintln!(
         "wrote {} ({:.1} MB): {} recordings, warps of {} subjects, validation {}",
         args.rrd.display(),

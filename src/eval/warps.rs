@@ -37,17 +37,28 @@ pub fn fit_subject<S: EvalSpace>(
     S::fit(model, &stats.subjects[s], &options).map_err(fail)
 }
 
-/// The four mappings of each subject, subjects in parallel.
+/// A subject's four own mappings, or why its recordings do not determine
+/// one of them (too short or too still: [`FitError::is_undetermined_by_data`]).
+pub type SubjectFit<M> = Result<PerModel<M>, ValidationError>;
+
+/// The four mappings of each subject, subjects in parallel. A subject whose
+/// recordings do not determine a model is its own entry's error; any other
+/// failure (bad input) is the error of the whole.
 pub fn subject_mappings<S: EvalSpace>(
     study: &Study<S::Point>,
     stats: &StudyStats<S>,
     allow_reflection: bool,
-) -> Result<Vec<PerModel<S::Mapping>>, ValidationError> {
+) -> Result<Vec<SubjectFit<S::Mapping>>, ValidationError> {
     (0..study.subjects.len())
         .into_par_iter()
         .map(|s| {
-            PerModel::from_fn(|model| fit_subject(study, stats, s, model, allow_reflection))
-                .transpose()
+            let four =
+                PerModel::from_fn(|model| fit_subject(study, stats, s, model, allow_reflection))
+                    .transpose();
+            match four {
+                Err(e) if !e.error.is_undetermined_by_data() => Err(e),
+                fit => Ok(fit),
+            }
         })
         .collect()
 }

@@ -84,7 +84,8 @@ pub enum TaskError {
     NoHeldOutSide,
     #[error(
         "subject {subject} has {recordings} recording(s); test 3 trains on some and models the \
-         operator on the others: it needs at least 2"
+         operator on the others: it needs at least 2 (--test 2 trains on a recording's first half \
+         and models the operator on its second)"
     )]
     TooFewRecordings { subject: String, recordings: usize },
     #[error("test 4 trains on the other subjects: the study needs at least 2")]

@@ -93,6 +93,9 @@ pub enum LogError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct LogSummary {
     pub recordings: usize,
+    /// Subjects whose recordings do not determine their mappings (no warps,
+    /// no mapped paths), one sentence each.
+    pub left_out: Vec<String>,
     pub subjects: usize,
     /// The validation shown in `study/errors` (None when the study is too small for it).
     pub validation: Option<Validation>,

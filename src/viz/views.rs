@@ -143,20 +143,24 @@ pub fn log_study_in<S: ViewSpace>(
     let lattice = S::lattice()?;
 
     S::log_study_frame(rec, study.subjects.iter().map(|s| s.id.as_str()), &lattice)?;
+    // A subject whose recordings do not determine its mappings has no warps
+    // and no mapped paths; the summary says why.
+    let mut left_out = Vec::new();
     for (subject, four) in study.subjects.iter().zip(&mappings) {
-        for mapping in four.values() {
-            S::log_warp(rec, &subject.id, mapping, &lattice)?;
+        match four {
+            Ok(four) => {
+                for mapping in four.values() {
+                    S::log_warp(rec, &subject.id, mapping, &lattice)?;
+                }
+            }
+            Err(why) => left_out.push(why.to_string()),
         }
     }
     let recordings = rr::log_each_recording(study, &selected, progress, |s, recording| {
-        S::log_recording(
-            rec,
-            &study.subjects[s].id,
-            recording,
-            &mappings[s].0,
-            step,
-            true,
-        )
+        let Ok(four) = &mappings[s] else {
+            return Ok(());
+        };
+        S::log_recording(rec, &study.subjects[s].id, recording, &four.0, step, true)
     })?;
 
     let validate_options = crate::eval::ValidateOptions {
@@ -168,6 +172,7 @@ pub fn log_study_in<S: ViewSpace>(
     let outcome = crate::eval::validate_in(study, &validate_options, Some(&stats), |_| Ok(None));
     let validation = rr::log_validation(rec, outcome)?;
     Ok(rr::LogSummary {
+        left_out,
         recordings,
         subjects: study.subjects.len(),
         validation,

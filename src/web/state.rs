@@ -30,6 +30,9 @@ pub struct State {
     /// What the validation could not run, and why (the validation's list,
     /// each with the sentence the window shows).
     pub skipped: Option<Vec<SkippedLine>>,
+    /// The tests (`"3"`) the study's design does not allow for the selected
+    /// subject, with the reason (the page greys them out).
+    pub forbidden_tests: BTreeMap<String, String>,
     pub busy: bool,
     pub refit_error: Option<String>,
     pub validation_error: Option<String>,
@@ -112,6 +115,16 @@ impl State {
             (Some(v), Some(request)) => v.test(request.test).and_then(|r| r.anova.clone()),
             _ => None,
         };
+        let forbidden_tests = match (&s.study, &s.request) {
+            (Some(study), Some(request)) => crate::eval::Test::ALL
+                .into_iter()
+                .filter_map(|t| {
+                    let why = study.test_forbidden(&request.subject, t)?;
+                    Some((t.number().to_string(), why))
+                })
+                .collect(),
+            _ => BTreeMap::new(),
+        };
         let skipped = validation.map(|v| {
             v.skipped
                 .iter()
@@ -128,6 +141,7 @@ impl State {
             subject_error_m,
             anova,
             skipped,
+            forbidden_tests,
             busy: s.busy(),
             refit_error: s.refit_error.clone(),
             validation_error: s.validation_error.clone(),

@@ -218,6 +218,84 @@ fn a_pilot_of_short_real_captures_validates_tests_1_2_and_4() {
     }
 }
 
+/// `log` and `figure` of the pilot: the subject whose 1.2 s do not determine a
+/// variable similarity has no warps (said on stderr), the others do.
+#[cfg(all(feature = "rerun", feature = "figures"))]
+#[test]
+fn the_pilot_logs_and_draws_the_subjects_it_can() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(study) = pilot_study(dir.path()) else {
+        return;
+    };
+    let rrd = dir.path().join("pilot.rrd");
+    let output = warpbench([
+        "log",
+        "--trim",
+        "auto",
+        "--study",
+        arg(&study),
+        "--rrd",
+        arg(&rrd),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let message = stderr(&output);
+    assert!(
+        message.contains(
+            "no warps or mapped paths: subject 04, variable_similarity mapping: no usable segment"
+        ),
+        "{message}"
+    );
+    assert!(!message.contains("subject 01,"), "{message}");
+    crate::support::rrd_verifies(&rrd, "the pilot's log");
+
+    let svg = dir.path().join("fig11.svg");
+    let output = warpbench([
+        "figure",
+        "--figure",
+        "fig11",
+        "--trim",
+        "auto",
+        "--study",
+        arg(&study),
+        "--out",
+        arg(&svg),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for subject in ["01", "02", "03"] {
+        assert!(
+            text.contains(&format!("data-panel=\"{subject}\"")),
+            "subject {subject} drawn"
+        );
+    }
+    assert!(
+        !text.contains("data-panel=\"04\""),
+        "subject 04 has no variable similarity"
+    );
+    // Fig. 7 is test 3: the design's reason, no file.
+    let fig7 = dir.path().join("fig7.svg");
+    let output = warpbench([
+        "figure",
+        "--figure",
+        "fig7",
+        "--trim",
+        "auto",
+        "--study",
+        arg(&study),
+        "--out",
+        arg(&fig7),
+    ]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains(
+            "subject 01 has one recording; test 3 trains on the subject's other recordings"
+        ),
+        "{}",
+        stderr(&output)
+    );
+    assert!(!fig7.exists());
+}
+
 /// Each subject's error in each test is its one recording's, from the
 /// protocol's own functions on the same study: the fit of the test's
 /// training statistics, the centred median error on its validation pairs.
@@ -349,6 +427,13 @@ fn the_pilot_is_served_with_trims_that_fit() {
         test3["sentence"],
         "Test 3 not run: every subject has one recording; test 3 trains on the subject's other \
          recordings and needs a second recording per subject."
+    );
+    assert!(
+        state["forbidden_tests"]["3"]
+            .as_str()
+            .unwrap()
+            .contains("subject 01 has one recording"),
+        "{state}"
     );
     // Asked for test 3, the page is told why, and nothing changes.
     let (status, answer) = served.json("POST", "/api/selection", r#"{"test":3}"#);

@@ -169,7 +169,7 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
     );
 
     for model in Model::ALL {
-        let mapping = &mappings[1][model];
+        let mapping = &mappings[1].as_ref().unwrap()[model];
         assert_eq!(mapping.model(), model);
         let mapped = positions(&chunks[&format!("{base}/human_mapped/{}", model.name())]);
         assert_eq!(mapped.len(), rows);
@@ -195,7 +195,7 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
     let original = strips(&chunks[&format!("subject/{}/warp/original", subject.id)]);
     assert_eq!(original.len(), grid.lines.len());
     let warped = strips(&chunks[&format!("subject/{}/warp/affine", subject.id)]);
-    let truth = grid.warped(&mappings[1][Model::Affine]);
+    let truth = grid.warped(&mappings[1].as_ref().unwrap()[Model::Affine]);
     assert_eq!(warped.len(), truth.lines.len());
     let (p, q) = (warped[7][5], truth.lines[7][5]);
     assert_eq!(p, [q.x as f32, q.y as f32]);

@@ -61,7 +61,7 @@ fn head(tip: PagePoint, (ux, uy): (f64, f64)) -> Vec<PagePoint> {
 }
 
 pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
-    let mapping = data.subject_mappings()?[data.subject][Model::VariableSimilarity];
+    let mapping = data.chosen_subject_mappings()?[Model::VariableSimilarity];
     let Mapping::VariableSimilarity(variable) = mapping else {
         return Err(FigureError::Render(
             "the subject's variable similarity is missing".to_owned(),

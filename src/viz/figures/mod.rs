@@ -300,7 +300,7 @@ pub struct FigureData<'a> {
     /// Index of the chosen subject and of its chosen recording.
     pub subject: usize,
     pub recording: usize,
-    subject_mappings: OnceCell<Vec<PerModel<Mapping>>>,
+    subject_mappings: OnceCell<Vec<eval::SubjectFit<Mapping>>>,
     validation: OnceCell<Validation>,
     grid: OnceCell<Grid>,
 }
@@ -428,8 +428,15 @@ impl<'a> FigureData<'a> {
         &self.chosen_subject().recordings[self.recording]
     }
 
-    /// Each subject's four mappings, fitted to all its recordings (Table I, Figs. 1, 9–11).
-    pub fn subject_mappings(&self) -> Result<&Vec<PerModel<Mapping>>, FigureError> {
+    /// The chosen subject's four mappings (Table I, Fig. 1), or why its recordings do not determine them.
+    pub fn chosen_subject_mappings(&self) -> Result<&PerModel<Mapping>, FigureError> {
+        self.subject_mappings()?[self.subject]
+            .as_ref()
+            .map_err(|e| FigureError::Fit(e.clone()))
+    }
+
+    /// Each subject's four mappings, fitted to all its recordings (Figs. 9–11).
+    pub fn subject_mappings(&self) -> Result<&Vec<eval::SubjectFit<Mapping>>, FigureError> {
         if let Some(mappings) = self.subject_mappings.get() {
             return Ok(mappings);
         }

@@ -10,18 +10,21 @@ use crate::fit::grid::Grid;
 
 pub fn draw(data: &FigureData<'_>, model: Model, width_pt: f64) -> Result<Svg, FigureError> {
     let grid = data.grid()?;
-    let warped: Vec<Grid> = data
-        .subject_mappings()?
+    // The subjects whose recordings determine their mappings.
+    let (subjects, warped): (Vec<&crate::study::Subject>, Vec<Grid>) = data
+        .study
+        .subjects
         .iter()
-        .map(|four| grid.warped(&four[model]))
-        .collect();
+        .zip(data.subject_mappings()?)
+        .filter_map(|(subject, four)| Some((subject, grid.warped(&four.as_ref().ok()?[model]))))
+        .unzip();
     let count = warped.len();
     let (x, y) =
         panels::warp_bounds(grid, &warped).ok_or(FigureError::NothingToDraw("the warp grids"))?;
     let cols = (count as f64).sqrt().ceil() as usize;
     let (layout, height_pt) = panels::map_grid(width_pt, count, cols, x, y, &MAP_MARGINS);
     let mut svg = Svg::new(width_pt, height_pt);
-    for (i, (subject, warped)) in data.study.subjects.iter().zip(&warped).enumerate() {
+    for (i, (subject, warped)) in subjects.iter().zip(&warped).enumerate() {
         let (axes, labels) = panels::map_panel_axes(&layout, i, count, x, y);
         svg.group(&panels::panel_attrs(&subject.id), |svg| {
             panels::warp_panel(svg, &axes, grid, warped, model);

@@ -13,7 +13,7 @@ const ONE_ROW_MIN_PT: f64 = 360.0;
 
 pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
     let grid = data.grid()?;
-    let four = &data.subject_mappings()?[data.subject];
+    let four = data.chosen_subject_mappings()?;
     let warped: Vec<Grid> = four.values().map(|m| grid.warped(m)).collect();
     let (x, y) =
         panels::warp_bounds(grid, &warped).ok_or(FigureError::NothingToDraw("the warp grids"))?;

@@ -12,7 +12,7 @@ use super::{FigureError, FigureName};
 use crate::eval::{self, StudyStats};
 use crate::fit::grid::Grid;
 use crate::fit::spatial::Mapping3;
-use crate::fit::{self, Model, PerModel, Point, Point3, Spatial};
+use crate::fit::{self, Model, Point, Point3, Spatial};
 use crate::study::Study;
 
 /// Slices per mapping.
@@ -24,7 +24,8 @@ pub struct FigureData3<'a> {
     pub study: &'a Study<Point3>,
     /// The subject of Table I.
     pub subject: usize,
-    pub mappings: Vec<PerModel<Mapping3>>,
+    /// Each subject's four mappings, or why its recordings do not determine them.
+    pub mappings: Vec<eval::SubjectFit<Mapping3>>,
     /// The horizontal grid (x, y) and the slice heights, metres.
     pub slice_grid: Grid,
     pub slices_z_m: [f64; SLICES],
@@ -123,6 +124,8 @@ struct Row<'m> {
 pub fn draw(figure: FigureName, data: &FigureData3<'_>, width_pt: f64) -> Result<Svg, FigureError> {
     let rows: Vec<Row<'_>> = match figure {
         FigureName::Table1 => data.mappings[data.subject]
+            .as_ref()
+            .map_err(|e| FigureError::Fit(e.clone()))?
             .iter()
             .map(|(model, mapping)| Row {
                 label: super::model_title(model),
@@ -140,10 +143,12 @@ pub fn draw(figure: FigureName, data: &FigureData3<'_>, width_pt: f64) -> Result
                 .subjects
                 .iter()
                 .zip(&data.mappings)
-                .map(|(subject, four)| Row {
-                    label: format!("Subject {}", subject.id),
-                    model,
-                    mapping: &four[model],
+                .filter_map(|(subject, four)| {
+                    Some(Row {
+                        label: format!("Subject {}", subject.id),
+                        model,
+                        mapping: &four.as_ref().ok()?[model],
+                    })
                 })
                 .collect()
         }
