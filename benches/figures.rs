@@ -5,7 +5,7 @@
 //! Prints each figure's sizes once.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use warpbench::io::study_folder::demo_study;
+use warpbench::demo::demo_study;
 use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
 use warpbench::viz::figures::{self, FigureData, FigureName, FigureOptions, Format, encode};

@@ -1,4 +1,4 @@
-//! Benchmarks of the fitting core (issue 2): each fit on 10 000 pairs, the
+//! Benchmarks of the fitting core: each fit on 10 000 pairs, the
 //! moments' accumulation rate, the variable similarity on 1 000 000 pairs in
 //! 140 recordings, a warp of a ~10 000-vertex grid, `Mapping::apply` and
 //! the teleoperation loop's drive.
@@ -126,7 +126,7 @@ fn bench_grid(c: &mut Criterion) {
     group.finish();
 }
 
-/// `Mapping::apply` per point for each model (issue 15: ≤ 20 ns, ≤ 60 ns for
+/// `Mapping::apply` per point for each model (targets: ≤ 20 ns, ≤ 60 ns for
 /// the variable similarity), and one 83 s recording's drive of the
 /// teleoperation loop (`teleop::drive`, 1 kHz controller) as the real-time
 /// factor's denominator.

@@ -1,4 +1,4 @@
-//! Benchmarks of import (issue 12, docs/design.md §5: ≤ 150 ms): a 90 s,
+//! Benchmarks of import (docs/design.md §5: ≤ 150 ms): a 90 s,
 //! 60-marker, 100 Hz C3D capture plus a 90 s, 1 kHz PoseStamped robot bag
 //! read and turned into a session (and encoded as one); the C3D and the bag
 //! parsed alone.

@@ -1,9 +1,9 @@
-//! Logging the whole demo study to `.rrd` (issue 5's target: ≤ 2 s, a file a
+//! Logging the whole demo study to `.rrd` (target: ≤ 2 s, a file a
 //! lab can mail): the same `viz::rerun::study_rrd` that `warpbench log` runs,
 //! after the study is loaded. Prints the encoded size once.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use warpbench::io::study_folder::demo_study;
+use warpbench::demo::demo_study;
 use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
 use warpbench::viz::rerun::{LogOptions, study_rrd};

@@ -1,4 +1,4 @@
-//! Benchmarks of reading and pre-processing (issue 3): one ~90 s session
+//! Benchmarks of reading and pre-processing: one ~90 s session
 //! read from MCAP, its robot stream resampled, its exhaustive alignment; and
 //! the whole paper-sized study (9 × 14 recordings) read + pre-processed.
 //!
@@ -65,7 +65,8 @@ fn bench_study(c: &mut Criterion) {
     });
     group.bench_function("demo_in_memory", |b| {
         b.iter(|| {
-            study::demo_study(&options, &PrepOptions::default(), &NoProgress).expect("simulates")
+            warpbench::demo::demo_study(&options, &PrepOptions::default(), &NoProgress)
+                .expect("simulates")
         })
     });
     group.finish();

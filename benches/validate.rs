@@ -1,4 +1,4 @@
-//! Benchmarks of the validation (issue 4) on the paper-sized demo study
+//! Benchmarks of the validation on the paper-sized demo study
 //! (9 subjects × 14 recordings), after loading: the full validation (4 tests
 //! × 4 models, statistics included) and a single test × model.
 //!
@@ -7,11 +7,11 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use warpbench::demo::demo_study;
 use warpbench::eval::metric::{Scratch, centred_median_error};
 use warpbench::eval::protocol::{StudyStats, Test, options_for, run_one, validation_pairs};
 use warpbench::eval::{ValidateOptions, validate};
 use warpbench::fit::{self, Model};
-use warpbench::io::study_folder::demo_study;
 use warpbench::prep::PrepOptions;
 use warpbench::progress::NoProgress;
 use warpbench::sim::{self, SimOptions};

@@ -27,13 +27,14 @@
 //! | [`eval`] | `protocol` (the four tests, `Test`, `PerTest`, `ValidationError`), `metric`, `stats`, `warps`, `recovery`, `validate` / `validate3`, written once over `EvalSpace`. Pure but for rayon over independent work. |
 //! | [`robot`] | the PR2: planar kinematics and URDF limits (`planar`), the arm in space (`spatial`), the joint `controller`, the eight `motions`. Pure. |
 //! | [`sim`] | synthetic subjects mimicking the robot, the simulated study (2-D; 3-D in `spatial`), raw-file export. Pure. |
+//! | [`demo`] | the built-in demo study: the simulator run in memory and pre-processed (a study source the faces choose). |
 //! | [`study`] | the data model: `Study`, `Subject`, `Recording`. |
 //! | [`truth`] | a known warp to measure fits against (written by `sim`, read by `eval`). |
 //! | [`session`] | one recording as read or simulated (`Session`, `SessionMeta`). |
 //! | [`io`] | files: MCAP sessions and task sessions (one streamed reader), CDR, pairs CSV, imports (C3D, TRC, bags), the study loader, atomic writes. |
 //! | [`progress`] | the `Progress` trait the library reports through (only `cli` draws bars). |
 //! | [`viz`] | `entities` (paths, views), `rerun` / `rerun_spatial` (the 2-D and 3-D loggers), `views` (`ViewSpace`: the one interface over both), `blueprint`, `palette`, `figures` (with `warps3`: the 3-D Table I and Figs. 9–11). |
-//! | [`live`] | the live refit the window and the served page share: `refit` (generic over the dimension), `dims` (a study, refit and refitter in 2-D or 3-D at run time), `worker` (newest request wins), `source`. |
+//! | [`live`] | the live refit the window and the served page share: `refit` (generic over the dimension), `dims` (a study, refit and refitter in 2-D or 3-D at run time), `worker` (newest request wins), `source`, `views` (what a refit re-logs to the viewer), `figure_export` (the figure of a refit). |
 //! | `web` | the served workbench: `selection` (the posted JSON, checked against the study), `state` (the panel's numbers as JSON), `server` (the page and the HTTP API); refits through [`live`]. |
 //! | `gui` | the window: `workbench` (state, messages), `app` (viewer shell), `panel`, `teleop_tab` + `teleop_loop` (the pad and its thread), `import_form`, `settings`. |
 //! | [`task`] | task studies: the ISO 9241-9 ring task (`ring`), the simulated operator (`operator`, `correspondence`, `plan`), a block as recorded (`block`), its measures (`score`), the mappings compared across subjects (`compare`). Pure but for rayon over independent blocks. |
@@ -46,9 +47,10 @@
 //! module (`viz::entities`) so the logger and the blueprint share them
 //! without importing each other; `eval` runs subjects and tests in parallel
 //! (rayon iterators over independent work; the numbers do not depend on it);
-//! `web/` comes with its issue.
+//! `web/` is the served page's.
 
 pub mod cli;
+pub mod demo;
 pub mod eval;
 pub mod fit;
 #[cfg(feature = "gui")]

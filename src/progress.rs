@@ -17,3 +17,24 @@ pub trait Progress: Sync {
 pub struct NoProgress;
 
 impl Progress for NoProgress {}
+
+/// Nanoseconds summed across threads.
+#[derive(Default)]
+pub struct CpuClock(std::sync::atomic::AtomicU64);
+
+impl CpuClock {
+    /// Runs `work`, adding its wall time to the total.
+    pub fn time<T>(&self, work: impl FnOnce() -> T) -> T {
+        let start = std::time::Instant::now();
+        let out = work();
+        let nanos = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        self.0
+            .fetch_add(nanos, std::sync::atomic::Ordering::Relaxed);
+        out
+    }
+
+    /// The time summed so far.
+    pub fn total(&self) -> std::time::Duration {
+        std::time::Duration::from_nanos(self.0.load(std::sync::atomic::Ordering::Relaxed))
+    }
+}

@@ -2,7 +2,7 @@
 //! (no criterion build needed), on the paper-sized demo study (9 × 14
 //! recordings). Each slider is moved through the window's own refit path
 //! (`live::refit::Refitter`) and re-logged the way the window logs it
-//! (`viz::refit_views::LoggedViews`) into an in-memory Rerun stream feeding a
+//! (`live::views::LoggedViews`) into an in-memory Rerun stream feeding a
 //! viewer log channel, then flushed — everything between a slider move and
 //! the viewer's next ingest, without a window.
 
@@ -19,11 +19,11 @@ use crate::fit::{Mapping, Model, Planar, Point, Position, Spatial};
 use crate::io::mcap::{Compression, write_session};
 use crate::io::study_folder::{self, LoadOptions};
 use crate::live::refit::{RefitRequest, Refitter};
+use crate::live::views::LoggedViews;
 use crate::progress::NoProgress;
 use crate::sim::{self, SimOptions};
 use crate::study::Study;
 use crate::viz::entities::APPLICATION_ID;
-use crate::viz::refit_views::LoggedViews;
 use crate::viz::views::ViewSpace;
 
 #[derive(Debug, Args)]
@@ -470,7 +470,7 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     // validate3/4x4: the 3-D study (9 subjects × 12 recordings, simulated in
     // memory; its sliders run after the 2-D ones).
     let study3 = Arc::new(
-        crate::io::study_folder::demo_study3(
+        crate::demo::demo_study3(
             &SimOptions::default(),
             &crate::prep::PrepOptions::default(),
             &NoProgress,

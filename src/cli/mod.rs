@@ -675,7 +675,7 @@ fn load_truth3(args: &StudyArgs) -> Result<Option<crate::truth::TrueWarps3>> {
 /// study; says once when every z is 0.
 pub(crate) fn load_study3(args: &StudyArgs) -> Result<Loaded<crate::fit::Point3>> {
     let loaded = load_study_in(args, |prep| {
-        study_folder::demo_study3(&SimOptions::default(), prep, &Bar::new("simulating", 0))
+        crate::demo::demo_study3(&SimOptions::default(), prep, &Bar::new("simulating", 0))
             .context("the built-in 3-D demo study")
     })?;
     let planar = loaded.study.recordings().all(|r| {
@@ -698,7 +698,7 @@ pub(crate) fn load_study3(args: &StudyArgs) -> Result<Loaded<crate::fit::Point3>
 /// Loads the study of `--study`, or the built-in demo study.
 pub fn load_study(args: &StudyArgs) -> Result<Loaded> {
     load_study_in(args, |prep| {
-        study_folder::demo_study(&SimOptions::default(), prep, &Bar::new("simulating", 0))
+        crate::demo::demo_study(&SimOptions::default(), prep, &Bar::new("simulating", 0))
             .context("the built-in demo study")
     })
 }

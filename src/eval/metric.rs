@@ -194,17 +194,5 @@ fn centred_distances_into(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut 
     }
 }
 
-/// The median by selection (no full sort); reorders `values`.
-pub fn median_by_selection(values: &mut [f64]) -> f64 {
-    let n = values.len();
-    if n == 0 {
-        return f64::NAN;
-    }
-    let mid = n / 2;
-    let (lower, &mut upper_middle, _) = values.select_nth_unstable_by(mid, f64::total_cmp);
-    if n % 2 == 1 {
-        return upper_middle;
-    }
-    let lower_middle = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    0.5 * (lower_middle + upper_middle)
-}
+/// The median by selection (numpy's median; the fitting core's).
+pub use crate::fit::median::median_by_selection;

@@ -12,6 +12,7 @@
 mod affine;
 mod any_mapping;
 pub mod grid;
+pub mod median;
 mod moments;
 mod pairs;
 mod per_model;

@@ -363,7 +363,7 @@ impl Workbench {
         let refit = refit.clone();
         self.messages.notice = Some(format!("saving {} …", path.display()));
         self.in_background(move || {
-            let bytes = crate::viz::refit_views::study_rrd_of(&refit).map_err(|e| e.to_string())?;
+            let bytes = crate::live::views::study_rrd_of(&refit).map_err(|e| e.to_string())?;
             crate::io::atomic::write_atomic(&path, &bytes)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
             Ok(format!(
@@ -397,7 +397,7 @@ impl Workbench {
             if spatial { " (3-D)" } else { "" }
         ));
         self.in_background(move || {
-            let (stem, drawn) = figures::draw_for_refit(&refit, figure)
+            let (stem, drawn) = crate::live::figure_export::draw_for_refit(&refit, figure)
                 .map_err(|e| format!("{}: {e}", figure.label()))?;
             exported(figure, figures::write_into(&folder, &stem, &drawn, format))
         });

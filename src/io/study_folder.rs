@@ -11,8 +11,7 @@ use rayon::prelude::*;
 use crate::fit::Point;
 use crate::io::mcap::{SessionError, read_session};
 use crate::prep::{PrepError, PrepOptions, SamplePosition};
-use crate::progress::Progress;
-use crate::sim::{self, SimOptions};
+use crate::progress::{CpuClock, Progress};
 use crate::study::{Recording, Study};
 
 /// Why one recording of a study could not be used.
@@ -91,25 +90,6 @@ impl<P> Default for Loaded<P> {
             read_cpu: std::time::Duration::ZERO,
             prepare_cpu: std::time::Duration::ZERO,
         }
-    }
-}
-
-/// Nanoseconds summed across threads.
-#[derive(Default)]
-struct CpuClock(std::sync::atomic::AtomicU64);
-
-impl CpuClock {
-    fn time<T>(&self, work: impl FnOnce() -> T) -> T {
-        let start = std::time::Instant::now();
-        let out = work();
-        let nanos = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
-        self.0
-            .fetch_add(nanos, std::sync::atomic::Ordering::Relaxed);
-        out
-    }
-
-    fn total(&self) -> std::time::Duration {
-        std::time::Duration::from_nanos(self.0.load(std::sync::atomic::Ordering::Relaxed))
     }
 }
 
@@ -217,70 +197,6 @@ pub fn load_study_as<P: SamplePosition>(
         study: Study::from_recordings(recordings),
         skipped,
         read_cpu: read_clock.total(),
-        prepare_cpu: prepare_clock.total(),
-    })
-}
-
-/// The built-in demo study: the simulator run in memory, pre-processed.
-/// `read_cpu` of the result is the simulation's time.
-pub fn demo_study(
-    sim_options: &SimOptions,
-    prep: &PrepOptions,
-    progress: &dyn Progress,
-) -> Result<Loaded, PrepError> {
-    let simulate_clock = CpuClock::default();
-    let simulator = simulate_clock.time(|| sim::Simulator::new(*sim_options));
-    simulated_study(
-        &simulator.plan(),
-        |planned| simulator.recording(planned),
-        simulate_clock,
-        prep,
-        progress,
-    )
-}
-
-/// The 3-D demo study (docs/design.md §2.1): [`sim::spatial::Simulator3`] in memory.
-pub fn demo_study3(
-    sim_options: &SimOptions,
-    prep: &PrepOptions,
-    progress: &dyn Progress,
-) -> Result<Loaded<crate::fit::Point3>, PrepError> {
-    let simulate_clock = CpuClock::default();
-    let simulator = simulate_clock.time(|| sim::spatial::Simulator3::new(*sim_options));
-    simulated_study(
-        &simulator.plan(),
-        |planned| simulator.recording(planned),
-        simulate_clock,
-        prep,
-        progress,
-    )
-}
-
-/// Simulates and pre-processes every planned recording, in parallel.
-fn simulated_study<P: SamplePosition>(
-    plan: &[sim::PlannedRecording],
-    recording: impl Fn(&sim::PlannedRecording) -> crate::session::Session + Sync,
-    simulate_clock: CpuClock,
-    prep: &PrepOptions,
-    progress: &dyn Progress,
-) -> Result<Loaded<P>, PrepError> {
-    let prepare_clock = CpuClock::default();
-    progress.start("simulating", plan.len() as u64);
-    let recordings: Result<Vec<Recording<P>>, PrepError> = plan
-        .par_iter()
-        .map(|planned| {
-            let session = simulate_clock.time(|| recording(planned));
-            let recording =
-                prepare_clock.time(|| Recording::prepare(planned.name.clone(), &session, prep));
-            progress.advance(1);
-            recording
-        })
-        .collect();
-    progress.finish();
-    Ok(Loaded {
-        study: Study::from_recordings(recordings?),
-        skipped: Vec::new(),
-        read_cpu: simulate_clock.total(),
         prepare_cpu: prepare_clock.total(),
     })
 }

@@ -143,11 +143,11 @@ pub fn load(
     };
     Ok(match (source, dims) {
         (StudySource::Demo, StudyDims::Planar) => {
-            let loaded = study_folder::demo_study(&sim, &prep, &NoProgress).map_err(demo_error)?;
+            let loaded = crate::demo::demo_study(&sim, &prep, &NoProgress).map_err(demo_error)?;
             (AnyStudy::Planar(Arc::new(loaded.study)), Vec::new(), 0)
         }
         (StudySource::Demo, StudyDims::Spatial) => {
-            let loaded = study_folder::demo_study3(&sim, &prep, &NoProgress).map_err(demo_error)?;
+            let loaded = crate::demo::demo_study3(&sim, &prep, &NoProgress).map_err(demo_error)?;
             (AnyStudy::Spatial(Arc::new(loaded.study)), Vec::new(), 0)
         }
         (StudySource::Folder(dir), StudyDims::Planar) => {

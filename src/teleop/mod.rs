@@ -160,7 +160,7 @@ pub fn drive(mapping: &Mapping, human_m: &[Point], rate_hz: f64) -> Vec<TeleopSt
         .collect()
 }
 
-/// A median (as `validate`'s, [`crate::eval::metric::median_by_selection`])
+/// A median (as `validate`'s, [`crate::fit::median::median_by_selection`])
 /// and a 95th percentile (nearest rank), metres.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Spread {
@@ -171,7 +171,7 @@ pub struct Spread {
 impl Spread {
     /// Of `values` (reordered); NaN when empty.
     pub fn of(values: &mut [f64]) -> Self {
-        let median = crate::eval::metric::median_by_selection(values);
+        let median = crate::fit::median::median_by_selection(values);
         let n = values.len();
         let p95 = if n == 0 {
             f64::NAN

@@ -11,8 +11,6 @@ pub mod figures;
 #[cfg(feature = "rerun")]
 pub mod blueprint;
 #[cfg(feature = "rerun")]
-pub mod refit_views;
-#[cfg(feature = "rerun")]
 pub mod rerun;
 #[cfg(feature = "rerun")]
 pub mod rerun_spatial;

@@ -2,7 +2,7 @@
 //! panel's controls beside Rerun's web viewer. Every control change posts
 //! the selection; the server refits through the window's own path
 //! ([`crate::live`]: the worker, newest request wins), logs the result to
-//! the stream the viewer shows ([`crate::viz::refit_views`], each fit of a
+//! the stream the viewer shows ([`crate::live::views`], each fit of a
 //! recording under its own path since a served stream cannot drop
 //! entities) and answers with the panel's numbers. One selection for every
 //! client: a shared workbench, as one window.
@@ -20,9 +20,9 @@ use crate::eval::Validation;
 use crate::live::dims::{AnyRefit, AnyStudy};
 use crate::live::refit::RefitRequest;
 use crate::live::source::StudySource;
+use crate::live::views::AnyLoggedViews;
 use crate::live::worker::{Job, JobSender, Outcome, Worker};
 use crate::viz::entities::FrontTab;
-use crate::viz::refit_views::AnyLoggedViews;
 use crate::viz::views::ViewSpace as _;
 use selection::{Catalogue, SelectionError, SelectionPatch};
 

@@ -288,9 +288,11 @@ fn figure_reply(workbench: &WebWorkbench, url: &str) -> Reply {
     let Some(refit) = workbench.lock().refit.clone() else {
         return error(503, "nothing fitted yet: the study is still loading");
     };
-    let drawn = figures::draw_for_refit(&refit, figure).and_then(|(stem, drawn)| {
-        figures::encode(&drawn.svg, format, figures::export::DEFAULT_DPI).map(|bytes| (stem, bytes))
-    });
+    let drawn =
+        crate::live::figure_export::draw_for_refit(&refit, figure).and_then(|(stem, drawn)| {
+            figures::encode(&drawn.svg, format, figures::export::DEFAULT_DPI)
+                .map(|bytes| (stem, bytes))
+        });
     match drawn {
         Ok((stem, body)) => {
             let content_type = match format {
@@ -325,7 +327,7 @@ fn rrd_reply(workbench: &WebWorkbench) -> Reply {
     let Some(refit) = workbench.lock().refit.clone() else {
         return error(503, "nothing fitted yet: the study is still loading");
     };
-    match crate::viz::refit_views::study_rrd_of(&refit) {
+    match crate::live::views::study_rrd_of(&refit) {
         Ok(body) => with(
             bytes(200, "application/octet-stream", body),
             "Content-Disposition",

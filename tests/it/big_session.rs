@@ -1,4 +1,4 @@
-//! A session of 1 GB (issue 17, item 4): a real recording's hand topics
+//! A session of 1 GB: a real recording's hand topics
 //! beside 1 GiB of camera frames, as a ROS 2 bag with a camera holds them.
 //! The reader streams it (its peak memory is measured, in the reader and in
 //! a whole `inspect`), gives the same session as the file without the

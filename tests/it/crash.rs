@@ -1,4 +1,4 @@
-//! Crash safety (issue 17, item 2): `log`, `figure --figure all`,
+//! Crash safety: `log`, `figure --figure all`,
 //! `import --manifest`, `simulate` and `fit --out` are killed (SIGKILL) at
 //! moments spread over their run, ten times each; every target is then
 //! absent or complete and valid (read back by the project's readers, the

@@ -1,12 +1,12 @@
-//! Paper figures (issue 7): every figure's SVG parsed back (panels, series,
+//! Paper figures: every figure's SVG parsed back (panels, series,
 //! numbers), PDF and PNG checked as files, `warpbench figure` end to end —
 //! Fig. 4's numbers against `warpbench validate --json`.
 
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
+use warpbench::demo::demo_study;
 use warpbench::fit::Model;
-use warpbench::io::study_folder::demo_study;
 use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
 use warpbench::study::Study;

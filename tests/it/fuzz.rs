@@ -1,4 +1,4 @@
-//! Every reader fuzzed on stable Rust (issue 17): valid files the test
+//! Every reader fuzzed on stable Rust: valid files the test
 //! writes with the project's writers, mutated — truncated at every record
 //! boundary candidate and at random offsets, bytes flipped, inserted and
 //! deleted, two files spliced, random bytes, huge counts written over

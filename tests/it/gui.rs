@@ -1,4 +1,4 @@
-//! The workbench (issue 6): the control panel driven through AccessKit by
+//! The workbench: the control panel driven through AccessKit by
 //! label (egui_kittest), refitting through the same `Refitter` the window's
 //! worker runs; a wgpu-rendered snapshot of the panel; the real binary under
 //! Xvfb taking its own screenshot.
@@ -9,12 +9,12 @@ use egui::accesskit;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 
+use warpbench::demo::demo_study;
 use warpbench::eval::{Test, Validation};
 use warpbench::fit::Model;
 use warpbench::gui::import_form::ImportAction;
 use warpbench::gui::panel::{ControlPanel, PanelAction, PanelView};
 use warpbench::gui::settings::Settings;
-use warpbench::io::study_folder::demo_study;
 use warpbench::live::refit::{Refit, Refitter};
 use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;

@@ -1,4 +1,4 @@
-//! Import (issue 12): real captures from `../shared/data` against an
+//! Import: real captures from `../shared/data` against an
 //! independent reader (`tests/reference/import_reference.py`), a bag written
 //! by the Python ROS 2 tools (`tests/reference/bags_reference.py`), robot
 //! bags the tests build from a known offset and transform, the simulator's

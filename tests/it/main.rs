@@ -19,6 +19,7 @@ mod grid;
 #[cfg(feature = "gui")]
 mod gui;
 mod import;
+mod layers;
 mod pilot;
 mod prep;
 #[cfg(feature = "rerun")]

@@ -1,4 +1,4 @@
-//! The Rerun stream (issue 5): what is logged, decoded back from Rerun's own
+//! The Rerun stream: what is logged, decoded back from Rerun's own
 //! memory sink and `.rrd` decoder; `warpbench log` end to end, verified by the
 //! official `rerun` CLI when it is on PATH; `warpbench serve`.
 
@@ -8,10 +8,10 @@ use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::{LineStrips2D, Points2D, Scalars, TextDocument};
 
+use warpbench::demo::demo_study;
 use warpbench::eval::{self, metric};
 use warpbench::fit::Model;
 use warpbench::fit::grid::{Grid, GridSpec};
-use warpbench::io::study_folder::demo_study;
 use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
 use warpbench::study::Study;

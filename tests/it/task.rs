@@ -6,9 +6,9 @@
 use std::path::Path;
 use std::process::Command;
 
+use warpbench::demo::demo_study;
 use warpbench::eval::{StudyStats, Test};
 use warpbench::fit::{Mapping, Model, Point, Similarity};
-use warpbench::io::study_folder::demo_study;
 use warpbench::io::task_session::{
     parse_task_session, read_task_session, task_session_bytes, write_task_session,
 };

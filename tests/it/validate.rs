@@ -298,7 +298,7 @@ fn run_one_agrees_with_the_full_validation() {
         seed: 5,
         subjects: 2,
     };
-    let study = warpbench::io::study_folder::demo_study(
+    let study = warpbench::demo::demo_study(
         &options,
         &Default::default(),
         &warpbench::progress::NoProgress,
@@ -328,7 +328,7 @@ fn run_one_agrees_with_the_full_validation() {
 /// The demo study of `subjects` subjects (seed 5).
 fn demo(subjects: usize) -> warpbench::study::Study {
     let options = SimOptions { seed: 5, subjects };
-    warpbench::io::study_folder::demo_study(
+    warpbench::demo::demo_study(
         &options,
         &Default::default(),
         &warpbench::progress::NoProgress,

@@ -1,4 +1,4 @@
-//! The served workbench over HTTP (issue 16): every endpoint, every bad
+//! The served workbench over HTTP: every endpoint, every bad
 //! request, the shared selection, and the numbers against `validate --json`.
 
 use std::io::{Read, Write};
@@ -535,7 +535,7 @@ impl Pull {
     }
 }
 
-/// The server under load (issue 17, item 3), loopback only and bounded:
+/// The server under load, loopback only and bounded:
 /// 50 clients at once fetch the page and the state, then pull the Rerun
 /// stream as the web viewer does: 25 hang up mid-stream, 25 stay and see
 /// a posted selection change arrive; meanwhile 20 connect to the gRPC port

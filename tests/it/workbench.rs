@@ -482,7 +482,7 @@ fn the_pointer_on_the_teleoperate_pad_drives_the_arm_and_is_clamped_outside() {
     assert_eq!(stopped.replay, None);
 }
 
-/// The window under faults (issue 17, item 4, worker level): the study's
+/// The window under faults (worker level): the study's
 /// folder deleted after loading — refits go on from memory, a reload says
 /// the folder cannot be opened and keeps the study; the folder back with a
 /// session replaced by garbage and 2 000 tiny bad files — it opens the good

@@ -391,7 +391,7 @@ fn capture_stream(
                 return Err(fail(path, ImportProblem::NoArmSample(labels[e].clone())));
             }
             // The median as numpy has it (the mean of the two middle values).
-            Some(crate::eval::metric::median_by_selection(&mut lengths))
+            Some(crate::fit::median::median_by_selection(&mut lengths))
         }
     };
     Ok(HumanStream { samples, arm_m })

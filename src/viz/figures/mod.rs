@@ -592,50 +592,8 @@ pub enum ExportError {
     Io(String),
 }
 
-/// `figure` of what a live refit shows (its trimmed study, subject,
-/// recording, segment length and centring), as the window's "Export
-/// figure…" and the served page's download make it: the file stem
-/// ([`file_stem`], `-3d` for a 3-D study) and the drawing. A 3-D study has
-/// Table I and Figs. 9–11 only.
-pub fn draw_for_refit(
-    refit: &crate::live::dims::AnyRefit,
-    figure: FigureName,
-) -> Result<(String, Figure), FigureError> {
-    use crate::live::dims::AnyRefit;
-    match refit {
-        AnyRefit::Planar(refit) => {
-            let request = &refit.request;
-            let options = FigureOptions {
-                subject: Some(request.subject.clone()),
-                recording: Some(request.recording.clone()),
-                model: None,
-                segment_s: request.segment_s,
-                width_in: None,
-                centred: request.centred,
-            };
-            let data = FigureData::new(&refit.study, options)?;
-            let drawn = draw(figure, &data)?;
-            Ok((file_stem(figure, &data), drawn))
-        }
-        AnyRefit::Spatial(refit) => {
-            if !FigureName::ALL_3D.contains(&figure) {
-                return Err(FigureError::NotIn3d(figure));
-            }
-            let request = &refit.request;
-            let data = FigureData3::new(
-                &refit.study,
-                Some(&request.subject),
-                request.segment_s,
-                None,
-            )?;
-            let drawn = draw3(figure, &data)?;
-            Ok((stem3(figure, &data), drawn))
-        }
-    }
-}
-
 /// The file stem of a 3-D figure: Table I as `table1-subject<ID>-3d`, Figs. 9–11 as `fig9-3d` ….
-fn stem3(figure: FigureName, data: &FigureData3<'_>) -> String {
+pub fn stem3(figure: FigureName, data: &FigureData3<'_>) -> String {
     match figure {
         FigureName::Table1 => format!(
             "{}-subject{}-3d",

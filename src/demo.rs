@@ -1,0 +1,75 @@
+//! The built-in demo study: the simulator's study (2-D or 3-D) run in
+//! memory and pre-processed as if read from a folder. The faces choose it
+//! as a study source (`cli`, `live`); `io` knows nothing of the simulator.
+
+use rayon::prelude::*;
+
+use crate::io::study_folder::Loaded;
+use crate::prep::{PrepError, PrepOptions, SamplePosition};
+use crate::progress::{CpuClock, Progress};
+use crate::sim::{self, SimOptions};
+use crate::study::{Recording, Study};
+
+/// The built-in demo study: the simulator run in memory, pre-processed.
+/// `read_cpu` of the result is the simulation's time.
+pub fn demo_study(
+    sim_options: &SimOptions,
+    prep: &PrepOptions,
+    progress: &dyn Progress,
+) -> Result<Loaded, PrepError> {
+    let simulate_clock = CpuClock::default();
+    let simulator = simulate_clock.time(|| sim::Simulator::new(*sim_options));
+    simulated_study(
+        &simulator.plan(),
+        |planned| simulator.recording(planned),
+        simulate_clock,
+        prep,
+        progress,
+    )
+}
+
+/// The 3-D demo study (docs/design.md §2.1): [`sim::spatial::Simulator3`] in memory.
+pub fn demo_study3(
+    sim_options: &SimOptions,
+    prep: &PrepOptions,
+    progress: &dyn Progress,
+) -> Result<Loaded<crate::fit::Point3>, PrepError> {
+    let simulate_clock = CpuClock::default();
+    let simulator = simulate_clock.time(|| sim::spatial::Simulator3::new(*sim_options));
+    simulated_study(
+        &simulator.plan(),
+        |planned| simulator.recording(planned),
+        simulate_clock,
+        prep,
+        progress,
+    )
+}
+
+/// Simulates and pre-processes every planned recording, in parallel.
+fn simulated_study<P: SamplePosition>(
+    plan: &[sim::PlannedRecording],
+    recording: impl Fn(&sim::PlannedRecording) -> crate::session::Session + Sync,
+    simulate_clock: CpuClock,
+    prep: &PrepOptions,
+    progress: &dyn Progress,
+) -> Result<Loaded<P>, PrepError> {
+    let prepare_clock = CpuClock::default();
+    progress.start("simulating", plan.len() as u64);
+    let recordings: Result<Vec<Recording<P>>, PrepError> = plan
+        .par_iter()
+        .map(|planned| {
+            let session = simulate_clock.time(|| recording(planned));
+            let recording =
+                prepare_clock.time(|| Recording::prepare(planned.name.clone(), &session, prep));
+            progress.advance(1);
+            recording
+        })
+        .collect();
+    progress.finish();
+    Ok(Loaded {
+        study: Study::from_recordings(recordings?),
+        skipped: Vec::new(),
+        read_cpu: simulate_clock.total(),
+        prepare_cpu: prepare_clock.total(),
+    })
+}
