@@ -103,7 +103,8 @@ pub struct ImportArgs {
     /// The robot's arm length, metres (else L1 + L2 for joint states).
     #[arg(long, value_name = "B")]
     pub robot_arm_m: Option<f64>,
-    /// Many recordings: a CSV with columns subject,motion,viewing,human,robot[,human_arm_m].
+    /// Many recordings: a CSV with columns subject, motion, viewing, human, robot and,
+    /// optionally, human_arm_m.
     #[arg(long, value_name = "FILE.csv")]
     pub manifest: Option<PathBuf>,
     /// The session file (one recording) or folder (--manifest).

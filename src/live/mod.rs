@@ -1,9 +1,9 @@
 //! The live refit both faces of the workbench share — the window
-//! ([`crate::gui`]) and the served page ([`crate::web`]): the request a
+//! (`crate::gui`) and the served page (`crate::web`): the request a
 //! selection makes ([`refit::RefitRequest`]), the refitter with its caches
 //! ([`refit::Refitter`]), its 2-D/3-D variants ([`dims`]) and the worker
 //! thread on which the newest request wins ([`worker`]), what a refit logs
-//! to the viewer ([`views`]) and the figure it exports ([`figure_export`]).
+//! to the viewer (`views`) and the figure it exports (`figure_export`).
 //! No UI here.
 
 pub mod dims;

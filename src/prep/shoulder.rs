@@ -6,18 +6,38 @@
 
 use nalgebra::Vector3;
 
+/// A lab coordinate axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
+
+    /// The coordinate's index in a lab point `[x, y, z]`.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    pub fn name(self) -> &'static str {
+        ["x", "y", "z"][self.index()]
+    }
+}
+
 /// The lab's up axis: `±x`, `±y` or `±z`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct UpAxis {
-    /// 0 = x, 1 = y, 2 = z.
-    pub axis: usize,
+    pub axis: Axis,
     pub positive: bool,
 }
 
 impl Default for UpAxis {
     fn default() -> Self {
         Self {
-            axis: 2,
+            axis: Axis::Z,
             positive: true,
         }
     }
@@ -33,9 +53,9 @@ impl std::str::FromStr for UpAxis {
             None => (true, t.strip_prefix('+').unwrap_or(&t)),
         };
         let axis = match name {
-            "x" => 0,
-            "y" => 1,
-            "z" => 2,
+            "x" => Axis::X,
+            "y" => Axis::Y,
+            "z" => Axis::Z,
             _ => {
                 return Err(format!(
                     "{text:?} is not an axis (+x, -x, +y, -y, +z or -z)"
@@ -49,14 +69,14 @@ impl std::str::FromStr for UpAxis {
 impl std::fmt::Display for UpAxis {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let sign = if self.positive { '+' } else { '-' };
-        write!(f, "{sign}{}", ["x", "y", "z"][self.axis])
+        write!(f, "{sign}{}", self.axis.name())
     }
 }
 
 impl UpAxis {
     pub fn vector(self) -> Vector3<f64> {
         let mut v = Vector3::zeros();
-        v[self.axis] = if self.positive { 1.0 } else { -1.0 };
+        v[self.axis.index()] = if self.positive { 1.0 } else { -1.0 };
         v
     }
 }

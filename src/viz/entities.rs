@@ -1,7 +1,7 @@
 //! What a warpbench Rerun stream holds and what its views show: the entity
 //! paths, the timeline and the view selection. The logger
-//! ([`super::rerun`]) writes these paths and the blueprint
-//! ([`super::blueprint`]) lays views over them; both take them from here.
+//! (`super::rerun`) writes these paths and the blueprint
+//! (`super::blueprint`) lays views over them; both take them from here.
 //!
 //! Entities (one timeline, [`TIMELINE`], in seconds of robot time `k/120`):
 //! - `subject/<id>/<recording>/robot`, `…/human_raw`, `…/human_mapped/<model>`:

@@ -19,7 +19,7 @@ use crate::viz::figures::{self, FigureName, Format};
 pub const MAX_BODY_BYTES: usize = 64 * 1024;
 /// Threads answering requests (a download or a post waiting for its refit
 /// holds one). A request whose body may keep it waiting on its client gets
-/// a thread of its own instead ([`may_wait_on_client`]): tiny_http sets no
+/// a thread of its own instead (`may_wait_on_client`): tiny_http sets no
 /// socket timeouts and takes none (a listener's SO_RCVTIMEO would also time
 /// out its accept loop, which then stops), so a client that promises a body
 /// and keeps its connection open holds that thread until it sends or hangs

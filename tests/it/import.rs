@@ -1537,7 +1537,7 @@ proptest! {
         origin in prop::array::uniform3(-2.0f64..2.0), point in prop::array::uniform3(-1.0f64..1.0),
         lift in -0.3f64..0.3,
     ) {
-        let up = UpAxis { axis, positive };
+        let up = UpAxis { axis: warpbench::prep::shoulder::Axis::ALL[axis], positive };
         let u = up.vector();
         // Any horizontal direction: a vector perpendicular to u, turned by yaw.
         let a = if axis == 0 { nalgebra::Vector3::y() } else { nalgebra::Vector3::x() };

@@ -383,6 +383,7 @@ fn the_3d_figure_slices_and_side_view_project_the_warp_onto_their_planes() {
 /// `figure --dims 3`: Table I and Figs. 9–11 as slices plus a side view
 /// (four panels a mapping); the 2-D-only figures are refused by name and
 /// nothing is written for them.
+#[cfg(feature = "figures")]
 #[test]
 fn figure_dims_3_draws_table_i_and_figs_9_to_11_as_slices_and_a_side_view() {
     let dir = tempfile::tempdir().unwrap();

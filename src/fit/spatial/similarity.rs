@@ -65,17 +65,16 @@ impl Similarity3 {
         if sorted[1].is_nan() || sorted[1] <= MIN_EIGEN_RATIO * sorted[2] {
             return Err(FitError::RotationUndetermined);
         }
-        Ok(Self::fit_unchecked(moments, allow_reflection))
+        Self::fit_unchecked(moments, allow_reflection).ok_or(FitError::NonFinite { pair: None })
     }
 
     /// Umeyama's closed form without the degeneracy checks (per segment the
-    /// variable similarity screens segments by its own rule).
-    pub(crate) fn fit_unchecked(moments: &Moments3, allow_reflection: bool) -> Self {
+    /// variable similarity screens segments by its own rule); `None` when
+    /// the SVD gives no singular vectors (non-finite moments), never NaN.
+    pub(crate) fn fit_unchecked(moments: &Moments3, allow_reflection: bool) -> Option<Self> {
         let c_rh = cross_scatter(moments).transpose();
         let svd = c_rh.svd(true, true);
-        let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-            return Self::degenerate(moments);
-        };
+        let (u, v_t) = (svd.u?, svd.v_t?);
         let d = svd.singular_values;
         let smallest = d.imin();
         let improper = u.determinant() * v_t.determinant() < 0.0;
@@ -105,18 +104,7 @@ impl Similarity3 {
         let mapped_mean = fitted.apply(moments.mean_human_m());
         let robot_mean = moments.mean_robot_m();
         fitted.offset_m = (robot_mean - mapped_mean).into();
-        fitted
-    }
-
-    /// No SVD (non-finite input): a mapping that says so by being non-finite.
-    fn degenerate(moments: &Moments3) -> Self {
-        Self {
-            dims: Dims3,
-            scale: f64::NAN,
-            rotation_vector_rad: [f64::NAN; 3],
-            offset_m: moments.mean_robot_m().into(),
-            reflection: false,
-        }
+        Some(fitted)
     }
 
     /// The column-vector linear part `c·R·F` (`F` the z mirror when reflected).

@@ -47,7 +47,7 @@ pub fn segment_fit(window: &Moments3, start_human_m: Point3) -> Option<SegmentFi
     if second_m.is_nan() || second_m < MIN_SEGMENT_SPREAD_M {
         return None;
     }
-    let similarity = Similarity3::fit_unchecked(window, false);
+    let similarity = Similarity3::fit_unchecked(window, false)?;
     Some(SegmentFit3 {
         start_human_m,
         rotation_vector_rad: similarity.rotation_vector_rad,

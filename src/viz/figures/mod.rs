@@ -576,10 +576,14 @@ pub fn write_into(
 ) -> Result<(std::path::PathBuf, usize), ExportError> {
     let bytes = encode(&drawn.svg, format, export::DEFAULT_DPI)?;
     let path = folder.join(format!("{stem}.{}", format.extension()));
-    let io_error = |e: std::io::Error| ExportError::Io(format!("{}: {e}", path.display()));
-    std::fs::create_dir_all(folder)
-        .map_err(|e| ExportError::Io(format!("{}: {e}", folder.display())))?;
-    crate::io::atomic::write_atomic(&path, &bytes).map_err(io_error)?;
+    std::fs::create_dir_all(folder).map_err(|source| ExportError::Io {
+        path: folder.to_owned(),
+        source,
+    })?;
+    crate::io::atomic::write_atomic(&path, &bytes).map_err(|source| ExportError::Io {
+        path: path.clone(),
+        source,
+    })?;
     Ok((path, bytes.len()))
 }
 
@@ -588,8 +592,11 @@ pub fn write_into(
 pub enum ExportError {
     #[error(transparent)]
     Figure(#[from] FigureError),
-    #[error("{0}")]
-    Io(String),
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
 }
 
 /// The file stem of a 3-D figure: Table I as `table1-subject<ID>-3d`, Figs. 9–11 as `fig9-3d` ….
