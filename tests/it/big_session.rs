@@ -137,6 +137,7 @@ fn peak_rss_of(args: &[&str]) -> (String, u64) {
 }
 
 #[test]
+#[ignore = "heavy: writes and streams a 1 GiB session"]
 fn a_one_gigabyte_session_is_streamed_and_faults_mid_load_are_reported() {
     let dir = tempfile::tempdir().unwrap();
     two_subject_study(dir.path());

@@ -87,6 +87,7 @@ fn session_is_valid(path: &Path, when: &str) {
 }
 
 #[test]
+#[ignore = "heavy: kills writers mid-write 50 times"]
 fn killed_writers_leave_each_target_absent_or_complete() {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path();

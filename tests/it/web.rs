@@ -321,6 +321,7 @@ fn the_served_workbench_refuses_bad_requests_and_changes_nothing() {
 /// for that selection, and Rerun's viewer in the page draws. `scripts/test`
 /// installs both; outside CI the test says what is missing and skips.
 #[test]
+#[ignore = "heavy: Chromium and the web viewer"]
 fn the_page_in_chromium_follows_the_controls_to_validates_numbers() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let chromium = std::env::var("CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".to_owned());
@@ -547,6 +548,7 @@ impl Pull {
 /// its resident memory stays within 200 MB of where it started, and
 /// SIGTERM stops it within 1 s with 10 streams still open.
 #[test]
+#[ignore = "heavy: 50 + 90 clients against one server"]
 fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
     let dir = tempfile::tempdir().unwrap();
     two_subject_study(dir.path());

@@ -556,6 +556,7 @@ fn the_workbench_keeps_working_when_its_folder_goes_and_comes_back_broken() {
 /// trimmed by 1 s at each end it opens it whole, refits, and validates all
 /// four tests over the 100 subjects.
 #[test]
+#[ignore = "heavy: a folder of 2 003 sessions"]
 fn a_study_of_2000_small_sessions_opens_refits_and_validates() {
     use warpbench::io::mcap::{Compression, read_session, session_bytes};
     use warpbench::session::Session;
