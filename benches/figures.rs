@@ -3,6 +3,7 @@
 //! `warpbench figure --figure all` computes before writing), one figure from
 //! the shared fits, and converting an SVG to PDF and to a 300 dpi PNG.
 //! Prints each figure's sizes once.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use warpbench::demo::demo_study;

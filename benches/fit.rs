@@ -4,6 +4,7 @@
 //! the teleoperation loop's drive.
 //!
 //! Run: `cargo bench --bench fit`.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::hint::black_box;
 

@@ -4,6 +4,7 @@
 //! parsed alone.
 //!
 //! Run: `cargo bench --bench import` (writes the two files to a temp folder first).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::hint::black_box;
 

@@ -1,6 +1,7 @@
 //! Logging the whole demo study to `.rrd` (target: ≤ 2 s, a file a
 //! lab can mail): the same `viz::rerun::study_rrd` that `warpbench log` runs,
 //! after the study is loaded. Prints the encoded size once.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use warpbench::demo::demo_study;

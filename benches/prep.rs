@@ -3,6 +3,7 @@
 //! the whole paper-sized study (9 × 14 recordings) read + pre-processed.
 //!
 //! Run: `cargo bench --bench prep` (writes a simulated study to a temp folder first).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::hint::black_box;
 

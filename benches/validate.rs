@@ -3,6 +3,7 @@
 //! × 4 models, statistics included) and a single test × model.
 //!
 //! Run: `cargo bench --bench validate`.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::hint::black_box;
 

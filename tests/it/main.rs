@@ -1,5 +1,6 @@
 //! All integration tests in one binary (docs/design.md §6: each file directly
 //! under `tests/` would link its own copy of everything).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod alloc_probe;
 mod apply;
