@@ -17,12 +17,10 @@ pub fn demo_study(
     prep: &PrepOptions,
     progress: &dyn Progress,
 ) -> Result<Loaded, PrepError> {
-    let simulate_clock = CpuClock::default();
-    let simulator = simulate_clock.time(|| sim::Simulator::new(*sim_options));
     simulated_study(
-        &simulator.plan(),
-        |planned| simulator.recording(planned),
-        simulate_clock,
+        || sim::Simulator::new(*sim_options),
+        sim::Simulator::plan,
+        sim::Simulator::recording,
         prep,
         progress,
     )
@@ -34,31 +32,33 @@ pub fn demo_study3(
     prep: &PrepOptions,
     progress: &dyn Progress,
 ) -> Result<Loaded<crate::fit::Point3>, PrepError> {
-    let simulate_clock = CpuClock::default();
-    let simulator = simulate_clock.time(|| sim::spatial::Simulator3::new(*sim_options));
     simulated_study(
-        &simulator.plan(),
-        |planned| simulator.recording(planned),
-        simulate_clock,
+        || sim::spatial::Simulator3::new(*sim_options),
+        sim::spatial::Simulator3::plan,
+        sim::spatial::Simulator3::recording,
         prep,
         progress,
     )
 }
 
-/// Simulates and pre-processes every planned recording, in parallel.
-fn simulated_study<P: SamplePosition>(
-    plan: &[sim::PlannedRecording],
-    recording: impl Fn(&sim::PlannedRecording) -> crate::session::Session + Sync,
-    simulate_clock: CpuClock,
+/// Makes the simulator (`new`), then simulates and pre-processes every
+/// recording of its `plan`, in parallel.
+fn simulated_study<P: SamplePosition, Sim: Sync>(
+    new: impl FnOnce() -> Sim,
+    plan: impl FnOnce(&Sim) -> Vec<sim::PlannedRecording>,
+    recording: impl Fn(&Sim, &sim::PlannedRecording) -> crate::session::Session + Sync,
     prep: &PrepOptions,
     progress: &dyn Progress,
 ) -> Result<Loaded<P>, PrepError> {
+    let simulate_clock = CpuClock::default();
+    let simulator = simulate_clock.time(new);
+    let plan = plan(&simulator);
     let prepare_clock = CpuClock::default();
     progress.start("simulating", plan.len() as u64);
     let recordings: Result<Vec<Recording<P>>, PrepError> = plan
         .par_iter()
         .map(|planned| {
-            let session = simulate_clock.time(|| recording(planned));
+            let session = simulate_clock.time(|| recording(&simulator, planned));
             let recording =
                 prepare_clock.time(|| Recording::prepare(planned.name.clone(), &session, prep));
             progress.advance(1);

@@ -54,6 +54,13 @@ impl<P> Default for Study<P> {
 }
 
 impl<P: Position> Study<P> {
+    /// What `prep`'s trims do to this study's recordings, in one line
+    /// ([`PrepOptions::trim_summary`] of their durations).
+    pub fn trim_summary(&self, prep: &PrepOptions) -> String {
+        let durations_s: Vec<f64> = self.recordings().map(|r| r.prepared.duration_s()).collect();
+        prep.trim_summary(&durations_s)
+    }
+
     /// Groups recordings by subject and sorts everything by name.
     pub fn from_recordings(recordings: Vec<Recording<P>>) -> Self {
         let mut by_subject: BTreeMap<String, Vec<Recording<P>>> = BTreeMap::new();

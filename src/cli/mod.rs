@@ -695,6 +695,20 @@ pub(crate) fn load_study3(args: &StudyArgs) -> Result<Loaded<crate::fit::Point3>
     Ok(loaded)
 }
 
+/// Writes an `.rrd` atomically (a temporary file, then a rename) and says
+/// so on stderr: "wrote PATH (N MB)".
+#[cfg(feature = "rerun")]
+pub(crate) fn write_rrd_file(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    crate::io::atomic::write_atomic(path, bytes)
+        .with_context(|| format!("{}: cannot write", path.display()))?;
+    eprintln!(
+        "wrote {} ({:.1} MB)",
+        path.display(),
+        bytes.len() as f64 / 1e6
+    );
+    Ok(())
+}
+
 /// Loads the study of `--study`, or the built-in demo study.
 pub fn load_study(args: &StudyArgs) -> Result<Loaded> {
     load_study_in(args, |prep| {
@@ -778,18 +792,6 @@ fn inspect_command(args: &InspectArgs) -> Result<()> {
     }
 }
 
-/// The trims of `study`'s recordings under `prep`, in one line.
-fn trim_summary<P: crate::fit::Position>(
-    study: &crate::study::Study<P>,
-    prep: &PrepOptions,
-) -> String {
-    let durations: Vec<f64> = study
-        .recordings()
-        .map(|r| r.prepared.duration_s())
-        .collect();
-    prep.trim_summary(&durations)
-}
-
 /// `inspect`'s table or JSON of a loaded study.
 fn print_inspection<P: crate::prep::SamplePosition>(
     study: &crate::study::Study<P>,
@@ -825,7 +827,7 @@ fn print_inspection<P: crate::prep::SamplePosition>(
         );
         return Ok(());
     }
-    println!("{}", trim_summary(study, prep));
+    println!("{}", study.trim_summary(prep));
     println!(
         "{:<16} {:>7} {:>6} {:>7} {:>10} {:>8} {:>9} {:>10} {:>7} {:>10}",
         "recording",
@@ -872,7 +874,7 @@ fn validate_command(args: &ValidateArgs) -> Result<()> {
         let truth = load_truth3(&args.study)?;
         let load_wall = start.elapsed();
         let result = crate::eval::validate3(&loaded.study, truth.as_ref(), &options)?;
-        let trims = trim_summary(&loaded.study, &prep);
+        let trims = loaded.study.trim_summary(&prep);
         (
             (loaded.read_cpu, loaded.prepare_cpu),
             load_wall,
@@ -884,7 +886,7 @@ fn validate_command(args: &ValidateArgs) -> Result<()> {
         let truth = load_truth(&args.study)?;
         let load_wall = start.elapsed();
         let result = crate::eval::validate(&loaded.study, truth.as_ref(), &options)?;
-        let trims = trim_summary(&loaded.study, &prep);
+        let trims = loaded.study.trim_summary(&prep);
         (
             (loaded.read_cpu, loaded.prepare_cpu),
             load_wall,

@@ -270,13 +270,7 @@ fn write_rrd(path: Option<&Path>, blocks: &[TaskBlock]) -> Result<()> {
     #[cfg(feature = "rerun")]
     {
         let bytes = crate::viz::rerun_task::task_rrd(blocks, 2)?;
-        crate::io::atomic::write_atomic(path, &bytes)
-            .with_context(|| format!("{}: cannot write", path.display()))?;
-        eprintln!(
-            "wrote {} ({:.1} MB)",
-            path.display(),
-            bytes.len() as f64 / 1e6
-        );
+        super::write_rrd_file(path, &bytes)?;
         Ok(())
     }
     #[cfg(not(feature = "rerun"))]

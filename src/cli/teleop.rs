@@ -243,13 +243,7 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
             .collect();
         // 60 Hz in the viewer, as the window logs.
         let bytes = crate::viz::rerun_teleop::teleop_rrd(name, pairs.robot_m, &times_s, &runs, 2)?;
-        crate::io::atomic::write_atomic(path, &bytes)
-            .with_context(|| format!("{}: cannot write", path.display()))?;
-        eprintln!(
-            "wrote {} ({:.1} MB)",
-            path.display(),
-            bytes.len() as f64 / 1e6
-        );
+        super::write_rrd_file(path, &bytes)?;
     }
     #[cfg(not(feature = "rerun"))]
     if args.rrd.is_some() {

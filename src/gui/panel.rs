@@ -418,8 +418,11 @@ impl ControlPanel {
             // Recordings the old rule left out are only read by a new load.
             reload = true;
         }
-        if s.trim_auto {
-            ui.label(RichText::new(trim_summary(s, view.study)).small().weak());
+        if s.trim_auto
+            && let Some(study) = view.study
+        {
+            let summary = study.trim_summary(&s.prep_options());
+            ui.label(RichText::new(summary).small().weak());
         }
         ui.checkbox(
             &mut s.centred,
@@ -519,14 +522,6 @@ impl ControlPanel {
             }
         }
     }
-}
-
-/// What the auto trims did to the loaded study's recordings.
-fn trim_summary<P: fit::Position>(settings: &Settings, study: Option<&Study<P>>) -> String {
-    let durations: Vec<f64> = study
-        .map(|s| s.recordings().map(|r| r.prepared.duration_s()).collect())
-        .unwrap_or_default();
-    settings.prep_options().trim_summary(&durations)
 }
 
 /// The button that reopens a study of short recordings with trims that fit them.
