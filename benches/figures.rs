@@ -9,15 +9,20 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use warpbench::demo::demo_study;
 use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
-use warpbench::viz::figures::{self, FigureData, FigureName, FigureOptions, Format, encode};
+use warpbench::viz::figures::FigureSource as _;
+use warpbench::viz::figures::{FigureData, FigureName, FigureOptions, Format, encode};
 
 fn figures(c: &mut Criterion) {
-    let study = demo_study(&SimOptions::default(), &Default::default(), &NoProgress)
-        .expect("demo study")
-        .study;
+    let study = demo_study::<warpbench::fit::Planar>(
+        &SimOptions::default(),
+        &Default::default(),
+        &NoProgress,
+    )
+    .expect("demo study")
+    .study;
     let data = FigureData::new(&study, FigureOptions::default()).expect("figure data");
     for figure in FigureName::ALL {
-        let drawn = figures::draw(figure, &data).expect("draws");
+        let drawn = data.draw(figure).expect("draws");
         let size = |format| encode(&drawn.svg, format, 300.0).expect("encodes").len() / 1000;
         println!(
             "{:>7}: {:.2} × {:.2} in; SVG {} kB, PDF {} kB, PNG (300 dpi) {} kB",
@@ -34,11 +39,11 @@ fn figures(c: &mut Criterion) {
     group.bench_function("all 11 SVGs from the study (fits + validation)", |b| {
         b.iter(|| {
             let data = FigureData::new(&study, FigureOptions::default()).expect("figure data");
-            FigureName::ALL.map(|figure| figures::draw(figure, &data).expect("draws"))
+            FigureName::ALL.map(|figure| data.draw(figure).expect("draws"))
         })
     });
     group.bench_function("Fig. 11 SVG from the shared fits", |b| {
-        b.iter(|| figures::draw(FigureName::Fig11, &data).expect("draws"))
+        b.iter(|| data.draw(FigureName::Fig11).expect("draws"))
     });
     for (figure, format) in [
         (FigureName::Fig4, Format::Pdf),
@@ -47,7 +52,7 @@ fn figures(c: &mut Criterion) {
         (FigureName::Fig7, Format::Png),
         (FigureName::Fig11, Format::Png),
     ] {
-        let svg = figures::draw(figure, &data).expect("draws").svg;
+        let svg = data.draw(figure).expect("draws").svg;
         let name = format!("{} → {}", figure.label(), format.extension().to_uppercase());
         group.bench_function(name, |b| {
             b.iter(|| encode(&svg, format, 300.0).expect("encodes"))

@@ -10,11 +10,16 @@ use warpbench::sim::SimOptions;
 use warpbench::viz::rerun::{LogOptions, study_rrd};
 
 fn log_study(c: &mut Criterion) {
-    let study = demo_study(&SimOptions::default(), &Default::default(), &NoProgress)
-        .expect("demo study")
-        .study;
+    let study = demo_study::<warpbench::fit::Planar>(
+        &SimOptions::default(),
+        &Default::default(),
+        &NoProgress,
+    )
+    .expect("demo study")
+    .study;
     let hidden = NoProgress;
-    let (bytes, summary) = study_rrd(&study, &LogOptions::default(), &hidden).expect("logs");
+    let (bytes, summary) =
+        study_rrd::<warpbench::fit::Planar>(&study, &LogOptions::default(), &hidden).expect("logs");
     println!(
         "demo study .rrd at the default 10 Hz: {:.1} MB, {} recordings",
         bytes.len() as f64 / 1e6,
@@ -23,7 +28,10 @@ fn log_study(c: &mut Criterion) {
     let mut group = c.benchmark_group("log");
     group.sample_size(10);
     group.bench_function("demo study to .rrd bytes (10 Hz)", |b| {
-        b.iter(|| study_rrd(&study, &LogOptions::default(), &hidden).expect("logs"))
+        b.iter(|| {
+            study_rrd::<warpbench::fit::Planar>(&study, &LogOptions::default(), &hidden)
+                .expect("logs")
+        })
     });
     group.finish();
 }

@@ -66,8 +66,12 @@ fn bench_study(c: &mut Criterion) {
     });
     group.bench_function("demo_in_memory", |b| {
         b.iter(|| {
-            warpbench::demo::demo_study(&options, &PrepOptions::default(), &NoProgress)
-                .expect("simulates")
+            warpbench::demo::demo_study::<warpbench::fit::Planar>(
+                &options,
+                &PrepOptions::default(),
+                &NoProgress,
+            )
+            .expect("simulates")
         })
     });
     group.finish();

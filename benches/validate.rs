@@ -18,21 +18,30 @@ use warpbench::progress::NoProgress;
 use warpbench::sim::{self, SimOptions};
 
 fn bench_validate(c: &mut Criterion) {
-    let study = demo_study(&SimOptions::default(), &PrepOptions::default(), &NoProgress)
-        .expect("demo study")
-        .study;
+    let study = demo_study::<warpbench::fit::Planar>(
+        &SimOptions::default(),
+        &PrepOptions::default(),
+        &NoProgress,
+    )
+    .expect("demo study")
+    .study;
     let truth = sim::truth(&SimOptions::default()).warps();
     let mut group = c.benchmark_group("validate_demo_9x14");
     group.sample_size(20);
     group.bench_function("full_4_tests_x_4_models", |b| {
         b.iter(|| {
-            validate(black_box(&study), None, &ValidateOptions::default()).expect("validates")
+            validate::<warpbench::fit::Planar>(black_box(&study), None, &ValidateOptions::default())
+                .expect("validates")
         })
     });
     group.bench_function("full_with_recovery", |b| {
         b.iter(|| {
-            validate(black_box(&study), Some(&truth), &ValidateOptions::default())
-                .expect("validates")
+            validate::<warpbench::fit::Planar>(
+                black_box(&study),
+                Some(&truth),
+                &ValidateOptions::default(),
+            )
+            .expect("validates")
         })
     });
     let stats = StudyStats::new(&study, 60).expect("stats");

@@ -7,35 +7,24 @@ use rayon::prelude::*;
 use crate::io::study_folder::Loaded;
 use crate::prep::{PrepError, PrepOptions, SamplePosition};
 use crate::progress::{CpuClock, Progress};
-use crate::sim::{self, SimOptions};
+use crate::sim::{self, SimOptions, StudySimulator};
 use crate::study::{Recording, Study};
 
-/// The built-in demo study: the simulator run in memory, pre-processed.
-/// `read_cpu` of the result is the simulation's time.
-pub fn demo_study(
+/// The built-in demo study in space `S`: its simulator
+/// ([`sim::Simulated`]) run in memory, pre-processed. `read_cpu` of the
+/// result is the simulation's time.
+pub fn demo_study<S: sim::Simulated>(
     sim_options: &SimOptions,
     prep: &PrepOptions,
     progress: &dyn Progress,
-) -> Result<Loaded, PrepError> {
+) -> Result<Loaded<S::Point>, PrepError>
+where
+    S::Point: SamplePosition,
+{
     simulated_study(
-        || sim::Simulator::new(*sim_options),
-        sim::Simulator::plan,
-        sim::Simulator::recording,
-        prep,
-        progress,
-    )
-}
-
-/// The 3-D demo study (docs/design.md §2.1): [`sim::spatial::Simulator3`] in memory.
-pub fn demo_study3(
-    sim_options: &SimOptions,
-    prep: &PrepOptions,
-    progress: &dyn Progress,
-) -> Result<Loaded<crate::fit::Point3>, PrepError> {
-    simulated_study(
-        || sim::spatial::Simulator3::new(*sim_options),
-        sim::spatial::Simulator3::plan,
-        sim::spatial::Simulator3::recording,
+        || S::Simulator::new(*sim_options),
+        S::Simulator::plan,
+        S::Simulator::recording,
         prep,
         progress,
     )

@@ -24,22 +24,22 @@
 //! |---|---|
 //! | [`fit`] | the shared fitting core: `Model`, `Mapping`, `PerModel`, one model a file, moments, warp grids; `Space` (`Planar`, `Spatial`) and the 3-D solvers in `fit::spatial`. Pure. |
 //! | [`prep`] | resample, align, trim; shoulder frames and capture rates for imports. Pure. |
-//! | [`eval`] | `protocol` (the four tests, `Test`, `PerTest`, `ValidationError`), `metric`, `stats`, `warps`, `recovery`, `validate` / `validate3`, written once over `EvalSpace`. Pure but for rayon over independent work. |
+//! | [`eval`] | `protocol` (the four tests, `Test`, `PerTest`, `ValidationError`), `metric`, `stats`, `warps`, `recovery`, `validate`, written once over `EvalSpace`. Pure but for rayon over independent work. |
 //! | [`robot`] | the PR2: planar kinematics and URDF limits (`planar`), the arm in space (`spatial`), the joint `controller`, the eight `motions`. Pure. |
-//! | [`sim`] | synthetic subjects mimicking the robot, the simulated study (2-D; 3-D in `spatial`), raw-file export. Pure. |
+//! | [`sim`] | synthetic subjects mimicking the robot, the simulated study (2-D; 3-D in `spatial`; `Simulated` gives each space its simulator), raw-file export. Pure. |
 //! | [`demo`] | the built-in demo study: the simulator run in memory and pre-processed (a study source the faces choose). |
 //! | [`study`] | the data model: `Study`, `Subject`, `Recording`. |
 //! | [`truth`] | a known warp to measure fits against (written by `sim`, read by `eval`). |
 //! | [`session`] | one recording as read or simulated (`Session`, `SessionMeta`). |
 //! | [`io`] | files: MCAP sessions and task sessions (one streamed reader), CDR, pairs CSV, imports (C3D, TRC, bags), the study loader, atomic writes. |
 //! | [`progress`] | the `Progress` trait the library reports through (only `cli` draws bars). |
-//! | [`viz`] | `entities` (paths, views), `rerun` / `rerun_spatial` (the 2-D and 3-D loggers), `views` (`ViewSpace`: the one interface over both), `blueprint`, `palette`, `figures` (with `warps3`: the 3-D Table I and Figs. 9–11). |
+//! | [`viz`] | `entities` (paths, views), `rerun` (the one logger of a study, in either dimension), `rerun_position` (`RerunPosition`: the archetypes of a 2-D or 3-D position), `rerun_spatial` (the 3-D lattice and frame), `views` (`ViewSpace`: lattice, axes and layout of a dimension), `blueprint`, `palette`, `figures` (with `warps3`: the 3-D Table I and Figs. 9–11). |
 //! | [`live`] | the live refit the window and the served page share: `refit` (generic over the dimension), `dims` (a study, refit and refitter in 2-D or 3-D at run time), `worker` (newest request wins), `source`, `views` (what a refit re-logs to the viewer), `figure_export` (the figure of a refit). |
 //! | `web` | the served workbench: `selection` (the posted JSON, checked against the study), `state` (the panel's numbers as JSON), `server` (the page and the HTTP API); refits through [`live`]. |
 //! | `gui` | the window: `workbench` (state, messages), `app` (viewer shell), `panel`, `teleop_tab` + `teleop_loop` (the pad and its thread), `import_form`, `settings`. |
 //! | [`task`] | task studies: the ISO 9241-9 ring task (`ring`), the simulated operator (`operator`, `correspondence`, `plan`), a block as recorded (`block`), its measures (`score`), the mappings compared across subjects (`compare`). Pure but for rayon over independent blocks. |
 //! | [`teleop`] | the teleoperation loop: a mapping drives the planar arm of [`robot`] (its limits, the 1 kHz PD controller). Pure. |
-//! | [`cli`] | clap arguments and one handler a command; flag names and progress bars live only here. |
+//! | [`cli`] | the clap arguments in `cli`, then one file a command (`fit`, `simulate`, `inspect`, `validate`, …) and `study_source` (where a command's study and truth come from); flag names and progress bars live only here. |
 //!
 //! Departures from docs/architecture.md, kept because they read better: the study
 //! loader is `io::study_folder` (beside the readers it calls) and the data

@@ -7,24 +7,31 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-/// One subject's true warp: lattice points and their images, metres.
+use crate::fit::{Point, Position};
+
+/// One subject's true warp: lattice points and their images, metres, as
+/// coordinate arrays (`[x, y]`, or `[x, y, z]` in space).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TrueWarp {
+#[serde(bound(
+    serialize = "P::Array: Serialize",
+    deserialize = "P::Array: Deserialize<'de>"
+))]
+pub struct TrueWarp<P: Position = Point> {
     /// Lattice points of the workspace, human frame, metres.
-    pub human_m: Vec<[f64; 2]>,
+    pub human_m: Vec<P::Array>,
     /// Their images under the true mapping, robot frame, metres.
-    pub robot_m: Vec<[f64; 2]>,
+    pub robot_m: Vec<P::Array>,
+}
+
+impl<P: Position> TrueWarp<P> {
+    /// The lattice points and their images, as positions.
+    pub fn point_pairs(&self) -> impl Iterator<Item = (P, P)> + '_ {
+        self.human_m
+            .iter()
+            .zip(&self.robot_m)
+            .map(|(h, r)| (P::from_array(*h), P::from_array(*r)))
+    }
 }
 
 /// The true warps of a study's subjects, by subject id.
-pub type TrueWarps = BTreeMap<String, TrueWarp>;
-
-/// One subject's true warp in 3-D (docs/design.md §2.1): lattice points and their images, metres.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TrueWarp3 {
-    pub human_m: Vec<[f64; 3]>,
-    pub robot_m: Vec<[f64; 3]>,
-}
-
-/// The 3-D true warps of a study's subjects, by subject id.
-pub type TrueWarps3 = BTreeMap<String, TrueWarp3>;
+pub type TrueWarps<P = Point> = BTreeMap<String, TrueWarp<P>>;

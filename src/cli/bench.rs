@@ -267,11 +267,7 @@ fn slider_targets<S: ViewSpace>(
     // Drained as the viewer would, so the channel never backs up.
     std::thread::spawn(move || while receiver.recv().is_ok() {});
     let first = &study.subjects[0];
-    let base = RefitRequest::opening(
-        &first.id,
-        &first.recordings[0].name,
-        <S::Point as Position>::DIMS as u8,
-    );
+    let base = RefitRequest::opening(&first.id, &first.recordings[0].name, S::DIMENSION);
     let mut targets = Vec::new();
     for (name, change) in sliders::<S::Point>() {
         let mut refitter = Refitter::<S>::new(study.clone());
@@ -464,13 +460,13 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
 
     // validate/4x4 after loading.
     targets.push(best_of("validate/4x4", 5, 100.0, || {
-        let _ = eval::validate(&study, None, &ValidateOptions::default());
+        let _ = eval::validate::<Planar>(&study, None, &ValidateOptions::default());
     }));
 
     // validate3/4x4: the 3-D study (9 subjects × 12 recordings, simulated in
     // memory; its sliders run after the 2-D ones).
     let study3 = Arc::new(
-        crate::demo::demo_study3(
+        crate::demo::demo_study::<Spatial>(
             &SimOptions::default(),
             &crate::prep::PrepOptions::default(),
             &NoProgress,
@@ -483,7 +479,7 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         ..ValidateOptions::default()
     };
     targets.push(best_of("validate3/4x4", 5, 150.0, || {
-        let _ = eval::validate3(&study3, None, &options3);
+        let _ = eval::validate::<Spatial>(&study3, None, &options3);
     }));
 
     // run_one: one test × model over the whole study.
@@ -574,7 +570,11 @@ fn web_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
     use crate::web::server::{ViewerPorts, WebServer};
 
     let first = &study.subjects[0];
-    let request = RefitRequest::opening(&first.id, &first.recordings[0].name, 2);
+    let request = RefitRequest::opening(
+        &first.id,
+        &first.recordings[0].name,
+        crate::fit::Dims::Planar,
+    );
     let (rec, _storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID).memory()?;
     let workbench = Arc::new(WebWorkbench::start(
         StudySource::Demo,

@@ -14,7 +14,7 @@ use crate::fit::{self, Model};
 use crate::io::atomic::write_atomic;
 use crate::progress::Progress as _;
 use crate::viz::figures::{
-    self, FigureData, FigureData3, FigureName, FigureOptions, Format, export,
+    self, FigureData, FigureData3, FigureName, FigureOptions, FigureSource, Format, export,
 };
 
 #[derive(Debug, Args)]
@@ -57,8 +57,8 @@ pub struct FigureArgs {
     pub test: u8,
     /// 2: the paper's figures; 3: Table I and Figs. 9–11 of a 3-D study, each
     /// warp as horizontal slices and a side view (docs/design.md §2.1).
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
-    pub dims: u8,
+    #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
+    pub dims: fit::Dims,
 }
 
 /// One file to write.
@@ -158,7 +158,7 @@ fn render(
 /// paths of `--subject` (default the first).
 fn render_task(args: &FigureArgs, segment_s: f64, outputs: &[Output]) -> Result<Rendered> {
     use crate::task::{self, TaskSpec, compare};
-    if args.dims == 3 {
+    if args.dims == fit::Dims::Spatial {
         bail!("the task figures are of the planar task: drop --dims 3");
     }
     let test = crate::eval::Test::from_number(args.test).context("--test")?;
@@ -210,7 +210,7 @@ fn render_task(args: &FigureArgs, segment_s: f64, outputs: &[Output]) -> Result<
 /// the exit status is non-zero, after the others are written.
 pub fn figure_command(args: &FigureArgs) -> Result<()> {
     let all = args.figure.eq_ignore_ascii_case("all");
-    let figures: Vec<FigureName> = if all && args.dims == 3 {
+    let figures: Vec<FigureName> = if all && args.dims == fit::Dims::Spatial {
         FigureName::ALL_3D.to_vec()
     } else if all {
         FigureName::ALL.to_vec()
@@ -225,17 +225,17 @@ pub fn figure_command(args: &FigureArgs) -> Result<()> {
     {
         return Err(figures::FigureError::Width(width_in)).context("--width-in");
     }
-    let segment_s = args.segment_s.unwrap_or(fit::default_segment_s(args.dims));
+    let segment_s = args.segment_s.unwrap_or(args.dims.default_segment_s());
     fit::segment_samples(segment_s).context("--segment-s")?;
     let outputs = outputs(&figures, &args.out, all)?;
     let rendered = if FigureName::TASK.contains(&figures[0]) && !all {
         render_task(args, segment_s, &outputs)?
-    } else if args.dims == 3 {
-        let study = super::load_study3(&args.study)?.study;
+    } else if args.dims == fit::Dims::Spatial {
+        let study = super::load_study::<crate::fit::Spatial>(&args.study)?.study;
         let data = FigureData3::new(&study, args.subject.as_deref(), segment_s, args.width_in)?;
-        render(|f| figures::draw3(f, &data), &outputs, args.dpi, all)?
+        render(|f| data.draw(f), &outputs, args.dpi, all)?
     } else {
-        let study = super::load_study(&args.study)?.study;
+        let study = super::load_study::<crate::fit::Planar>(&args.study)?.study;
         let options = FigureOptions {
             subject: args.subject.clone(),
             recording: args.recording.clone(),
@@ -245,7 +245,7 @@ pub fn figure_command(args: &FigureArgs) -> Result<()> {
             centred: true,
         };
         let data = FigureData::new(&study, options)?;
-        render(|f| figures::draw(f, &data), &outputs, args.dpi, all)?
+        render(|f| data.draw(f), &outputs, args.dpi, all)?
     };
     if let Some(dir) = outputs.first().and_then(|o| o.path.parent())
         && !dir.as_os_str().is_empty()

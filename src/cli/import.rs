@@ -395,7 +395,7 @@ pub fn write_raw_recording(
 /// (the command that imports them).
 pub fn write_raw_manifest(
     dir: &Path,
-    simulator: &sim::Simulator,
+    simulator: &impl sim::StudySimulator,
     plan: &[sim::PlannedRecording],
 ) -> Result<()> {
     let rows: Vec<ManifestRow> = plan
@@ -404,10 +404,10 @@ pub fn write_raw_manifest(
         .map(|(i, p)| ManifestRow {
             line: i as u64 + 2,
             meta: MetaSpec {
-                subject: simulator.subjects[p.subject].id.clone(),
+                subject: simulator.subject(p.subject).id.clone(),
                 motion: p.motion.id.clone(),
                 viewing: p.viewing.to_string(),
-                human_arm_m: Some(simulator.subjects[p.subject].arm_m),
+                human_arm_m: Some(simulator.subject(p.subject).arm_m),
                 robot_arm_m: None,
             },
             human: PathBuf::from(format!("capture/{}.c3d", p.name)),

@@ -11,7 +11,6 @@ use super::StudyArgs;
 use super::progress::Bar;
 use crate::fit;
 use crate::io::atomic::write_atomic;
-use crate::viz::blueprint::blueprint;
 use crate::viz::entities::APPLICATION_ID;
 use crate::viz::rerun::{self as rr, LogOptions};
 
@@ -30,14 +29,14 @@ pub struct StreamArgs {
     #[arg(long, default_value_t = rr::DEFAULT_RATE_HZ, value_name = "HZ")]
     pub rate_hz: f64,
     /// 2: the paper's planar study; 3: a 3-D study, in 3-D views (`log` only so far).
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3), value_name = "2|3")]
-    pub dims: u8,
+    #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
+    pub dims: fit::Dims,
 }
 
 impl StreamArgs {
     /// The logger's options; a bad value is named by its flag.
     fn options(&self) -> Result<LogOptions> {
-        let segment_s = self.segment_s.unwrap_or(fit::default_segment_s(self.dims));
+        let segment_s = self.segment_s.unwrap_or(self.dims.default_segment_s());
         let options = LogOptions {
             segment_s,
             subject: self.subject.clone(),
@@ -81,12 +80,15 @@ pub struct ServeArgs {
 pub fn log_command(args: &LogArgs) -> Result<()> {
     let progress = Bar::new("logging", 0);
     let options = args.stream.options()?;
-    let (bytes, summary) = if args.stream.dims == 3 {
-        let loaded = super::load_study3(&args.stream.study)?;
-        crate::viz::rerun_spatial::study3_rrd(&loaded.study, &options, &progress)?
-    } else {
-        let loaded = super::load_study(&args.stream.study)?;
-        rr::study_rrd(&loaded.study, &options, &progress)?
+    let (bytes, summary) = match args.stream.dims {
+        fit::Dims::Planar => {
+            let loaded = super::load_study::<fit::Planar>(&args.stream.study)?;
+            rr::study_rrd::<fit::Planar>(&loaded.study, &options, &progress)?
+        }
+        fit::Dims::Spatial => {
+            let loaded = super::load_study::<fit::Spatial>(&args.stream.study)?;
+            rr::study_rrd::<fit::Spatial>(&loaded.study, &options, &progress)?
+        }
     };
     write_atomic(&args.rrd, &bytes).with_context(|| format!("writing {}", args.rrd.display()))?;
     for why in &summary.left_out {
@@ -107,16 +109,26 @@ pub fn log_command(args: &LogArgs) -> Result<()> {
     Ok(())
 }
 
-/// The test a served study opens on for `subject`: test 3 where the design
-/// allows it, else test 2.
+/// What a served study opens on: the selection, the test (test 3 where the
+/// design allows it for the selected subject, else test 2) and the layout.
 #[cfg(feature = "web")]
-fn opening_test<P>(study: &crate::study::Study<P>, subject: &str) -> crate::eval::Test {
+fn opening<S: crate::viz::views::ViewSpace>(
+    study: &crate::study::Study<S::Point>,
+    options: &rr::LogOptions,
+) -> Result<(
+    crate::viz::entities::ViewSelection,
+    crate::eval::Test,
+    rerun::blueprint::Blueprint,
+)> {
+    let selection = rr::default_selection(study, options)?;
     let s = study
         .subjects
         .iter()
-        .position(|x| x.id == subject)
+        .position(|x| x.id == selection.subject)
         .unwrap_or(0);
-    crate::eval::protocol::allowed_test(study, s, crate::eval::Test::OtherRecordings)
+    let test = crate::eval::protocol::allowed_test(study, s, crate::eval::Test::OtherRecordings);
+    let layout = S::blueprint(&selection);
+    Ok((selection, test, layout))
 }
 
 /// `warpbench serve`: the same stream over gRPC, with Rerun's web viewer.
@@ -142,28 +154,19 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     let bind = args.bind.to_string();
     // The study, its layout and its logger, in the study's dimension.
     // The page opens on test 3 where the design allows it (else test 2).
-    let (study, selection, test) = if args.stream.dims == 3 {
-        let study = super::load_study3(&args.stream.study)?.study;
-        let selection = rr::default_selection(&study, &options)?;
-        let test = opening_test(&study, &selection.subject);
-        (
-            AnyStudy::Spatial(std::sync::Arc::new(study)),
-            selection,
-            test,
-        )
-    } else {
-        let study = super::load_study(&args.stream.study)?.study;
-        let selection = rr::default_selection(&study, &options)?;
-        let test = opening_test(&study, &selection.subject);
-        (
-            AnyStudy::Planar(std::sync::Arc::new(study)),
-            selection,
-            test,
-        )
-    };
-    let layout = match &study {
-        AnyStudy::Planar(_) => blueprint(&selection),
-        AnyStudy::Spatial(_) => crate::viz::blueprint::blueprint3(&selection),
+    let (study, selection, test, layout) = match args.stream.dims {
+        fit::Dims::Planar => {
+            let study = super::load_study::<fit::Planar>(&args.stream.study)?.study;
+            let (selection, test, layout) = opening::<fit::Planar>(&study, &options)?;
+            let study = AnyStudy::Planar(std::sync::Arc::new(study));
+            (study, selection, test, layout)
+        }
+        fit::Dims::Spatial => {
+            let study = super::load_study::<fit::Spatial>(&args.stream.study)?.study;
+            let (selection, test, layout) = opening::<fit::Spatial>(&study, &options)?;
+            let study = AnyStudy::Spatial(std::sync::Arc::new(study));
+            (study, selection, test, layout)
+        }
     };
     let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .with_blueprint(layout)

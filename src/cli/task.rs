@@ -179,7 +179,7 @@ pub(crate) fn simulate(
 ) -> Result<SimulatedTask> {
     spec.check()?;
     let n = fit::segment_samples(segment_s).context("--segment-s")?;
-    let study = super::load_study(study_args)?.study;
+    let study = super::load_study::<crate::fit::Planar>(study_args)?.study;
     let subjects: Vec<usize> = if subject == "all" {
         (0..study.subjects.len()).collect()
     } else {

@@ -160,7 +160,7 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
     let models = super::parse_models(&args.model)?;
     let test = Test::from_number(args.test).context("--test")?;
     let n = fit::segment_samples(args.segment_s).context("--segment-s")?;
-    let study = super::load_study(&args.study)?.study;
+    let study = super::load_study::<crate::fit::Planar>(&args.study)?.study;
     let stats = StudyStats::new(&study, n)?;
     if args.rrd.is_some() && args.recording.is_none() {
         bail!("--rrd logs one recording's replay: give --recording NAME");

@@ -160,29 +160,16 @@ pub struct Timings {
     pub statistics: Duration,
 }
 
-/// Runs tests 1–4 for the four models, their statistics, and (with a truth) the recovery.
-pub fn validate(
-    study: &Study,
-    truth: Option<&TrueWarps>,
+/// Runs tests 1–4 for the four models, their statistics, and (with a truth)
+/// the recovery, in space `S`: distances in the plane, or in space.
+pub fn validate<S: EvalSpace>(
+    study: &Study<S::Point>,
+    truth: Option<&TrueWarps<S::Point>>,
     options: &ValidateOptions,
 ) -> Result<(Validation, Timings), EvalError> {
-    validate_in::<fit::Planar>(study, options, None, |stats| {
+    validate_in::<S>(study, options, None, |stats| {
         truth
             .map(|t| recovery::recovery_mm(study, stats, t, options.allow_reflection))
-            .transpose()
-    })
-}
-
-/// [`validate`] in 3-D (docs/design.md §2.1): distances in space, the recovery
-/// against a 3-D true warp.
-pub fn validate3(
-    study: &Study<fit::Point3>,
-    truth: Option<&crate::truth::TrueWarps3>,
-    options: &ValidateOptions,
-) -> Result<(Validation, Timings), EvalError> {
-    validate_in::<fit::Spatial>(study, options, None, |stats| {
-        truth
-            .map(|t| recovery::recovery3_mm(study, stats, t, options.allow_reflection))
             .transpose()
     })
 }

@@ -6,6 +6,9 @@ use crate::fit::{self, PairsRef, Planar, Spatial};
 use crate::prep::SamplePosition;
 
 use super::metric::{self, Scratch};
+use super::recovery;
+use crate::study::Subject;
+use crate::truth::TrueWarp;
 
 /// A dimension the protocol runs in: [`Planar`] (the paper) or [`Spatial`].
 pub trait EvalSpace: fit::Space<Point: SamplePosition> {
@@ -16,6 +19,22 @@ pub trait EvalSpace: fit::Space<Point: SamplePosition> {
         centred: bool,
         scratch: &mut Scratch<Self::Point>,
     ) -> f64;
+    /// The per-pair distances behind [`EvalSpace::median_error`], in pair order, metres.
+    fn distances_m(
+        mapping: &Self::Mapping,
+        pairs: PairsRef<'_, Self::Point>,
+        centred: bool,
+    ) -> Vec<f64>;
+    /// `‖f(h) − r‖²` of `mapping` = f, square metres.
+    fn squared_error_m2(mapping: &Self::Mapping, h: Self::Point, r: Self::Point) -> f64;
+    /// The lattice points of a true warp (and their images) in the subject's
+    /// workspace, where the recovery measures: in the plane, the bounding box
+    /// of the subject's human data; in space, within 5 cm of a sample (a
+    /// box there is mostly empty, as the 3-D study moves in three planes).
+    fn lattice_inside(
+        subject: &Subject<Self::Point>,
+        true_warp: &TrueWarp<Self::Point>,
+    ) -> Vec<(Self::Point, Self::Point)>;
 }
 
 impl EvalSpace for Planar {
@@ -27,6 +46,19 @@ impl EvalSpace for Planar {
     ) -> f64 {
         metric::median_error(mapping, pairs, centred, scratch)
     }
+    fn distances_m(mapping: &fit::Mapping, pairs: PairsRef<'_>, centred: bool) -> Vec<f64> {
+        if centred {
+            metric::centred_distances(mapping, pairs)
+        } else {
+            metric::uncentred_distances(mapping, pairs)
+        }
+    }
+    fn squared_error_m2(mapping: &fit::Mapping, h: fit::Point, r: fit::Point) -> f64 {
+        (mapping.apply(h) - r).norm_squared()
+    }
+    fn lattice_inside(subject: &Subject, true_warp: &TrueWarp) -> Vec<(fit::Point, fit::Point)> {
+        recovery::lattice_inside(subject, true_warp)
+    }
 }
 
 impl EvalSpace for Spatial {
@@ -37,5 +69,21 @@ impl EvalSpace for Spatial {
         scratch: &mut Scratch<fit::Point3>,
     ) -> f64 {
         metric::median_error3(mapping, pairs, centred, scratch)
+    }
+    fn distances_m(
+        mapping: &fit::spatial::Mapping3,
+        pairs: PairsRef<'_, fit::Point3>,
+        centred: bool,
+    ) -> Vec<f64> {
+        metric::distances3(mapping, pairs, centred)
+    }
+    fn squared_error_m2(mapping: &fit::spatial::Mapping3, h: fit::Point3, r: fit::Point3) -> f64 {
+        (mapping.apply(h) - r).norm_squared()
+    }
+    fn lattice_inside(
+        subject: &Subject<fit::Point3>,
+        true_warp: &TrueWarp<fit::Point3>,
+    ) -> Vec<(fit::Point3, fit::Point3)> {
+        recovery::lattice_inside3(subject, true_warp)
     }
 }

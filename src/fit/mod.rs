@@ -11,6 +11,7 @@
 
 mod affine;
 mod any_mapping;
+mod dims;
 pub mod grid;
 pub mod median;
 mod moments;
@@ -32,6 +33,7 @@ use serde::{Deserialize, Serialize};
 
 pub use affine::Affine;
 pub use any_mapping::AnyMapping;
+pub use dims::Dims;
 pub use moments::{HX, HY, Moments, Moments3, RX, RY};
 pub use pairs::{Pairs, PairsRef};
 pub use per_model::PerModel;
@@ -61,15 +63,6 @@ pub const DEFAULT_SEGMENT_S: f64 = 0.5;
 /// by about 1 mm, so 0.5 s leaves almost no segment; 3 s spans the turns of
 /// every recording's halves (2 s left a test-2 half with fewer than three).
 pub const DEFAULT_SEGMENT_3D_S: f64 = 3.0;
-
-/// The default segment length for `dims` (2 or 3), seconds.
-pub fn default_segment_s(dims: u8) -> f64 {
-    if dims == 3 {
-        DEFAULT_SEGMENT_3D_S
-    } else {
-        DEFAULT_SEGMENT_S
-    }
-}
 
 /// Why a fit could not be made. Degenerate input never yields NaN.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

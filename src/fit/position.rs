@@ -12,6 +12,9 @@ pub type Point3 = nalgebra::Point3<f64>;
 pub trait Position: Copy + PartialEq + std::fmt::Debug + Send + Sync + 'static {
     /// 2 or 3.
     const DIMS: usize;
+    /// The coordinates as an array, `[x, y]` or `[x, y, z]` (how files hold them).
+    type Array: Copy + PartialEq + std::fmt::Debug + serde::Serialize + serde::de::DeserializeOwned;
+    fn from_array(coords: Self::Array) -> Self;
     /// Coordinate `i` (`0 ≤ i < DIMS`), metres.
     fn coord(&self, i: usize) -> f64;
     /// True when every coordinate is finite.
@@ -20,6 +23,10 @@ pub trait Position: Copy + PartialEq + std::fmt::Debug + Send + Sync + 'static {
 
 impl Position for Point {
     const DIMS: usize = 2;
+    type Array = [f64; 2];
+    fn from_array(coords: [f64; 2]) -> Self {
+        Point::from(coords)
+    }
     #[inline(always)]
     fn coord(&self, i: usize) -> f64 {
         self.coords[i]
@@ -31,6 +38,10 @@ impl Position for Point {
 
 impl Position for Point3 {
     const DIMS: usize = 3;
+    type Array = [f64; 3];
+    fn from_array(coords: [f64; 3]) -> Self {
+        Point3::from(coords)
+    }
     #[inline(always)]
     fn coord(&self, i: usize) -> f64 {
         self.coords[i]

@@ -14,6 +14,8 @@ use super::{FitError, FitOptions, FitStats, Model, Moments};
 pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
     /// 2 or 3.
     const DIMS: usize;
+    /// The same dimension as a value.
+    const DIMENSION: super::Dims;
     type Point: Position;
     /// [`Moments<4>`] or [`Moments<6>`].
     type Moments: Copy
@@ -59,6 +61,14 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
         stats: &FitStats<Self>,
         options: &FitOptions,
     ) -> Result<Self::Mapping, FitError>;
+    /// The model a mapping is of.
+    fn model(mapping: &Self::Mapping) -> Model;
+    /// The robot position `mapping` commands for human position `p`.
+    fn apply(mapping: &Self::Mapping, p: Self::Point) -> Self::Point;
+    /// [`Space::apply`] to every point.
+    fn apply_all(mapping: &Self::Mapping, points: &[Self::Point]) -> Vec<Self::Point> {
+        points.iter().map(|&p| Self::apply(mapping, p)).collect()
+    }
 }
 
 /// The paper's planar models.
@@ -71,6 +81,7 @@ pub struct Spatial;
 
 impl Space for Planar {
     const DIMS: usize = 2;
+    const DIMENSION: super::Dims = super::Dims::Planar;
     type Point = Point;
     type Moments = Moments<4>;
     type Segment = super::SegmentFit;
@@ -109,10 +120,20 @@ impl Space for Planar {
     ) -> Result<super::Mapping, FitError> {
         super::fit(model, stats, options)
     }
+    fn model(mapping: &super::Mapping) -> Model {
+        mapping.model()
+    }
+    fn apply(mapping: &super::Mapping, p: Point) -> Point {
+        mapping.apply(p)
+    }
+    fn apply_all(mapping: &super::Mapping, points: &[Point]) -> Vec<Point> {
+        mapping.apply_all(points)
+    }
 }
 
 impl Space for Spatial {
     const DIMS: usize = 3;
+    const DIMENSION: super::Dims = super::Dims::Spatial;
     type Point = Point3;
     type Moments = Moments<6>;
     type Segment = super::spatial::SegmentFit3;
@@ -151,5 +172,11 @@ impl Space for Spatial {
         options: &FitOptions,
     ) -> Result<Self::Mapping, FitError> {
         super::spatial::fit3(model, stats, options)
+    }
+    fn model(mapping: &super::spatial::Mapping3) -> Model {
+        mapping.model()
+    }
+    fn apply(mapping: &super::spatial::Mapping3, p: Point3) -> Point3 {
+        mapping.apply(p)
     }
 }

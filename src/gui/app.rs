@@ -12,8 +12,8 @@ use re_viewer::external::re_viewer_context::{SystemCommand, SystemCommandSender 
 use rerun::RecordingStream;
 
 use crate::eval::Validation;
-use crate::fit::{Model, Planar, Point, Spatial};
-use crate::gui::settings::{PanelTab, Settings, StudyDims};
+use crate::fit::{Model, Point};
+use crate::gui::settings::{Dims, PanelTab, Settings};
 use crate::gui::teleop_loop::LoopState;
 use crate::gui::workbench::Workbench;
 use crate::live::dims::AnyRefit;
@@ -21,7 +21,6 @@ use crate::live::views::AnyLoggedViews;
 use crate::viz::entities::{FrontTab, SUBJECTS_PATH, ViewSelection};
 use crate::viz::rerun as rr;
 use crate::viz::rerun_teleop;
-use crate::viz::views::ViewSpace as _;
 
 /// eframe storage key of the panel settings.
 pub const SETTINGS_KEY: &str = "warpbench_settings";
@@ -47,7 +46,7 @@ pub struct WorkbenchApp {
     logged_recording: Option<String>,
     /// What of the refits the viewer holds, in the study's dimension.
     views: Option<AnyLoggedViews>,
-    logged_selection: Option<(StudyDims, ViewSelection)>,
+    logged_selection: Option<(Dims, ViewSelection)>,
     /// A refit taken from the workbench, logged after the viewer's next
     /// `logic` (so the drop of the previous recording's entities runs first).
     pending: Option<AnyRefit>,
@@ -194,8 +193,9 @@ impl WorkbenchApp {
             return Ok(());
         }
         let blueprint = match &wanted {
-            Some(Layout::Analyse((StudyDims::Planar, selection))) => Planar::blueprint(selection),
-            Some(Layout::Analyse((StudyDims::Spatial, selection))) => Spatial::blueprint(selection),
+            Some(Layout::Analyse((dims, selection))) => {
+                crate::viz::blueprint::blueprint(selection, *dims)
+            }
             Some(Layout::Teleoperate(model)) => {
                 if !self.live.frame_logged {
                     rerun_teleop::log_live_frame(&self.rec)?;
@@ -368,7 +368,7 @@ impl WorkbenchApp {
 /// The layout the viewer was sent.
 #[derive(Clone, Debug, PartialEq)]
 enum Layout {
-    Analyse((StudyDims, ViewSelection)),
+    Analyse((Dims, ViewSelection)),
     Teleoperate(Model),
 }
 

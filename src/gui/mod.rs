@@ -39,7 +39,7 @@ pub struct GuiOptions {
     /// The viewer tab in front on the right.
     pub front: crate::viz::entities::FrontTab,
     /// 2-D or 3-D instead of the one remembered.
-    pub dims: Option<settings::StudyDims>,
+    pub dims: Option<settings::Dims>,
     /// The panel's tab instead of the one remembered.
     pub tab: Option<settings::PanelTab>,
     /// The Teleoperate tab's mode (Free when none).
@@ -145,7 +145,7 @@ pub fn run(options: GuiOptions) -> Result<()> {
                 && dims != settings.dims
             {
                 settings.dims = dims;
-                settings.segment_s = crate::fit::default_segment_s(dims.number());
+                settings.segment_s = dims.default_segment_s();
             }
             Ok(Box::new(app::WorkbenchApp::new(
                 &cc.egui_ctx,

@@ -14,7 +14,7 @@ use crate::eval::{EvalSpace, Skipped, Test, Validation};
 use crate::fit::{self, Model, Planar};
 use crate::gui::import_form::{ImportAction, ImportForm, ImportUpdate};
 use crate::gui::settings::{
-    FigureChoice, SEGMENT_RANGE_S, Settings, StudyDims, StudySource, TRIM_END_RANGE_S,
+    Dims, FigureChoice, SEGMENT_RANGE_S, Settings, StudySource, TRIM_END_RANGE_S,
     TRIM_START_RANGE_S,
 };
 use crate::gui::workbench::Messages;
@@ -204,14 +204,14 @@ impl ControlPanel {
         }
         ui.horizontal(|ui| {
             ui.label("Dimensions");
-            for dims in StudyDims::ALL {
+            for dims in Dims::ALL {
                 let chosen = ui
                     .radio_value(&mut self.settings.dims, dims, dims.label())
                     .on_hover_text(dims.description());
                 if chosen.changed() {
                     // The study is fitted anew in the other dimension, with its
                     // default segment length (3-D segments must bend: docs/design.md §2.1).
-                    self.settings.segment_s = fit::default_segment_s(dims.number());
+                    self.settings.segment_s = dims.default_segment_s();
                     actions.push(PanelAction::Load(self.settings.source.clone()));
                 }
             }
@@ -354,7 +354,7 @@ impl ControlPanel {
         let s = &mut self.settings;
         ui.add_space(4.0);
         ui.strong("Model");
-        let spatial = s.dims == StudyDims::Spatial;
+        let spatial = s.dims == Dims::Spatial;
         let describe = |model: Model| {
             if spatial {
                 model.description3()

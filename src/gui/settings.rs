@@ -10,7 +10,8 @@ use crate::eval::Test;
 use crate::fit::{self, Model};
 use crate::viz::figures::{FigureName, Format};
 
-pub use crate::live::source::{StudyDims, StudySource};
+pub use crate::fit::Dims;
+pub use crate::live::source::StudySource;
 
 /// The panel's tab: the analysis (fits, validation, exports) or the
 /// teleoperation preview.
@@ -80,7 +81,7 @@ pub const RECENT_FOLDERS: usize = 8;
 pub struct Settings {
     pub source: StudySource,
     /// 2-D or 3-D: the study is loaded and fitted in this dimension.
-    pub dims: StudyDims,
+    pub dims: Dims,
     pub recent_folders: Vec<PathBuf>,
     /// Selected subject id and recording name (kept when they exist in a newly loaded study).
     pub subject: String,
@@ -108,7 +109,7 @@ impl Default for Settings {
     fn default() -> Self {
         Self {
             source: StudySource::Demo,
-            dims: StudyDims::Planar,
+            dims: Dims::Planar,
             recent_folders: Vec::new(),
             subject: String::new(),
             recording: String::new(),

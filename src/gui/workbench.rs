@@ -454,7 +454,7 @@ fn teleop_ui<S: crate::eval::EvalSpace>(
                 &TeleopView {
                     refit: planar,
                     model: panel.settings.model,
-                    spatial: panel.settings.dims == crate::gui::settings::StudyDims::Spatial,
+                    spatial: panel.settings.dims == crate::fit::Dims::Spatial,
                     tasks_dir: match &panel.settings.source {
                         crate::live::source::StudySource::Folder(dir) => {
                             Some(dir.join(crate::io::study_folder::TASKS_FOLDER))

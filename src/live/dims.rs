@@ -4,9 +4,9 @@
 
 use std::sync::Arc;
 
+use crate::fit::Dims;
 use crate::fit::{Planar, Point3, Spatial};
 use crate::live::refit::{Refit, RefitError, RefitRequest, Refitter};
-use crate::live::source::StudyDims;
 use crate::study::Study;
 
 /// A loaded study in its dimension.
@@ -17,10 +17,10 @@ pub enum AnyStudy {
 }
 
 impl AnyStudy {
-    pub fn dims(&self) -> StudyDims {
+    pub fn dims(&self) -> Dims {
         match self {
-            AnyStudy::Planar(_) => StudyDims::Planar,
-            AnyStudy::Spatial(_) => StudyDims::Spatial,
+            AnyStudy::Planar(_) => Dims::Planar,
+            AnyStudy::Spatial(_) => Dims::Spatial,
         }
     }
 

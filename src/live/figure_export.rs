@@ -3,14 +3,13 @@
 
 use crate::live::dims::AnyRefit;
 use crate::viz::figures::{
-    Figure, FigureData, FigureData3, FigureError, FigureName, FigureOptions, draw, draw3,
-    file_stem, stem3,
+    Figure, FigureData, FigureData3, FigureError, FigureName, FigureOptions, FigureSource,
 };
 
 /// `figure` of what a live refit shows (its trimmed study, subject,
 /// recording, segment length and centring), as the window's "Export
 /// figure…" and the served page's download make it: the file stem
-/// ([`file_stem`], `-3d` for a 3-D study) and the drawing. A 3-D study has
+/// ([`FigureSource::file_stem`], `-3d` for a 3-D study) and the drawing. A 3-D study has
 /// Table I and Figs. 9–11 only.
 pub fn draw_for_refit(
     refit: &AnyRefit,
@@ -28,8 +27,7 @@ pub fn draw_for_refit(
                 centred: request.centred,
             };
             let data = FigureData::new(&refit.study, options)?;
-            let drawn = draw(figure, &data)?;
-            Ok((file_stem(figure, &data), drawn))
+            Ok((data.file_stem(figure), data.draw(figure)?))
         }
         AnyRefit::Spatial(refit) => {
             if !FigureName::ALL_3D.contains(&figure) {
@@ -42,8 +40,7 @@ pub fn draw_for_refit(
                 request.segment_s,
                 None,
             )?;
-            let drawn = draw3(figure, &data)?;
-            Ok((stem3(figure, &data), drawn))
+            Ok((data.file_stem(figure), data.draw(figure)?))
         }
     }
 }

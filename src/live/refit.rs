@@ -41,14 +41,14 @@ pub struct RefitRequest {
 impl RefitRequest {
     /// What a workbench opens on for `subject`'s `recording`: the variable
     /// similarity under test 3, the default trims, centred, with the
-    /// dimension's default segment length (`dims` 2 or 3).
-    pub fn opening(subject: &str, recording: &str, dims: u8) -> Self {
+    /// dimension's default segment length.
+    pub fn opening(subject: &str, recording: &str, dims: fit::Dims) -> Self {
         Self {
             subject: subject.to_owned(),
             recording: recording.to_owned(),
             model: Model::VariableSimilarity,
             test: Test::OtherRecordings,
-            segment_s: fit::default_segment_s(dims),
+            segment_s: dims.default_segment_s(),
             trim_start_s: crate::prep::PrepOptions::default().trim_start_s,
             trim_end_s: crate::prep::PrepOptions::default().trim_end_s,
             trim_rule: TrimRule::Fixed,

@@ -6,11 +6,11 @@ use std::collections::HashMap;
 
 use rerun::RecordingStream;
 
+use crate::fit::Dims;
 use crate::fit::Model;
 use crate::fit::{Planar, Spatial};
 use crate::live::dims::AnyRefit;
 use crate::live::refit::Refit;
-use crate::live::source::StudyDims;
 use crate::viz::entities::{self, FrontTab, ViewSelection};
 use crate::viz::rerun as rr;
 use crate::viz::views::ViewSpace;
@@ -22,7 +22,7 @@ pub const LIVE_STEP: usize = 2;
 /// the warp each (subject, model) shows, so a refit re-logs only the warps
 /// that changed (a split, centring or recording change changes none of them).
 pub struct LoggedViews<S: ViewSpace = Planar> {
-    lattice: S::Lattice,
+    lattice: Vec<Vec<S::Point>>,
     warps: HashMap<(String, Model), S::Mapping>,
     /// A stream that cannot drop entities (the served one): each distinct
     /// fit of a recording is logged once, under its own
@@ -70,7 +70,7 @@ impl<S: ViewSpace> LoggedViews<S> {
         refit: &Refit<S>,
         study_changed: bool,
         front: FrontTab,
-    ) -> Result<(String, (StudyDims, ViewSelection)), rr::LogError> {
+    ) -> Result<(String, (Dims, ViewSelection)), rr::LogError> {
         if study_changed {
             S::log_study_frame(
                 rec,
@@ -86,12 +86,7 @@ impl<S: ViewSpace> LoggedViews<S> {
             subjects: refit.study.subjects.iter().map(|s| s.id.clone()).collect(),
             front,
         };
-        let dims = if <S::Point as crate::fit::Position>::DIMS == 3 {
-            StudyDims::Spatial
-        } else {
-            StudyDims::Planar
-        };
-        Ok((path, (dims, selection)))
+        Ok((path, (S::DIMENSION, selection)))
     }
 
     /// Logs what a refit changes in the views: the selected recording's
@@ -202,7 +197,7 @@ impl AnyLoggedViews {
         refit: &AnyRefit,
         study_changed: bool,
         front: FrontTab,
-    ) -> Result<(String, (StudyDims, ViewSelection)), rr::LogError> {
+    ) -> Result<(String, (Dims, ViewSelection)), rr::LogError> {
         match (refit, self) {
             (AnyRefit::Planar(refit), AnyLoggedViews::Planar(views)) => {
                 views.log(rec, refit, study_changed, front)
@@ -228,10 +223,8 @@ pub fn study_rrd_of(refit: &AnyRefit) -> Result<Vec<u8>, rr::LogError> {
     };
     let progress = crate::progress::NoProgress;
     let (bytes, _) = match refit {
-        AnyRefit::Planar(r) => rr::study_rrd(&r.study, &options, &progress)?,
-        AnyRefit::Spatial(r) => {
-            crate::viz::rerun_spatial::study3_rrd(&r.study, &options, &progress)?
-        }
+        AnyRefit::Planar(r) => rr::study_rrd::<Planar>(&r.study, &options, &progress)?,
+        AnyRefit::Spatial(r) => rr::study_rrd::<Spatial>(&r.study, &options, &progress)?,
     };
     Ok(bytes)
 }

@@ -8,21 +8,22 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 
 use crate::eval::Validation;
-use crate::fit::Point3;
+use crate::fit::{Dims, Planar, Spatial};
 use crate::io::study_folder::{self, LoadOptions};
 use crate::live::dims::{AnyRefit, AnyRefitter, AnyStudy};
 use crate::live::refit::RefitRequest;
-use crate::live::source::{StudyDims, StudySource};
-use crate::prep::{PrepOptions, TrimRule};
+use crate::live::source::StudySource;
+use crate::prep::{PrepOptions, SamplePosition, TrimRule};
 use crate::progress::NoProgress;
-use crate::sim::SimOptions;
+use crate::sim::{SimOptions, Simulated};
+use crate::study::Study;
 
 /// A request to the worker.
 pub enum Job {
     /// Load a study in a dimension, pre-processed with these options (the
     /// panel's trims: recordings shorter than the default 22 s of trims open
     /// when the panel trims less).
-    Load(StudySource, StudyDims, PrepOptions),
+    Load(StudySource, Dims, PrepOptions),
     /// Refit this study, loaded already (it answers as a load does).
     Adopt(StudySource, AnyStudy),
     Refit {
@@ -120,53 +121,61 @@ pub type LoadedStudy = (AnyStudy, Vec<String>, usize);
 /// (the 3-D demo in 3-D), or a folder (bad recordings skipped and reported).
 pub fn load(
     source: &StudySource,
-    dims: StudyDims,
+    dims: Dims,
     prep: PrepOptions,
 ) -> Result<LoadedStudy, LoadFailure> {
-    let sim = SimOptions::default();
-    let demo_error = |e: crate::prep::PrepError| LoadFailure {
-        message: format!("the built-in demo study: {e}"),
-        too_short_for_trims: false,
+    Ok(match dims {
+        Dims::Planar => {
+            let (study, skipped, too_short) = load_in::<Planar>(source, prep)?;
+            (AnyStudy::Planar(Arc::new(study)), skipped, too_short)
+        }
+        Dims::Spatial => {
+            let (study, skipped, too_short) = load_in::<Spatial>(source, prep)?;
+            (AnyStudy::Spatial(Arc::new(study)), skipped, too_short)
+        }
+    })
+}
+
+/// A study in space `S` as loaded: it, its skipped recordings (one line
+/// each), and how many of those the fixed trims left too short.
+type LoadedIn<S> = (Study<<S as crate::fit::Space>::Point>, Vec<String>, usize);
+
+/// [`load`] in space `S`.
+fn load_in<S: Simulated>(
+    source: &StudySource,
+    prep: PrepOptions,
+) -> Result<LoadedIn<S>, LoadFailure>
+where
+    S::Point: SamplePosition,
+{
+    let dir = match source {
+        StudySource::Demo => {
+            let loaded = crate::demo::demo_study::<S>(&SimOptions::default(), &prep, &NoProgress)
+                .map_err(|e| LoadFailure {
+                message: format!("the built-in demo study: {e}"),
+                too_short_for_trims: false,
+            })?;
+            return Ok((loaded.study, Vec::new(), 0));
+        }
+        StudySource::Folder(dir) => dir,
     };
     let options = LoadOptions {
         prep,
         skip_bad: true,
     };
-    let skipped = |errors: &[study_folder::RecordingError]| -> (Vec<String>, usize) {
-        let too_short = errors.iter().filter(|e| e.is_too_short_for_trim()).count();
-        let too_short = if prep.trim_rule == TrimRule::Fixed {
-            too_short
-        } else {
-            0
-        };
-        (errors.iter().map(|e| e.to_string()).collect(), too_short)
+    let loaded = study_folder::load_study_as::<S::Point>(dir, &options, &NoProgress)
+        .map_err(load_error(prep))?;
+    let too_short = if prep.trim_rule == TrimRule::Fixed {
+        loaded
+            .skipped
+            .iter()
+            .filter(|e| e.is_too_short_for_trim())
+            .count()
+    } else {
+        0
     };
-    Ok(match (source, dims) {
-        (StudySource::Demo, StudyDims::Planar) => {
-            let loaded = crate::demo::demo_study(&sim, &prep, &NoProgress).map_err(demo_error)?;
-            (AnyStudy::Planar(Arc::new(loaded.study)), Vec::new(), 0)
-        }
-        (StudySource::Demo, StudyDims::Spatial) => {
-            let loaded = crate::demo::demo_study3(&sim, &prep, &NoProgress).map_err(demo_error)?;
-            (AnyStudy::Spatial(Arc::new(loaded.study)), Vec::new(), 0)
-        }
-        (StudySource::Folder(dir), StudyDims::Planar) => {
-            let loaded =
-                study_folder::load_study(dir, &options, &NoProgress).map_err(load_error(prep))?;
-            let (skipped, too_short) = skipped(&loaded.skipped);
-            (AnyStudy::Planar(Arc::new(loaded.study)), skipped, too_short)
-        }
-        (StudySource::Folder(dir), StudyDims::Spatial) => {
-            let loaded = study_folder::load_study_as::<Point3>(dir, &options, &NoProgress)
-                .map_err(load_error(prep))?;
-            let (skipped, too_short) = skipped(&loaded.skipped);
-            (
-                AnyStudy::Spatial(Arc::new(loaded.study)),
-                skipped,
-                too_short,
-            )
-        }
-    })
+    let skipped = loaded.skipped.iter().map(|e| e.to_string()).collect();
+    Ok((loaded.study, skipped, too_short))
 }
 
 impl Worker {

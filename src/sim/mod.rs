@@ -3,6 +3,7 @@
 //! ground truth. Pure and deterministic: the same seed, the same sessions.
 
 pub mod raw;
+mod simulated;
 pub mod spatial;
 pub mod subject;
 
@@ -18,6 +19,7 @@ use crate::robot::motions::{Motion, recorded_motions};
 use crate::robot::planar;
 use crate::session::{JointStates, Session, SessionMeta, StampedPoint};
 use crate::truth::{TrueWarp, TrueWarps};
+pub use simulated::{Simulated, StudySimulator};
 pub use subject::SubjectParams;
 
 /// Viewings of each motion per subject.
@@ -88,10 +90,15 @@ pub struct PlannedRecording {
 
 /// Every recording of the study: subjects × motions 1–7 × viewings, sorted by name.
 pub fn plan(options: &SimOptions) -> Vec<PlannedRecording> {
-    let motions = recorded_motions();
+    plan_motions(options, &recorded_motions())
+}
+
+/// Every recording of a study of `motions`: subjects × motions × viewings,
+/// named `s<subject>_m<motion id>_v<viewing>`, sorted by name.
+pub fn plan_motions(options: &SimOptions, motions: &[Motion]) -> Vec<PlannedRecording> {
     let mut out = Vec::new();
     for subject in 0..options.subjects {
-        for motion in &motions {
+        for motion in motions {
             for viewing in 1..=VIEWINGS {
                 out.push(PlannedRecording {
                     name: format!("s{}_m{}_v{}", subject_id(subject), motion.id, viewing),

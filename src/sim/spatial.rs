@@ -26,14 +26,14 @@ use serde::{Deserialize, Serialize};
 
 use super::subject::SubjectParams;
 use super::{
-    Arm, Mimic, PlannedRecording, RobotTrack, SimOptions, SimPoint, VIEWINGS, mix,
-    simulate_recording_in, subject_id,
+    Arm, Mimic, PlannedRecording, RobotTrack, SimOptions, SimPoint, mix, simulate_recording_in,
+    subject_id,
 };
 use crate::fit::{Point, Point3};
 use crate::robot::motions::recorded_motions;
 use crate::robot::spatial as arm3;
 use crate::session::Session;
-use crate::truth::{TrueWarp3, TrueWarps3};
+use crate::truth::{TrueWarp, TrueWarps};
 
 /// The planar paths' centre, robot frame, metres (the subjects' workspace centre).
 const PATH_CENTRE_M: [f64; 2] = super::subject::ROBOT_WORKSPACE_CENTRE_M;
@@ -217,27 +217,22 @@ fn curves_throughout(motion: &super::Motion) -> bool {
 /// Fewest waypoints of a path drawn as a smooth curve (the polygons have at most 4).
 const MIN_CURVE_WAYPOINTS: usize = 16;
 
-/// Every recording of the 3-D study: subjects × (h5, h6, l5, l6, v5, v6) × viewings, sorted by name.
-pub fn plan3(options: &SimOptions) -> Vec<PlannedRecording> {
-    let mut out = Vec::new();
-    for subject in 0..options.subjects {
-        for plane in ["h", "l", "v"] {
-            for motion in recorded_motions().iter().filter(|m| curves_throughout(m)) {
-                let mut motion = motion.clone();
-                motion.id = format!("{plane}{}", motion.id);
-                for viewing in 1..=VIEWINGS {
-                    out.push(PlannedRecording {
-                        name: format!("s{}_m{}_v{}", subject_id(subject), motion.id, viewing),
-                        subject,
-                        motion: motion.clone(),
-                        viewing,
-                    });
-                }
-            }
-        }
-    }
-    out.sort_by(|a, b| a.name.cmp(&b.name));
-    out
+/// The 3-D study's motions: the curving ones in each plane, their ids
+/// prefixed by the plane (h5, h6, l5, l6, v5, v6).
+pub fn motions() -> Vec<super::Motion> {
+    let curving: Vec<super::Motion> = recorded_motions()
+        .into_iter()
+        .filter(curves_throughout)
+        .collect();
+    ["h", "l", "v"]
+        .iter()
+        .flat_map(|plane| {
+            curving.iter().map(move |motion| super::Motion {
+                id: format!("{plane}{}", motion.id),
+                ..motion.clone()
+            })
+        })
+        .collect()
 }
 
 /// The 3-D study's generator: its subjects and one robot track per motion and plane.
@@ -250,17 +245,13 @@ pub struct Simulator3 {
 
 impl Simulator3 {
     pub fn new(options: SimOptions) -> Self {
-        let tracks = plan3(&SimOptions {
-            subjects: 1,
-            ..options
-        })
-        .into_iter()
-        .filter(|p| p.viewing == 1)
-        .map(|p| {
-            let track = RobotTrack::build(&p.motion, &arm(&p.motion.id));
-            (p.motion.id, track)
-        })
-        .collect();
+        let tracks = motions()
+            .into_iter()
+            .map(|motion| {
+                let track = RobotTrack::build(&motion, &arm(&motion.id));
+                (motion.id, track)
+            })
+            .collect();
         Self {
             options,
             subjects: (0..options.subjects)
@@ -270,8 +261,9 @@ impl Simulator3 {
         }
     }
 
+    /// Every recording of the 3-D study: subjects × [`motions`] × viewings, sorted by name.
     pub fn plan(&self) -> Vec<PlannedRecording> {
-        plan3(&self.options)
+        super::plan_motions(&self.options, &motions())
     }
 
     /// Simulates one planned recording (a session whose streams carry z).
@@ -304,11 +296,11 @@ pub struct Truth3 {
 pub struct SubjectTruth3 {
     pub params: SubjectParams3,
     #[serde(flatten)]
-    pub warp: TrueWarp3,
+    pub warp: TrueWarp<Point3>,
 }
 
 impl Truth3 {
-    pub fn warps(&self) -> TrueWarps3 {
+    pub fn warps(&self) -> TrueWarps<Point3> {
         self.subjects
             .iter()
             .map(|(id, subject)| (id.clone(), subject.warp.clone()))
@@ -349,7 +341,7 @@ pub fn truth3(options: &SimOptions) -> Truth3 {
                 params.planar.id.clone(),
                 SubjectTruth3 {
                     params,
-                    warp: TrueWarp3 { human_m, robot_m },
+                    warp: TrueWarp { human_m, robot_m },
                 },
             )
         })

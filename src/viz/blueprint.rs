@@ -18,33 +18,26 @@ use rerun::blueprint::{
     Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
 
-use crate::fit::Model;
+use crate::fit::{Dims, Model};
 use crate::viz::entities::{
     ERRORS_PATH, FrontTab, ORIGINAL_GRID, TIMELINE, ViewSelection, recording_path, warp_path,
 };
 
-/// The spatial views' kind: 2-D (the paper's study) or 3-D (docs/design.md §2.1).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Views {
-    Planar,
-    Spatial,
-}
-
 /// A spatial view rooted at `/` showing `contents`.
-fn spatial_view(views: Views, name: String, contents: Vec<String>) -> ContainerLike {
+fn spatial_view(views: Dims, name: String, contents: Vec<String>) -> ContainerLike {
     match views {
-        Views::Planar => Spatial2DView::new(name)
+        Dims::Planar => Spatial2DView::new(name)
             .with_origin("/")
             .with_contents(contents)
             .into(),
-        Views::Spatial => Spatial3DView::new(name)
+        Dims::Spatial => Spatial3DView::new(name)
             .with_origin("/")
             .with_contents(contents)
             .into(),
     }
 }
 
-fn warp_view(views: Views, name: String, subject: &str, model: Model) -> ContainerLike {
+fn warp_view(views: Dims, name: String, subject: &str, model: Model) -> ContainerLike {
     let base = warp_path(subject);
     spatial_view(
         views,
@@ -56,17 +49,9 @@ fn warp_view(views: Views, name: String, subject: &str, model: Model) -> Contain
     )
 }
 
-/// The layout for `selection`.
-pub fn blueprint(selection: &ViewSelection) -> Blueprint {
-    blueprint_of(selection, Views::Planar)
-}
-
-/// The layout for a 3-D study: the same, with 3-D views.
-pub fn blueprint3(selection: &ViewSelection) -> Blueprint {
-    blueprint_of(selection, Views::Spatial)
-}
-
-fn blueprint_of(selection: &ViewSelection, views: Views) -> Blueprint {
+/// The layout for `selection`, with 2-D spatial views (the paper's study) or
+/// 3-D ones (docs/design.md §2.1).
+pub fn blueprint(selection: &ViewSelection, views: Dims) -> Blueprint {
     let base = recording_path(&selection.subject, &selection.recording);
     let trajectories = spatial_view(
         views,

@@ -13,6 +13,8 @@ pub mod blueprint;
 #[cfg(feature = "rerun")]
 pub mod rerun;
 #[cfg(feature = "rerun")]
+pub mod rerun_position;
+#[cfg(feature = "rerun")]
 pub mod rerun_spatial;
 #[cfg(feature = "rerun")]
 pub mod rerun_task;

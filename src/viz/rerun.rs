@@ -10,14 +10,13 @@
 
 use rayon::prelude::*;
 use rerun::components::Radius;
-use rerun::{
-    Color, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines, TextDocument, TimeColumn,
-    Transform3D,
-};
+use rerun::{Color, RecordingStream, Scalars, SeriesLines, TextDocument, TimeColumn, Transform3D};
 
-use crate::eval::{self, EvalError, Validation, ValidationError};
-use crate::fit::grid::{Grid, GridError};
-use crate::fit::{self, Mapping, Model, Point};
+use super::rerun_position::RerunPosition;
+use super::views::ViewSpace;
+use crate::eval::{self, EvalError, EvalSpace, Validation, ValidationError};
+use crate::fit::grid::GridError;
+use crate::fit::{self, Model, Space};
 use crate::progress::Progress;
 use crate::study::{Recording, Study};
 use crate::viz::entities::{
@@ -103,13 +102,6 @@ pub struct LogSummary {
     pub selection: ViewSelection,
 }
 
-fn xy(points: impl IntoIterator<Item = Point>) -> Vec<[f32; 2]> {
-    points
-        .into_iter()
-        .map(|p| [p.x as f32, p.y as f32])
-        .collect()
-}
-
 pub(crate) fn colour(rgb: Rgb) -> Color {
     Color::from_rgb(rgb[0], rgb[1], rgb[2])
 }
@@ -121,47 +113,43 @@ pub fn log_view_flip(rec: &RecordingStream) -> Result<(), LogError> {
 }
 
 /// A path: the whole of it static, a cursor moving along it on [`TIMELINE`].
-/// `draw_order` puts the robot, the reference, above the mapped paths.
-fn log_path(
+/// `draw_order` puts the robot, the reference, above the mapped paths (in
+/// the plane; a 3-D view draws by depth).
+fn log_path<P: RerunPosition>(
     rec: &RecordingStream,
     path: &str,
-    points: Vec<[f32; 2]>,
+    points: Vec<P>,
     rgb: Rgb,
     draw_order: f32,
     time: TimeColumn,
 ) -> Result<(), LogError> {
     rec.log_static(
         path,
-        &LineStrips2D::new([points.clone()])
-            .with_colors([colour(rgb)])
-            .with_radii([Radius::new_ui_points(0.75)])
-            .with_draw_order(draw_order),
+        &P::line_strips(
+            [points.clone()],
+            colour(rgb),
+            Radius::new_ui_points(0.75),
+            Some(draw_order),
+        ),
     )?;
     rec.log_static(
         path,
-        &Points2D::update_fields()
-            .with_colors([colour(rgb)])
-            .with_radii([Radius::new_ui_points(4.0)]),
+        &P::cursor_style(colour(rgb), Radius::new_ui_points(4.0)),
     )?;
-    rec.send_columns(
-        path,
-        [time],
-        Points2D::update_fields()
-            .with_positions(points)
-            .columns_of_unit_batches()?,
-    )?;
+    rec.send_columns(path, [time], P::cursor_columns(points)?)?;
     Ok(())
 }
 
 /// Logs one recording: robot, raw human and the human mapped by each of
 /// `mappings`, with their cursors, and each mapping's per-pair error series
-/// (after centring, docs/design.md §2, unless `centred` is false).
-/// Every `step`-th pair is logged, in columns (one chunk per entity).
-pub fn log_recording(
+/// (after centring, docs/design.md §2, unless `centred` is false), in the
+/// plane or in space. Every `step`-th pair is logged, in columns (one chunk
+/// per entity).
+pub fn log_recording<S: EvalSpace<Point: RerunPosition>>(
     rec: &RecordingStream,
     subject: &str,
-    recording: &Recording,
-    mappings: &[Mapping],
+    recording: &Recording<S::Point>,
+    mappings: &[S::Mapping],
     step: usize,
     centred: bool,
 ) -> Result<(), LogError> {
@@ -173,7 +161,7 @@ pub fn log_recording(
         .map(|&i| f64::from(pairs.sample_index[i]) / crate::SAMPLE_RATE_HZ)
         .collect();
     let time = || TimeColumn::new_duration_secs(TIMELINE, times_s.iter().copied());
-    let pick = |points: &[Point]| xy(kept.iter().map(|&i| points[i]));
+    let pick = |points: &[S::Point]| kept.iter().map(|&i| points[i]).collect::<Vec<_>>();
 
     log_path(
         rec,
@@ -192,9 +180,12 @@ pub fn log_recording(
         time(),
     )?;
     for mapping in mappings {
-        let model = mapping.model();
+        let model = S::model(mapping);
         let rgb = palette::model_colour(model);
-        let mapped = xy(kept.iter().map(|&i| mapping.apply(pairs.human_m[i])));
+        let mapped = kept
+            .iter()
+            .map(|&i| S::apply(mapping, pairs.human_m[i]))
+            .collect();
         log_path(
             rec,
             &format!("{base}/human_mapped/{}", model.name()),
@@ -203,11 +194,7 @@ pub fn log_recording(
             20.0,
             time(),
         )?;
-        let distances_m = if centred {
-            eval::metric::centred_distances(mapping, pairs)
-        } else {
-            eval::metric::uncentred_distances(mapping, pairs)
-        };
+        let distances_m = S::distances_m(mapping, pairs, centred);
         log_error_series(
             rec,
             &base,
@@ -243,45 +230,45 @@ pub(crate) fn log_error_series(
     Ok(())
 }
 
-/// Logs the unwarped workspace grid under a subject's warps, faint (static,
-/// so once per study is enough).
-pub fn log_original_grid(
+/// Logs the unwarped lattice under a subject's warps, faint (static, so
+/// once per study is enough): the workspace grid's lines in the plane, the
+/// 3-D lattice's in space.
+pub fn log_original_lattice<P: RerunPosition>(
     rec: &RecordingStream,
     subject: &str,
-    grid: &Grid,
+    lines: &[Vec<P>],
 ) -> Result<(), LogError> {
     let [r, g, b] = palette::GRID;
     rec.log_static(
         format!("{}/{ORIGINAL_GRID}", warp_path(subject)),
-        &LineStrips2D::new(grid_strips(grid))
-            .with_colors([Color::from_unmultiplied_rgba(r, g, b, 110)])
-            .with_radii([Radius::new_ui_points(0.5)]),
+        &P::line_strips(
+            lines.iter().cloned(),
+            Color::from_unmultiplied_rgba(r, g, b, 110),
+            Radius::new_ui_points(0.5),
+            None,
+        ),
     )?;
     Ok(())
 }
 
-fn grid_strips(grid: &Grid) -> Vec<Vec<[f32; 2]>> {
-    grid.lines
-        .iter()
-        .map(|line| xy(line.iter().copied()))
-        .collect()
-}
-
-/// Logs a subject's warp grids: `grid` warped by each of `mappings`.
-pub fn log_subject_warps(
+/// Logs a subject's warps: the lattice `lines` warped by each of `mappings`.
+pub fn log_subject_warps<S: Space<Point: RerunPosition>>(
     rec: &RecordingStream,
     subject: &str,
-    mappings: &[Mapping],
-    grid: &Grid,
+    mappings: &[S::Mapping],
+    lines: &[Vec<S::Point>],
 ) -> Result<(), LogError> {
     let base = warp_path(subject);
     for mapping in mappings {
-        let model = mapping.model();
+        let model = S::model(mapping);
         rec.log_static(
             format!("{base}/{}", model.name()),
-            &LineStrips2D::new(grid_strips(&grid.warped(mapping)))
-                .with_colors([colour(palette::model_colour(model))])
-                .with_radii([Radius::new_ui_points(0.75)]),
+            &S::Point::line_strips(
+                lines.iter().map(|line| S::apply_all(mapping, line)),
+                colour(palette::model_colour(model)),
+                Radius::new_ui_points(0.75),
+                None,
+            ),
         )?;
     }
     Ok(())
@@ -383,13 +370,13 @@ pub fn log_errors_table(
 /// or one subject's) with each subject's own four mappings, and the
 /// validation table; `progress` counts recordings. The blueprint is the
 /// caller's (see [`super::blueprint`]), opened on the returned selection.
-pub fn log_study(
+pub fn log_study<S: ViewSpace>(
     rec: &RecordingStream,
-    study: &Study,
+    study: &Study<S::Point>,
     options: &LogOptions,
     progress: &dyn Progress,
 ) -> Result<LogSummary, LogError> {
-    super::views::log_study_in::<fit::Planar>(rec, study, options, progress)
+    super::views::log_study_in::<S>(rec, study, options, progress)
 }
 
 /// Runs `log` on every recording of the `selected` subjects, in parallel,
@@ -452,14 +439,14 @@ pub fn default_selection<P: fit::Position>(
 /// viewer opens on the layout while the data streams in), then the stream of
 /// [`log_study`], encoded as Rerun writes files (what `warpbench log` and the
 /// GUI's "Save session as .rrd" write, atomically, to disk).
-pub fn study_rrd(
-    study: &Study,
+pub fn study_rrd<S: ViewSpace>(
+    study: &Study<S::Point>,
     options: &LogOptions,
     progress: &dyn Progress,
 ) -> Result<(Vec<u8>, LogSummary), LogError> {
     let selection = default_selection(study, options)?;
-    rrd_bytes(super::blueprint::blueprint(&selection), |rec| {
-        log_study(rec, study, options, progress)
+    rrd_bytes(S::blueprint(&selection), |rec| {
+        log_study::<S>(rec, study, options, progress)
     })
 }
 

@@ -23,7 +23,6 @@ use crate::live::source::StudySource;
 use crate::live::views::AnyLoggedViews;
 use crate::live::worker::{Job, JobSender, Outcome, Worker};
 use crate::viz::entities::FrontTab;
-use crate::viz::views::ViewSpace as _;
 use selection::{Catalogue, SelectionError, SelectionPatch};
 
 /// What every client sees.
@@ -237,14 +236,8 @@ fn log_outcomes(
                         Ok((_, selection)) => {
                             study_logged = true;
                             if layout.as_ref() != Some(&selection) {
-                                let blueprint = match selection.0 {
-                                    crate::live::source::StudyDims::Planar => {
-                                        crate::fit::Planar::blueprint(&selection.1)
-                                    }
-                                    crate::live::source::StudyDims::Spatial => {
-                                        crate::fit::Spatial::blueprint(&selection.1)
-                                    }
-                                };
+                                let blueprint =
+                                    crate::viz::blueprint::blueprint(&selection.1, selection.0);
                                 let _ = blueprint
                                     .send(rec, rerun::blueprint::BlueprintActivation::default());
                                 layout = Some(selection);

@@ -196,7 +196,7 @@ fn a_one_gigabyte_session_is_streamed_and_faults_mid_load_are_reported() {
 #[cfg(feature = "gui")]
 fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
     use std::time::Duration;
-    use warpbench::gui::settings::{StudyDims, StudySource};
+    use warpbench::gui::settings::{Dims, StudySource};
     use warpbench::live::dims::AnyStudy;
     use warpbench::live::refit::RefitRequest;
     use warpbench::live::worker::{Job, Outcome, Worker};
@@ -206,7 +206,7 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
     let load = || {
         worker.send(Job::Load(
             StudySource::Folder(folder.to_owned()),
-            StudyDims::Planar,
+            Dims::Planar,
             warpbench::prep::PrepOptions::default(),
         ))
     };
@@ -224,7 +224,7 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
         // Test 4 (other subjects): s01 keeps one recording after the overwrite.
         let request = RefitRequest {
             test: warpbench::eval::Test::OtherSubjects,
-            ..RefitRequest::opening(&subject.id, &subject.recordings[0].name, 2)
+            ..RefitRequest::opening(&subject.id, &subject.recordings[0].name, Dims::Planar)
         };
         worker.send(Job::Refit {
             generation,

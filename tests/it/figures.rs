@@ -10,6 +10,7 @@ use warpbench::fit::Model;
 use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
 use warpbench::study::Study;
+use warpbench::viz::figures::FigureSource as _;
 use warpbench::viz::figures::{
     self, FigureData, FigureName, FigureOptions, Format, encode, export,
 };
@@ -24,7 +25,7 @@ fn study() -> &'static Study {
             seed: 11,
             subjects: 3,
         };
-        demo_study(&options, &Default::default(), &NoProgress)
+        demo_study::<warpbench::fit::Planar>(&options, &Default::default(), &NoProgress)
             .unwrap()
             .study
     })
@@ -32,7 +33,7 @@ fn study() -> &'static Study {
 
 fn draw(figure: FigureName, options: FigureOptions) -> String {
     let data = FigureData::new(study(), options).unwrap();
-    figures::draw(figure, &data).unwrap().svg
+    data.draw(figure).unwrap().svg
 }
 
 /// A figure's panels (`data-panel`) and, per panel, its series (`data-series`), in order.
@@ -134,7 +135,7 @@ fn figs_5_to_8_errors_are_the_tests_errors() {
             ..FigureOptions::default()
         };
         let data = FigureData::new(study(), options).unwrap();
-        let svg = figures::draw(FigureName::Fig7, &data).unwrap().svg;
+        let svg = data.draw(FigureName::Fig7).unwrap().svg;
         let doc = roxmltree::Document::parse(&svg).unwrap();
         let drawn: BTreeMap<String, f64> = doc
             .descendants()
@@ -223,8 +224,8 @@ fn fig1_has_an_arrow_per_lattice_point() {
 fn every_figure_is_byte_identical_when_drawn_again_and_parses_as_svg() {
     let data = FigureData::new(study(), FigureOptions::default()).unwrap();
     for figure in FigureName::ALL {
-        let first = figures::draw(figure, &data).unwrap();
-        let again = figures::draw(figure, &data).unwrap();
+        let first = data.draw(figure).unwrap();
+        let again = data.draw(figure).unwrap();
         assert_eq!(first.svg, again.svg, "{figure:?}");
         assert!(export::parse(&first.svg).is_ok(), "{figure:?}");
         assert!(
@@ -233,7 +234,7 @@ fn every_figure_is_byte_identical_when_drawn_again_and_parses_as_svg() {
         );
         assert!((first.width_in - figure.default_width_in()).abs() < 1e-9);
     }
-    let svg = figures::draw(FigureName::Fig4, &data).unwrap().svg;
+    let svg = data.draw(FigureName::Fig4).unwrap().svg;
     for format in [Format::Pdf, Format::Png] {
         assert_eq!(
             encode(&svg, format, 300.0).unwrap(),
@@ -253,7 +254,7 @@ fn widths_follow_the_option_and_bad_widths_are_refused() {
         },
     )
     .unwrap();
-    let figure = figures::draw(FigureName::Fig4, &data).unwrap();
+    let figure = data.draw(FigureName::Fig4).unwrap();
     assert!((figure.width_in - 7.16).abs() < 1e-9);
     assert!(figure.svg.contains("width=\"7.16in\""));
     for bad in [0.5, 50.0, f64::NAN] {
@@ -324,20 +325,20 @@ fn a_recording_picks_its_subject() {
     assert_eq!(data.subject, 2);
     assert_eq!(data.chosen_recording().name, recording.name);
     assert_eq!(
-        figures::file_stem(FigureName::Fig6, &data),
+        data.file_stem(FigureName::Fig6),
         format!("fig6-{}", recording.name)
     );
     assert_eq!(
-        figures::file_stem(FigureName::Table1, &data),
+        data.file_stem(FigureName::Table1),
         format!("table1-subject{}", study().subjects[2].id)
     );
-    assert_eq!(figures::file_stem(FigureName::Fig4, &data), "fig4");
+    assert_eq!(data.file_stem(FigureName::Fig4), "fig4");
 }
 
 #[test]
 fn pdf_is_one_vector_page_of_the_figure_size_with_embedded_text() {
     let data = FigureData::new(study(), FigureOptions::default()).unwrap();
-    let figure = figures::draw(FigureName::Fig4, &data).unwrap();
+    let figure = data.draw(FigureName::Fig4).unwrap();
     let pdf = encode(&figure.svg, Format::Pdf, 300.0).unwrap();
     let text = String::from_utf8_lossy(&pdf);
     assert!(pdf.starts_with(b"%PDF-"));
@@ -375,7 +376,7 @@ fn decode_png(bytes: &[u8]) -> (png::OutputInfo, Vec<u8>, Option<png::PixelDimen
 #[test]
 fn png_size_is_width_times_dpi_and_records_the_dpi() {
     let data = FigureData::new(study(), FigureOptions::default()).unwrap();
-    let figure = figures::draw(FigureName::Fig5, &data).unwrap();
+    let figure = data.draw(FigureName::Fig5).unwrap();
     for dpi in [300.0, 150.0] {
         let png = encode(&figure.svg, Format::Png, dpi).unwrap();
         let (info, pixels, dims) = decode_png(&png);

@@ -30,7 +30,7 @@ fn study() -> Arc<Study> {
                 subjects: 3,
             };
             Arc::new(
-                demo_study(&options, &Default::default(), &NoProgress)
+                demo_study::<warpbench::fit::Planar>(&options, &Default::default(), &NoProgress)
                     .unwrap()
                     .study,
             )
@@ -634,12 +634,12 @@ fn settings_persist_and_tolerate_missing_fields() {
 /// names the folder or file (the window shows it and keeps its study).
 #[test]
 fn opening_a_bad_folder_names_the_problem() {
-    use warpbench::gui::settings::{StudyDims, StudySource};
+    use warpbench::gui::settings::{Dims, StudySource};
     use warpbench::live::worker::load;
     let empty = tempfile::tempdir().unwrap();
     let error = load(
         &StudySource::Folder(empty.path().to_owned()),
-        StudyDims::Planar,
+        Dims::Planar,
         warpbench::prep::PrepOptions::default(),
     )
     .unwrap_err()
@@ -654,7 +654,7 @@ fn opening_a_bad_folder_names_the_problem() {
     std::fs::write(bad.path().join("s01_m1_v1.mcap"), b"not an mcap file").unwrap();
     let error = load(
         &StudySource::Folder(bad.path().to_owned()),
-        StudyDims::Spatial,
+        Dims::Spatial,
         warpbench::prep::PrepOptions::default(),
     )
     .unwrap_err()

@@ -24,7 +24,7 @@ fn small_study() -> Study {
         seed: 5,
         subjects: 2,
     };
-    demo_study(&options, &Default::default(), &NoProgress)
+    demo_study::<warpbench::fit::Planar>(&options, &Default::default(), &NoProgress)
         .unwrap()
         .study
 }
@@ -106,7 +106,8 @@ fn the_stream_holds_every_entity_with_the_cores_numbers() {
         rerun::RecordingStreamBuilder::new(warpbench::viz::entities::APPLICATION_ID)
             .memory()
             .unwrap();
-    let summary = rr::log_study(&rec, &study, &options, &NoProgress).unwrap();
+    let summary =
+        rr::log_study::<warpbench::fit::Planar>(&rec, &study, &options, &NoProgress).unwrap();
     let chunks = recording_chunks(storage.take());
     assert_eq!(summary.recordings, study.recordings().count());
     assert_eq!(summary.subjects, 2);

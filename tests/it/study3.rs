@@ -62,10 +62,13 @@ proptest! {
 
 #[test]
 fn the_3d_plan_has_three_planes_and_only_curved_motions() {
-    let plan = spatial::plan3(&SimOptions {
-        seed: 1,
-        subjects: 1,
-    });
+    let plan = warpbench::sim::plan_motions(
+        &SimOptions {
+            seed: 1,
+            subjects: 1,
+        },
+        &spatial::motions(),
+    );
     let names: Vec<&str> = plan.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(
         names,
@@ -91,10 +94,13 @@ fn the_3d_plan_has_three_planes_and_only_curved_motions() {
 /// `LOW_Z_M` promise (0.3 rad; 0.12 rad in the low plane), and sits in its plane.
 #[test]
 fn every_3d_path_point_is_reachable_well_inside_the_joint_limits() {
-    let plan = spatial::plan3(&SimOptions {
-        seed: 1,
-        subjects: 1,
-    });
+    let plan = warpbench::sim::plan_motions(
+        &SimOptions {
+            seed: 1,
+            subjects: 1,
+        },
+        &spatial::motions(),
+    );
     for planned in plan.iter().filter(|p| p.viewing == 1) {
         let id = &planned.motion.id;
         for &[x, y] in &planned.motion.waypoints_m {

@@ -430,7 +430,12 @@ fn with_noise_the_oracles_movement_time_follows_fitts_law() {
 #[test]
 fn a_similarity_with_its_scale_off_gives_more_corrections_and_less_throughput() {
     // The demo study: each subject's ring centre is its robot paths' centre.
-    let loaded = demo_study(&SimOptions::default(), &PrepOptions::default(), &NoProgress).unwrap();
+    let loaded = demo_study::<warpbench::fit::Planar>(
+        &SimOptions::default(),
+        &PrepOptions::default(),
+        &NoProgress,
+    )
+    .unwrap();
     let study = loaded.study;
     let stats = StudyStats::new(&study, 60).unwrap();
     let truth = demo_subjects();

@@ -298,7 +298,7 @@ fn run_one_agrees_with_the_full_validation() {
         seed: 5,
         subjects: 2,
     };
-    let study = warpbench::demo::demo_study(
+    let study = warpbench::demo::demo_study::<warpbench::fit::Planar>(
         &options,
         &Default::default(),
         &warpbench::progress::NoProgress,
@@ -306,7 +306,8 @@ fn run_one_agrees_with_the_full_validation() {
     .unwrap()
     .study;
     assert_eq!(study.subjects.len(), 2);
-    let (validation, _) = eval::validate(&study, None, &Default::default()).unwrap();
+    let (validation, _) =
+        eval::validate::<warpbench::fit::Planar>(&study, None, &Default::default()).unwrap();
     let stats = eval::StudyStats::new(&study, 60).unwrap();
     for test in eval::Test::ALL {
         for model in Model::ALL {
@@ -328,7 +329,7 @@ fn run_one_agrees_with_the_full_validation() {
 /// The demo study of `subjects` subjects (seed 5).
 fn demo(subjects: usize) -> warpbench::study::Study {
     let options = SimOptions { seed: 5, subjects };
-    warpbench::demo::demo_study(
+    warpbench::demo::demo_study::<warpbench::fit::Planar>(
         &options,
         &Default::default(),
         &warpbench::progress::NoProgress,
@@ -359,8 +360,10 @@ fn first_recordings(study: &warpbench::study::Study, keep: usize) -> warpbench::
 fn one_recording_subjects_validate_tests_1_2_and_4_and_skip_test_3() {
     let full = demo(3);
     let pilot = first_recordings(&full, 1);
-    let (all, _) = eval::validate(&full, None, &Default::default()).unwrap();
-    let (partial, _) = eval::validate(&pilot, None, &Default::default()).unwrap();
+    let (all, _) =
+        eval::validate::<warpbench::fit::Planar>(&full, None, &Default::default()).unwrap();
+    let (partial, _) =
+        eval::validate::<warpbench::fit::Planar>(&pilot, None, &Default::default()).unwrap();
     let ran: Vec<u8> = partial.tests.iter().map(|r| r.test.number()).collect();
     assert_eq!(ran, [1, 2, 4]);
     assert_eq!(partial.skipped.len(), 1, "{:?}", partial.skipped);
@@ -420,8 +423,10 @@ fn one_subject_skips_test_4_and_the_anova() {
     let alone = warpbench::study::Study {
         subjects: vec![full.subjects[0].clone()],
     };
-    let (all, _) = eval::validate(&full, None, &Default::default()).unwrap();
-    let (one, _) = eval::validate(&alone, None, &Default::default()).unwrap();
+    let (all, _) =
+        eval::validate::<warpbench::fit::Planar>(&full, None, &Default::default()).unwrap();
+    let (one, _) =
+        eval::validate::<warpbench::fit::Planar>(&alone, None, &Default::default()).unwrap();
     let ran: Vec<u8> = one.tests.iter().map(|r| r.test.number()).collect();
     assert_eq!(ran, [1, 2, 3]);
     for report in &one.tests {
@@ -463,7 +468,8 @@ fn a_one_recording_subject_is_left_out_of_test_3_only() {
     let full = demo(3);
     let mut mixed = full.clone();
     mixed.subjects[1].recordings.truncate(1);
-    let (partial, _) = eval::validate(&mixed, None, &Default::default()).unwrap();
+    let (partial, _) =
+        eval::validate::<warpbench::fit::Planar>(&mixed, None, &Default::default()).unwrap();
     assert_eq!(partial.tests.len(), 4);
     let test3 = partial.test(eval::Test::OtherRecordings).unwrap();
     let subjects: Vec<&String> = test3.mean_error_m.keys().collect();
@@ -490,7 +496,8 @@ fn a_one_recording_subject_is_left_out_of_test_3_only() {
 #[test]
 fn a_study_without_recordings_is_an_error() {
     let empty = warpbench::study::Study { subjects: vec![] };
-    let error = eval::validate(&empty, None, &Default::default()).unwrap_err();
+    let error =
+        eval::validate::<warpbench::fit::Planar>(&empty, None, &Default::default()).unwrap_err();
     assert!(
         error.to_string().contains("no validation test can run"),
         "{error}"

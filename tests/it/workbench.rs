@@ -8,7 +8,7 @@ use std::time::Duration;
 use egui::accesskit;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
-use warpbench::gui::settings::{Settings, StudyDims, StudySource};
+use warpbench::gui::settings::{Dims, Settings, StudySource};
 use warpbench::gui::workbench::Workbench;
 use warpbench::live::dims::AnyStudy;
 use warpbench::live::refit::RefitRequest;
@@ -180,7 +180,7 @@ fn the_worker_runs_only_the_newest_of_queued_refits() {
     let worker = Worker::spawn(|| {}).unwrap();
     worker.send(Job::Load(
         StudySource::Folder(dir.path().to_owned()),
-        StudyDims::Planar,
+        Dims::Planar,
         warpbench::prep::PrepOptions::default(),
     ));
     let study = match worker.outcomes.recv_timeout(WAIT).unwrap() {

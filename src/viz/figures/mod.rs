@@ -80,7 +80,7 @@ impl FigureName {
         FigureName::TaskPaths,
     ];
 
-    /// The figures a 3-D study gives ([`draw3`]).
+    /// The figures a 3-D study gives ([`FigureData3`]).
     pub const ALL_3D: [FigureName; 4] = [
         FigureName::Table1,
         FigureName::Fig9,
@@ -454,7 +454,7 @@ impl<'a> FigureData<'a> {
             centred: self.options.centred,
             ..ValidateOptions::default()
         };
-        let (validation, _) = eval::validate(self.study, None, &options)?;
+        let (validation, _) = eval::validate::<crate::fit::Planar>(self.study, None, &options)?;
         Ok(self.validation.get_or_init(|| validation))
     }
 
@@ -475,34 +475,79 @@ impl<'a> FigureData<'a> {
     }
 }
 
-/// Draws `figure`.
-pub fn draw(figure: FigureName, data: &FigureData<'_>) -> Result<Figure, FigureError> {
-    let width_pt = data.width_in(figure) * svg::PT_PER_IN;
-    let drawing = match figure {
-        FigureName::Table1 => table1::draw(data, width_pt)?,
-        FigureName::Fig1 => fig1::draw(data, width_pt)?,
-        FigureName::Fig3 => fig3::draw(data, width_pt)?,
-        FigureName::Fig4 => fig4::draw(data, width_pt)?,
-        FigureName::Fig5 => trajectories::draw(data, Test::SameRecording, width_pt)?,
-        FigureName::Fig6 => trajectories::draw(data, Test::SplitRecording, width_pt)?,
-        FigureName::Fig7 => trajectories::draw(data, Test::OtherRecordings, width_pt)?,
-        FigureName::Fig8 => trajectories::draw(data, Test::OtherSubjects, width_pt)?,
-        FigureName::Fig9 => subject_warps::draw(data, Model::Similarity, width_pt)?,
-        FigureName::Fig10 => subject_warps::draw(data, Model::Affine, width_pt)?,
-        FigureName::Fig11 => subject_warps::draw(data, Model::VariableSimilarity, width_pt)?,
-        FigureName::TaskThroughput | FigureName::TaskFitts | FigureName::TaskPaths => {
-            return Err(FigureError::TaskFigure(figure));
-        }
-    };
-    Ok(finish(figure, drawing))
+/// A study's figures: the planar ones ([`FigureData`]) or those of a 3-D
+/// study ([`FigureData3`]). What the faces draw and name a figure with.
+pub trait FigureSource {
+    /// Draws `figure`.
+    fn draw(&self, figure: FigureName) -> Result<Figure, FigureError>;
+    /// The file stem of `figure` for the chosen subject/recording, so
+    /// exports of different selections do not overwrite each other.
+    fn file_stem(&self, figure: FigureName) -> String;
 }
 
-/// Draws `figure` of a 3-D study: Table I and Figs. 9–11, each 3-D warp as
-/// its horizontal slices and a side view (module `warps3`).
-pub fn draw3(figure: FigureName, data: &FigureData3<'_>) -> Result<Figure, FigureError> {
-    let width_in = data.width_in.unwrap_or(TWO_COLUMNS_IN);
-    let drawing = warps3::draw(figure, data, width_in * svg::PT_PER_IN)?;
-    Ok(finish(figure, drawing))
+impl FigureSource for FigureData<'_> {
+    /// Table I, Figs. 1 and 3–11 of the planar study.
+    fn draw(&self, figure: FigureName) -> Result<Figure, FigureError> {
+        let data = self;
+        let width_pt = data.width_in(figure) * svg::PT_PER_IN;
+        let drawing = match figure {
+            FigureName::Table1 => table1::draw(data, width_pt)?,
+            FigureName::Fig1 => fig1::draw(data, width_pt)?,
+            FigureName::Fig3 => fig3::draw(data, width_pt)?,
+            FigureName::Fig4 => fig4::draw(data, width_pt)?,
+            FigureName::Fig5 => trajectories::draw(data, Test::SameRecording, width_pt)?,
+            FigureName::Fig6 => trajectories::draw(data, Test::SplitRecording, width_pt)?,
+            FigureName::Fig7 => trajectories::draw(data, Test::OtherRecordings, width_pt)?,
+            FigureName::Fig8 => trajectories::draw(data, Test::OtherSubjects, width_pt)?,
+            FigureName::Fig9 => subject_warps::draw(data, Model::Similarity, width_pt)?,
+            FigureName::Fig10 => subject_warps::draw(data, Model::Affine, width_pt)?,
+            FigureName::Fig11 => subject_warps::draw(data, Model::VariableSimilarity, width_pt)?,
+            FigureName::TaskThroughput | FigureName::TaskFitts | FigureName::TaskPaths => {
+                return Err(FigureError::TaskFigure(figure));
+            }
+        };
+        Ok(finish(figure, drawing))
+    }
+
+    /// `table1-subject06`, `fig6-<recording>`, `fig4`.
+    fn file_stem(&self, figure: FigureName) -> String {
+        match figure {
+            FigureName::Table1 | FigureName::Fig1 => {
+                format!("{}-subject{}", figure.name(), self.chosen_subject().id)
+            }
+            FigureName::Fig5 | FigureName::Fig6 | FigureName::Fig7 | FigureName::Fig8 => {
+                let mut stem = format!("{}-{}", figure.name(), self.chosen_recording().name);
+                if let Some(model) = self.options.model {
+                    stem.push('-');
+                    stem.push_str(model.name());
+                }
+                stem
+            }
+            _ => figure.name().to_owned(),
+        }
+    }
+}
+
+impl FigureSource for FigureData3<'_> {
+    /// Table I and Figs. 9–11 of a 3-D study, each 3-D warp as its
+    /// horizontal slices and a side view (module `warps3`).
+    fn draw(&self, figure: FigureName) -> Result<Figure, FigureError> {
+        let width_in = self.width_in.unwrap_or(TWO_COLUMNS_IN);
+        let drawing = warps3::draw(figure, self, width_in * svg::PT_PER_IN)?;
+        Ok(finish(figure, drawing))
+    }
+
+    /// Table I as `table1-subject<ID>-3d`, Figs. 9–11 as `fig9-3d` ….
+    fn file_stem(&self, figure: FigureName) -> String {
+        match figure {
+            FigureName::Table1 => format!(
+                "{}-subject{}-3d",
+                figure.name(),
+                self.study.subjects[self.subject].id
+            ),
+            _ => format!("{}-3d", figure.name()),
+        }
+    }
 }
 
 /// The drawing as a figure file, titled.
@@ -518,53 +563,6 @@ pub(crate) fn finish(figure: FigureName, drawing: svg::Svg) -> Figure {
         width_in,
         height_in,
     }
-}
-
-/// The file stem of `figure` for a chosen subject/recording, so exports of
-/// different selections do not overwrite each other: `table1-subject06`,
-/// `fig6-<recording>`, `fig4`.
-pub fn file_stem(figure: FigureName, data: &FigureData<'_>) -> String {
-    match figure {
-        FigureName::Table1 | FigureName::Fig1 => {
-            format!("{}-subject{}", figure.name(), data.chosen_subject().id)
-        }
-        FigureName::Fig5 | FigureName::Fig6 | FigureName::Fig7 | FigureName::Fig8 => {
-            let mut stem = format!("{}-{}", figure.name(), data.chosen_recording().name);
-            if let Some(model) = data.options.model {
-                stem.push('-');
-                stem.push_str(model.name());
-            }
-            stem
-        }
-        _ => figure.name().to_owned(),
-    }
-}
-
-/// `figure` of `study` in `format`, written atomically into `folder` (made
-/// if missing) as [`file_stem`]`.ext`; the path written and its size in bytes.
-pub fn export_to_folder(
-    study: &Study,
-    options: FigureOptions,
-    figure: FigureName,
-    format: Format,
-    folder: &std::path::Path,
-) -> Result<(std::path::PathBuf, usize), ExportError> {
-    let data = FigureData::new(study, options)?;
-    let drawn = draw(figure, &data)?;
-    write_into(folder, &file_stem(figure, &data), &drawn, format)
-}
-
-/// [`export_to_folder`] of a 3-D study ([`draw3`]): Table I as
-/// `table1-subject<ID>-3d`, Figs. 9–11 as `fig9-3d` ….
-pub fn export3_to_folder(
-    data: &FigureData3<'_>,
-    figure: FigureName,
-    format: Format,
-    folder: &std::path::Path,
-) -> Result<(std::path::PathBuf, usize), ExportError> {
-    let drawn = draw3(figure, data)?;
-    let stem = stem3(figure, data);
-    write_into(folder, &stem, &drawn, format)
 }
 
 /// Encodes `drawn` and writes it atomically as `folder/stem.ext` (the folder made if missing).
@@ -597,16 +595,4 @@ pub enum ExportError {
         path: std::path::PathBuf,
         source: std::io::Error,
     },
-}
-
-/// The file stem of a 3-D figure: Table I as `table1-subject<ID>-3d`, Figs. 9–11 as `fig9-3d` ….
-pub fn stem3(figure: FigureName, data: &FigureData3<'_>) -> String {
-    match figure {
-        FigureName::Table1 => format!(
-            "{}-subject{}-3d",
-            figure.name(),
-            data.study.subjects[data.subject].id
-        ),
-        _ => format!("{}-3d", figure.name()),
-    }
 }

@@ -1,0 +1,173 @@
+//! `warpbench fit`: one mapping fitted to a pairs CSV or to a subject of a
+//! study, printed (or written) as its JSON.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use super::progress::Bar;
+use super::study_source::{with_skip_bad_hint, write_output};
+use super::{TrimArgs, parse_model};
+use crate::eval::EvalSpace;
+use crate::fit::{self, ArmLengths, Dims, FitOptions, FitStats, Model, Planar, Spatial};
+use crate::io::pairs_csv::{CsvPosition, read_pairs_csv_of};
+use crate::io::study_folder::{self, LoadOptions};
+
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// Pairs CSV: recording,human_x_m,human_y_m,robot_x_m,robot_y_m (recording optional; 120 Hz);
+    /// with --dims 3 also human_z_m and robot_z_m.
+    #[arg(
+        long,
+        value_name = "FILE.csv",
+        required_unless_present = "study",
+        conflicts_with = "study"
+    )]
+    pub pairs: Option<PathBuf>,
+    /// A study folder instead of a CSV: fit one subject's recordings combined (with --subject).
+    #[arg(long, value_name = "DIR", requires = "subject")]
+    pub study: Option<PathBuf>,
+    /// The subject of --study (metadata `subject`, e.g. 01).
+    #[arg(long, value_name = "ID", requires = "study")]
+    pub subject: Option<String>,
+    /// With --study: how each recording is trimmed.
+    #[command(flatten)]
+    pub trims: TrimArgs,
+    /// The mapping to fit.
+    #[arg(long, value_parser = parse_model, value_name = "MODEL",
+          help = "traditional | similarity | affine | variable_similarity")]
+    pub model: Model,
+    /// Variable-similarity segment length, seconds (n = round(S·120) samples)
+    /// [default: 0.5; 3 with --dims 3].
+    #[arg(long, value_name = "S")]
+    pub segment_s: Option<f64>,
+    /// Human arm length, metres (traditional model).
+    #[arg(long, value_name = "A", requires = "robot_arm_m")]
+    pub human_arm_m: Option<f64>,
+    /// Robot arm length, metres (traditional model).
+    #[arg(long, value_name = "B", requires = "human_arm_m")]
+    pub robot_arm_m: Option<f64>,
+    /// Let the similarity include a reflection (default: proper rotations only).
+    #[arg(long)]
+    pub allow_reflection: bool,
+    /// Write the mapping JSON here (atomically) instead of stdout.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// 2: the paper's planar mappings; 3: their 3-D form (docs/design.md §2.1).
+    #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
+    pub dims: fit::Dims,
+}
+
+/// `warpbench fit --pairs …`: the mapping JSON of the pairs.
+pub(super) fn fit_command(args: &FitArgs) -> Result<()> {
+    let segment_s = args.segment_s.unwrap_or(args.dims.default_segment_s());
+    let segment_samples = fit::segment_samples(segment_s).context("--segment-s")?;
+    let arms = match (args.human_arm_m, args.robot_arm_m) {
+        (Some(human), Some(robot)) => Some(ArmLengths::new(human, robot)?),
+        _ => None,
+    };
+    let json = match args.dims {
+        Dims::Planar => fitted_json::<Planar>(args, arms, segment_samples)?,
+        Dims::Spatial => fitted_json::<Spatial>(args, arms, segment_samples)?,
+    };
+    match &args.out {
+        Some(out) => write_output(out, json.as_bytes()),
+        None => {
+            print!("{json}");
+            Ok(())
+        }
+    }
+}
+
+/// The summed statistics of a CSV's recordings, each error naming the file and recording.
+fn pairs_stats<'a, S: fit::Space>(
+    path: &Path,
+    recordings: impl Iterator<Item = (&'a String, fit::PairsRef<'a, S::Point>)>,
+    segment_samples: usize,
+) -> Result<FitStats<S>> {
+    let mut stats = FitStats::<S>::default();
+    for (name, pairs) in recordings {
+        stats += FitStats::<S>::from_pairs(pairs, segment_samples)
+            .with_context(|| format!("{}: recording {name:?}", path.display()))?;
+    }
+    Ok(stats)
+}
+
+/// The statistics in space `S` of `fit`'s source (a pairs CSV or a subject
+/// of a study), the arm lengths (a study subject's own unless given) and the
+/// source's name.
+fn source_stats<S: EvalSpace>(
+    args: &FitArgs,
+    mut arms: Option<ArmLengths>,
+    segment_samples: usize,
+) -> Result<(FitStats<S>, Option<ArmLengths>, String)>
+where
+    S::Point: CsvPosition,
+{
+    let mut stats = FitStats::<S>::default();
+    let source = if let (Some(dir), Some(id)) = (&args.study, &args.subject) {
+        let prep = args.trims.prep();
+        let options = LoadOptions {
+            prep,
+            skip_bad: false,
+        };
+        let study = study_folder::load_study_as::<S::Point>(dir, &options, &Bar::new("loading", 0))
+            .map_err(|e| with_skip_bad_hint(e, prep.trim_rule))?
+            .study;
+        let Some(subject) = study.subject(id) else {
+            let known: Vec<&str> = study.subjects.iter().map(|s| s.id.as_str()).collect();
+            bail!(
+                "{}: no subject {id:?} (subjects: {})",
+                dir.display(),
+                known.join(", ")
+            );
+        };
+        for recording in &subject.recordings {
+            stats += FitStats::<S>::from_pairs(recording.prepared.pairs.as_ref(), segment_samples)
+                .with_context(|| format!("{}: recording {}", dir.display(), recording.name))?;
+        }
+        if arms.is_none()
+            && let Some(first) = subject.recordings.first()
+        {
+            arms = Some(ArmLengths::new(
+                first.meta.human_arm_m,
+                first.meta.robot_arm_m,
+            )?);
+        }
+        format!("{}: subject {id}", dir.display())
+    } else if let Some(path) = &args.pairs {
+        let recordings = read_pairs_csv_of::<S::Point>(path)?;
+        stats = pairs_stats::<S>(
+            path,
+            recordings.iter().map(|r| (&r.name, r.pairs.as_ref())),
+            segment_samples,
+        )?;
+        path.display().to_string()
+    } else {
+        bail!("give --pairs FILE.csv or --study DIR --subject ID");
+    };
+    Ok((stats, arms, source))
+}
+
+/// The mapping JSON of `args.model` fitted in space `S` to `fit`'s source.
+fn fitted_json<S: EvalSpace>(
+    args: &FitArgs,
+    arms: Option<ArmLengths>,
+    segment_samples: usize,
+) -> Result<String>
+where
+    S::Point: CsvPosition,
+{
+    let (stats, arms, source) = source_stats::<S>(args, arms, segment_samples)?;
+    if args.model == Model::Traditional && arms.is_none() {
+        bail!("the traditional model needs --human-arm-m and --robot-arm-m");
+    }
+    let options = FitOptions {
+        allow_reflection: args.allow_reflection,
+        arms,
+    };
+    let mapping = S::fit(args.model, &stats, &options)
+        .with_context(|| format!("{source}: cannot fit the {} mapping", args.model))?;
+    Ok(format!("{}\n", serde_json::to_string(&mapping)?))
+}
