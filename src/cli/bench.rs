@@ -178,23 +178,29 @@ fn spread(name: &str, mut times: Vec<Duration>, target_ms: f64) -> Target {
     )
 }
 
-/// The best of `runs` wall times of `work`, against `target_ms`.
-fn best_of(name: &str, runs: usize, target_ms: f64, mut work: impl FnMut()) -> Target {
-    let best = (0..runs)
-        .map(|_| {
-            let start = Instant::now();
-            work();
-            start.elapsed()
-        })
-        .min()
-        .unwrap_or_default();
-    Target::new(
+/// The best of `runs` wall times of `work`, against `target_ms`; the first
+/// error `work` returns stops the measurement.
+fn best_of<T, E>(
+    name: &str,
+    runs: usize,
+    target_ms: f64,
+    mut work: impl FnMut() -> Result<T, E>,
+) -> Result<Target, E> {
+    let mut best = None;
+    for _ in 0..runs {
+        let start = Instant::now();
+        // Each result is checked and kept from the optimiser.
+        std::hint::black_box(work()?);
+        let took = start.elapsed();
+        best = Some(best.map_or(took, |b: Duration| b.min(took)));
+    }
+    Ok(Target::new(
         name,
         Measured::Best {
-            ms: ms(best),
+            ms: ms(best.unwrap_or_default()),
             target_ms,
         },
-    )
+    ))
 }
 
 /// A request that changes one slider, move `i`.
@@ -348,8 +354,8 @@ fn teleop_targets(study: &Study, stats: &StudyStats, moves: usize) -> Result<Vec
         },
     ));
     targets.push(best_of("teleop/study", 3, 3000.0, || {
-        let _ = crate::cli::teleop::study_replay(study, stats, Test::OtherRecordings);
-    }));
+        crate::cli::teleop::study_replay(study, stats, Test::OtherRecordings)
+    })?);
 
     let looper = TeleopLoop::spawn(|| {})?;
     looper.send(LoopInput::Mapping(Some(mapping)));
@@ -393,9 +399,9 @@ fn task_targets(
     };
     let mut blocks = Vec::new();
     let mut targets = vec![best_of("task/study", 3, 3000.0, || {
-        blocks = std::hint::black_box(task::run_study(study, stats, truth, &options))
-            .unwrap_or_default();
-    })];
+        blocks = task::run_study(study, stats, truth, &options)?;
+        Ok::<_, anyhow::Error>(blocks.len())
+    })?];
     let block = blocks
         .first()
         .context("the task study ran no block (a study without a truth needs test 2–4)")?;
@@ -444,24 +450,19 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     };
     let mut loaded = None;
     let load = best_of("load/study", 3, 2000.0, || {
-        loaded = Some(study_folder::load_study(
-            &dir,
-            &LoadOptions::default(),
-            &NoProgress,
-        ));
-    });
-    let study = Arc::new(
-        loaded
-            .context("loaded")?
-            .with_context(|| format!("{}", dir.display()))?
-            .study,
-    );
+        let study = study_folder::load_study(&dir, &LoadOptions::default(), &NoProgress)
+            .with_context(|| format!("{}", dir.display()))?;
+        let recordings = study.study.recordings().count();
+        loaded = Some(study);
+        Ok::<_, anyhow::Error>(recordings)
+    })?;
+    let study = Arc::new(loaded.context("loaded")?.study);
     targets.push(load);
 
     // validate/4x4 after loading.
     targets.push(best_of("validate/4x4", 5, 100.0, || {
-        let _ = eval::validate::<Planar>(&study, None, &ValidateOptions::default());
-    }));
+        eval::validate::<Planar>(&study, None, &ValidateOptions::default())
+    })?);
 
     // validate3/4x4: the 3-D study (9 subjects × 12 recordings, simulated in
     // memory; its sliders run after the 2-D ones).
@@ -479,8 +480,8 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         ..ValidateOptions::default()
     };
     targets.push(best_of("validate3/4x4", 5, 150.0, || {
-        let _ = eval::validate::<Spatial>(&study3, None, &options3);
-    }));
+        eval::validate::<Spatial>(&study3, None, &options3)
+    })?);
 
     // run_one: one test × model over the whole study.
     let stats = StudyStats::new(&study, 60)?;
@@ -491,8 +492,8 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     ] {
         let name = format!("run_one/test{}/{}", test.number(), model.name());
         targets.push(best_of(&name, 5, 10.0, || {
-            let _ = eval::protocol::run_one(&study, &stats, test, model, false, true);
-        }));
+            eval::protocol::run_one(&study, &stats, test, model, false, true)
+        })?);
     }
 
     targets.extend(slider_targets::<Planar>(
@@ -587,8 +588,7 @@ fn web_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
         "127.0.0.1:0".parse()?,
         workbench.clone(),
         ViewerPorts { viewer: 0, grpc: 0 },
-    )
-    .map_err(anyhow::Error::msg)?;
+    )?;
     let address = server.address;
     let http = move |method: &str, path: &str, body: &str| -> Result<Vec<u8>> {
         let mut stream = std::net::TcpStream::connect(address)?;

@@ -320,7 +320,7 @@ pub fn raw_files(
         units: LengthUnit::Millimetre,
         points: &capture.points_mm,
     })
-    .map_err(|e| anyhow::anyhow!("cannot write the raw capture: {e}"))?;
+    .context("cannot write the raw capture")?;
 
     let header = |stamp_ns: i64, frame_id: &str| -> Result<Header> {
         Ok(Header {
@@ -336,7 +336,7 @@ pub fn raw_files(
             (s.stamp_ns, p)
         }),
     )
-    .map_err(|e| anyhow::anyhow!("cannot write the raw robot bag: {e}"))?;
+    .context("cannot write the raw robot bag")?;
     let mut topics = vec![pose];
     if let Some(joints) = &session.joints {
         let mut messages = Vec::with_capacity(joints.stamps_ns.len());

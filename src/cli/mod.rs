@@ -211,8 +211,8 @@ impl clap::ValueEnum for Dims {
     }
 }
 
-fn parse_model(text: &str) -> Result<Model, String> {
-    text.parse().map_err(|e: UnknownModel| e.to_string())
+fn parse_model(text: &str) -> Result<Model, UnknownModel> {
+    text.parse()
 }
 
 /// `--model M|all`: the one model, or all four in the paper's order.

@@ -223,7 +223,6 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
             grpc: args.grpc_port,
         },
     )
-    .map_err(anyhow::Error::msg)
     .with_context(|| format!("starting the workbench's page on {address}"))?;
     let url = format!("http://{host}:{}/", args.port);
     println!("{url}");

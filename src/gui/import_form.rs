@@ -33,6 +33,19 @@ pub enum ImportAction {
     },
 }
 
+/// What the import form's fields lack.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum FormError {
+    #[error("choose {0}")]
+    Missing(&'static str),
+    #[error("{what} {text:?} is not a positive length in metres")]
+    Length { what: &'static str, text: String },
+    #[error("robot origin {0:?}: give x, y, z in metres")]
+    Origin(String),
+    #[error(transparent)]
+    Marker(#[from] crate::io::import::EmptyMarkerName),
+}
+
 /// What came of an [`ImportAction`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum ImportUpdate {
@@ -252,10 +265,10 @@ impl ImportForm {
     }
 
     /// The request of the fields, or what is missing.
-    pub fn request(&self) -> Result<(ImportRequest, PathBuf), String> {
-        let need = |value: &str, what: &str| {
+    pub fn request(&self) -> Result<(ImportRequest, PathBuf), FormError> {
+        let need = |value: &str, what: &'static str| {
             if value.trim().is_empty() {
-                Err(format!("choose {what}"))
+                Err(FormError::Missing(what))
             } else {
                 Ok(value.trim().to_owned())
             }
@@ -266,9 +279,10 @@ impl ImportForm {
         if !self.hand2.trim().is_empty() {
             hand.push(self.hand2.trim().to_owned());
         }
-        let marker =
-            |text: &str, what: &str| -> Result<MarkerRef, String> { need(text, what)?.parse() };
-        let length = |text: &str, what: &str| -> Result<Option<f64>, String> {
+        let marker = |text: &str, what: &'static str| -> Result<MarkerRef, FormError> {
+            Ok(need(text, what)?.parse()?)
+        };
+        let length = |text: &str, what: &'static str| -> Result<Option<f64>, FormError> {
             match text.trim() {
                 "" => Ok(None),
                 t => t
@@ -276,7 +290,10 @@ impl ImportForm {
                     .ok()
                     .filter(|v| v.is_finite() && *v > 0.0)
                     .map(Some)
-                    .ok_or_else(|| format!("{what} {t:?} is not a positive length in metres")),
+                    .ok_or_else(|| FormError::Length {
+                        what,
+                        text: t.to_owned(),
+                    }),
             }
         };
         let origin: Vec<f64> = self
@@ -284,12 +301,9 @@ impl ImportForm {
             .split(',')
             .map(|p| p.trim().parse::<f64>())
             .collect::<Result<_, _>>()
-            .map_err(|_| format!("robot origin {:?}: give x, y, z in metres", self.origin_m))?;
+            .map_err(|_| FormError::Origin(self.origin_m.clone()))?;
         let [ox, oy, oz] = origin[..] else {
-            return Err(format!(
-                "robot origin {:?}: give x, y, z in metres",
-                self.origin_m
-            ));
+            return Err(FormError::Origin(self.origin_m.clone()));
         };
         let topic = need(&self.topic, "the robot's topic")?;
         let kind = self
@@ -476,7 +490,7 @@ impl ImportForm {
                             overwrite: self.overwrite,
                         });
                     }
-                    Err(problem) => self.message = Some(Err(problem)),
+                    Err(problem) => self.message = Some(Err(problem.to_string())),
                 }
             }
             if self.busy {

@@ -528,13 +528,10 @@ impl ControlPanel {
 pub const FITTING_TRIMS_LABEL: &str = "Use trims that fit these recordings";
 
 fn plain_messages_ui(ui: &mut egui::Ui, messages: &Messages) {
-    for error in [
-        &messages.load_error,
-        &messages.refit_error,
-        &messages.action_error,
-    ]
-    .into_iter()
-    .flatten()
+    let refit_error = messages.refit_error.as_ref().map(|e| e.to_string());
+    for error in [&messages.load_error, &refit_error, &messages.action_error]
+        .into_iter()
+        .flatten()
     {
         ui.colored_label(ERROR_RED, error);
     }
@@ -574,7 +571,7 @@ fn numbers_ui<S: EvalSpace>(ui: &mut egui::Ui, settings: &Settings, view: &Panel
             }
         });
     let Some(validation) = view.validation else {
-        match view.messages.and_then(|m| m.validation_error.as_deref()) {
+        match view.messages.and_then(|m| m.validation_error.as_ref()) {
             Some(why) => {
                 ui.colored_label(REPORT_AMBER, format!("Not validated: {why}"));
             }

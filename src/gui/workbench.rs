@@ -14,21 +14,22 @@ use crate::gui::panel::{ControlPanel, PanelAction, PanelView};
 use crate::gui::settings::{PanelTab, Settings, StudySource};
 use crate::gui::teleop_tab::{TeleopTab, TeleopView};
 use crate::live::dims::{AnyRefit, AnyStudy};
+use crate::live::refit::RefitError;
 use crate::live::worker::{Job, Outcome, Worker};
 use crate::viz::figures::{self, FigureName, Format};
 
 /// What the panel tells the user, one slot per cause; each stays until its
 /// cause changes (a new load, refit, validation or action).
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Messages {
     /// The study could not be opened.
     pub load_error: Option<String>,
     /// The study opened, but some files were skipped: which and why.
     pub load_report: Option<String>,
     /// The current selection could not be refitted.
-    pub refit_error: Option<String>,
+    pub refit_error: Option<RefitError>,
     /// Why the validation (Fig. 4, the ANOVA) cannot run on this study.
-    pub validation_error: Option<String>,
+    pub validation_error: Option<RefitError>,
     /// The fixed trims left recordings too short: offer trims that fit them.
     pub offer_fitting_trims: bool,
     /// A save, export, import or viewer log failed.
@@ -283,22 +284,16 @@ impl Workbench {
                 self.validation = None;
                 self.request_refit();
             }
-            Outcome::LoadFailed {
-                source,
-                message,
-                too_short_for_trims,
-            } => {
+            Outcome::LoadFailed { source, error } => {
                 self.loading = false;
-                self.messages.offer_fitting_trims = too_short_for_trims;
+                self.messages.offer_fitting_trims = error.too_short_for_trims();
                 let kept = if self.study.is_some() {
                     "; the current study stays open"
                 } else {
                     ""
                 };
-                self.messages.load_error = Some(format!(
-                    "could not open {}: {message}{kept}",
-                    source.label()
-                ));
+                self.messages.load_error =
+                    Some(format!("could not open {}: {error}{kept}", source.label()));
             }
             Outcome::Refit { generation, result } if generation == self.generation => {
                 self.refit_in_flight = false;

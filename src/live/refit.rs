@@ -102,7 +102,31 @@ impl<S: EvalSpace> Refit<S> {
 pub type TrimKey = (u64, u64, TrimRule);
 
 /// Why a refit failed (shown in the panel; the previous result stays).
-pub type RefitError = String;
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RefitError {
+    /// The trims leave a recording unusable.
+    #[error("trim: recording {recording}: {error}")]
+    Trim {
+        recording: String,
+        error: crate::prep::PrepError,
+    },
+    /// The segment length gives no segment.
+    #[error("segment: {0}")]
+    Segment(fit::FitError),
+    #[error("no subject {0:?} in the study")]
+    UnknownSubject(String),
+    #[error("subject {subject} has no recording {recording:?}")]
+    UnknownRecording { subject: String, recording: String },
+    /// The study's design forbids the test for the subject: the reason.
+    #[error("{0}")]
+    TestForbidden(String),
+    /// A fit of the refit failed.
+    #[error(transparent)]
+    Fit(#[from] eval::ValidationError),
+    /// The validation (stage 2) failed.
+    #[error(transparent)]
+    Validation(#[from] eval::EvalError),
+}
 
 /// Caches of the refit: keyed by trim, segment length and centring.
 pub struct Refitter<S: EvalSpace = Planar> {
@@ -138,7 +162,7 @@ impl<S: EvalSpace> Refitter<S> {
         let study = Arc::new(
             self.base
                 .retrimmed(&options)
-                .map_err(|(name, e)| format!("trim: recording {name}: {e}"))?,
+                .map_err(|(recording, error)| RefitError::Trim { recording, error })?,
         );
         self.trimmed = Some((key, study.clone()));
         Ok(study)
@@ -149,7 +173,7 @@ impl<S: EvalSpace> Refitter<S> {
         request: &RefitRequest,
         study: &Study<S::Point>,
     ) -> Result<Arc<StudyStats<S>>, RefitError> {
-        let n = fit::segment_samples(request.segment_s).map_err(|e| format!("segment: {e}"))?;
+        let n = fit::segment_samples(request.segment_s).map_err(RefitError::Segment)?;
         let key = request.trim_key();
         if let Some((k, kn, stats)) = &self.stats
             && *k == key
@@ -157,7 +181,7 @@ impl<S: EvalSpace> Refitter<S> {
         {
             return Ok(stats.clone());
         }
-        let stats = Arc::new(StudyStats::of_study(study, n).map_err(|e| e.to_string())?);
+        let stats = Arc::new(StudyStats::of_study(study, n)?);
         self.stats = Some((key, n, stats.clone()));
         Ok(stats)
     }
@@ -170,24 +194,20 @@ impl<S: EvalSpace> Refitter<S> {
             .subjects
             .iter()
             .position(|s| s.id == request.subject)
-            .ok_or_else(|| format!("no subject {:?} in the study", request.subject))?;
+            .ok_or_else(|| RefitError::UnknownSubject(request.subject.clone()))?;
         let r = study.subjects[s]
             .recordings
             .iter()
             .position(|r| r.name == request.recording)
-            .ok_or_else(|| {
-                format!(
-                    "subject {} has no recording {:?}",
-                    request.subject, request.recording
-                )
+            .ok_or_else(|| RefitError::UnknownRecording {
+                subject: request.subject.clone(),
+                recording: request.recording.clone(),
             })?;
         if let Some(why) = eval::design_forbids(&study, request.test, s) {
-            return Err(why);
+            return Err(RefitError::TestForbidden(why));
         }
-        let text = |e: eval::ValidationError| e.to_string();
         let recording_mappings = PerModel::from_fn(|model| {
             eval::protocol::fit_unit(&study, &stats, request.test, (s, r), model, false)
-                .map_err(text)
         })
         .transpose()?;
         let pairs =
@@ -196,16 +216,15 @@ impl<S: EvalSpace> Refitter<S> {
         let recording_errors_m = PerModel::from_fn(|m| {
             S::median_error(&recording_mappings[m], pairs, request.centred, &mut scratch)
         });
-        let subject_mappings = PerModel::from_fn(|model| {
-            eval::fit_subject(&study, &stats, s, model, false).map_err(text)
-        })
-        .transpose()?;
+        let subject_mappings =
+            PerModel::from_fn(|model| eval::fit_subject(&study, &stats, s, model, false))
+                .transpose()?;
         let model_mappings = (0..study.subjects.len())
             .map(
                 |subject| match eval::fit_subject(&study, &stats, subject, request.model, false) {
                     Ok(mapping) => Ok(Some(mapping)),
                     Err(e) if e.error.is_undetermined_by_data() => Ok(None),
-                    Err(e) => Err(text(e)),
+                    Err(e) => Err(e),
                 },
             )
             .collect::<Result<Vec<_>, _>>()?;
@@ -253,8 +272,7 @@ impl<S: EvalSpace> Refitter<S> {
             .as_ref()
             .filter(|(key, _, _)| *key == request.trim_key())
             .map(|(_, _, stats)| stats.clone());
-        let (validation, _) = eval::validate_in(&study, &options, known.as_deref(), |_| Ok(None))
-            .map_err(|e| e.to_string())?;
+        let (validation, _) = eval::validate_in(&study, &options, known.as_deref(), |_| Ok(None))?;
         let validation = Arc::new(validation);
         self.validations
             .insert(Self::validation_key(request), validation.clone());

@@ -11,7 +11,7 @@ use crate::eval::Validation;
 use crate::fit::{Dims, Planar, Spatial};
 use crate::io::study_folder::{self, LoadOptions};
 use crate::live::dims::{AnyRefit, AnyRefitter, AnyStudy};
-use crate::live::refit::RefitRequest;
+use crate::live::refit::{RefitError, RefitRequest};
 use crate::live::source::StudySource;
 use crate::prep::{PrepOptions, SamplePosition, TrimRule};
 use crate::progress::NoProgress;
@@ -44,17 +44,15 @@ pub enum Outcome {
     },
     LoadFailed {
         source: StudySource,
-        message: String,
-        /// True when the fixed trims left every recording too short.
-        too_short_for_trims: bool,
+        error: LoadFailure,
     },
     Refit {
         generation: u64,
-        result: Result<AnyRefit, String>,
+        result: Result<AnyRefit, RefitError>,
     },
     Validation {
         generation: u64,
-        result: Result<Arc<Validation>, String>,
+        result: Result<Arc<Validation>, RefitError>,
     },
 }
 
@@ -82,33 +80,57 @@ impl JobSender {
     }
 }
 
-/// Why a load failed: the message, and whether trims that fit would open the study.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct LoadFailure {
-    pub message: String,
-    /// Every recording was too short for the fixed trims.
-    pub too_short_for_trims: bool,
+/// Why a load failed, and whether trims that fit would open the study.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadFailure {
+    /// The built-in demo study could not be pre-processed with these trims.
+    #[error("the built-in demo study: {0}")]
+    Demo(crate::prep::PrepError),
+    /// The folder could not be loaded; `too_short_for_trims` when the fixed
+    /// trims left every recording too short (the message then says what to do).
+    #[error("{}", folder_message(error, *too_short_for_trims))]
+    Folder {
+        error: study_folder::StudyError,
+        too_short_for_trims: bool,
+    },
+}
+
+impl LoadFailure {
+    /// True when trims that fit would open the study.
+    pub fn too_short_for_trims(&self) -> bool {
+        matches!(
+            self,
+            LoadFailure::Folder {
+                too_short_for_trims: true,
+                ..
+            }
+        )
+    }
 }
 
 /// A folder's load error, with what to do when every recording was too
 /// short for the trims (they apply when a study is opened).
+fn folder_message(error: &study_folder::StudyError, too_short: bool) -> String {
+    if too_short {
+        format!(
+            "{error} (the trims apply when a study is opened: use trims that fit these \
+             recordings, or lower Trim start and Trim end and open the folder again)"
+        )
+    } else {
+        error.to_string()
+    }
+}
+
+/// A folder's load error as a [`LoadFailure`].
 fn load_error(prep: PrepOptions) -> impl Fn(study_folder::StudyError) -> LoadFailure {
     move |error| {
-        let too_short = matches!(
+        let too_short_for_trims = matches!(
             &error,
             study_folder::StudyError::AllBad { first, .. } if first.is_too_short_for_trim()
         ) && prep.trim_rule == TrimRule::Fixed;
-        let message = if too_short {
-            format!(
-                "{error} (the trims apply when a study is opened: use trims that fit these \
-                 recordings, or lower Trim start and Trim end and open the folder again)"
-            )
-        } else {
-            error.to_string()
-        };
-        LoadFailure {
-            message,
-            too_short_for_trims: too_short,
+        LoadFailure::Folder {
+            error,
+            too_short_for_trims,
         }
     }
 }
@@ -151,10 +173,7 @@ where
     let dir = match source {
         StudySource::Demo => {
             let loaded = crate::demo::demo_study::<S>(&SimOptions::default(), &prep, &NoProgress)
-                .map_err(|e| LoadFailure {
-                message: format!("the built-in demo study: {e}"),
-                too_short_for_trims: false,
-            })?;
+                .map_err(LoadFailure::Demo)?;
             return Ok((loaded.study, Vec::new(), 0));
         }
         StudySource::Folder(dir) => dir,
@@ -248,11 +267,7 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
                         too_short_for_trims,
                     });
                 }
-                Err(failure) => send(Outcome::LoadFailed {
-                    source,
-                    message: failure.message,
-                    too_short_for_trims: failure.too_short_for_trims,
-                }),
+                Err(error) => send(Outcome::LoadFailed { source, error }),
             }
         }
         let (Some((generation, request)), Some(refitter)) = (refit_job, refitter.as_mut()) else {

@@ -43,10 +43,15 @@ impl Default for UpAxis {
     }
 }
 
-impl std::str::FromStr for UpAxis {
-    type Err = String;
+/// A text that names no axis (`--up`).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0:?} is not an axis (+x, -x, +y, -y, +z or -z)")]
+pub struct UnknownAxis(pub String);
 
-    fn from_str(text: &str) -> Result<Self, String> {
+impl std::str::FromStr for UpAxis {
+    type Err = UnknownAxis;
+
+    fn from_str(text: &str) -> Result<Self, UnknownAxis> {
         let t = text.trim().to_ascii_lowercase();
         let (positive, name) = match t.strip_prefix('-') {
             Some(rest) => (false, rest),
@@ -57,9 +62,7 @@ impl std::str::FromStr for UpAxis {
             "y" => Axis::Y,
             "z" => Axis::Z,
             _ => {
-                return Err(format!(
-                    "{text:?} is not an axis (+x, -x, +y, -y, +z or -z)"
-                ));
+                return Err(UnknownAxis(text.to_owned()));
             }
         };
         Ok(Self { axis, positive })

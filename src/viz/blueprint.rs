@@ -20,7 +20,8 @@ use rerun::blueprint::{
 
 use crate::fit::{Dims, Model};
 use crate::viz::entities::{
-    ERRORS_PATH, FrontTab, ORIGINAL_GRID, TIMELINE, ViewSelection, recording_path, warp_path,
+    ERRORS_PATH, FrontTab, HUMAN_MAPPED, HUMAN_RAW, ORIGINAL_GRID, ROBOT, TIMELINE, ViewSelection,
+    recording_path, warp_path,
 };
 
 /// A spatial view rooted at `/` showing `contents`.
@@ -60,9 +61,9 @@ pub fn blueprint(selection: &ViewSelection, views: Dims) -> Blueprint {
             selection.recording
         ),
         vec![
-            format!("+ /{base}/robot"),
-            format!("+ /{base}/human_raw"),
-            format!("+ /{base}/human_mapped/**"),
+            format!("+ /{base}/{ROBOT}"),
+            format!("+ /{base}/{HUMAN_RAW}"),
+            format!("+ /{base}/{HUMAN_MAPPED}/**"),
         ],
     );
     let errors = TimeSeriesView::new(format!("{}: error after centring, m", selection.recording))

@@ -30,6 +30,25 @@ pub const SUBJECTS_PATH: &str = "subject";
 /// The unwarped grid under each subject's warps.
 pub const ORIGINAL_GRID: &str = "original";
 
+/// A recording's leaves: the robot's path, the raw and the mapped human
+/// paths (`human_mapped/<model>`), the per-pair errors (`error/<model>`).
+pub const ROBOT: &str = "robot";
+pub const HUMAN_RAW: &str = "human_raw";
+pub const HUMAN_MAPPED: &str = "human_mapped";
+pub const ERROR: &str = "error";
+/// A teleoperation replay's leaves (under `teleop/<recording>`): the
+/// mimicked path, and per model its arm and the tracking error.
+pub const ROBOT_PATH: &str = "robot_path";
+pub const TRACKING_ERROR: &str = "tracking_error";
+/// A task block's leaves (under `task/<block>`): the ring, the current
+/// target, the robot's and the operator's hand ([`ROBOT`], [`HAND`]), each
+/// trial's path and endpoint.
+pub const RING: &str = "ring";
+pub const HAND: &str = "hand";
+pub const TARGET: &str = "target";
+pub const TRIAL_PATH: &str = "trial_path";
+pub const ENDPOINT: &str = "endpoint";
+
 /// `subject/<id>/<recording>`.
 pub fn recording_path(subject: &str, recording: &str) -> String {
     format!("{SUBJECTS_PATH}/{subject}/{recording}")

@@ -20,8 +20,8 @@ use crate::fit::{self, Model, Space};
 use crate::progress::Progress;
 use crate::study::{Recording, Study};
 use crate::viz::entities::{
-    APPLICATION_ID, ERRORS_PATH, ORIGINAL_GRID, SUBJECTS_PATH, TIMELINE, ViewSelection,
-    recording_path, warp_path,
+    APPLICATION_ID, ERROR, ERRORS_PATH, HUMAN_MAPPED, HUMAN_RAW, ORIGINAL_GRID, ROBOT,
+    SUBJECTS_PATH, TIMELINE, ViewSelection, recording_path, warp_path,
 };
 use crate::viz::palette::{self, Rgb};
 
@@ -165,7 +165,7 @@ pub fn log_recording<S: EvalSpace<Point: RerunPosition>>(
 
     log_path(
         rec,
-        &format!("{base}/robot"),
+        &format!("{base}/{ROBOT}"),
         pick(pairs.robot_m),
         palette::ROBOT,
         30.0,
@@ -173,7 +173,7 @@ pub fn log_recording<S: EvalSpace<Point: RerunPosition>>(
     )?;
     log_path(
         rec,
-        &format!("{base}/human_raw"),
+        &format!("{base}/{HUMAN_RAW}"),
         pick(pairs.human_m),
         palette::HUMAN_RAW,
         10.0,
@@ -188,7 +188,7 @@ pub fn log_recording<S: EvalSpace<Point: RerunPosition>>(
             .collect();
         log_path(
             rec,
-            &format!("{base}/human_mapped/{}", model.name()),
+            &format!("{base}/{HUMAN_MAPPED}/{}", model.name()),
             mapped,
             rgb,
             20.0,
@@ -214,7 +214,7 @@ pub(crate) fn log_error_series(
     time: TimeColumn,
     distances_m: impl IntoIterator<Item = f64>,
 ) -> Result<(), LogError> {
-    let error_path = format!("{base}/error/{}", model.name());
+    let error_path = format!("{base}/{ERROR}/{}", model.name());
     rec.log_static(
         error_path.as_str(),
         &SeriesLines::new()

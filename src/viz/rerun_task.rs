@@ -10,7 +10,7 @@ use rerun::blueprint::{Blueprint, ContainerLike, Grid, Spatial2DView, TimeSeries
 use rerun::components::Radius;
 use rerun::{Color, LineStrips2D, Points2D, Scalars, SeriesPoints, TimeColumn};
 
-use super::entities::{APPLICATION_ID, TIMELINE};
+use super::entities::{APPLICATION_ID, ENDPOINT, HAND, RING, ROBOT, TARGET, TIMELINE, TRIAL_PATH};
 use super::palette;
 use super::rerun::{LogError, colour};
 use crate::fit::{Model, Point};
@@ -92,7 +92,7 @@ fn log_block(
         .map(xy)
         .collect();
     rec.log_static(
-        format!("{base}/ring"),
+        format!("{base}/{RING}"),
         &Points2D::new(rings)
             .with_colors([colour(palette::ROBOT)])
             .with_radii([Radius::new_ui_points(1.5)]),
@@ -104,7 +104,7 @@ fn log_block(
         .filter(|e| e.kind == EventKind::Onset)
         .collect();
     rec.send_columns(
-        format!("{base}/target"),
+        format!("{base}/{TARGET}"),
         [TimeColumn::new_duration_secs(
             TIMELINE,
             onsets.iter().map(|e| e.time_s),
@@ -123,7 +123,7 @@ fn log_block(
             .columns_of_unit_batches()?,
     )?;
     // The reached robot hand and the operator's hand, moving.
-    for (name, stream, radius) in [("robot", &block.robot, 4.0), ("hand", &block.hand, 3.0)] {
+    for (name, stream, radius) in [(ROBOT, &block.robot, 4.0), (HAND, &block.hand, 3.0)] {
         let kept: Vec<_> = stream.iter().step_by(stride).collect();
         rec.log_static(
             format!("{base}/{name}"),
@@ -149,7 +149,7 @@ fn log_block(
         .map(|(_, path)| path.last().map_or(0.0, |s| s.time_s))
         .collect();
     rec.send_columns(
-        format!("{base}/trial_path"),
+        format!("{base}/{TRIAL_PATH}"),
         [TimeColumn::new_duration_secs(
             TIMELINE,
             ends.iter().copied(),
@@ -164,7 +164,7 @@ fn log_block(
             .columns_of_unit_batches()?,
     )?;
     rec.send_columns(
-        format!("{base}/endpoint"),
+        format!("{base}/{ENDPOINT}"),
         [TimeColumn::new_duration_secs(
             TIMELINE,
             ends.iter().copied(),
@@ -219,11 +219,11 @@ fn blueprint(blocks: &[TaskBlock]) -> Blueprint {
             Spatial2DView::new(format!("subject {}: {}", b.meta.subject, b.meta.model))
                 .with_origin("/")
                 .with_contents([
-                    format!("+ /{base}/ring"),
-                    format!("+ /{base}/target"),
-                    format!("+ /{base}/robot"),
-                    format!("+ /{base}/trial_path"),
-                    format!("+ /{base}/endpoint"),
+                    format!("+ /{base}/{RING}"),
+                    format!("+ /{base}/{TARGET}"),
+                    format!("+ /{base}/{ROBOT}"),
+                    format!("+ /{base}/{TRIAL_PATH}"),
+                    format!("+ /{base}/{ENDPOINT}"),
                 ]),
         )
     });

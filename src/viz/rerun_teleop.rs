@@ -11,7 +11,7 @@ use rerun::blueprint::{
 use rerun::components::Radius;
 use rerun::{Color, LineStrips2D, Points2D, Scalars, SeriesLines, TimeColumn};
 
-use super::entities::{APPLICATION_ID, TIMELINE};
+use super::entities::{APPLICATION_ID, ROBOT_PATH, TIMELINE, TRACKING_ERROR};
 use super::palette;
 use super::rerun::{LogError, colour};
 use crate::fit::{Model, Point};
@@ -54,7 +54,7 @@ pub fn teleop_rrd(
     let kept: Vec<usize> = (0..robot_m.len()).step_by(stride.max(1)).collect();
     let time = || TimeColumn::new_duration_secs(TIMELINE, kept.iter().map(|&i| times_s[i]));
     rec.log_static(
-        format!("{base}/robot_path"),
+        format!("{base}/{ROBOT_PATH}"),
         &LineStrips2D::new([robot_m.iter().map(|&p| xy(p)).collect::<Vec<_>>()])
             .with_colors([colour(palette::ROBOT)])
             .with_radii([Radius::new_ui_points(0.75)]),
@@ -119,7 +119,7 @@ pub fn teleop_rrd(
                     .columns_of_unit_batches()?,
             )?;
         }
-        let error_path = format!("{base}/tracking_error/{}", run.model.name());
+        let error_path = format!("{base}/{TRACKING_ERROR}/{}", run.model.name());
         rec.log_static(
             error_path.as_str(),
             &SeriesLines::new()
@@ -155,7 +155,7 @@ pub fn teleop_rrd(
 /// One 2-D view of the arm(s) over the mimicked path; the tracking errors below.
 fn blueprint(recording: &str, runs: &[ModelRun<'_>]) -> Blueprint {
     let base = format!("{TELEOP_PATH}/{recording}");
-    let mut contents = vec![format!("+ /{base}/robot_path")];
+    let mut contents = vec![format!("+ /{base}/{ROBOT_PATH}")];
     contents.extend(
         runs.iter()
             .map(|r| format!("+ /{base}/{}/**", r.model.name())),
@@ -166,7 +166,7 @@ fn blueprint(recording: &str, runs: &[ModelRun<'_>]) -> Blueprint {
             .with_contents(contents)
             .into();
     let errors: ContainerLike = TimeSeriesView::new("tracking error, m")
-        .with_origin(format!("/{base}/tracking_error"))
+        .with_origin(format!("/{base}/{TRACKING_ERROR}"))
         .into();
     super::blueprint::quiet_panels(
         Blueprint::new(Vertical::new([view, errors]).with_row_shares([3.0, 1.0])),

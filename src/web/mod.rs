@@ -216,7 +216,7 @@ fn log_outcomes(
                             s.refit = Some(refit.clone());
                             s.refit_error = None;
                         }
-                        Err(message) => s.refit_error = Some(message.clone()),
+                        Err(error) => s.refit_error = Some(error.to_string()),
                     }
                     s.version += 1;
                     shared.1.notify_all();
@@ -262,7 +262,7 @@ fn log_outcomes(
                 }
                 let table = match &result {
                     Ok(validation) => crate::viz::rerun::log_errors_table(rec, Ok(validation)),
-                    Err(message) => crate::viz::rerun::log_errors_table(rec, Err(message)),
+                    Err(error) => crate::viz::rerun::log_errors_table(rec, Err(&error.to_string())),
                 };
                 let mut s = lock(&shared.0);
                 s.validation_generation = s.validation_generation.max(generation);
@@ -271,9 +271,9 @@ fn log_outcomes(
                         s.validation = Some(validation);
                         s.validation_error = table.err().map(|e| e.to_string());
                     }
-                    Err(message) => {
+                    Err(error) => {
                         s.validation = None;
-                        s.validation_error = Some(message);
+                        s.validation_error = Some(error.to_string());
                     }
                 }
                 s.version += 1;

@@ -46,6 +46,18 @@ pub struct WebServer {
     pub address: SocketAddr,
 }
 
+/// Why the page's server could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    /// The address could not be bound.
+    #[error("cannot listen: {0}")]
+    Bind(Box<dyn std::error::Error + Send + Sync>),
+    #[error("not an IP address")]
+    NotIp,
+    #[error("cannot start a handler thread: {0}")]
+    Thread(std::io::Error),
+}
+
 impl WebServer {
     /// Binds `address` and answers on [`HANDLER_THREADS`] threads (and
     /// requests with large bodies on threads of their own).
@@ -53,12 +65,9 @@ impl WebServer {
         address: SocketAddr,
         workbench: Arc<WebWorkbench>,
         ports: ViewerPorts,
-    ) -> Result<Self, String> {
-        let server = Arc::new(tiny_http::Server::http(address).map_err(|e| e.to_string())?);
-        let address = server
-            .server_addr()
-            .to_ip()
-            .ok_or_else(|| "not an IP address".to_owned())?;
+    ) -> Result<Self, ServeError> {
+        let server = Arc::new(tiny_http::Server::http(address).map_err(ServeError::Bind)?);
+        let address = server.server_addr().to_ip().ok_or(ServeError::NotIp)?;
         let threads = (0..HANDLER_THREADS)
             .map(|i| {
                 let (server, workbench) = (server.clone(), workbench.clone());
@@ -73,7 +82,7 @@ impl WebServer {
                             }
                         }
                     })
-                    .map_err(|e| e.to_string())
+                    .map_err(ServeError::Thread)
             })
             .collect::<Result<_, _>>()?;
         Ok(Self {

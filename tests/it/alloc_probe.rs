@@ -1,7 +1,9 @@
 //! The test binary's allocator: the system's, counting on each thread,
-//! while a probe is armed, the largest single allocation and the peak of
+//! while a probe is armed, the largest single allocation, the peak of
 //! the bytes live (the fuzz tests check a reader never allocates far more
-//! than its input; the 1 GB session test that a reader streams).
+//! than its input; the 1 GB session test that a reader streams)
+//!
+//! and the bytes allocated in all (a reader's work on hostile input is bounded).
 //!
 //! Counts are per thread: memory freed on another thread than the one that
 //! allocated it is not subtracted, so measure work that runs on one thread.
@@ -16,6 +18,7 @@ thread_local! {
     static LARGEST: Cell<usize> = const { Cell::new(0) };
     static LIVE: Cell<isize> = const { Cell::new(0) };
     static PEAK: Cell<isize> = const { Cell::new(0) };
+    static TOTAL: Cell<usize> = const { Cell::new(0) };
 }
 
 /// `allocated` bytes were allocated (`freed` freed) on this thread.
@@ -26,6 +29,7 @@ fn note(allocated: usize, freed: usize) {
             return;
         }
         let _ = LARGEST.try_with(|largest| largest.set(largest.get().max(allocated)));
+        let _ = TOTAL.try_with(|total| total.set(total.get().saturating_add(allocated)));
         let _ = LIVE.try_with(|live| {
             let now = live.get() + allocated as isize - freed as isize;
             live.set(now);
@@ -67,6 +71,8 @@ pub struct Allocations {
     pub largest: usize,
     /// The peak of the bytes live, counted from the start of the work.
     pub peak_live: usize,
+    /// Every allocation's bytes summed (a measure of the work done).
+    pub total: usize,
 }
 
 /// Runs `work` and returns its result with what it allocated on this thread.
@@ -74,12 +80,14 @@ pub fn allocations<T>(work: impl FnOnce() -> T) -> (T, Allocations) {
     LARGEST.with(|l| l.set(0));
     LIVE.with(|l| l.set(0));
     PEAK.with(|p| p.set(0));
+    TOTAL.with(|t| t.set(0));
     ARMED.with(|a| a.set(true));
     let out = work();
     ARMED.with(|a| a.set(false));
     let counted = Allocations {
         largest: LARGEST.with(Cell::get),
         peak_live: PEAK.with(Cell::get).max(0) as usize,
+        total: TOTAL.with(Cell::get),
     };
     (out, counted)
 }

@@ -188,6 +188,25 @@ fn a_one_gigabyte_session_is_streamed_and_faults_mid_load_are_reported() {
     window_worker_under_a_big_session(dir.path(), &original, &small);
 }
 
+/// Waits until this process holds open a file whose path `wanted` accepts
+/// (a reader is under way), as `/proc/self/fd` shows; false after `limit`.
+#[cfg(feature = "gui")]
+fn wait_until_open(wanted: impl Fn(&Path) -> bool, limit: std::time::Duration) -> bool {
+    let start = Instant::now();
+    while start.elapsed() < limit {
+        let open = std::fs::read_dir("/proc/self/fd")
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter_map(|fd| std::fs::read_link(fd.path()).ok());
+        if open.into_iter().any(|target| wanted(&target)) {
+            return true;
+        }
+        std::thread::yield_now();
+    }
+    false
+}
+
 /// The window's worker loads the folder with the big session, refits;
 /// then, the session overwritten with garbage while a reload reads it,
 /// reports that file, keeps the others, and refits again; then, the big
@@ -199,7 +218,7 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
     use warpbench::gui::settings::{Dims, StudySource};
     use warpbench::live::dims::AnyStudy;
     use warpbench::live::refit::RefitRequest;
-    use warpbench::live::worker::{Job, Outcome, Worker};
+    use warpbench::live::worker::{Job, LoadFailure, Outcome, Worker};
 
     const WAIT: Duration = Duration::from_secs(120);
     let worker = Worker::spawn(|| {}).unwrap();
@@ -216,7 +235,7 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
             skipped,
             ..
         } => (study, skipped),
-        Outcome::LoadFailed { message, .. } => panic!("load failed: {message}"),
+        Outcome::LoadFailed { error, .. } => panic!("load failed: {error}"),
         _ => panic!("the load answers first"),
     };
     let refits = |worker: &Worker, study: &warpbench::study::Study, generation| {
@@ -249,10 +268,14 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
     assert!(full.skipped.is_empty(), "{:?}", full.skipped);
 
     // Overwritten in place (truncated, then garbage) as the reload reads
-    // it: 100 ms in, of the 0.2 s its read takes (what the error says
-    // depends on where the read was: see the report line printed).
+    // it: once the loader has it open, of the 0.2 s its read takes (what
+    // the error says depends on where the read was: see the report line).
     load();
-    std::thread::sleep(Duration::from_millis(100));
+    let big_real = std::fs::canonicalize(big).unwrap();
+    assert!(
+        wait_until_open(|p| p == big_real, WAIT),
+        "the reload opens the big session"
+    );
     std::fs::write(
         big,
         b"garbage: the recorder crashed and a script wrote over it",
@@ -283,12 +306,17 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
         "{skipped:?}"
     );
 
-    // The folder deleted 100 ms into a reload: what was open reads to the
-    // end (the files live on until closed), the rest is reported; either
-    // way every recording is accounted for, or the load names the folder.
+    // The folder deleted once a reload has a session of it open: what was
+    // open reads to the end (the files live on until closed), the rest is
+    // reported; either way every recording is accounted for, or the load
+    // names the folder.
     write_big_session(small, big);
     load();
-    std::thread::sleep(Duration::from_millis(100));
+    let folder_real = std::fs::canonicalize(folder).unwrap();
+    assert!(
+        wait_until_open(|p| p.starts_with(&folder_real), WAIT),
+        "the reload opens a session"
+    );
     std::fs::remove_dir_all(folder).unwrap();
     let shown = folder.display().to_string();
     match worker.outcomes.recv_timeout(WAIT).unwrap() {
@@ -308,15 +336,21 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
                 skipped.len()
             );
         }
-        Outcome::LoadFailed { message, .. } => {
-            assert!(message.contains(&shown), "{message}");
-            eprintln!("the folder deleted mid-load: {message}");
+        Outcome::LoadFailed {
+            error: error @ LoadFailure::Folder { .. },
+            ..
+        } => {
+            assert!(error.to_string().contains(&shown), "{error}");
+            eprintln!("the folder deleted mid-load: {error}");
         }
         _ => panic!("the load answers"),
     }
     load();
     match worker.outcomes.recv_timeout(WAIT).unwrap() {
-        Outcome::LoadFailed { message, .. } => assert!(message.contains(&shown), "{message}"),
+        Outcome::LoadFailed {
+            error: error @ LoadFailure::Folder { .. },
+            ..
+        } => assert!(error.to_string().contains(&shown), "{error}"),
         _ => panic!("a reload of a deleted folder fails"),
     }
 }

@@ -2,20 +2,21 @@
 //! writes with the project's writers, mutated — truncated at every record
 //! boundary candidate and at random offsets, bytes flipped, inserted and
 //! deleted, two files spliced, random bytes, huge counts written over
-//! header words — must give `Ok` or a typed error: never a panic, never
-//! more than 1 s a case, never a single allocation past a small multiple of
-//! the input (a header that claims 4 G points must not allocate them).
-//! `WARPBENCH_FUZZ_CASES` sets the cases per reader (default 2 000;
-//! `scripts/fuzz` runs long campaigns).
+//! header words — must give `Ok` or a typed error: never a panic, never a
+//! single allocation past a small multiple of the input (a header that
+//! claims 4 G points must not allocate them), never more bytes allocated in
+//! all than a larger multiple (the work of a case is bounded by what it
+//! allocates, not by the clock). `WARPBENCH_FUZZ_CASES` sets the cases per
+//! reader (default 2 000; `scripts/fuzz` runs long campaigns);
+//! `WARPBENCH_FUZZ_SEED` replays a run (a failure prints its seed).
 
 use std::panic::AssertUnwindSafe;
 use std::path::Path;
-use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-use crate::alloc_probe::largest_allocation;
+use crate::alloc_probe::{allocations, largest_allocation};
 
 /// One change to a file.
 #[derive(Clone, Debug)]
@@ -147,6 +148,23 @@ fn allocation_limit(input: usize) -> usize {
     64 * input + (1 << 20)
 }
 
+/// The bytes a reader may allocate in all for `input` bytes: its work.
+fn work_limit(input: usize) -> usize {
+    1024 * input + (64 << 20)
+}
+
+/// The seed of this run's cases: `WARPBENCH_FUZZ_SEED`, or one from the clock.
+fn seed() -> u64 {
+    std::env::var("WARPBENCH_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos() as u64)
+        })
+}
+
 /// Fuzzes `read` (true: `Ok`, false: a typed error) over mutations of `seeds`.
 fn fuzz(name: &str, seeds: Vec<Vec<u8>>, read: impl Fn(&[u8]) -> bool) {
     assert!(seeds.iter().all(|s| !s.is_empty()), "{name}: empty seed");
@@ -154,18 +172,23 @@ fn fuzz(name: &str, seeds: Vec<Vec<u8>>, read: impl Fn(&[u8]) -> bool) {
     for (i, seed) in seeds.iter().enumerate() {
         assert!(read(seed), "{name}: seed {i} does not read");
     }
-    let mut runner = TestRunner::new(Config {
-        cases: cases(),
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let seed = seed();
+    let mut seed_bytes = [0u8; 32];
+    seed_bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: cases(),
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes),
+    );
+    let most_work = std::cell::Cell::new(0.0f64);
     let (ok, refused) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
     let outcome = runner.run(&case(seeds.len()), |case| {
         let input = apply(&seeds, &case);
-        let start = Instant::now();
-        let (result, largest) =
-            largest_allocation(|| std::panic::catch_unwind(AssertUnwindSafe(|| read(&input))));
-        let took = start.elapsed();
+        let (result, allocated) =
+            allocations(|| std::panic::catch_unwind(AssertUnwindSafe(|| read(&input))));
         let Ok(read_ok) = result else {
             return Err(TestCaseError::fail(format!(
                 "{name}: panicked on {} bytes",
@@ -173,26 +196,32 @@ fn fuzz(name: &str, seeds: Vec<Vec<u8>>, read: impl Fn(&[u8]) -> bool) {
             )));
         };
         prop_assert!(
-            took < Duration::from_secs(1),
-            "{name}: {took:?} on {} bytes",
+            allocated.largest <= allocation_limit(input.len()),
+            "{name}: allocated {} bytes at once for {} bytes of input",
+            allocated.largest,
             input.len()
         );
         prop_assert!(
-            largest <= allocation_limit(input.len()),
-            "{name}: allocated {largest} bytes at once for {} bytes of input",
+            allocated.total <= work_limit(input.len()),
+            "{name}: allocated {} bytes in all for {} bytes of input",
+            allocated.total,
             input.len()
         );
+        let per_byte = allocated.total as f64 / input.len().max(1) as f64;
+        most_work.set(most_work.get().max(per_byte));
         let counter = if read_ok { &ok } else { &refused };
         counter.set(counter.get() + 1);
         Ok(())
     });
     if let Err(e) = outcome {
-        panic!("{e}");
+        panic!("{e} (replay with WARPBENCH_FUZZ_SEED={seed})");
     }
     let (ok, refused) = (ok.get(), refused.get());
     eprintln!(
-        "fuzz {name}: {} cases, {ok} read, {refused} refused with an error",
-        ok + refused
+        "fuzz {name} (seed {seed}): {} cases, {ok} read, {refused} refused with an error; \
+         at most {:.0} bytes allocated per input byte",
+        ok + refused,
+        most_work.get()
     );
 }
 

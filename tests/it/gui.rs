@@ -635,15 +635,23 @@ fn settings_persist_and_tolerate_missing_fields() {
 #[test]
 fn opening_a_bad_folder_names_the_problem() {
     use warpbench::gui::settings::{Dims, StudySource};
-    use warpbench::live::worker::load;
+    use warpbench::io::study_folder::StudyError;
+    use warpbench::live::worker::{LoadFailure, load};
     let empty = tempfile::tempdir().unwrap();
-    let error = load(
+    let failure = load(
         &StudySource::Folder(empty.path().to_owned()),
         Dims::Planar,
         warpbench::prep::PrepOptions::default(),
     )
-    .unwrap_err()
-    .message;
+    .unwrap_err();
+    match &failure {
+        LoadFailure::Folder {
+            error: StudyError::NoSessions(dir),
+            too_short_for_trims: false,
+        } => assert_eq!(dir, empty.path()),
+        other => panic!("not the empty folder's error: {other:?}"),
+    }
+    let error = failure.to_string();
     assert!(error.contains("no session files"), "{error}");
     assert!(
         error.contains(&empty.path().display().to_string()),
@@ -652,12 +660,22 @@ fn opening_a_bad_folder_names_the_problem() {
 
     let bad = tempfile::tempdir().unwrap();
     std::fs::write(bad.path().join("s01_m1_v1.mcap"), b"not an mcap file").unwrap();
-    let error = load(
+    let failure = load(
         &StudySource::Folder(bad.path().to_owned()),
         Dims::Spatial,
         warpbench::prep::PrepOptions::default(),
     )
-    .unwrap_err()
-    .message;
+    .unwrap_err();
+    assert!(
+        matches!(
+            failure,
+            LoadFailure::Folder {
+                error: StudyError::AllBad { .. },
+                too_short_for_trims: false
+            }
+        ),
+        "{failure:?}"
+    );
+    let error = failure.to_string();
     assert!(error.contains("s01_m1_v1.mcap"), "{error}");
 }

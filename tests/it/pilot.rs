@@ -411,7 +411,7 @@ fn the_pilot_is_served_with_trims_that_fit() {
     let Some(study) = pilot_study(dir.path()) else {
         return;
     };
-    let served = crate::web::Served::start_with(&["--study", arg(&study), "--trim", "auto"], 6);
+    let served = crate::web::Served::start_with(&["--study", arg(&study), "--trim", "auto"]);
     let state = served.settled_state();
     assert_eq!(state["selection"]["test"], 2, "{state}");
     assert_eq!(state["selection"]["trim"], "auto");

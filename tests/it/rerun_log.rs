@@ -302,7 +302,7 @@ fn log_writes_a_verified_rrd_atomically() {
 #[test]
 fn serve_prints_the_url_serves_and_stops_on_ctrl_c() {
     let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
-    let line = serve_until_logged(&["--study", arg(&sessions)], 0);
+    let line = serve_until_logged(&["--study", arg(&sessions)]);
     assert!(line.contains("serving 2 recordings"), "{line}");
 }
 
@@ -313,24 +313,22 @@ fn serve_prints_the_url_serves_and_stops_on_ctrl_c() {
 fn serve_dims_3_streams_a_3d_study() {
     let dir = tempfile::tempdir().unwrap();
     let study = crate::support::simulated_study3(dir.path());
-    let line = serve_until_logged(&["--dims", "3", "--study", arg(&study)], 1);
+    let line = serve_until_logged(&["--dims", "3", "--study", arg(&study)]);
     assert!(
         line.contains("serving 24 recordings of 2 subjects"),
         "{line}"
     );
 }
 
-/// Runs `serve ARGS` on ports of this process (`slot` keeps concurrent
-/// tests apart), checks the URL, the page and the gRPC port, waits for the
-/// "serving …" line, interrupts the server and checks it stopped cleanly.
+/// Runs `serve ARGS` on ports the OS gave, checks the URL, the page and the
+/// gRPC port, waits for the "serving …" line, interrupts the server and
+/// checks it stopped cleanly.
 #[cfg(feature = "web")]
-fn serve_until_logged(args: &[&str], slot: u16) -> String {
+fn serve_until_logged(args: &[&str]) -> String {
     use std::io::{BufRead, BufReader, Read, Write};
-    // Slots 4 and 5 (the web tests take 0–3).
-    let (mut child, base) =
-        crate::support::spawn_serve(args, 4 + slot, std::process::Stdio::piped());
+    let (mut child, ports) = crate::support::spawn_serve(args, std::process::Stdio::piped());
     let mut page = String::new();
-    let mut stream = std::net::TcpStream::connect(("127.0.0.1", base)).unwrap();
+    let mut stream = std::net::TcpStream::connect(("127.0.0.1", ports.page)).unwrap();
     stream
         .write_all(b"GET / HTTP/1.0\r\nHost: localhost\r\n\r\n")
         .unwrap();
@@ -339,9 +337,10 @@ fn serve_until_logged(args: &[&str], slot: u16) -> String {
         page.starts_with("HTTP/1.1 200") || page.starts_with("HTTP/1.0 200"),
         "{page:.200}"
     );
-    // The gRPC server binds on its own thread: give it up to 5 s.
-    let grpc_open = (0..50).any(|_| {
-        std::net::TcpStream::connect(("127.0.0.1", base + 1)).is_ok() || {
+    // The gRPC server binds on its own thread: poll until it listens (a
+    // hang guard of 60 s).
+    let grpc_open = (0..600).any(|_| {
+        std::net::TcpStream::connect(("127.0.0.1", ports.grpc)).is_ok() || {
             std::thread::sleep(std::time::Duration::from_millis(100));
             false
         }

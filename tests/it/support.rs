@@ -136,26 +136,46 @@ pub fn rrd_verifies(rrd: &Path, when: &str) {
     }
 }
 
-/// `warpbench serve ARGS` on three ports of this process (the page, gRPC,
-/// the viewer: `port`, `port + 1`, `port + 2`), its first stdout line
-/// checked to be the page's URL; `slot` (0–5) keeps concurrent tests'
-/// servers apart. Returns the child, its stdout read past that line.
+/// The three ports of a served workbench.
+#[cfg(feature = "web")]
+#[derive(Clone, Copy, Debug)]
+pub struct ServedPorts {
+    pub page: u16,
+    pub grpc: u16,
+    pub viewer: u16,
+}
+
+/// Three ports the OS has free: each bound on 127.0.0.1 port 0 (all three at
+/// once, so they differ), read back, and released for the server to bind.
+#[cfg(feature = "web")]
+pub fn free_ports() -> ServedPorts {
+    let listeners: Vec<std::net::TcpListener> = (0..3)
+        .map(|_| std::net::TcpListener::bind(("127.0.0.1", 0)).unwrap())
+        .collect();
+    let port = |i: usize| listeners[i].local_addr().unwrap().port();
+    ServedPorts {
+        page: port(0),
+        grpc: port(1),
+        viewer: port(2),
+    }
+}
+
+/// `warpbench serve ARGS` on three ports the OS gave ([`free_ports`]), its
+/// first stdout line checked to be the page's URL. Returns the child, its
+/// stdout read past that line, and the ports.
 #[cfg(feature = "web")]
 pub fn spawn_serve(
     args: &[&str],
-    slot: u16,
     stderr: std::process::Stdio,
-) -> (std::process::Child, u16) {
+) -> (std::process::Child, ServedPorts) {
     use std::io::{BufRead, BufReader};
-    assert!(slot < 7, "seven slots of ports");
-    // Slot k: ports 10000 + 7800·k … + 7797, three per process id.
-    let port = 10000 + slot * 7800 + (std::process::id() % 2600) as u16 * 3;
+    let ports = free_ports();
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_warpbench"))
         .arg("serve")
         .args(args)
-        .args(["--port", &port.to_string()])
-        .args(["--grpc-port", &(port + 1).to_string()])
-        .args(["--viewer-port", &(port + 2).to_string()])
+        .args(["--port", &ports.page.to_string()])
+        .args(["--grpc-port", &ports.grpc.to_string()])
+        .args(["--viewer-port", &ports.viewer.to_string()])
         .stdout(std::process::Stdio::piped())
         .stderr(stderr)
         .spawn()
@@ -164,8 +184,8 @@ pub fn spawn_serve(
     BufReader::new(child.stdout.take().unwrap())
         .read_line(&mut first)
         .unwrap();
-    assert_eq!(first.trim(), format!("http://127.0.0.1:{port}/"));
-    (child, port)
+    assert_eq!(first.trim(), format!("http://127.0.0.1:{}/", ports.page));
+    (child, ports)
 }
 
 /// The arguments of the `warpbench import …` command that `simulate --raw`

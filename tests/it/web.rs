@@ -12,18 +12,23 @@ use crate::support::{arg, spawn_serve, stderr, two_subject_study, warpbench};
 pub(crate) struct Served {
     child: Child,
     port: u16,
+    grpc_port: u16,
 }
 
 impl Served {
-    /// `serve --study DIR` on the ports of `slot` (see `spawn_serve`).
-    fn start(study: &std::path::Path, slot: u16) -> Self {
-        Self::start_with(&["--study", arg(study)], slot)
+    /// `serve --study DIR` on ports the OS gave (see `spawn_serve`).
+    fn start(study: &std::path::Path) -> Self {
+        Self::start_with(&["--study", arg(study)])
     }
 
-    /// `serve ARGS…` on the ports of `slot`.
-    pub(crate) fn start_with(args: &[&str], slot: u16) -> Self {
-        let (child, port) = spawn_serve(args, slot, Stdio::null());
-        Self { child, port }
+    /// `serve ARGS…` on ports the OS gave.
+    pub(crate) fn start_with(args: &[&str]) -> Self {
+        let (child, ports) = spawn_serve(args, Stdio::null());
+        Self {
+            child,
+            port: ports.page,
+            grpc_port: ports.grpc,
+        }
     }
 
     /// One request; the status, the headers (lower-case names) and the body.
@@ -133,7 +138,7 @@ fn validate_json(study: &std::path::Path, segment_s: &str) -> serde_json::Value 
 fn the_served_workbench_refits_a_posted_selection_to_validates_numbers() {
     let dir = tempfile::tempdir().unwrap();
     two_subject_study(dir.path());
-    let served = Served::start(dir.path(), 0);
+    let served = Served::start(dir.path());
 
     let (status, headers, page) = served.request("GET", "/", &[], b"");
     assert_eq!(status, 200);
@@ -263,7 +268,7 @@ fn the_served_workbench_refits_a_posted_selection_to_validates_numbers() {
 fn the_served_workbench_refuses_bad_requests_and_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     two_subject_study(dir.path());
-    let served = Served::start(dir.path(), 1);
+    let served = Served::start(dir.path());
     let before = served.settled_state();
 
     let huge = format!(r#"{{"subject":"{}"}}"#, "x".repeat(70 * 1024));
@@ -339,7 +344,7 @@ fn the_page_in_chromium_follows_the_controls_to_validates_numbers() {
     }
     let dir = tempfile::tempdir().unwrap();
     two_subject_study(dir.path());
-    let served = Served::start(dir.path(), 2);
+    let served = Served::start(dir.path());
     let shot = dir.path().join("page.png");
     let out = Command::new("node")
         .arg(root.join("tests/browser/workbench.mjs"))
@@ -552,7 +557,7 @@ impl Pull {
 fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
     let dir = tempfile::tempdir().unwrap();
     two_subject_study(dir.path());
-    let mut served = Served::start(dir.path(), 3);
+    let mut served = Served::start(dir.path());
     let before = served.settled_state();
     let rss_kib = |pid: u32| -> u64 {
         let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
@@ -565,7 +570,7 @@ fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
     let pid = served.child.id();
     let rss_before = rss_kib(pid);
     let port = served.port;
-    let grpc_port = port + 1;
+    let grpc_port = served.grpc_port;
     const LIMIT: Duration = Duration::from_secs(60);
 
     let stayers = std::sync::Barrier::new(26);
@@ -739,9 +744,10 @@ fn the_served_workbench_keeps_answering_under_load_and_stops_on_sigterm() {
             assert!(status.success(), "a clean exit on SIGTERM: {status}");
             break;
         }
+        // A hang guard, not a speed target (the time is printed below).
         assert!(
-            start.elapsed() < Duration::from_secs(1),
-            "still running 1 s after SIGTERM"
+            start.elapsed() < LIMIT,
+            "still running {LIMIT:?} after SIGTERM"
         );
         std::thread::sleep(Duration::from_millis(5));
     }

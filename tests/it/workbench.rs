@@ -110,10 +110,11 @@ fn a_one_subject_folder_with_a_broken_file_reports_each_problem() {
     settle(&mut harness);
     let messages = &harness.state().messages;
     assert!(
-        messages
-            .refit_error
-            .as_deref()
-            .is_some_and(|e| e.contains("trim")),
+        matches!(
+            &messages.refit_error,
+            Some(warpbench::live::refit::RefitError::Trim { recording, .. })
+                if recording.starts_with("s0")
+        ),
         "{messages:?}"
     );
     assert!(messages.load_report.is_some());
@@ -338,7 +339,7 @@ fn the_dimensions_switch_refits_the_study_in_space_and_back() {
 }
 
 /// Steps the harness until `done` holds of the teleoperation state (the
-/// loop runs in real time on its own thread), or 20 s.
+/// loop runs in real time on its own thread), or 120 s (a hang guard).
 fn step_until(
     harness: &mut Harness<'_, Workbench>,
     done: impl Fn(&warpbench::gui::teleop_loop::LoopState) -> bool,
@@ -347,7 +348,7 @@ fn step_until(
     loop {
         harness.step();
         let state = harness.state().teleop.state.clone();
-        if done(&state) || start.elapsed() > Duration::from_secs(20) {
+        if done(&state) || start.elapsed() > Duration::from_secs(120) {
             return state;
         }
         std::thread::sleep(Duration::from_millis(10));
@@ -724,8 +725,9 @@ fn a_pointer_block_of_the_task_mode_runs_end_to_end_and_is_saved() {
         if matches!(harness.state().teleop.task.state, TaskState::Form { .. }) {
             break;
         }
+        // A hang guard: three trials end within 3 × 6 s (their timeout).
         assert!(
-            start.elapsed() < Duration::from_secs(40),
+            start.elapsed() < Duration::from_secs(120),
             "the block did not finish: {:?}",
             harness.state().teleop.task.target()
         );

@@ -503,18 +503,28 @@ pub struct TopicWrite {
     pub messages: Vec<(u64, Vec<u8>)>,
 }
 
+/// Why a topic could not be written.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum TopicWriteError {
+    #[error("stamp {stamp_ns} ns is not a ROS 2 time")]
+    Stamp { stamp_ns: i64 },
+    /// The CDR encoder's message.
+    #[error("{0}")]
+    Encode(String),
+}
+
 /// A `geometry_msgs/msg/PoseStamped` topic of positions `(stamp ns,
 /// [x, y, z] m)` in `frame_id`, identity orientation, logged at their stamps.
 pub fn pose_topic(
     topic: &str,
     frame_id: &str,
     samples: impl IntoIterator<Item = (i64, [f64; 3])>,
-) -> Result<TopicWrite, String> {
+) -> Result<TopicWrite, TopicWriteError> {
     let mut messages = Vec::new();
     for (stamp_ns, [x, y, z]) in samples {
         let stamp = cdr::Time::from_ns(stamp_ns)
             .filter(|_| stamp_ns >= 0)
-            .ok_or_else(|| format!("stamp {stamp_ns} ns is not a ROS 2 time"))?;
+            .ok_or(TopicWriteError::Stamp { stamp_ns })?;
         let message = PoseStamped {
             header: cdr::Header {
                 stamp,
@@ -528,7 +538,7 @@ pub fn pose_topic(
                 },
             },
         };
-        let data = cdr::encode(&message).map_err(|e| e.to_string())?;
+        let data = cdr::encode(&message).map_err(|e| TopicWriteError::Encode(e.to_string()))?;
         messages.push((stamp_ns as u64, data));
     }
     Ok(TopicWrite {

@@ -421,19 +421,32 @@ pub struct C3dWrite<'a> {
     pub points: &'a [Option<[f64; 3]>],
 }
 
+/// Why [`c3d_bytes`] cannot write a capture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum C3dWriteError {
+    #[error("{0} markers; a C3D file holds 1 to 65535")]
+    Markers(usize),
+    #[error("the points are not whole frames")]
+    PartFrame,
+    #[error("{0} frames; this writer holds 1 to 65535")]
+    Frames(usize),
+    #[error("too many labels for the parameter section")]
+    Labels,
+}
+
 /// A C3D file (Intel, float data, `POINT:SCALE = −1`, no analog), labels
 /// past the 255th in `LABELS2`, `LABELS3`….
-pub fn c3d_bytes(capture: &C3dWrite<'_>) -> Result<Vec<u8>, String> {
+pub fn c3d_bytes(capture: &C3dWrite<'_>) -> Result<Vec<u8>, C3dWriteError> {
     let n = capture.labels.len();
     if n == 0 || n > usize::from(u16::MAX) {
-        return Err(format!("{n} markers; a C3D file holds 1 to 65535"));
+        return Err(C3dWriteError::Markers(n));
     }
     if !capture.points.len().is_multiple_of(n) {
-        return Err("the points are not whole frames".to_owned());
+        return Err(C3dWriteError::PartFrame);
     }
     let frames = capture.points.len() / n;
     if frames == 0 || frames > usize::from(u16::MAX) {
-        return Err(format!("{frames} frames; this writer holds 1 to 65535"));
+        return Err(C3dWriteError::Frames(frames));
     }
     // Parameter section.
     let mut p = vec![0x01, 0x50, 0, 84];
@@ -496,7 +509,7 @@ pub fn c3d_bytes(capture: &C3dWrite<'_>) -> Result<Vec<u8>, String> {
     p.extend_from_slice(&[0, 0]);
     let section_blocks = p.len().div_ceil(BLOCK);
     if section_blocks > 255 {
-        return Err("too many labels for the parameter section".to_owned());
+        return Err(C3dWriteError::Labels);
     }
     p.resize(section_blocks * BLOCK, 0);
     p[2] = section_blocks as u8;

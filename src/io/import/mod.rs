@@ -38,11 +38,16 @@ pub enum MarkerRef {
     Fixed([f64; 3]),
 }
 
+/// An empty marker name (`--hand`, `--shoulder`, `--medial`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("an empty marker name")]
+pub struct EmptyMarkerName;
+
 impl std::str::FromStr for MarkerRef {
-    type Err = String;
+    type Err = EmptyMarkerName;
 
     /// `x,y,z` (three numbers) is a fixed point; anything else a label.
-    fn from_str(text: &str) -> Result<Self, String> {
+    fn from_str(text: &str) -> Result<Self, EmptyMarkerName> {
         let parts: Vec<&str> = text.split(',').map(str::trim).collect();
         if parts.len() == 3 {
             let numbers: Vec<f64> = parts.iter().filter_map(|p| p.parse().ok()).collect();
@@ -53,7 +58,7 @@ impl std::str::FromStr for MarkerRef {
             }
         }
         if text.trim().is_empty() {
-            return Err("an empty marker name".to_owned());
+            return Err(EmptyMarkerName);
         }
         Ok(Self::Label(text.trim().to_owned()))
     }
@@ -97,14 +102,19 @@ pub enum RobotAxes {
     Xyz,
 }
 
-impl std::str::FromStr for RobotAxes {
-    type Err = String;
+/// A text that names no robot axes convention (`--robot-axes`).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0:?}: robot axes are rep103 or xyz")]
+pub struct UnknownRobotAxes(pub String);
 
-    fn from_str(text: &str) -> Result<Self, String> {
+impl std::str::FromStr for RobotAxes {
+    type Err = UnknownRobotAxes;
+
+    fn from_str(text: &str) -> Result<Self, UnknownRobotAxes> {
         match text.trim().to_ascii_lowercase().as_str() {
             "rep103" => Ok(Self::Rep103),
             "xyz" => Ok(Self::Xyz),
-            _ => Err(format!("{text:?}: robot axes are rep103 or xyz")),
+            _ => Err(UnknownRobotAxes(text.to_owned())),
         }
     }
 }

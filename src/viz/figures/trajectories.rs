@@ -14,6 +14,7 @@ use super::{FigureData, FigureError};
 use crate::eval::metric::{self, Scratch};
 use crate::eval::{Test, protocol};
 use crate::fit::{Model, Point};
+use crate::viz::entities::{HUMAN_MAPPED, HUMAN_RAW, ROBOT};
 
 /// The robot's path over one loop of its motion (the robot repeats it, and
 /// overlaid loops would hide the dashes): the motion program's period at
@@ -108,17 +109,17 @@ pub fn draw(data: &FigureData<'_>, test: Test, width_pt: f64) -> Result<Svg, Fig
             svg.polylines(
                 &page(&axes, pairs.human_m),
                 &human_stroke,
-                &panels::series_attrs("human_raw"),
+                &panels::series_attrs(HUMAN_RAW),
             );
             svg.polylines(
                 &page(&axes, mapped),
                 &Stroke::solid(crate::viz::palette::model_colour(*model), DATA_WIDTH_PT),
-                &panels::series_attrs(&format!("human_mapped/{}", model.name())),
+                &panels::series_attrs(&format!("{HUMAN_MAPPED}/{}", model.name())),
             );
             svg.polylines(
                 &page(&axes, one_loop(pairs.robot_m, &recording.meta.motion)),
                 &robot_stroke,
-                &panels::series_attrs("robot"),
+                &panels::series_attrs(ROBOT),
             );
             axes.draw_frame(svg, &labels, (4, 4));
             panels::panel_title(svg, &axes.area, &super::model_title(*model));

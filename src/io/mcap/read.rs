@@ -1,35 +1,20 @@
-//! Sessions as ROS 2 compatible MCAP files (docs/design.md §3).
-//!
-//! Writing: profile `ros2`, zstd chunks, topics `/human/hand` and
-//! `/robot/hand` (`geometry_msgs/msg/PointStamped`), optionally
-//! `/robot/joint_states` (`sensor_msgs/msg/JointState`), schema encoding
-//! `ros2msg`, message encoding `cdr`, and a metadata record `warpbench`.
-//!
-//! Reading accepts what other ROS 2 tools write: chunked or not, zstd, lz4
-//! or uncompressed, with or without summary and indexes (the file is streamed
-//! front to back), unknown topics ignored, `geometry_msgs/msg/PoseStamped`
-//! on the hand topics (position used).
+//! The streamed session reader: what other ROS 2 tools write, front to
+//! back, and the scan of a task session's file.
 
 use std::collections::{BTreeMap, HashMap};
 use std::io::{Cursor, Read, Seek, SeekFrom};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use mcap::records::Record;
 
-use super::atomic::write_atomic;
-use super::cdr::{self, Header, JointState, Point3, PointStamped, PoseStamped, Time};
+use super::error::{SessionError, SessionProblem, fail};
+use super::framing::*;
+use super::{EVENTS_TOPIC, METADATA_NAME, TASK_METADATA_NAME};
 use crate::fit::Point;
+use crate::io::cdr::{self, JointState, Point3, PointStamped, PoseStamped, Time};
 use crate::session::{
-    HUMAN_FRAME, HUMAN_TOPIC, JOINTS_TOPIC, JointStates, META_KEYS, ROBOT_FRAME, ROBOT_TOPIC,
-    Session, SessionMeta, StampedPoint,
+    HUMAN_TOPIC, JOINTS_TOPIC, JointStates, ROBOT_TOPIC, Session, SessionMeta, StampedPoint,
 };
-
-/// Name of the metadata record that carries [`SessionMeta`].
-pub const METADATA_NAME: &str = "warpbench";
-/// Name of the metadata record of a task session (`io::task_session`).
-pub const TASK_METADATA_NAME: &str = "warpbench_task";
-/// The topic of a task session's events.
-pub const EVENTS_TOPIC: &str = "/task/events";
 
 /// What a task session file holds, as the streamed reader collected it:
 /// the hand topics (whichever were present), the events, the task's metadata.
@@ -81,78 +66,6 @@ fn scan_task<R: Read + Seek>(path: &Path, reader: R) -> Result<TaskScan, Session
         events: c.events,
         metadata: c.task_metadata,
     })
-}
-
-/// A session file that could not be read or written: the file and the problem.
-#[derive(Debug, thiserror::Error)]
-#[error("{}: {problem}", path.display())]
-pub struct SessionError {
-    pub path: PathBuf,
-    pub problem: SessionProblem,
-}
-
-/// What is wrong with a session file.
-#[derive(Debug, thiserror::Error)]
-pub enum SessionProblem {
-    #[error("cannot read: {0}")]
-    Read(std::io::Error),
-    #[error("cannot write: {0}")]
-    Write(std::io::Error),
-    #[error("empty file (not an MCAP session)")]
-    Empty,
-    #[error("not an MCAP file (bad magic bytes)")]
-    NotMcap,
-    #[error("truncated or corrupt MCAP file: {0}")]
-    Corrupt(String),
-    #[error("no {topic} topic (a session needs /human/hand and /robot/hand)")]
-    MissingTopic { topic: &'static str },
-    #[error("{topic} has no messages")]
-    EmptyTopic { topic: &'static str },
-    #[error(
-        "{topic} carries {schema:?} with message encoding {encoding:?}; expected geometry_msgs/msg/PointStamped \
-         (or PoseStamped) in cdr"
-    )]
-    WrongType {
-        topic: String,
-        schema: String,
-        encoding: String,
-    },
-    #[error("{topic} message {index}: cannot decode CDR: {reason}")]
-    BadMessage {
-        topic: String,
-        index: usize,
-        reason: String,
-    },
-    #[error("{topic} message {index}: non-finite coordinate (NaN or infinite)")]
-    NonFinite { topic: &'static str, index: usize },
-    #[error("{topic} message {index}: stamp goes backwards ({stamp_ns} ns after {previous_ns} ns)")]
-    StampsBackwards {
-        topic: &'static str,
-        index: usize,
-        stamp_ns: i64,
-        previous_ns: i64,
-    },
-    #[error(
-        "no metadata record named \"warpbench\" (it holds subject, motion, viewing, human_arm_m, robot_arm_m: \
-         `warpbench simulate` writes it; for recordings from elsewhere add it with an MCAP tool)"
-    )]
-    MissingMetadata,
-    #[error(
-        "the \"warpbench\" metadata lacks {key:?} (keys: subject, motion, viewing, human_arm_m, robot_arm_m; \
-         `warpbench simulate` writes them all)"
-    )]
-    MissingMetadataKey { key: &'static str },
-    #[error("metadata {key} = {value:?} is not a positive length in metres")]
-    BadMetadataValue { key: &'static str, value: String },
-    #[error("cannot encode: {0}")]
-    Encode(String),
-}
-
-fn fail(path: &Path, problem: SessionProblem) -> SessionError {
-    SessionError {
-        path: path.to_owned(),
-        problem,
-    }
 }
 
 /// Reads a session file, streamed front to back: memory holds the largest
@@ -392,122 +305,6 @@ impl Collector {
     }
 }
 
-/// The opcode of an MCAP message record.
-const MESSAGE_OPCODE: u8 = 0x05;
-/// The other records a session reader uses (MCAP spec opcodes); every
-/// other record is skipped unparsed.
-const FOOTER_OPCODE: u8 = 0x02;
-const SCHEMA_OPCODE: u8 = 0x03;
-const CHANNEL_OPCODE: u8 = 0x04;
-const CHUNK_OPCODE: u8 = 0x06;
-const METADATA_OPCODE: u8 = 0x0C;
-
-/// The records of a decompressed chunk, framed as MCAP frames them (an
-/// opcode, a `u64` length, the body), each body checked to fit before it
-/// is handed out. (The file's own records are walked by
-/// `read_session_from`, from the reader.)
-struct Records<'a> {
-    rest: &'a [u8],
-    failed: bool,
-}
-
-impl<'a> Records<'a> {
-    fn new(bytes: &'a [u8]) -> Self {
-        Self {
-            rest: bytes,
-            failed: false,
-        }
-    }
-}
-
-impl<'a> Iterator for Records<'a> {
-    type Item = Result<(u8, &'a [u8]), SessionProblem>;
-
-    fn next(&mut self) -> Option<Self::Item> {
-        if self.rest.is_empty() || self.failed {
-            return None;
-        }
-        let truncated = || SessionProblem::Corrupt("truncated record inside a chunk".to_owned());
-        let framed = (|| {
-            let (&op, tail) = self.rest.split_first()?;
-            let len = u64::from_le_bytes(tail.get(..8)?.try_into().ok()?);
-            let len = usize::try_from(len).ok()?;
-            let body = tail.get(8..8usize.checked_add(len)?)?;
-            Some((op, body, &tail[8 + len..]))
-        })();
-        match framed {
-            Some((op, body, rest)) => {
-                self.rest = rest;
-                Some(Ok((op, body)))
-            }
-            None => {
-                self.failed = true;
-                Some(Err(truncated()))
-            }
-        }
-    }
-}
-
-/// Whether the length-prefixed fields of record `op` fit in its `body`:
-/// the mcap crate allocates a field's claimed length before it checks it
-/// (found by the fuzz tests: 1.2 GB for a 0.7 MB file), so the reader
-/// checks first.
-fn fields_fit(op: u8, body: &[u8]) -> bool {
-    let mut at = 0usize;
-    let fixed = |n: usize, at: &mut usize| -> bool {
-        *at = at.saturating_add(n);
-        *at <= body.len()
-    };
-    let prefixed = |width: usize, at: &mut usize| -> Option<usize> {
-        let bytes = body.get(*at..at.checked_add(width)?)?;
-        let mut word = [0u8; 8];
-        word[..width].copy_from_slice(bytes);
-        let len = usize::try_from(u64::from_le_bytes(word)).ok()?;
-        let end = at.checked_add(width)?.checked_add(len)?;
-        (end <= body.len()).then(|| {
-            let start = *at + width;
-            *at = end;
-            start
-        })
-    };
-    // A map<string, string>: a u32 byte length, then key and value strings.
-    let map = |at: &mut usize| -> bool {
-        let Some(start) = prefixed(4, at) else {
-            return false;
-        };
-        let end = *at;
-        let mut inner = start;
-        while inner < end {
-            for _ in 0..2 {
-                match prefixed(4, &mut inner) {
-                    Some(_) if inner <= end => {}
-                    _ => return false,
-                }
-            }
-        }
-        true
-    };
-    match op {
-        SCHEMA_OPCODE => {
-            fixed(2, &mut at)
-                && prefixed(4, &mut at).is_some()
-                && prefixed(4, &mut at).is_some()
-                && prefixed(4, &mut at).is_some()
-        }
-        CHANNEL_OPCODE => {
-            fixed(4, &mut at)
-                && prefixed(4, &mut at).is_some()
-                && prefixed(4, &mut at).is_some()
-                && map(&mut at)
-        }
-        METADATA_OPCODE => prefixed(4, &mut at).is_some() && map(&mut at),
-        CHUNK_OPCODE => {
-            fixed(28, &mut at) && prefixed(4, &mut at).is_some() && prefixed(8, &mut at).is_some()
-        }
-        _ => true,
-    }
-}
-
 /// Parses session bytes; `path` only names the source in errors.
 pub fn parse_session(path: &Path, bytes: &[u8]) -> Result<Session, SessionError> {
     read_session_from(path, Cursor::new(bytes))
@@ -651,24 +448,6 @@ fn corrupt(codec: &'static str) -> impl Fn(std::io::Error) -> SessionProblem {
     move |e| SessionProblem::Corrupt(format!("{codec} chunk: {e}"))
 }
 
-/// What `decoder` gives, up to one byte past `size` (so a chunk that says
-/// less than it holds is caught), growing from `reserve` bytes as it comes.
-fn read_capped(decoder: impl Read, size: usize, reserve: usize) -> std::io::Result<Vec<u8>> {
-    let mut out = Vec::with_capacity(reserve);
-    decoder.take(size as u64 + 1).read_to_end(&mut out)?;
-    Ok(out)
-}
-
-/// Reads the next `len` bytes into `body` (its capacity is kept for the
-/// next record); `len` is known to fit in what is left of the input.
-fn read_into(reader: &mut impl Read, body: &mut Vec<u8>, len: u64) -> std::io::Result<()> {
-    body.clear();
-    // Exact: a doubled capacity would hold up to twice the largest record.
-    body.reserve_exact(len as usize);
-    body.resize(len as usize, 0);
-    reader.read_exact(body)
-}
-
 fn stamped(stamp: Time, point: Point3) -> StampedPoint {
     StampedPoint {
         stamp_ns: stamp.to_ns(),
@@ -727,185 +506,10 @@ fn parse_meta(metadata: Option<&BTreeMap<String, String>>) -> Result<SessionMeta
     })
 }
 
-/// The metadata record's map, keys as documented.
-fn meta_map(meta: &SessionMeta) -> BTreeMap<String, String> {
-    let values = [
-        meta.subject.clone(),
-        meta.motion.clone(),
-        meta.viewing.clone(),
-        meta.human_arm_m.to_string(),
-        meta.robot_arm_m.to_string(),
-    ];
-    META_KEYS
-        .iter()
-        .map(|k| k.to_string())
-        .zip(values)
-        .collect()
-}
-
-/// Chunk compression of written sessions.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Compression {
-    #[default]
-    Zstd,
-    Lz4,
-    None,
-}
-
-/// A ROS 2 profile MCAP writer into memory, chunks compressed as asked.
-pub(crate) fn ros2_writer(
-    compression: Compression,
-) -> Result<mcap::Writer<Cursor<Vec<u8>>>, SessionProblem> {
-    mcap::WriteOptions::new()
-        .profile("ros2")
-        .library(concat!("warpbench ", env!("CARGO_PKG_VERSION")))
-        .compression(match compression {
-            Compression::Zstd => Some(mcap::Compression::Zstd),
-            Compression::Lz4 => Some(mcap::Compression::Lz4),
-            Compression::None => None,
-        })
-        .create(Cursor::new(Vec::new()))
-        .map_err(encode_error)
-}
-
-pub(crate) fn encode_error(e: mcap::McapError) -> SessionProblem {
-    SessionProblem::Encode(e.to_string())
-}
-
-/// The `geometry_msgs/msg/PointStamped` schema, added to `writer`.
-pub(crate) fn add_point_schema<W: std::io::Write + std::io::Seek>(
-    writer: &mut mcap::Writer<W>,
-) -> Result<u16, SessionProblem> {
-    writer
-        .add_schema(
-            cdr::POINT_STAMPED,
-            "ros2msg",
-            cdr::point_stamped_schema().as_bytes(),
-        )
-        .map_err(encode_error)
-}
-
-/// A `PointStamped` topic in `frame` of `(stamp_ns, [x, y, z])` samples.
-pub(crate) fn write_point_topic<W: std::io::Write + std::io::Seek>(
-    writer: &mut mcap::Writer<W>,
-    point_schema: u16,
-    (topic, frame): (&str, &str),
-    samples: impl Iterator<Item = (i64, [f64; 3])>,
-    sequence: &mut u32,
-) -> Result<(), SessionProblem> {
-    let channel = writer
-        .add_channel(point_schema, topic, "cdr", &BTreeMap::new())
-        .map_err(encode_error)?;
-    let mut data = Vec::with_capacity(64);
-    for (stamp_ns, point) in samples {
-        cdr::encode_point_stamped_le(&mut data, ros_time(stamp_ns)?, frame, point);
-        write_message(writer, channel, sequence, stamp_ns, &data).map_err(encode_error)?;
-    }
-    Ok(())
-}
-
-/// The session as MCAP bytes (deterministic: same session, same bytes).
-pub fn session_bytes(
-    session: &Session,
-    compression: Compression,
-) -> Result<Vec<u8>, SessionProblem> {
-    let mut writer = ros2_writer(compression)?;
-    let point_schema = add_point_schema(&mut writer)?;
-    let no_metadata = BTreeMap::new();
-    let mut sequence = 0u32;
-    for (topic, frame, stream) in [
-        (HUMAN_TOPIC, HUMAN_FRAME, &session.human),
-        (ROBOT_TOPIC, ROBOT_FRAME, &session.robot),
-    ] {
-        let samples = stream
-            .iter()
-            .map(|s| (s.stamp_ns, [s.position_m.x, s.position_m.y, s.z_m]));
-        write_point_topic(
-            &mut writer,
-            point_schema,
-            (topic, frame),
-            samples,
-            &mut sequence,
-        )?;
-    }
-    if let Some(joints) = &session.joints {
-        let schema = writer
-            .add_schema(
-                cdr::JOINT_STATE,
-                "ros2msg",
-                cdr::joint_state_schema().as_bytes(),
-            )
-            .map_err(encode_error)?;
-        let channel = writer
-            .add_channel(schema, JOINTS_TOPIC, "cdr", &no_metadata)
-            .map_err(encode_error)?;
-        for (&stamp_ns, positions) in joints.stamps_ns.iter().zip(&joints.positions_rad) {
-            let message = JointState {
-                header: Header {
-                    stamp: ros_time(stamp_ns)?,
-                    frame_id: String::new(),
-                },
-                name: joints.names.clone(),
-                position: positions.clone(),
-                velocity: Vec::new(),
-                effort: Vec::new(),
-            };
-            let data = cdr::encode(&message).map_err(|e| SessionProblem::Encode(e.to_string()))?;
-            write_message(&mut writer, channel, &mut sequence, stamp_ns, &data)
-                .map_err(encode_error)?;
-        }
-    }
-    writer
-        .write_metadata(&mcap::records::Metadata {
-            name: METADATA_NAME.to_owned(),
-            metadata: meta_map(&session.meta),
-        })
-        .map_err(encode_error)?;
-    writer.finish().map_err(encode_error)?;
-    Ok(writer.into_inner().into_inner())
-}
-
-pub(crate) fn ros_time(stamp_ns: i64) -> Result<Time, SessionProblem> {
-    if stamp_ns < 0 {
-        return Err(SessionProblem::Encode(format!(
-            "negative stamp {stamp_ns} ns"
-        )));
-    }
-    Time::from_ns(stamp_ns)
-        .ok_or_else(|| SessionProblem::Encode(format!("stamp {stamp_ns} ns out of range")))
-}
-
-pub(crate) fn write_message<W: std::io::Write + std::io::Seek>(
-    writer: &mut mcap::Writer<W>,
-    channel_id: u16,
-    sequence: &mut u32,
-    stamp_ns: i64,
-    data: &[u8],
-) -> Result<(), mcap::McapError> {
-    *sequence = sequence.wrapping_add(1);
-    let time = stamp_ns as u64;
-    let header = mcap::records::MessageHeader {
-        channel_id,
-        sequence: *sequence,
-        log_time: time,
-        publish_time: time,
-    };
-    writer.write_to_known_channel(&header, data)
-}
-
-/// Writes a session file atomically (temp file + rename).
-pub fn write_session(
-    path: &Path,
-    session: &Session,
-    compression: Compression,
-) -> Result<(), SessionError> {
-    let bytes = session_bytes(session, compression).map_err(|problem| fail(path, problem))?;
-    write_atomic(path, &bytes).map_err(|e| fail(path, SessionProblem::Write(e)))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::mcap::{Compression, session_bytes};
 
     /// Bytes that claim (to `seek`) to be longer than they are: a file that
     /// shrinks after it is opened, as one overwritten while it is read.
