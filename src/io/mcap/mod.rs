@@ -12,7 +12,7 @@
 //!
 //! The module's parts: [`error`] (what went wrong, and where), `framing`
 //! (MCAP's records as the reader walks them), [`read`] (the streamed
-//! session reader, and the task sessions' scan) and [`write`] (the ROS 2
+//! session reader, and the task sessions' scan) and [`mod@write`] (the ROS 2
 //! writer).
 
 pub mod error;
@@ -28,7 +28,7 @@ pub(crate) use write::{
     add_point_schema, encode_error, ros_time, ros2_writer, write_message, write_point_topic,
 };
 
-/// Name of the metadata record that carries [`SessionMeta`].
+/// Name of the metadata record that carries [`crate::session::SessionMeta`].
 pub const METADATA_NAME: &str = "warpbench";
 /// Name of the metadata record of a task session (`io::task_session`).
 pub const TASK_METADATA_NAME: &str = "warpbench_task";
