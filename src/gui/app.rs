@@ -241,7 +241,7 @@ impl WorkbenchApp {
                             teleop.point_at(hand);
                         }
                     }
-                    Err(e) => teleop.task.message = Some(Err(e)),
+                    Err(e) => teleop.task.message = Some(Err(e.to_string())),
                 }
             } else {
                 // The screenshot shows a replay under way.
@@ -353,7 +353,7 @@ impl WorkbenchApp {
                 *self
                     .screenshot_error
                     .lock()
-                    .unwrap_or_else(std::sync::PoisonError::into_inner) = Some(e);
+                    .unwrap_or_else(std::sync::PoisonError::into_inner) = Some(e.to_string());
             } else if timed_out && !settled {
                 *self.screenshot_error.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(
                     "the study or its first refit did not finish within 120 s; saved what was drawn"
@@ -389,8 +389,23 @@ struct LiveLog {
     task_target: Option<(Vec<Point>, Point, f64)>,
 }
 
+/// Why `--screenshot-to` could not save its PNG.
+#[derive(Debug, thiserror::Error)]
+enum ScreenshotError {
+    #[error("{}: encoding the PNG: {source}", path.display())]
+    Encode {
+        path: std::path::PathBuf,
+        source: image::ImageError,
+    },
+    #[error("{}: {source}", path.display())]
+    Write {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+}
+
 /// Encodes the renderer's image as PNG and writes it atomically.
-fn save_png(path: &std::path::Path, image: &egui::ColorImage) -> Result<(), String> {
+fn save_png(path: &std::path::Path, image: &egui::ColorImage) -> Result<(), ScreenshotError> {
     let [w, h] = image.size;
     let mut rgba = Vec::with_capacity(w * h * 4);
     for pixel in &image.pixels {
@@ -399,8 +414,14 @@ fn save_png(path: &std::path::Path, image: &egui::ColorImage) -> Result<(), Stri
     let mut png = Vec::new();
     image::codecs::png::PngEncoder::new(&mut png)
         .write_image(&rgba, w as u32, h as u32, image::ExtendedColorType::Rgba8)
-        .map_err(|e| format!("{}: encoding the PNG: {e}", path.display()))?;
-    crate::io::atomic::write_atomic(path, &png).map_err(|e| format!("{}: {e}", path.display()))
+        .map_err(|source| ScreenshotError::Encode {
+            path: path.to_owned(),
+            source,
+        })?;
+    crate::io::atomic::write_atomic(path, &png).map_err(|source| ScreenshotError::Write {
+        path: path.to_owned(),
+        source,
+    })
 }
 
 use image::ImageEncoder as _;

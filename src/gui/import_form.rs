@@ -47,15 +47,39 @@ pub enum FormError {
 }
 
 /// What came of an [`ImportAction`].
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug)]
 pub enum ImportUpdate {
     /// The capture's labels and a one-line description.
-    Capture(Result<(Vec<String>, String), String>),
+    Capture(Result<(Vec<String>, String), ImportFormError>),
     /// The bag's topics: name, type, and what it offers to choose (a TF
     /// topic's `parent → child` links, a JointState topic's joints).
-    Bag(Result<Vec<(String, String, Vec<String>)>, String>),
+    Bag(Result<Vec<(String, String, Vec<String>)>, ImportFormError>),
     /// The session written.
-    Imported(Result<PathBuf, String>),
+    Imported(Result<PathBuf, ImportFormError>),
+}
+
+/// Why the form's file could not be read, or its import not written.
+#[derive(Debug, thiserror::Error)]
+pub enum ImportFormError {
+    #[error(transparent)]
+    Read(#[from] crate::io::import::ImportError),
+    #[error("{}: a bag, not a capture (give a C3D or TRC file)", .0.display())]
+    NotACapture(PathBuf),
+    #[error("{}: a capture, not a ROS 2 bag", .0.display())]
+    NotABag(PathBuf),
+    #[error("{}: exists already (tick \"Overwrite\" to replace it)", .0.display())]
+    Exists(PathBuf),
+    #[error("{}: {source}", path.display())]
+    Folder {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Write(#[from] crate::io::mcap::SessionError),
+    #[error("cannot start a thread: {0}")]
+    Thread(std::io::Error),
+    #[error("the import stopped without a result")]
+    Stopped,
 }
 
 /// Runs an action (blocking: the app calls it on a thread).
@@ -72,21 +96,16 @@ pub fn run(action: &ImportAction) -> ImportUpdate {
                     c.units.symbol()
                 ),
             )),
-            Ok(Summary::Bag { .. }) => Err(format!(
-                "{}: a bag, not a capture (give a C3D or TRC file)",
-                path.display()
-            )),
-            Err(e) => Err(e.to_string()),
+            Ok(Summary::Bag { .. }) => Err(ImportFormError::NotACapture(path.clone())),
+            Err(e) => Err(e.into()),
         }),
         ImportAction::ReadBag(path) => ImportUpdate::Bag(match summarize(path) {
             Ok(Summary::Bag { topics, .. }) => Ok(topics
                 .into_iter()
                 .map(|t| (t.info.topic, t.info.schema, t.choices))
                 .collect()),
-            Ok(Summary::Capture(_)) => {
-                Err(format!("{}: a capture, not a ROS 2 bag", path.display()))
-            }
-            Err(e) => Err(e.to_string()),
+            Ok(Summary::Capture(_)) => Err(ImportFormError::NotABag(path.clone())),
+            Err(e) => Err(e.into()),
         }),
         ImportAction::Import {
             request,
@@ -100,18 +119,18 @@ fn import_to(
     request: &ImportRequest,
     out: &std::path::Path,
     overwrite: bool,
-) -> Result<PathBuf, String> {
+) -> Result<PathBuf, ImportFormError> {
     if out.exists() && !overwrite {
-        return Err(format!(
-            "{}: exists already (tick \"Overwrite\" to replace it)",
-            out.display()
-        ));
+        return Err(ImportFormError::Exists(out.to_owned()));
     }
-    let session = import_session(request).map_err(|e| e.to_string())?;
+    let session = import_session(request)?;
     if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|source| ImportFormError::Folder {
+            path: dir.to_owned(),
+            source,
+        })?;
     }
-    write_session(out, &session, Compression::Zstd).map_err(|e| e.to_string())?;
+    write_session(out, &session, Compression::Zstd)?;
     Ok(out.to_owned())
 }
 
@@ -258,9 +277,9 @@ impl ImportForm {
                 self.message = Some(Ok(format!("imported {}", path.display())));
             }
             ImportUpdate::Capture(Err(e)) | ImportUpdate::Bag(Err(e)) => {
-                self.message = Some(Err(e))
+                self.message = Some(Err(e.to_string()))
             }
-            ImportUpdate::Imported(Err(e)) => self.message = Some(Err(e)),
+            ImportUpdate::Imported(Err(e)) => self.message = Some(Err(e.to_string())),
         }
     }
 

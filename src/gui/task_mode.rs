@@ -59,9 +59,19 @@ pub struct TaskMode {
     pub chosen: PerModel<bool>,
     pub state: TaskState,
     /// The blocks finished in this window, in order, each scored once.
-    pub finished: Vec<(TaskBlock, Result<score::BlockScore, String>)>,
+    pub finished: Vec<(TaskBlock, Result<score::BlockScore, crate::task::TaskError>)>,
     /// The last save or error.
     pub message: Option<Result<String, String>>,
+}
+
+/// Why a task could not start.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StartError {
+    /// The design, or a ring the arm cannot reach.
+    #[error(transparent)]
+    Task(#[from] crate::task::TaskError),
+    #[error("choose at least one mapping to compare")]
+    NoMapping,
 }
 
 impl Default for TaskMode {
@@ -147,18 +157,18 @@ impl TaskMode {
     }
 
     /// Starts the blocks of the chosen mappings for the refit's subject.
-    pub fn start(&mut self, refit: &Refit) -> Result<(), String> {
-        self.spec.check().map_err(|e| e.to_string())?;
+    pub fn start(&mut self, refit: &Refit) -> Result<(), StartError> {
+        self.spec.check()?;
         let models: Vec<Model> = Model::ALL.into_iter().filter(|&m| self.chosen[m]).collect();
         if models.is_empty() {
-            return Err("choose at least one mapping to compare".to_owned());
+            return Err(StartError::NoMapping);
         }
         let order: Vec<Model> = task::plan::block_order(refit.subject, models.len())
             .into_iter()
             .map(|i| models[i])
             .collect();
         let centre = task::plan::robot_centre(&refit.study, refit.subject);
-        task::ring::check_reachable(&self.spec, centre).map_err(|e| e.to_string())?;
+        task::ring::check_reachable(&self.spec, centre)?;
         self.begin(order, 0, refit);
         Ok(())
     }
@@ -287,7 +297,7 @@ impl TaskMode {
                 Ok("kept in this window (the demo study has no folder to save into)".to_owned())
             }
         });
-        let scored = score::score_block(&block, false).map_err(|e| e.to_string());
+        let scored = score::score_block(&block, false);
         self.finished.push((block, scored));
         if index + 1 < order.len() {
             self.begin(order, index + 1, refit);
@@ -331,7 +341,7 @@ impl TaskMode {
                     .clicked()
                     && let Err(e) = self.start(refit)
                 {
-                    self.message = Some(Err(e));
+                    self.message = Some(Err(e.to_string()));
                 }
             }
             TaskState::Running {
@@ -438,7 +448,7 @@ impl TaskMode {
                             ui.label(format!("{:.0} %", 100.0 * s.error_rate));
                         }
                         Err(e) => {
-                            ui.colored_label(REPORT_AMBER, e);
+                            ui.colored_label(REPORT_AMBER, e.to_string());
                         }
                     }
                     ui.end_row();

@@ -71,7 +71,7 @@ pub struct Workbench {
     validation_to_log: Option<Arc<Validation>>,
     /// Saves and exports running on their own threads: each sends its
     /// confirmation or error once.
-    background: Vec<Receiver<Result<String, String>>>,
+    background: Vec<Receiver<Result<String, JobError>>>,
     /// Reads and imports of the "Import…" form, each answering once.
     imports: Vec<Receiver<ImportUpdate>>,
     /// The "Teleoperate" tab and its loop.
@@ -218,20 +218,18 @@ impl Workbench {
         while let Ok(outcome) = self.worker.outcomes.try_recv() {
             self.apply(outcome);
         }
-        let finished = finished_jobs(&mut self.background, || {
-            Err("a background job stopped without a result".to_owned())
-        });
+        let finished = finished_jobs(&mut self.background, || Err(JobError::Stopped));
         for result in finished {
             match result {
                 Ok(notice) => {
                     self.messages.notice = Some(notice);
                     self.messages.action_error = None;
                 }
-                Err(message) => self.messages.action_error = Some(message),
+                Err(error) => self.messages.action_error = Some(error.to_string()),
             }
         }
         let updates = finished_jobs(&mut self.imports, || {
-            ImportUpdate::Imported(Err("the import stopped without a result".to_owned()))
+            ImportUpdate::Imported(Err(import_form::ImportFormError::Stopped))
         });
         for update in updates {
             // A written session: its folder is reloaded so it shows up.
@@ -358,9 +356,11 @@ impl Workbench {
         let refit = refit.clone();
         self.messages.notice = Some(format!("saving {} …", path.display()));
         self.in_background(move || {
-            let bytes = crate::live::views::study_rrd_of(&refit).map_err(|e| e.to_string())?;
-            crate::io::atomic::write_atomic(&path, &bytes)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
+            let bytes = crate::live::views::study_rrd_of(&refit)?;
+            crate::io::atomic::write_atomic(&path, &bytes).map_err(|source| JobError::Write {
+                path: path.clone(),
+                source,
+            })?;
             Ok(format!(
                 "saved {} ({:.1} MB)",
                 path.display(),
@@ -393,7 +393,10 @@ impl Workbench {
         ));
         self.in_background(move || {
             let (stem, drawn) = crate::live::figure_export::draw_for_refit(&refit, figure)
-                .map_err(|e| format!("{}: {e}", figure.label()))?;
+                .map_err(|e| JobError::Figure {
+                    figure,
+                    error: e.into(),
+                })?;
             exported(figure, figures::write_into(&folder, &stem, &drawn, format))
         });
     }
@@ -402,14 +405,14 @@ impl Workbench {
     fn import(&mut self, action: ImportAction) {
         match spawn_job("warpbench-import", move || import_form::run(&action)) {
             Ok(rx) => self.imports.push(rx),
-            Err(e) => self.panel.import.apply(ImportUpdate::Imported(Err(format!(
-                "cannot start a thread: {e}"
-            )))),
+            Err(e) => self.panel.import.apply(ImportUpdate::Imported(Err(
+                import_form::ImportFormError::Thread(e),
+            ))),
         }
     }
 
     /// Runs `job` on its own thread; its result becomes the notice or the error.
-    fn in_background(&mut self, job: impl FnOnce() -> Result<String, String> + Send + 'static) {
+    fn in_background(&mut self, job: impl FnOnce() -> Result<String, JobError> + Send + 'static) {
         match spawn_job("warpbench-background", job) {
             Ok(rx) => self.background.push(rx),
             Err(e) => self.messages.action_error = Some(format!("cannot start a thread: {e}")),
@@ -465,8 +468,8 @@ fn teleop_ui<S: crate::eval::EvalSpace>(
 fn exported(
     figure: FigureName,
     result: Result<(PathBuf, usize), figures::ExportError>,
-) -> Result<String, String> {
-    let (path, bytes) = result.map_err(|e| format!("{}: {e}", figure.label()))?;
+) -> Result<String, JobError> {
+    let (path, bytes) = result.map_err(|error| JobError::Figure { figure, error })?;
     let path = std::fs::canonicalize(&path).unwrap_or(path);
     Ok(format!(
         "exported {} to {} ({:.0} kB)",
@@ -474,6 +477,25 @@ fn exported(
         path.display(),
         bytes as f64 / 1e3
     ))
+}
+
+/// Why a save or an export the window ran on a thread failed.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    #[error(transparent)]
+    Log(#[from] crate::viz::rerun::LogError),
+    #[error("{}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: {error}", figure.label())]
+    Figure {
+        figure: FigureName,
+        error: figures::ExportError,
+    },
+    #[error("a background job stopped without a result")]
+    Stopped,
 }
 
 /// Runs `job` on a thread of its own; its one result arrives on the receiver.
