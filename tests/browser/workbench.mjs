@@ -1,4 +1,4 @@
-// The served workbench in a real browser (issue 16): opens the page,
+// The served workbench in a real browser: opens the page,
 // changes the model and the segment length as a user would, waits for the
 // panel's numbers to follow, waits for Rerun's viewer to draw, saves a
 // screenshot and prints what the panel showed as JSON on stdout.
