@@ -60,5 +60,6 @@ fn simulated_study<P: SamplePosition, Sim: Sync>(
         skipped: Vec::new(),
         read_cpu: simulate_clock.total(),
         prepare_cpu: prepare_clock.total(),
+        cache: Default::default(),
     })
 }

@@ -255,11 +255,17 @@ fn sliders<P: Position>() -> Vec<(&'static str, Move<P>)> {
 }
 
 /// Each slider moved `moves` times through the window's refit and re-log,
-/// in the study's dimension; rows named `{prefix}/…`.
+/// in the study's dimension; rows named `{prefix}/…`: each move's time to
+/// its views logged (`{prefix}/<slider>`, within `views_ms`), and on to the
+/// study's numbers logged — every subject's warp and the validation
+/// (`{prefix}/<slider>/study`, within `study_ms`). The sliders' values
+/// repeat (a sweep back and forth), so later moves find the statistics
+/// cached; at least a sixth of the moves are new values, so a p95 is a cold move's.
 fn slider_targets<S: ViewSpace>(
     study: &Arc<Study<S::Point>>,
     moves: usize,
     prefix: &str,
+    (views_ms, study_ms): (f64, f64),
 ) -> Result<Vec<Target>> {
     let (sender, receiver) = re_log_channel::log_channel(re_log_channel::LogSource::Sdk);
     let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
@@ -279,17 +285,26 @@ fn slider_targets<S: ViewSpace>(
         let mut refitter = Refitter::<S>::new(study.clone());
         let mut views = LoggedViews::<S>::new()?;
         views.log_refit(&rec, &refitter.refit(&base).map_err(anyhow::Error::msg)?)?;
-        let mut times = Vec::with_capacity(moves);
+        views.log_study_warps(&rec, &refitter.study_warps(&base)?)?;
+        let mut to_views = Vec::with_capacity(moves);
+        let mut to_study = Vec::with_capacity(moves);
         for i in 0..moves {
             let request = change(&base, study, i + 1);
             let start = Instant::now();
             let refit = refitter.refit(&request).map_err(anyhow::Error::msg)?;
             views.log_refit(&rec, &refit)?;
             rec.flush_blocking()?;
-            times.push(start.elapsed());
+            to_views.push(start.elapsed());
+            let warps = refitter.study_warps(&request)?;
+            views.log_study_warps(&rec, &warps)?;
+            let validation = refitter.validation(&request)?;
+            crate::viz::rerun::log_errors_table(&rec, Ok(&validation))?;
+            rec.flush_blocking()?;
+            to_study.push(start.elapsed());
         }
         let name = name.replacen("slider", prefix, 1);
-        targets.push(spread(&name, times, 16.0));
+        targets.push(spread(&name, to_views, views_ms));
+        targets.push(spread(&format!("{name}/study"), to_study, study_ms));
     }
     Ok(targets)
 }
@@ -460,7 +475,7 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     targets.push(load);
 
     // validate/4x4 after loading.
-    targets.push(best_of("validate/4x4", 5, 100.0, || {
+    targets.push(best_of("validate/4x4", 5, 40.0, || {
         eval::validate::<Planar>(&study, None, &ValidateOptions::default())
     })?);
 
@@ -479,33 +494,34 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         segment_s: crate::fit::DEFAULT_SEGMENT_3D_S,
         ..ValidateOptions::default()
     };
-    targets.push(best_of("validate3/4x4", 5, 150.0, || {
+    targets.push(best_of("validate3/4x4", 5, 60.0, || {
         eval::validate::<Spatial>(&study3, None, &options3)
     })?);
 
     // run_one: one test × model over the whole study.
     let stats = StudyStats::new(&study, 60)?;
-    for (test, model) in [
-        (Test::SameRecording, Model::VariableSimilarity),
-        (Test::OtherRecordings, Model::Affine),
-        (Test::OtherSubjects, Model::Similarity),
-    ] {
-        let name = format!("run_one/test{}/{}", test.number(), model.name());
-        targets.push(best_of(&name, 5, 10.0, || {
-            eval::protocol::run_one(&study, &stats, test, model, false, true)
-        })?);
+    for test in Test::ALL {
+        for model in Model::ALL {
+            let name = format!("run_one/test{}/{}", test.number(), model.name());
+            targets.push(best_of(&name, 5, 5.0, || {
+                eval::protocol::run_one(&study, &stats, test, model, false, true)
+            })?);
+        }
     }
 
     targets.extend(slider_targets::<Planar>(
         &study,
         args.moves as usize,
         "slider",
+        (8.0, 40.0),
     )?);
-    // slider3/…: the window's refit of the 3-D demo (docs/design.md §2.1).
+    // slider3/…: the window's refit of the 3-D demo (docs/design.md §2.1);
+    // its study-wide numbers within the 3-D validation's limit.
     targets.extend(slider_targets::<Spatial>(
         &study3,
         args.moves as usize,
         "slider3",
+        (8.0, 60.0),
     )?);
 
     // apply: ns per point on a recording's human path.
@@ -522,9 +538,9 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
             Measured::PerPoint {
                 ns_per_point: apply_ns(mapping, points),
                 target_ns: if model == Model::VariableSimilarity {
-                    60.0
-                } else {
                     20.0
+                } else {
+                    5.0
                 },
             },
         ));

@@ -34,6 +34,9 @@ pub struct FitArgs {
     /// With --study: how each recording is trimmed.
     #[command(flatten)]
     pub trims: TrimArgs,
+    /// With --study: where its pre-processed sessions are kept.
+    #[command(flatten)]
+    pub cache: super::CacheArgs,
     /// The mapping to fit.
     #[arg(long, value_parser = parse_model, value_name = "MODEL",
           help = "traditional | similarity | affine | variable_similarity")]
@@ -111,6 +114,7 @@ where
         let options = LoadOptions {
             prep,
             skip_bad: false,
+            cache: args.cache.cache(),
         };
         let study = study_folder::load_study_as::<S::Point>(dir, &options, &Bar::new("loading", 0))
             .map_err(|e| with_skip_bad_hint(e, prep.trim_rule))?

@@ -14,6 +14,7 @@ use crate::prep::{PrepOptions, TrimRule};
 mod apply;
 #[cfg(feature = "gui")]
 mod bench;
+mod cache;
 #[cfg(feature = "figures")]
 mod figure;
 mod fit;
@@ -61,6 +62,8 @@ pub enum Command {
     Import(Box<import::ImportArgs>),
     /// What a capture (C3D, TRC) or a ROS 2 bag holds: labels, rate, frames, topics.
     Markers(import::MarkersArgs),
+    /// The pre-processed cache: where it is and its size; `--clear` empties it.
+    Cache(cache::CacheCommandArgs),
     /// Paper figures (Table I, Figs. 1, 3–11) as SVG, PDF or PNG.
     #[cfg(feature = "figures")]
     Figure(figure::FigureArgs),
@@ -118,6 +121,8 @@ pub struct GuiArgs {
     /// every recording [default: the last one used, else fixed].
     #[arg(long, value_enum, value_name = "fixed|auto")]
     pub trim: Option<TrimRule>,
+    #[command(flatten)]
+    pub cache: CacheArgs,
 }
 
 /// `--tab`: the panel's tabs by their command-line names.
@@ -154,6 +159,27 @@ pub struct StudyArgs {
     pub skip_bad: bool,
     #[command(flatten)]
     pub trims: TrimArgs,
+    #[command(flatten)]
+    pub cache: CacheArgs,
+}
+
+/// Where pre-processed sessions are kept between runs.
+#[derive(Debug, Args)]
+pub struct CacheArgs {
+    /// Keep pre-processed sessions in DIR (default: the user's cache folder,
+    /// $XDG_CACHE_HOME/warpbench/prep, i.e. ~/.cache/warpbench/prep).
+    #[arg(long, value_name = "DIR")]
+    pub cache_dir: Option<PathBuf>,
+    /// Read and pre-process every session, neither using nor filling the cache.
+    #[arg(long, conflicts_with = "cache_dir")]
+    pub no_cache: bool,
+}
+
+impl CacheArgs {
+    /// The cache these flags name (none with `--no-cache`, or without a home folder).
+    pub fn cache(&self) -> Option<crate::io::prep_cache::PrepCache> {
+        crate::io::prep_cache::PrepCache::chosen(self.no_cache, self.cache_dir.as_deref())
+    }
 }
 
 /// How each recording of a study is trimmed.
@@ -266,6 +292,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Validate(args)) => validate::validate_command(&args),
         Some(Command::Import(args)) => import::import_command(&args),
         Some(Command::Markers(args)) => import::markers_command(&args),
+        Some(Command::Cache(args)) => cache::cache_command(&args),
         Some(Command::Apply(args)) => apply::apply_command(&args),
         Some(Command::Teleop(args)) => teleop::teleop_command(&args),
         Some(Command::Task(args)) => task::task_command(&args),
@@ -289,6 +316,8 @@ pub fn run(cli: Cli) -> Result<()> {
             trim_end_s: args.trim_end_s,
             trim: args.trim,
             dims: args.dims,
+            no_cache: args.cache.no_cache,
+            cache_dir: args.cache.cache_dir,
         }),
         #[cfg(feature = "gui")]
         None => crate::gui::run(crate::gui::GuiOptions::default()),

@@ -127,6 +127,7 @@ fn load_study_in<P: SamplePosition>(
     let options = LoadOptions {
         prep,
         skip_bad: args.skip_bad,
+        cache: args.cache.cache(),
     };
     let loaded = study_folder::load_study_as::<P>(dir, &options, &Bar::new("loading", 0))
         .map_err(|e| with_skip_bad_hint(e, prep.trim_rule))?;

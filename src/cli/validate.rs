@@ -57,6 +57,15 @@ pub(super) fn validate_command(args: &ValidateArgs) -> Result<()> {
             loaded_times.0.as_secs_f64() * 1e3,
             loaded_times.1.as_secs_f64() * 1e3
         );
+        let cache = loaded_times.2;
+        if cache.hits + cache.misses > 0 {
+            eprintln!(
+                "pre-processed cache: {} of {} session(s) from the cache ({} rebuilt as untrusted)",
+                cache.hits,
+                cache.hits + cache.misses,
+                cache.rebuilt
+            );
+        }
         for (phase, time) in [
             ("fit statistics", timings.fit_statistics),
             ("fit", timings.fit),
@@ -82,7 +91,7 @@ pub(super) fn validate_command(args: &ValidateArgs) -> Result<()> {
 /// What [`validate_in`] measured: the load's CPU times (read, pre-process)
 /// and wall time, the trim summary, and the validation with its timings.
 type Validated = (
-    (Duration, Duration),
+    (Duration, Duration, crate::io::prep_cache::CacheUse),
     Duration,
     String,
     (crate::eval::Validation, crate::eval::Timings),
@@ -104,7 +113,7 @@ where
     let result = crate::eval::validate::<S>(&loaded.study, truth.as_ref(), options)?;
     let trims = loaded.study.trim_summary(prep);
     Ok((
-        (loaded.read_cpu, loaded.prepare_cpu),
+        (loaded.read_cpu, loaded.prepare_cpu, loaded.cache),
         load_wall,
         trims,
         result,

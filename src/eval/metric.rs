@@ -2,24 +2,39 @@
 //! `median_i ‖(f(h_i) − mean f(h)) − (r_i − mean r)‖` — the centres are
 //! translated together first (proprioceptive drift), then the median
 //! Cartesian distance; for an even count the mean of the two middle values.
+//!
+//! The medians select among the squared distances and take the root of the
+//! one or two chosen ([`median_of_roots`]): the same number as the median of
+//! the distances, without a root per pair. The per-pair distances
+//! (`*_distances`) are the roots of the same squares.
 
+use crate::fit::median::median_of_roots;
 use crate::fit::spatial::Mapping3;
 use crate::fit::{Mapping, PairsRef, Point, Point3};
 
 /// Buffers reused between calls of [`centred_median_error`].
 #[derive(Clone, Debug)]
 pub struct Scratch<P = Point> {
-    distances_m: Vec<f64>,
+    /// Squared distances, square metres, as `f64` bits ([`median_of_roots`]).
+    squares_bits: Vec<u64>,
     mapped_m: Vec<P>,
 }
 
 impl<P> Default for Scratch<P> {
     fn default() -> Self {
         Self {
-            distances_m: Vec::new(),
+            squares_bits: Vec::new(),
             mapped_m: Vec::new(),
         }
     }
+}
+
+/// The roots of squared distances held as bits, metres.
+fn roots(squares_bits: &[u64]) -> Vec<f64> {
+    squares_bits
+        .iter()
+        .map(|&b| f64::from_bits(b).sqrt())
+        .collect()
 }
 
 /// The error in 3-D (docs/design.md §2.1): as [`median_error`], distances in space,
@@ -30,25 +45,25 @@ pub fn median_error3(
     centred: bool,
     scratch: &mut Scratch<Point3>,
 ) -> f64 {
-    distances3_into(mapping, pairs, centred, scratch);
-    median_by_selection(&mut scratch.distances_m)
+    squares3_into(mapping, pairs, centred, scratch);
+    median_of_roots(&mut scratch.squares_bits)
 }
 
 /// The per-pair distances behind [`median_error3`], in pair order, metres.
 pub fn distances3(mapping: &Mapping3, pairs: PairsRef<'_, Point3>, centred: bool) -> Vec<f64> {
     let mut scratch = Scratch::default();
-    distances3_into(mapping, pairs, centred, &mut scratch);
-    scratch.distances_m
+    squares3_into(mapping, pairs, centred, &mut scratch);
+    roots(&scratch.squares_bits)
 }
 
-fn distances3_into(
+fn squares3_into(
     mapping: &Mapping3,
     pairs: PairsRef<'_, Point3>,
     centred: bool,
     scratch: &mut Scratch<Point3>,
 ) {
     let Scratch {
-        distances_m: distances,
+        squares_bits: squares,
         mapped_m: mapped,
     } = scratch;
     mapped.clear();
@@ -56,7 +71,7 @@ fn distances3_into(
         Some((m, t)) => mapped.extend(pairs.human_m.iter().map(|h| Point3::from(m * h.coords + t))),
         None => mapped.extend(pairs.human_m.iter().map(|&h| mapping.apply(h))),
     }
-    distances.clear();
+    squares.clear();
     let n = mapped.len();
     if n == 0 {
         return;
@@ -72,18 +87,18 @@ fn distances3_into(
     } else {
         nalgebra::Vector3::zeros()
     };
-    distances.extend(
+    squares.extend(
         mapped
             .iter()
             .zip(pairs.robot_m)
-            .map(|(f, r)| (f + shift - r).norm()),
+            .map(|(f, r)| (f + shift - r).norm_squared().to_bits()),
     );
 }
 
 /// The centred median error of `mapping` on `pairs`, metres (NaN for no pairs).
 pub fn centred_median_error(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Scratch) -> f64 {
-    centred_distances_into(mapping, pairs, scratch);
-    median_by_selection(&mut scratch.distances_m)
+    centred_squares_into(mapping, pairs, scratch);
+    median_of_roots(&mut scratch.squares_bits)
 }
 
 /// The median error without the centring: `median_i ‖f(h_i) − r_i‖`, metres
@@ -93,15 +108,15 @@ pub fn uncentred_median_error(
     pairs: PairsRef<'_>,
     scratch: &mut Scratch,
 ) -> f64 {
-    scratch.distances_m.clear();
-    scratch.distances_m.extend(
+    scratch.squares_bits.clear();
+    scratch.squares_bits.extend(
         pairs
             .human_m
             .iter()
             .zip(pairs.robot_m)
-            .map(|(&h, r)| (mapping.apply(h) - r).norm()),
+            .map(|(&h, r)| (mapping.apply(h) - r).norm_squared().to_bits()),
     );
-    median_by_selection(&mut scratch.distances_m)
+    median_of_roots(&mut scratch.squares_bits)
 }
 
 /// The centred (docs/design.md §2) or the uncentred median error.
@@ -122,8 +137,8 @@ pub fn median_error(
 /// `‖(f(h_i) − mean f(h)) − (r_i − mean r)‖` (what the Rerun `error/<model>` series shows).
 pub fn centred_distances(mapping: &Mapping, pairs: PairsRef<'_>) -> Vec<f64> {
     let mut scratch = Scratch::default();
-    centred_distances_into(mapping, pairs, &mut scratch);
-    scratch.distances_m
+    centred_squares_into(mapping, pairs, &mut scratch);
+    roots(&scratch.squares_bits)
 }
 
 /// The per-pair distances without the centring, `‖f(h_i) − r_i‖`, metres.
@@ -154,13 +169,13 @@ pub fn mapped_path(mapping: &Mapping, pairs: PairsRef<'_>, centred: bool) -> Vec
     mapped.into_iter().map(|p| p + shift).collect()
 }
 
-fn centred_distances_into(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Scratch) {
+fn centred_squares_into(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Scratch) {
     let n = pairs.len();
     let Scratch {
-        distances_m: distances,
+        squares_bits: squares,
         mapped_m: mapped,
     } = scratch;
-    distances.clear();
+    squares.clear();
     if n == 0 {
         return;
     }
@@ -173,23 +188,22 @@ fn centred_distances_into(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut 
         // An affine map commutes with the mean: f(h) − mean f = M·(h − h̄).
         Some(m) => {
             let human_mean = mean(&mut pairs.human_m.iter().copied());
-            distances.extend(pairs.human_m.iter().zip(pairs.robot_m).map(|(h, r)| {
+            squares.extend(pairs.human_m.iter().zip(pairs.robot_m).map(|(h, r)| {
                 let (dx, dy) = (h.x - human_mean.x, h.y - human_mean.y);
                 let ex = dx * m[0][0] + dy * m[1][0] - (r.x - robot_mean.x);
                 let ey = dx * m[0][1] + dy * m[1][1] - (r.y - robot_mean.y);
-                (ex * ex + ey * ey).sqrt()
+                (ex * ex + ey * ey).to_bits()
             }));
         }
         None => {
             mapped.clear();
             mapped.extend(pairs.human_m.iter().map(|&h| mapping.apply(h)));
             let mapped_mean = mean(&mut mapped.iter().copied());
-            distances.extend(
-                mapped
-                    .iter()
-                    .zip(pairs.robot_m)
-                    .map(|(f, r)| ((f.coords - mapped_mean) - (r.coords - robot_mean)).norm()),
-            );
+            squares.extend(mapped.iter().zip(pairs.robot_m).map(|(f, r)| {
+                ((f.coords - mapped_mean) - (r.coords - robot_mean))
+                    .norm_squared()
+                    .to_bits()
+            }));
         }
     }
 }

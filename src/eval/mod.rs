@@ -23,7 +23,7 @@ pub use protocol::{
 };
 pub use space::EvalSpace;
 pub use stats::{Anova, StatsError, TukeyPair};
-pub use warps::{SubjectFit, fit_subject, subject_mappings};
+pub use warps::{SubjectFit, fit_subject, fit_subject_to, subject_mappings};
 
 /// Options of a validation.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -167,7 +167,8 @@ pub struct StudyStats<S: EvalSpace = Planar> {
     pub segment_samples: usize,
 }
 
-fn recording_stats<S: EvalSpace>(
+/// The statistics of one recording: all its pairs, and its first ⌊n/2⌋ (test 2).
+pub fn recording_stats<S: EvalSpace>(
     recording: &Recording<S::Point>,
     segment_samples: usize,
 ) -> Result<(FitStats<S>, FitStats<S>), ValidationError> {
@@ -179,6 +180,27 @@ fn recording_stats<S: EvalSpace>(
         error,
     };
     FitStats::<S>::from_pairs_and_prefix(pairs, pairs.len() / 2, segment_samples).map_err(wrap)
+}
+
+/// A subject's statistics: the sum of its recordings' (all pairs), in recording order.
+pub fn subject_sum<S: EvalSpace>(recordings: &[(FitStats<S>, FitStats<S>)]) -> FitStats<S> {
+    recordings.iter().map(|(full, _)| *full).sum()
+}
+
+/// The training statistics of tests 1–3, which train within a subject, for
+/// a recording with statistics `recording` (all, first half) of a subject
+/// with `subject`'s; `None` for test 4 (it trains on the other subjects).
+pub fn training_within_subject<S: EvalSpace>(
+    test: Test,
+    recording: &(FitStats<S>, FitStats<S>),
+    subject: &FitStats<S>,
+) -> Option<FitStats<S>> {
+    match test {
+        Test::SameRecording => Some(recording.0),
+        Test::SplitRecording => Some(recording.1),
+        Test::OtherRecordings => Some(*subject - recording.0),
+        Test::OtherSubjects => None,
+    }
 }
 
 impl StudyStats {
@@ -205,27 +227,29 @@ impl<S: EvalSpace> StudyStats<S> {
             .iter()
             .map(|s| stats.by_ref().take(s.recordings.len()).collect())
             .collect();
-        let subjects: Vec<FitStats<S>> = recordings
-            .iter()
-            .map(|rs| rs.iter().map(|(full, _)| *full).sum())
-            .collect();
+        Ok(Self::from_recordings(recordings, segment_samples))
+    }
+
+    /// The sums of the recordings' statistics, `[subject][recording]`: each
+    /// subject's in recording order, the study's in subject order.
+    pub fn from_recordings(
+        recordings: Vec<Vec<(FitStats<S>, FitStats<S>)>>,
+        segment_samples: usize,
+    ) -> Self {
+        let subjects: Vec<FitStats<S>> = recordings.iter().map(|rs| subject_sum(rs)).collect();
         let total = subjects.iter().copied().sum();
-        Ok(Self {
+        Self {
             recordings,
             subjects,
             total,
             segment_samples,
-        })
+        }
     }
 
     /// The training statistics of `test` for recording `r` of subject `s`.
     pub fn training(&self, test: Test, s: usize, r: usize) -> FitStats<S> {
-        match test {
-            Test::SameRecording => self.recordings[s][r].0,
-            Test::SplitRecording => self.recordings[s][r].1,
-            Test::OtherRecordings => self.subjects[s] - self.recordings[s][r].0,
-            Test::OtherSubjects => self.total - self.subjects[s],
-        }
+        training_within_subject(test, &self.recordings[s][r], &self.subjects[s])
+            .unwrap_or_else(|| self.total - self.subjects[s])
     }
 }
 
@@ -270,6 +294,24 @@ pub fn fit_unit<S: EvalSpace>(
     allow_reflection: bool,
 ) -> Result<S::Mapping, ValidationError> {
     let recording = &study.subjects[s].recordings[r];
+    fit_training(
+        recording,
+        test,
+        model,
+        &stats.training(test, s, r),
+        allow_reflection,
+    )
+}
+
+/// Fits `model` to `training`, the statistics of `test`'s training set for
+/// validating on `recording` (with its subject's arm lengths).
+pub fn fit_training<S: EvalSpace>(
+    recording: &Recording<S::Point>,
+    test: Test,
+    model: Model,
+    training: &FitStats<S>,
+    allow_reflection: bool,
+) -> Result<S::Mapping, ValidationError> {
     let fail = |error| ValidationError {
         test: Some(test),
         unit: FitUnit::Recording(recording.name.clone()),
@@ -277,7 +319,7 @@ pub fn fit_unit<S: EvalSpace>(
         error,
     };
     let options = options_for(recording, allow_reflection).map_err(fail)?;
-    S::fit(model, &stats.training(test, s, r), &options).map_err(fail)
+    S::fit(model, training, &options).map_err(fail)
 }
 
 /// A test, a subject's or a recording's part of one, or a test's statistics

@@ -5,8 +5,8 @@
 
 use rayon::prelude::*;
 
-use crate::fit::{FitError, Model, PerModel};
-use crate::study::Study;
+use crate::fit::{FitError, FitStats, Model, PerModel};
+use crate::study::{Study, Subject};
 
 use super::space::EvalSpace;
 
@@ -21,7 +21,22 @@ pub fn fit_subject<S: EvalSpace>(
     model: Model,
     allow_reflection: bool,
 ) -> Result<S::Mapping, ValidationError> {
-    let subject = &study.subjects[s];
+    fit_subject_to(
+        &study.subjects[s],
+        &stats.subjects[s],
+        model,
+        allow_reflection,
+    )
+}
+
+/// Fits `model` to `stats`, the statistics of all of `subject`'s recordings
+/// combined, with its arm lengths (those of its first recording).
+pub fn fit_subject_to<S: EvalSpace>(
+    subject: &Subject<S::Point>,
+    stats: &FitStats<S>,
+    model: Model,
+    allow_reflection: bool,
+) -> Result<S::Mapping, ValidationError> {
     let fail = |error| ValidationError {
         test: None,
         unit: FitUnit::Subject(subject.id.clone()),
@@ -34,7 +49,7 @@ pub fn fit_subject<S: EvalSpace>(
         .ok_or(FitError::TooFewPairs { needed: 1, got: 0 })
         .map_err(fail)?;
     let options = options_for(first, allow_reflection).map_err(fail)?;
-    S::fit(model, &stats.subjects[s], &options).map_err(fail)
+    S::fit(model, stats, &options).map_err(fail)
 }
 
 /// A subject's four own mappings, or why its recordings do not determine

@@ -15,3 +15,24 @@ pub fn median_by_selection(values: &mut [f64]) -> f64 {
     let lower_middle = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     0.5 * (lower_middle + upper_middle)
 }
+
+/// The median of `√v` over the non-negative numbers whose bits are
+/// `squares_bits` (squared distances, `f64::to_bits`): equal, bit for bit, to
+/// [`median_by_selection`] of the roots, as `√` is monotone (the roots' order
+/// statistics are the order statistics' roots), but only one or two roots
+/// are taken, and the selection compares integers (a non-negative float's
+/// bits order as the float). Reorders the values; NaN for none.
+pub fn median_of_roots(squares_bits: &mut [u64]) -> f64 {
+    let n = squares_bits.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let mid = n / 2;
+    let (lower, &mut upper_middle, _) = squares_bits.select_nth_unstable(mid);
+    let upper_middle = f64::from_bits(upper_middle).sqrt();
+    if n % 2 == 1 {
+        return upper_middle;
+    }
+    let lower_middle = f64::from_bits(lower.iter().copied().fold(0, u64::max)).sqrt();
+    0.5 * (lower_middle + upper_middle)
+}

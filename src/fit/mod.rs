@@ -485,7 +485,7 @@ impl Mapping {
             ],
             Mapping::Similarity(m) => vec![
                 p("scale", m.scale, ""),
-                p("theta_rad", m.theta_rad, "rad"),
+                p("theta_rad", m.theta_rad(), "rad"),
                 p("offset_x_m", m.offset_m[0], "m"),
                 p("offset_y_m", m.offset_m[1], "m"),
                 p("reflection", if m.reflection { 1.0 } else { 0.0 }, ""),

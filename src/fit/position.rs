@@ -15,6 +15,8 @@ pub trait Position: Copy + PartialEq + std::fmt::Debug + Send + Sync + 'static {
     /// The coordinates as an array, `[x, y]` or `[x, y, z]` (how files hold them).
     type Array: Copy + PartialEq + std::fmt::Debug + serde::Serialize + serde::de::DeserializeOwned;
     fn from_array(coords: Self::Array) -> Self;
+    /// The position of the first `DIMS` of `coords` (which has at least that many).
+    fn from_coords(coords: &[f64]) -> Self;
     /// Coordinate `i` (`0 ≤ i < DIMS`), metres.
     fn coord(&self, i: usize) -> f64;
     /// True when every coordinate is finite.
@@ -26,6 +28,9 @@ impl Position for Point {
     type Array = [f64; 2];
     fn from_array(coords: [f64; 2]) -> Self {
         Point::from(coords)
+    }
+    fn from_coords(coords: &[f64]) -> Self {
+        Point::new(coords[0], coords[1])
     }
     #[inline(always)]
     fn coord(&self, i: usize) -> f64 {
@@ -41,6 +46,9 @@ impl Position for Point3 {
     type Array = [f64; 3];
     fn from_array(coords: [f64; 3]) -> Self {
         Point3::from(coords)
+    }
+    fn from_coords(coords: &[f64]) -> Self {
+        Point3::new(coords[0], coords[1], coords[2])
     }
     #[inline(always)]
     fn coord(&self, i: usize) -> f64 {

@@ -14,22 +14,74 @@ use serde::{Deserialize, Serialize};
 use super::moments::{HX, HY, Moments, RX, RY};
 use super::{FitError, Point, check_fit_input};
 
-/// A fitted similarity in the row-vector convention.
+/// A fitted similarity in the row-vector convention. Its rotation is
+/// computed once, with `θ` ([`Similarity::new`]), not per applied point.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(from = "SimilarityParameters", into = "SimilarityParameters")]
 pub struct Similarity {
     /// Uniform scale `c` (robot metres per human metre).
     pub scale: f64,
-    /// Counter-clockwise rotation `θ`, radians in (−π, π].
-    pub theta_rad: f64,
+    /// Counter-clockwise rotation `θ`, radians in (−π, π] (read with
+    /// [`Similarity::theta_rad`]; set only with `θ`'s sine and cosine).
+    theta_rad: f64,
+    /// `(sin θ, cos θ)`.
+    sin_cos_theta: (f64, f64),
     /// Translation `γ = [γ1 γ2]`, metres.
     pub offset_m: [f64; 2],
     /// True when the human's `y` is mirrored before the rotation
     /// (only fitted with `allow_reflection`).
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub reflection: bool,
 }
 
+/// A similarity as the mapping JSON holds it: its parameters, no rotation matrix.
+#[derive(Clone, Copy, Serialize, Deserialize)]
+struct SimilarityParameters {
+    scale: f64,
+    theta_rad: f64,
+    offset_m: [f64; 2],
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    reflection: bool,
+}
+
+impl From<SimilarityParameters> for Similarity {
+    fn from(p: SimilarityParameters) -> Self {
+        Self::new(p.scale, p.theta_rad, p.offset_m, p.reflection)
+    }
+}
+
+impl From<Similarity> for SimilarityParameters {
+    fn from(s: Similarity) -> Self {
+        Self {
+            scale: s.scale,
+            theta_rad: s.theta_rad,
+            offset_m: s.offset_m,
+            reflection: s.reflection,
+        }
+    }
+}
+
 impl Similarity {
+    /// `c`, `θ`, `γ` and the mirror; `sin θ` and `cos θ` are taken here.
+    pub fn new(scale: f64, theta_rad: f64, offset_m: [f64; 2], reflection: bool) -> Self {
+        Self {
+            scale,
+            theta_rad,
+            sin_cos_theta: theta_rad.sin_cos(),
+            offset_m,
+            reflection,
+        }
+    }
+
+    /// The rotation `θ`, radians in (−π, π].
+    pub fn theta_rad(&self) -> f64 {
+        self.theta_rad
+    }
+
+    /// This similarity rotated by `theta_rad` instead.
+    pub fn with_theta_rad(self, theta_rad: f64) -> Self {
+        Self::new(self.scale, theta_rad, self.offset_m, self.reflection)
+    }
+
     /// Least-squares similarity from the moments of the training pairs.
     pub fn fit(moments: &Moments, allow_reflection: bool) -> Result<Self, FitError> {
         check_fit_input(moments)?;
@@ -53,12 +105,7 @@ impl Similarity {
         };
         let scale = a.hypot(b) / moments.human_spread_m2();
         let theta_rad = b.atan2(a);
-        let mut fitted = Self {
-            scale,
-            theta_rad,
-            offset_m: [0.0, 0.0],
-            reflection,
-        };
+        let mut fitted = Self::new(scale, theta_rad, [0.0, 0.0], reflection);
         let mapped_mean = fitted.apply(moments.mean_human_m());
         let robot_mean = moments.mean_robot_m();
         fitted.offset_m = [robot_mean.x - mapped_mean.x, robot_mean.y - mapped_mean.y];
@@ -67,7 +114,7 @@ impl Similarity {
 
     /// `[x' y'] = [x (±y)]·c·T(θ) + γ`.
     pub fn apply(&self, p: Point) -> Point {
-        let (sin, cos) = self.theta_rad.sin_cos();
+        let (sin, cos) = self.sin_cos_theta;
         let y = if self.reflection { -p.y } else { p.y };
         Point::new(
             self.scale * (p.x * cos - y * sin) + self.offset_m[0],
@@ -77,7 +124,7 @@ impl Similarity {
 
     /// The linear part as the row-vector matrix `M` of `[x' y'] = [x y]·M + γ`.
     pub fn matrix(&self) -> [[f64; 2]; 2] {
-        let (sin, cos) = self.theta_rad.sin_cos();
+        let (sin, cos) = self.sin_cos_theta;
         let c = self.scale;
         let mirror = if self.reflection { -1.0 } else { 1.0 };
         [[c * cos, c * sin], [-mirror * c * sin, mirror * c * cos]]

@@ -72,7 +72,7 @@ pub(crate) fn segment_fit(window: &Moments, start_human_m: Point) -> Option<Segm
     let similarity = Similarity::fit_unchecked(window, false);
     Some(SegmentFit {
         start_human_m,
-        theta_rad: similarity.theta_rad,
+        theta_rad: similarity.theta_rad(),
         scale: similarity.scale,
         offset_m: similarity.offset_m,
     })
@@ -140,15 +140,15 @@ impl VariableSimilarity {
 
     /// The similarity in force at human position `p`.
     pub fn local_similarity(&self, p: Point) -> Similarity {
-        Similarity {
-            scale: plane_at(&self.planes.scale, p),
-            theta_rad: plane_at(&self.planes.theta_rad, p),
-            offset_m: [
+        Similarity::new(
+            plane_at(&self.planes.scale, p),
+            plane_at(&self.planes.theta_rad, p),
+            [
                 plane_at(&self.planes.offset_x_m, p),
                 plane_at(&self.planes.offset_y_m, p),
             ],
-            reflection: false,
-        }
+            false,
+        )
     }
 
     /// `[x' y'] = [x y]·c(x,y)·T(θ(x,y)) + γ(x,y)`.

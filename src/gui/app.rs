@@ -16,7 +16,7 @@ use crate::fit::{Model, Point};
 use crate::gui::settings::{Dims, PanelTab, Settings};
 use crate::gui::teleop_loop::LoopState;
 use crate::gui::workbench::Workbench;
-use crate::live::dims::AnyRefit;
+use crate::live::dims::{AnyRefit, AnyStudyWarps};
 use crate::live::views::AnyLoggedViews;
 use crate::viz::entities::{FrontTab, SUBJECTS_PATH, ViewSelection};
 use crate::viz::rerun as rr;
@@ -51,6 +51,8 @@ pub struct WorkbenchApp {
     /// `logic` (so the drop of the previous recording's entities runs first).
     pending: Option<AnyRefit>,
     pending_validation: Option<Arc<Validation>>,
+    /// Every subject's warp, arrived after the refit logged last.
+    pending_warps: Option<AnyStudyWarps>,
     screenshot: Option<ScreenshotPlan>,
     /// Set when `--screenshot-to` failed; `gui::run` then returns the error.
     screenshot_error: Arc<std::sync::Mutex<Option<String>>>,
@@ -76,6 +78,8 @@ pub struct AppOptions {
     pub front: FrontTab,
     /// The Teleoperate tab's mode to open in (`gui --teleop-mode`).
     pub teleop_mode: Option<crate::gui::teleop_tab::TeleopMode>,
+    /// Where folders' pre-processed sessions are kept.
+    pub cache: Option<crate::io::prep_cache::PrepCache>,
 }
 
 impl WorkbenchApp {
@@ -93,9 +97,11 @@ impl WorkbenchApp {
             started,
             front,
             teleop_mode,
+            cache,
         } = options;
         let wake_ctx = ctx.clone();
-        let mut workbench = Workbench::new(settings, move || wake_ctx.request_repaint())?;
+        let mut workbench =
+            Workbench::with_cache(settings, cache, move || wake_ctx.request_repaint())?;
         if let Some(mode) = teleop_mode {
             workbench.teleop.mode = mode;
         }
@@ -108,6 +114,7 @@ impl WorkbenchApp {
             logged_selection: None,
             pending: None,
             pending_validation: None,
+            pending_warps: None,
             screenshot: screenshot_to.map(|path| ScreenshotPlan {
                 path,
                 ready_at: None,
@@ -125,14 +132,18 @@ impl WorkbenchApp {
 
     /// Before the viewer ingests: drop the time series about to be re-logged.
     fn drop_stale_entities(&mut self) {
-        let (refit, validation) = self.workbench.take_to_log();
-        if validation.is_some() {
-            self.pending_validation = validation;
+        let arrived = self.workbench.take_to_log();
+        if arrived.validation.is_some() {
+            self.pending_validation = arrived.validation;
         }
-        if refit.is_none() {
+        // A new refit's warps replace any of an earlier one's not yet logged.
+        if arrived.refit.is_some() || arrived.warps.is_some() {
+            self.pending_warps = arrived.warps;
+        }
+        if arrived.refit.is_none() {
             return;
         }
-        self.pending = refit;
+        self.pending = arrived.refit;
         let Some(store_id) = self.rec.store_info().map(|info| info.store_id) else {
             return;
         };
@@ -149,10 +160,19 @@ impl WorkbenchApp {
         }
     }
 
-    /// After the viewer ingested: log the new refit and validation.
+    /// After the viewer ingested: log the new refit, the study's warps and
+    /// the validation, in the order they arrived.
     fn log_pending(&mut self) {
         if let Some(refit) = self.pending.take()
             && let Err(e) = self.log_refit(&refit)
+        {
+            self.workbench.messages.action_error = Some(format!("logging to the viewer: {e}"));
+        }
+        // Warps of the refit logged (a newer refit's come with it).
+        if self.pending.is_none()
+            && let Some(warps) = self.pending_warps.take()
+            && let Some(views) = self.views.as_mut()
+            && let Err(e) = views.log_study_warps(&self.rec, &warps)
         {
             self.workbench.messages.action_error = Some(format!("logging to the viewer: {e}"));
         }

@@ -48,6 +48,17 @@ pub struct GuiOptions {
     pub trim_start_s: Option<f64>,
     pub trim_end_s: Option<f64>,
     pub trim: Option<crate::prep::TrimRule>,
+    /// Open folders without the pre-processed cache.
+    pub no_cache: bool,
+    /// The pre-processed cache's folder instead of the user's cache folder.
+    pub cache_dir: Option<PathBuf>,
+}
+
+impl GuiOptions {
+    /// The pre-processed cache folders open through (the user's by default).
+    pub fn cache(&self) -> Option<crate::io::prep_cache::PrepCache> {
+        crate::io::prep_cache::PrepCache::chosen(self.no_cache, self.cache_dir.as_deref())
+    }
 }
 
 /// Parses `WxH` (e.g. `1600x1000`).
@@ -159,6 +170,7 @@ pub fn run(options: GuiOptions) -> Result<()> {
                     started,
                     front: options.front,
                     teleop_mode: options.teleop_mode,
+                    cache: options.cache(),
                 },
             )?))
         }),

@@ -31,6 +31,8 @@ pub struct PanelView<'a, S: EvalSpace = Planar> {
     pub study: Option<&'a Study<S::Point>>,
     pub refit: Option<&'a Refit<S>>,
     pub validation: Option<&'a Validation>,
+    /// The validation shown is an earlier selection's; the current one's follows.
+    pub validation_updating: bool,
     pub loading: bool,
     pub refitting: bool,
     /// The workbench's messages (problems in red, skipped files in amber,
@@ -44,6 +46,7 @@ impl<S: EvalSpace> Default for PanelView<'_, S> {
             study: None,
             refit: None,
             validation: None,
+            validation_updating: false,
             loading: false,
             refitting: false,
             messages: None,
@@ -585,6 +588,18 @@ fn numbers_ui<S: EvalSpace>(ui: &mut egui::Ui, settings: &Settings, view: &Panel
         return;
     };
     ui.add_space(4.0);
+    if view.validation_updating {
+        // The views are this selection's already; the numbers below follow.
+        ui.horizontal(|ui| {
+            ui.add(egui::Spinner::new());
+            ui.label(RichText::new("updating the study's numbers…").color(REPORT_AMBER));
+        })
+        .response
+        .on_hover_text(
+            "The errors per test, Fig. 4 and the ANOVA below are still the previous \
+             selection's; this selection's validation is on its way.",
+        );
+    }
     ui.strong(format!(
         "Subject {}: mean error per test, mm",
         refit.subject_id()

@@ -13,7 +13,7 @@ use crate::gui::import_form::{self, ImportAction, ImportUpdate};
 use crate::gui::panel::{ControlPanel, PanelAction, PanelView};
 use crate::gui::settings::{PanelTab, Settings, StudySource};
 use crate::gui::teleop_tab::{TeleopTab, TeleopView};
-use crate::live::dims::{AnyRefit, AnyStudy};
+use crate::live::dims::{AnyRefit, AnyStudy, AnyStudyWarps};
 use crate::live::refit::RefitError;
 use crate::live::worker::{Job, Outcome, Worker};
 use crate::viz::figures::{self, FigureName, Format};
@@ -48,6 +48,17 @@ impl Messages {
     }
 }
 
+/// What arrived from the worker and is not in the viewer yet: the newest of each.
+#[derive(Clone, Debug, Default)]
+pub struct ToLog {
+    /// Stage 1: the recording's fits and the subject's warps.
+    pub refit: Option<AnyRefit>,
+    /// Stage 2: every subject's warp under the selected model.
+    pub warps: Option<AnyStudyWarps>,
+    /// Stage 3: the validation (the errors table).
+    pub validation: Option<Arc<Validation>>,
+}
+
 /// Skipped files named in the load report; the rest are counted.
 pub const SKIPPED_SHOWN: usize = 12;
 
@@ -67,8 +78,7 @@ pub struct Workbench {
     /// A new study arrived (the viewer's static entities must be re-logged).
     pub study_changed: bool,
     /// Results not yet logged to the viewer.
-    to_log: Option<AnyRefit>,
-    validation_to_log: Option<Arc<Validation>>,
+    to_log: ToLog,
     /// Saves and exports running on their own threads: each sends its
     /// confirmation or error once.
     background: Vec<Receiver<Result<String, JobError>>>,
@@ -85,9 +95,18 @@ impl Workbench {
         settings: Settings,
         wake: impl Fn() + Send + Sync + 'static,
     ) -> std::io::Result<Self> {
+        Self::with_cache(settings, None, wake)
+    }
+
+    /// [`Workbench::new`], folders opened through the pre-processed `cache`.
+    pub fn with_cache(
+        settings: Settings,
+        cache: Option<crate::io::prep_cache::PrepCache>,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> std::io::Result<Self> {
         let wake = Arc::new(wake);
         let teleop_wake = wake.clone();
-        let worker = Worker::spawn(move || wake())?;
+        let worker = Worker::spawn_with_cache(cache, move || wake())?;
         worker.send(Job::Load(
             settings.source.clone(),
             settings.dims,
@@ -105,8 +124,7 @@ impl Workbench {
             validation: None,
             messages: Messages::default(),
             study_changed: false,
-            to_log: None,
-            validation_to_log: None,
+            to_log: ToLog::default(),
             background: Vec::new(),
             imports: Vec::new(),
             teleop: TeleopTab::new(move || teleop_wake())?,
@@ -150,6 +168,7 @@ impl Workbench {
         });
         ui.separator();
         let (loading, refitting) = (self.loading, self.refit_in_flight);
+        let validation_updating = self.validation_updating();
         let validation = self.validation.as_deref();
         let messages = Some(&self.messages);
         let refit = self.refit.as_ref();
@@ -161,6 +180,7 @@ impl Workbench {
                     study: Some(study),
                     refit: refit.and_then(AnyRefit::spatial).map(|r| &**r),
                     validation,
+                    validation_updating,
                     loading,
                     refitting,
                     messages,
@@ -176,6 +196,7 @@ impl Workbench {
                     study: study.as_ref().and_then(AnyStudy::planar).map(|s| &**s),
                     refit: refit.and_then(AnyRefit::planar).map(|r| &**r),
                     validation,
+                    validation_updating,
                     loading,
                     refitting,
                     messages,
@@ -191,14 +212,24 @@ impl Workbench {
         self.handle(actions);
     }
 
-    /// The refit and validation that arrived since the last call, for the viewer.
-    pub fn take_to_log(&mut self) -> (Option<AnyRefit>, Option<Arc<Validation>>) {
-        (self.to_log.take(), self.validation_to_log.take())
+    /// What arrived since the last call, for the viewer.
+    pub fn take_to_log(&mut self) -> ToLog {
+        std::mem::take(&mut self.to_log)
     }
 
     /// Everything arrived is logged.
     pub fn all_logged(&self) -> bool {
-        self.to_log.is_none() && self.validation_to_log.is_none()
+        self.to_log.refit.is_none()
+            && self.to_log.warps.is_none()
+            && self.to_log.validation.is_none()
+    }
+
+    /// The validation shown is an earlier selection's: the current one's is
+    /// on its way (the panel marks the study-wide numbers as updating).
+    pub fn validation_updating(&self) -> bool {
+        self.validation.is_some()
+            && self.messages.refit_error.is_none()
+            && self.validated_generation != self.generation
     }
 
     fn request_refit(&mut self) {
@@ -207,6 +238,8 @@ impl Workbench {
         }
         self.generation += 1;
         self.refit_in_flight = true;
+        // An earlier selection's warps are not this one's.
+        self.to_log.warps = None;
         self.worker.send(Job::Refit {
             generation: self.generation,
             request: self.panel.request(),
@@ -298,7 +331,7 @@ impl Workbench {
                 match result {
                     Ok(refit) => {
                         self.messages.refit_error = None;
-                        self.to_log = Some(refit.clone());
+                        self.to_log.refit = Some(refit.clone());
                         self.refit = Some(refit);
                     }
                     Err(message) => self.messages.refit_error = Some(message),
@@ -309,7 +342,7 @@ impl Workbench {
                 match result {
                     Ok(validation) => {
                         self.messages.validation_error = None;
-                        self.validation_to_log = Some(validation.clone());
+                        self.to_log.validation = Some(validation.clone());
                         self.validation = Some(validation);
                     }
                     Err(message) => {
@@ -318,8 +351,15 @@ impl Workbench {
                     }
                 }
             }
-            // A stale refit or validation: a newer request supersedes it.
-            Outcome::Refit { .. } | Outcome::Validation { .. } => {}
+            Outcome::StudyWarps { generation, result } if generation == self.generation => {
+                match result {
+                    Ok(warps) => self.to_log.warps = Some(warps),
+                    // The validation fails on the same statistics and says why.
+                    Err(error) => self.messages.validation_error = Some(error),
+                }
+            }
+            // A stale refit, warps or validation: a newer request supersedes it.
+            Outcome::Refit { .. } | Outcome::StudyWarps { .. } | Outcome::Validation { .. } => {}
         }
     }
 

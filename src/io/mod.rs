@@ -6,5 +6,6 @@ pub mod cdr;
 pub mod import;
 pub mod mcap;
 pub mod pairs_csv;
+pub mod prep_cache;
 pub mod study_folder;
 pub mod task_session;

@@ -21,26 +21,19 @@ pub const COORDINATE_COLUMNS_3D: [&str; 6] = [
     "robot_z_m",
 ];
 
-/// A position a pairs CSV can hold: its columns and how a row becomes one.
+/// A position a pairs CSV can hold: its columns (a row becomes one by
+/// [`Position::from_coords`]).
 pub trait CsvPosition: Position {
     /// Human columns then robot columns.
     const COLUMNS: &'static [&'static str];
-    /// The position from its `DIMS` coordinates.
-    fn from_coords(coords: &[f64]) -> Self;
 }
 
 impl CsvPosition for Point {
     const COLUMNS: &'static [&'static str] = &COORDINATE_COLUMNS;
-    fn from_coords(c: &[f64]) -> Self {
-        Point::new(c[0], c[1])
-    }
 }
 
 impl CsvPosition for Point3 {
     const COLUMNS: &'static [&'static str] = &COORDINATE_COLUMNS_3D;
-    fn from_coords(c: &[f64]) -> Self {
-        Point3::new(c[0], c[1], c[2])
-    }
 }
 
 /// A pairs CSV that could not be read; every variant names the file.

@@ -10,7 +10,8 @@ use rayon::prelude::*;
 
 use crate::fit::Point;
 use crate::io::mcap::{SessionError, read_session};
-use crate::prep::{PrepError, PrepOptions, SamplePosition};
+use crate::io::prep_cache::{CacheUse, CachedSession, Lookup, PrepCache};
+use crate::prep::{PrepError, PrepOptions, Prepared, SamplePosition, align_session};
 use crate::progress::{CpuClock, Progress};
 use crate::study::{Recording, Study};
 
@@ -64,11 +65,14 @@ pub enum StudyError {
 }
 
 /// How to load a study.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct LoadOptions {
     pub prep: PrepOptions,
     /// Report and skip bad recordings instead of failing.
     pub skip_bad: bool,
+    /// Where pre-processed sessions are kept between loads (none: every
+    /// session read and aligned; see [`crate::io::prep_cache`]).
+    pub cache: Option<PrepCache>,
 }
 
 /// A loaded study and the recordings that were skipped (with `skip_bad`).
@@ -77,9 +81,12 @@ pub struct Loaded<P = Point> {
     pub study: Study<P>,
     pub skipped: Vec<RecordingError>,
     /// Time spent reading (or simulating) and pre-processing, summed over
-    /// the worker threads (CPU time, not wall-clock).
+    /// the worker threads (CPU time, not wall-clock); with a cache, reading
+    /// includes hashing each session and reading its cache file.
     pub read_cpu: std::time::Duration,
     pub prepare_cpu: std::time::Duration,
+    /// How the pre-processed cache served the load.
+    pub cache: CacheUse,
 }
 
 impl<P> Default for Loaded<P> {
@@ -89,6 +96,7 @@ impl<P> Default for Loaded<P> {
             skipped: Vec::new(),
             read_cpu: std::time::Duration::ZERO,
             prepare_cpu: std::time::Duration::ZERO,
+            cache: CacheUse::default(),
         }
     }
 }
@@ -162,21 +170,23 @@ pub fn load_study_as<P: SamplePosition>(
     }
     progress.start("loading", files.len() as u64);
     let (read_clock, prepare_clock) = (CpuClock::default(), CpuClock::default());
-    let results: Vec<Result<Recording<P>, RecordingError>> = files
+    let results: Vec<(Result<Recording<P>, RecordingError>, CacheUse)> = files
         .par_iter()
         .map(|path| {
-            let session = read_clock.time(|| read_session(path))?;
-            let prepared =
-                prepare_clock.time(|| Recording::prepare(stem(path), &session, &options.prep));
-            let result = prepared.map_err(|error| RecordingError::Prep {
-                path: path.clone(),
-                error,
-            });
+            let result = load_recording(path, options, &read_clock, &prepare_clock);
             progress.advance(1);
             result
         })
         .collect();
     progress.finish();
+    let mut cache = CacheUse::default();
+    let results: Vec<Result<Recording<P>, RecordingError>> = results
+        .into_iter()
+        .map(|(result, used)| {
+            cache.add(used);
+            result
+        })
+        .collect();
     let mut recordings = Vec::new();
     let mut skipped = Vec::new();
     for result in results {
@@ -198,5 +208,73 @@ pub fn load_study_as<P: SamplePosition>(
         skipped,
         read_cpu: read_clock.total(),
         prepare_cpu: prepare_clock.total(),
+        cache,
     })
+}
+
+/// One session as a recording: from the cache when it holds the session
+/// (then only trimmed), else read and pre-processed (and stored there).
+fn load_recording<P: SamplePosition>(
+    path: &Path,
+    options: &LoadOptions,
+    read_clock: &CpuClock,
+    prepare_clock: &CpuClock,
+) -> (Result<Recording<P>, RecordingError>, CacheUse) {
+    let prep_error = |error| RecordingError::Prep {
+        path: path.to_owned(),
+        error,
+    };
+    let mut used = CacheUse::default();
+    // A session that cannot be hashed is read as without a cache (its read says why).
+    let cached = options.cache.as_ref().and_then(|cache| {
+        let key = read_clock
+            .time(|| PrepCache::key::<P>(path, &options.prep))
+            .ok()?;
+        match read_clock.time(|| cache.load::<P>(&key)) {
+            Ok(session) => Some(Ok(session)),
+            Err(lookup) => {
+                used.misses += 1;
+                if matches!(lookup, Lookup::Untrusted(_)) {
+                    used.rebuilt += 1;
+                }
+                Some(Err((cache, key)))
+            }
+        }
+    });
+    let (meta, aligned) = match cached {
+        Some(Ok(session)) => {
+            used.hits += 1;
+            let aligned = (session.alignment, session.robot_m, session.human);
+            (session.meta, aligned)
+        }
+        store => {
+            let session = match read_clock.time(|| read_session(path)) {
+                Ok(session) => session,
+                Err(e) => return (Err(e.into()), used),
+            };
+            let aligned = match prepare_clock.time(|| align_session::<P>(&session, &options.prep)) {
+                Ok(aligned) => aligned,
+                Err(e) => return (Err(prep_error(e)), used),
+            };
+            if let Some(Err((cache, key))) = store {
+                let entry = CachedSession {
+                    meta: session.meta.clone(),
+                    alignment: aligned.0,
+                    robot_m: aligned.1.clone(),
+                    human: aligned.2.clone(),
+                };
+                // A cache that cannot be written only costs the next load its time.
+                let _ = cache.store(&key, path, &entry);
+            }
+            (session.meta, aligned)
+        }
+    };
+    let recording = Prepared::trimmed(aligned, &options.prep)
+        .map(|prepared| Recording {
+            name: stem(path),
+            meta,
+            prepared,
+        })
+        .map_err(prep_error);
+    (recording, used)
 }

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use crate::fit::Dims;
 use crate::fit::{Planar, Point3, Spatial};
-use crate::live::refit::{Refit, RefitError, RefitRequest, Refitter};
+use crate::live::refit::{Refit, RefitError, RefitRequest, Refitter, StudyWarps};
 use crate::study::Study;
 
 /// A loaded study in its dimension.
@@ -79,6 +79,22 @@ impl AnyRefit {
     }
 }
 
+/// Stage 2's result (every subject's warp) in its dimension.
+#[derive(Clone, Debug)]
+pub enum AnyStudyWarps {
+    Planar(Arc<StudyWarps>),
+    Spatial(Arc<StudyWarps<Spatial>>),
+}
+
+impl AnyStudyWarps {
+    pub fn request(&self) -> &RefitRequest {
+        match self {
+            AnyStudyWarps::Planar(w) => &w.request,
+            AnyStudyWarps::Spatial(w) => &w.request,
+        }
+    }
+}
+
 /// The refitter of the loaded study, in its dimension.
 pub enum AnyRefitter {
     Planar(Refitter<Planar>),
@@ -101,7 +117,15 @@ impl AnyRefitter {
         })
     }
 
-    /// The cached stage 2, if computed.
+    /// Stage 2 (see [`Refitter::study_warps`]).
+    pub fn study_warps(&mut self, request: &RefitRequest) -> Result<AnyStudyWarps, RefitError> {
+        Ok(match self {
+            AnyRefitter::Planar(r) => AnyStudyWarps::Planar(Arc::new(r.study_warps(request)?)),
+            AnyRefitter::Spatial(r) => AnyStudyWarps::Spatial(Arc::new(r.study_warps(request)?)),
+        })
+    }
+
+    /// The cached stage 3, if computed.
     pub fn cached_validation(
         &self,
         request: &RefitRequest,
@@ -112,7 +136,7 @@ impl AnyRefitter {
         }
     }
 
-    /// Stage 2 (see [`Refitter::validation`]).
+    /// Stage 3 (see [`Refitter::validation`]).
     pub fn validation(
         &mut self,
         request: &RefitRequest,

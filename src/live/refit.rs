@@ -1,19 +1,27 @@
-//! What a slider move recomputes, through the shared core only: the
-//! selected recording's four mappings under the selected test, the subject's
-//! four warps (Table I), the selected model's warp of every subject
-//! (Figs. 9–11) — and, in a second, slower stage, the whole validation for
-//! the current segment length (Fig. 4 and the ANOVA table).
+//! What a slider move recomputes, through the shared core only, in the
+//! order the window shows it:
+//! 1. the views ([`Refitter::refit`]): the selected recording's four
+//!    mappings under the selected test and the subject's four warps
+//!    (Table I), from the statistics of that subject's recordings alone
+//!    (test 4 trains on the other subjects and needs the whole study's);
+//! 2. the selected model's warp of every subject (Figs. 9–11,
+//!    [`Refitter::study_warps`]);
+//! 3. the whole validation for the current segment length (the subject's
+//!    per-test errors, Fig. 4, the ANOVA and Tukey table:
+//!    [`Refitter::validation`]).
 //!
 //! [`Refitter`] caches what does not change with the selection: the
-//! re-trimmed study, its sufficient statistics, the validations. Both run
-//! in either dimension (`S`: [`Planar`], the paper, or [`fit::Spatial`],
+//! re-trimmed study, each recording's sufficient statistics per trim and
+//! segment length ([`StatsCache`]), the validations. All run in either
+//! dimension (`S`: [`Planar`], the paper, or [`fit::Spatial`],
 //! docs/design.md §2.1), through the same protocol as `validate`.
 
-use std::collections::HashMap;
 use std::sync::Arc;
 
 use crate::eval::{self, EvalSpace, StudyStats, Test, Validation};
 use crate::fit::{self, Model, PerModel, Planar};
+use crate::live::recent::Recent;
+use crate::live::stats_cache::{StatsCache, StatsKey};
 use crate::prep::{PrepOptions, TrimRule};
 use crate::study::Study;
 
@@ -71,7 +79,7 @@ impl RefitRequest {
     }
 }
 
-/// The result of stage 1.
+/// The result of stage 1: what the views show first.
 #[derive(Clone, Debug)]
 pub struct Refit<S: EvalSpace = Planar> {
     pub request: RefitRequest,
@@ -86,16 +94,24 @@ pub struct Refit<S: EvalSpace = Planar> {
     pub recording_errors_m: PerModel<f64>,
     /// The subject's own four mappings (all its recordings combined): Table I.
     pub subject_mappings: PerModel<S::Mapping>,
-    /// The selected model fitted to each subject's recordings combined:
-    /// Figs. 9–11 (none for a subject whose recordings do not determine it:
-    /// too short or too still).
-    pub model_mappings: Vec<Option<S::Mapping>>,
 }
 
 impl<S: EvalSpace> Refit<S> {
     pub fn subject_id(&self) -> &str {
         &self.study.subjects[self.subject].id
     }
+}
+
+/// The result of stage 2: the selected model's warp of every subject.
+#[derive(Clone, Debug)]
+pub struct StudyWarps<S: EvalSpace = Planar> {
+    pub request: RefitRequest,
+    /// The study as trimmed for this request.
+    pub study: Arc<Study<S::Point>>,
+    /// The selected model fitted to each subject's recordings combined:
+    /// Figs. 9–11 (none for a subject whose recordings do not determine it:
+    /// too short or too still).
+    pub model_mappings: Vec<Option<S::Mapping>>,
 }
 
 /// A trim's start and end, bit for bit, and its rule (the caches' key).
@@ -132,18 +148,21 @@ pub enum RefitError {
 pub struct Refitter<S: EvalSpace = Planar> {
     base: Arc<Study<S::Point>>,
     trimmed: Option<(TrimKey, Arc<Study<S::Point>>)>,
-    stats: Option<(TrimKey, usize, Arc<StudyStats<S>>)>,
-    validations: HashMap<(TrimKey, u64, bool), Arc<Validation>>,
+    stats: StatsCache<S>,
+    validations: Recent<(TrimKey, u64, bool), Arc<Validation>>,
 }
 
 impl<S: EvalSpace> Refitter<S> {
+    /// Validations kept (each a few tens of kB), the least recently used dropped.
+    pub const VALIDATIONS: usize = 64;
+
     /// A refitter of `study` as loaded (with its default trim).
     pub fn new(study: Arc<Study<S::Point>>) -> Self {
         Self {
             base: study,
             trimmed: None,
-            stats: None,
-            validations: HashMap::new(),
+            stats: StatsCache::default(),
+            validations: Recent::new(Self::VALIDATIONS),
         }
     }
 
@@ -168,34 +187,34 @@ impl<S: EvalSpace> Refitter<S> {
         Ok(study)
     }
 
-    fn stats(
+    /// The statistics cache's key of `request`.
+    fn stats_key(request: &RefitRequest) -> Result<StatsKey, RefitError> {
+        let n = fit::segment_samples(request.segment_s).map_err(RefitError::Segment)?;
+        Ok((request.trim_key(), n))
+    }
+
+    /// The whole study's statistics for `request`'s trim and segment length.
+    fn study_stats(
         &mut self,
         request: &RefitRequest,
         study: &Study<S::Point>,
     ) -> Result<Arc<StudyStats<S>>, RefitError> {
-        let n = fit::segment_samples(request.segment_s).map_err(RefitError::Segment)?;
-        let key = request.trim_key();
-        if let Some((k, kn, stats)) = &self.stats
-            && *k == key
-            && *kn == n
-        {
-            return Ok(stats.clone());
-        }
-        let stats = Arc::new(StudyStats::of_study(study, n)?);
-        self.stats = Some((key, n, stats.clone()));
-        Ok(stats)
+        let key = Self::stats_key(request)?;
+        Ok(self.stats.study(key, study)?)
     }
 
-    /// Stage 1: the fits the views show.
+    /// Stage 1: the fits the views show first — the recording's four
+    /// mappings and its errors, the subject's four warps.
     pub fn refit(&mut self, request: &RefitRequest) -> Result<Refit<S>, RefitError> {
         let study = self.trimmed(request)?;
-        let stats = self.stats(request, &study)?;
+        let key = Self::stats_key(request)?;
         let s = study
             .subjects
             .iter()
             .position(|s| s.id == request.subject)
             .ok_or_else(|| RefitError::UnknownSubject(request.subject.clone()))?;
-        let r = study.subjects[s]
+        let subject = &study.subjects[s];
+        let r = subject
             .recordings
             .iter()
             .position(|r| r.name == request.recording)
@@ -206,19 +225,45 @@ impl<S: EvalSpace> Refitter<S> {
         if let Some(why) = eval::design_forbids(&study, request.test, s) {
             return Err(RefitError::TestForbidden(why));
         }
+        let own = self.stats.subject(key, &study, s)?;
+        let training = match eval::protocol::training_within_subject(
+            request.test,
+            &own.recordings[r],
+            &own.sum,
+        ) {
+            Some(training) => training,
+            None => self
+                .study_stats(request, &study)?
+                .training(request.test, s, r),
+        };
+        let recording = &subject.recordings[r];
         let recording_mappings = PerModel::from_fn(|model| {
-            eval::protocol::fit_unit(&study, &stats, request.test, (s, r), model, false)
+            eval::protocol::fit_training(recording, request.test, model, &training, false)
         })
         .transpose()?;
-        let pairs =
-            eval::protocol::validation_pairs(request.test, &study.subjects[s].recordings[r]);
+        let pairs = eval::protocol::validation_pairs(request.test, recording);
         let mut scratch = eval::metric::Scratch::default();
         let recording_errors_m = PerModel::from_fn(|m| {
             S::median_error(&recording_mappings[m], pairs, request.centred, &mut scratch)
         });
         let subject_mappings =
-            PerModel::from_fn(|model| eval::fit_subject(&study, &stats, s, model, false))
+            PerModel::from_fn(|model| eval::fit_subject_to(subject, &own.sum, model, false))
                 .transpose()?;
+        Ok(Refit {
+            request: request.clone(),
+            study: study.clone(),
+            subject: s,
+            recording: r,
+            recording_mappings,
+            recording_errors_m,
+            subject_mappings,
+        })
+    }
+
+    /// Stage 2: the selected model's warp of every subject (Figs. 9–11).
+    pub fn study_warps(&mut self, request: &RefitRequest) -> Result<StudyWarps<S>, RefitError> {
+        let study = self.trimmed(request)?;
+        let stats = self.study_stats(request, &study)?;
         let model_mappings = (0..study.subjects.len())
             .map(
                 |subject| match eval::fit_subject(&study, &stats, subject, request.model, false) {
@@ -228,14 +273,9 @@ impl<S: EvalSpace> Refitter<S> {
                 },
             )
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Refit {
+        Ok(StudyWarps {
             request: request.clone(),
             study,
-            subject: s,
-            recording: r,
-            recording_mappings,
-            recording_errors_m,
-            subject_mappings,
             model_mappings,
         })
     }
@@ -243,7 +283,7 @@ impl<S: EvalSpace> Refitter<S> {
     /// The cached validation for `request`'s trim, segment length and centring, if computed.
     pub fn cached_validation(&self, request: &RefitRequest) -> Option<Arc<Validation>> {
         self.validations
-            .get(&Self::validation_key(request))
+            .peek(&Self::validation_key(request))
             .cloned()
     }
 
@@ -255,7 +295,7 @@ impl<S: EvalSpace> Refitter<S> {
         )
     }
 
-    /// Stage 2: tests 1–4, the ANOVA and Tukey-Kramer (≈ 0.1 s on the demo study; cached).
+    /// Stage 3: tests 1–4, the ANOVA and Tukey-Kramer (cached).
     pub fn validation(&mut self, request: &RefitRequest) -> Result<Arc<Validation>, RefitError> {
         if let Some(v) = self.cached_validation(request) {
             return Ok(v);
@@ -266,16 +306,12 @@ impl<S: EvalSpace> Refitter<S> {
             allow_reflection: false,
             centred: request.centred,
         };
-        // Stage 1's statistics, when they are this trim's, are reused.
-        let known = self
-            .stats
-            .as_ref()
-            .filter(|(key, _, _)| *key == request.trim_key())
-            .map(|(_, _, stats)| stats.clone());
-        let (validation, _) = eval::validate_in(&study, &options, known.as_deref(), |_| Ok(None))?;
+        // The cached statistics of this trim and segment length.
+        let known = self.study_stats(request, &study)?;
+        let (validation, _) = eval::validate_in(&study, &options, Some(&known), |_| Ok(None))?;
         let validation = Arc::new(validation);
         self.validations
-            .insert(Self::validation_key(request), validation.clone());
+            .get_or_insert_with(Self::validation_key(request), || validation.clone());
         Ok(validation)
     }
 }

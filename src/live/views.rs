@@ -9,8 +9,8 @@ use rerun::RecordingStream;
 use crate::fit::Dims;
 use crate::fit::Model;
 use crate::fit::{Planar, Spatial};
-use crate::live::dims::AnyRefit;
-use crate::live::refit::Refit;
+use crate::live::dims::{AnyRefit, AnyStudyWarps};
+use crate::live::refit::{Refit, StudyWarps};
 use crate::viz::entities::{self, FrontTab, ViewSelection};
 use crate::viz::rerun as rr;
 use crate::viz::views::ViewSpace;
@@ -89,10 +89,9 @@ impl<S: ViewSpace> LoggedViews<S> {
         Ok((path, (S::DIMENSION, selection)))
     }
 
-    /// Logs what a refit changes in the views: the selected recording's
-    /// paths and error series under its four mappings, the subject's four
-    /// warps, the selected model's warp of every other subject (those that
-    /// differ from what is shown). Returns the recording's entity path (its
+    /// Logs what a refit changes in the views first: the selected
+    /// recording's paths and error series under its four mappings, and the
+    /// subject's four warps (those that differ from what is shown). Returns the recording's entity path (its
     /// time series are dropped before the next refit's) and the name it is
     /// shown under (the recording's, or `<recording>/fit<N>` when keyed).
     pub fn log_refit(
@@ -144,18 +143,43 @@ impl<S: ViewSpace> LoggedViews<S> {
                 request.centred,
             )?;
         }
-        let others = refit
-            .study
-            .subjects
-            .iter()
-            .zip(&refit.model_mappings)
-            .filter(|(other, _)| other.id != subject)
-            .filter_map(|(other, m)| Some((other, m.as_ref()?)));
         let warps = refit
             .subject_mappings
             .iter()
-            .map(|(model, m)| (subject, model, m))
-            .chain(others.map(|(other, m)| (other.id.as_str(), refit.request.model, m)));
+            .map(|(model, m)| (subject, model, m));
+        self.log_warps(rec, warps)?;
+        Ok((entities::recording_path(subject, &shown_as), shown_as))
+    }
+}
+
+impl<S: ViewSpace> LoggedViews<S> {
+    /// Logs the selected model's warp of every other subject (Figs. 9–11),
+    /// those that differ from what is shown.
+    pub fn log_study_warps(
+        &mut self,
+        rec: &RecordingStream,
+        warps: &StudyWarps<S>,
+    ) -> Result<(), rr::LogError> {
+        let model = warps.request.model;
+        let others = warps
+            .study
+            .subjects
+            .iter()
+            .zip(&warps.model_mappings)
+            .filter(|(other, _)| other.id != warps.request.subject)
+            .filter_map(|(other, m)| Some((other.id.as_str(), model, m.as_ref()?)));
+        self.log_warps(rec, others)
+    }
+
+    /// Logs each `(subject, model, mapping)` warp that differs from the one shown.
+    fn log_warps<'a>(
+        &mut self,
+        rec: &RecordingStream,
+        warps: impl Iterator<Item = (&'a str, Model, &'a S::Mapping)>,
+    ) -> Result<(), rr::LogError>
+    where
+        S::Mapping: 'a,
+    {
         for (id, model, mapping) in warps {
             let key = (id.to_owned(), model);
             if self.warps.get(&key) != Some(mapping) {
@@ -163,7 +187,7 @@ impl<S: ViewSpace> LoggedViews<S> {
                 self.warps.insert(key, mapping.clone());
             }
         }
-        Ok((entities::recording_path(subject, &shown_as), shown_as))
+        Ok(())
     }
 }
 
@@ -209,6 +233,25 @@ impl AnyLoggedViews {
                 *views = AnyLoggedViews::new(refit)?;
                 views.log(rec, refit, true, front)
             }
+        }
+    }
+}
+
+impl AnyLoggedViews {
+    /// [`LoggedViews::log_study_warps`]; nothing for warps of the other dimension (a stale study's).
+    pub fn log_study_warps(
+        &mut self,
+        rec: &RecordingStream,
+        warps: &AnyStudyWarps,
+    ) -> Result<(), rr::LogError> {
+        match (warps, self) {
+            (AnyStudyWarps::Planar(warps), AnyLoggedViews::Planar(views)) => {
+                views.log_study_warps(rec, warps)
+            }
+            (AnyStudyWarps::Spatial(warps), AnyLoggedViews::Spatial(views)) => {
+                views.log_study_warps(rec, warps)
+            }
+            _ => Ok(()),
         }
     }
 }

@@ -1,7 +1,10 @@
 //! The refit worker: one thread that loads studies and refits, so the UI
 //! never blocks. Requests queue up; the worker takes them all at once and
 //! runs only the newest load and the newest refit (latest request wins).
-//! Results carry the request's generation; the app drops stale ones.
+//! A refit answers in three outcomes — the views first, then every
+//! subject's warp, then the validation — and the later two are skipped
+//! when a newer request already waits (moves faster than the worker
+//! coalesce). Results carry the request's generation; the app drops stale ones.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -9,8 +12,9 @@ use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 
 use crate::eval::Validation;
 use crate::fit::{Dims, Planar, Spatial};
+use crate::io::prep_cache::PrepCache;
 use crate::io::study_folder::{self, LoadOptions};
-use crate::live::dims::{AnyRefit, AnyRefitter, AnyStudy};
+use crate::live::dims::{AnyRefit, AnyRefitter, AnyStudy, AnyStudyWarps};
 use crate::live::refit::{RefitError, RefitRequest};
 use crate::live::source::StudySource;
 use crate::prep::{PrepOptions, SamplePosition, TrimRule};
@@ -46,10 +50,18 @@ pub enum Outcome {
         source: StudySource,
         error: LoadFailure,
     },
+    /// Stage 1: what the views show first.
     Refit {
         generation: u64,
         result: Result<AnyRefit, RefitError>,
     },
+    /// Stage 2: every subject's warp under the selected model (after a
+    /// successful stage 1, unless a newer request already waits).
+    StudyWarps {
+        generation: u64,
+        result: Result<AnyStudyWarps, RefitError>,
+    },
+    /// Stage 3: the study's validation (likewise).
     Validation {
         generation: u64,
         result: Result<Arc<Validation>, RefitError>,
@@ -140,19 +152,21 @@ fn load_error(prep: PrepOptions) -> impl Fn(study_folder::StudyError) -> LoadFai
 pub type LoadedStudy = (AnyStudy, Vec<String>, usize);
 
 /// Loads a study in `dims`, pre-processed with `prep`: the demo in memory
-/// (the 3-D demo in 3-D), or a folder (bad recordings skipped and reported).
+/// (the 3-D demo in 3-D), or a folder (bad recordings skipped and reported;
+/// through `cache` when given).
 pub fn load(
     source: &StudySource,
     dims: Dims,
     prep: PrepOptions,
+    cache: Option<&PrepCache>,
 ) -> Result<LoadedStudy, LoadFailure> {
     Ok(match dims {
         Dims::Planar => {
-            let (study, skipped, too_short) = load_in::<Planar>(source, prep)?;
+            let (study, skipped, too_short) = load_in::<Planar>(source, prep, cache)?;
             (AnyStudy::Planar(Arc::new(study)), skipped, too_short)
         }
         Dims::Spatial => {
-            let (study, skipped, too_short) = load_in::<Spatial>(source, prep)?;
+            let (study, skipped, too_short) = load_in::<Spatial>(source, prep, cache)?;
             (AnyStudy::Spatial(Arc::new(study)), skipped, too_short)
         }
     })
@@ -166,6 +180,7 @@ type LoadedIn<S> = (Study<<S as crate::fit::Space>::Point>, Vec<String>, usize);
 fn load_in<S: Simulated>(
     source: &StudySource,
     prep: PrepOptions,
+    cache: Option<&PrepCache>,
 ) -> Result<LoadedIn<S>, LoadFailure>
 where
     S::Point: SamplePosition,
@@ -181,6 +196,7 @@ where
     let options = LoadOptions {
         prep,
         skip_bad: true,
+        cache: cache.cloned(),
     };
     let loaded = study_folder::load_study_as::<S::Point>(dir, &options, &NoProgress)
         .map_err(load_error(prep))?;
@@ -198,15 +214,24 @@ where
 }
 
 impl Worker {
-    /// Starts the thread; `wake` is called after every outcome (a repaint request).
+    /// Starts the thread; `wake` is called after every outcome (a repaint
+    /// request). Folders load without the pre-processed cache.
     pub fn spawn(wake: impl Fn() + Send + 'static) -> std::io::Result<Self> {
+        Self::spawn_with_cache(None, wake)
+    }
+
+    /// [`Worker::spawn`], folders loaded through `cache`.
+    pub fn spawn_with_cache(
+        cache: Option<PrepCache>,
+        wake: impl Fn() + Send + 'static,
+    ) -> std::io::Result<Self> {
         let (jobs, job_rx) = channel::<Job>();
         let (out_tx, outcomes) = channel::<Outcome>();
         let latest = Arc::new(AtomicU64::new(0));
         let latest_seen = latest.clone();
         std::thread::Builder::new()
             .name("warpbench-refit".to_owned())
-            .spawn(move || run(&job_rx, &out_tx, &latest_seen, &wake))?;
+            .spawn(move || run(&job_rx, &out_tx, &latest_seen, cache.as_ref(), &wake))?;
         Ok(Self {
             sender: JobSender { jobs, latest },
             outcomes,
@@ -224,7 +249,13 @@ impl Worker {
     }
 }
 
-fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &dyn Fn()) {
+fn run(
+    jobs: &Receiver<Job>,
+    out: &Sender<Outcome>,
+    latest: &AtomicU64,
+    cache: Option<&PrepCache>,
+    wake: &dyn Fn(),
+) {
     let mut refitter: Option<AnyRefitter> = None;
     let send = |outcome| {
         let _ = out.send(outcome);
@@ -253,7 +284,7 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
             let (source, loaded) = match job {
                 Ok((source, study)) => (source, Ok((study, Vec::new(), 0))),
                 Err((source, dims, prep)) => {
-                    let loaded = load(&source, dims, prep);
+                    let loaded = load(&source, dims, prep, cache);
                     (source, loaded)
                 }
             };
@@ -276,16 +307,20 @@ fn run(jobs: &Receiver<Job>, out: &Sender<Outcome>, latest: &AtomicU64, wake: &d
         let result = refitter.refit(&request);
         let ok = result.is_ok();
         send(Outcome::Refit { generation, result });
-        if ok {
-            // Stage 2 only while nothing newer waits (it would be stale at once).
-            let cached = refitter.cached_validation(&request);
-            if cached.is_some() || latest.load(Ordering::SeqCst) == generation {
-                let result = match cached {
-                    Some(v) => Ok(v),
-                    None => refitter.validation(&request),
-                };
-                send(Outcome::Validation { generation, result });
-            }
+        // Stages 2 and 3 only while nothing newer waits (they would be stale at once).
+        let newest = || latest.load(Ordering::SeqCst) == generation;
+        if !ok || !newest() {
+            continue;
+        }
+        let result = refitter.study_warps(&request);
+        send(Outcome::StudyWarps { generation, result });
+        let cached = refitter.cached_validation(&request);
+        if cached.is_some() || newest() {
+            let result = match cached {
+                Some(v) => Ok(v),
+                None => refitter.validation(&request),
+            };
+            send(Outcome::Validation { generation, result });
         }
     }
 }

@@ -123,6 +123,34 @@ pub fn prepare<P: SamplePosition>(
     session: &Session,
     options: &PrepOptions,
 ) -> Result<Prepared<P>, PrepError> {
+    let aligned = align_session::<P>(session, options)?;
+    Prepared::trimmed(aligned, options)
+}
+
+/// A session resampled and aligned, before the trims: what the
+/// pre-processed cache keeps.
+pub type Aligned<P> = (Alignment, std::sync::Arc<[P]>, std::sync::Arc<HumanGrid<P>>);
+
+/// The pre-processing up to the trims: both streams onto the 120 Hz grid,
+/// and the alignment (the options checked, the trims' included).
+pub fn align_session<P: SamplePosition>(
+    session: &Session,
+    options: &PrepOptions,
+) -> Result<Aligned<P>, PrepError> {
+    check_options(options)?;
+    let human = human_grid::<P>(&session.human)?;
+    let robot_m = resample_robot::<P>(&session.robot)?;
+    let plane = P::alignment_plane(&robot_m);
+    let alignment = align(
+        &P::grid_in_plane(&human, plane),
+        &P::stream_in_plane(&robot_m, plane),
+        options.min_overlap,
+    )?;
+    Ok((alignment, robot_m.into(), std::sync::Arc::new(human)))
+}
+
+/// The options' own errors: negative trims, an overlap outside (0, 1].
+pub fn check_options(options: &PrepOptions) -> Result<(), PrepError> {
     if !(options.trim_start_s >= 0.0 && options.trim_end_s >= 0.0) {
         return Err(PrepError::InvalidOption(
             "trim lengths must be non-negative seconds",
@@ -133,19 +161,22 @@ pub fn prepare<P: SamplePosition>(
             "the minimum overlap must be in (0, 1]",
         ));
     }
-    let human = human_grid::<P>(&session.human)?;
-    let robot_m = resample_robot::<P>(&session.robot)?;
-    let plane = P::alignment_plane(&robot_m);
-    let alignment = align(
-        &P::grid_in_plane(&human, plane),
-        &P::stream_in_plane(&robot_m, plane),
-        options.min_overlap,
-    )?;
-    let pairs = trim_pairs(&human, &robot_m, alignment.offset_samples, options)?;
-    Ok(Prepared {
-        alignment,
-        pairs,
-        robot_m: robot_m.into(),
-        human: std::sync::Arc::new(human),
-    })
+    Ok(())
+}
+
+impl<P: SamplePosition> Prepared<P> {
+    /// An aligned session trimmed with `options` (step 4 of the pre-processing).
+    pub fn trimmed(
+        (alignment, robot_m, human): Aligned<P>,
+        options: &PrepOptions,
+    ) -> Result<Self, PrepError> {
+        check_options(options)?;
+        let pairs = trim_pairs(&human, &robot_m, alignment.offset_samples, options)?;
+        Ok(Prepared {
+            alignment,
+            pairs,
+            robot_m,
+            human,
+        })
+    }
 }

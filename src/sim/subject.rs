@@ -56,12 +56,12 @@ impl SubjectParams {
     /// A random right-handed subject with arm length in 0.55–0.70 m.
     pub fn random(id: String, rng: &mut impl Rng) -> Self {
         let arm_m = rng.random_range(0.55..0.70);
-        let similarity = Similarity {
-            scale: planar::ARM_M / arm_m * (1.0 + 0.05 * gaussian(rng)),
-            theta_rad: 0.05 * gaussian(rng),
-            offset_m: [0.015 * gaussian(rng), 0.015 * gaussian(rng)],
-            reflection: false,
-        };
+        let similarity = Similarity::new(
+            planar::ARM_M / arm_m * (1.0 + 0.05 * gaussian(rng)),
+            0.05 * gaussian(rng),
+            [0.015 * gaussian(rng), 0.015 * gaussian(rng)],
+            false,
+        );
         let mut params = Self {
             id,
             arm_m,
@@ -87,7 +87,7 @@ impl SubjectParams {
         let s = &self.similarity;
         let v = rotate(
             nalgebra::Vector2::new(r.x - s.offset_m[0], r.y - s.offset_m[1]),
-            -s.theta_rad,
+            -s.theta_rad(),
         ) / s.scale;
         Point::from(v)
     }

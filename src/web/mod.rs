@@ -256,6 +256,26 @@ fn log_outcomes(
                 s.version += 1;
                 shared.1.notify_all();
             }
+            Outcome::StudyWarps { generation, result } => {
+                if generation < lock(&shared.0).generation {
+                    continue;
+                }
+                let logged = match (&result, views.as_mut()) {
+                    (Ok(warps), Some(views)) => {
+                        let logged = views.log_study_warps(rec, warps);
+                        // Flushed as a refit is: the page's viewer shows them next.
+                        let _ = rec.flush_blocking();
+                        logged
+                    }
+                    _ => Ok(()),
+                };
+                if let Err(e) = logged {
+                    let mut s = lock(&shared.0);
+                    s.refit_error = Some(format!("logging to the stream: {e}"));
+                    s.version += 1;
+                    shared.1.notify_all();
+                }
+            }
             Outcome::Validation { generation, result } => {
                 if generation < lock(&shared.0).generation {
                     continue;

@@ -3,14 +3,14 @@
 //! errors naming the line or the file, and leave no output file.
 
 use std::io::Write;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 
 use crate::support::{arg, stderr, warpbench};
 use warpbench::fit::{AnyMapping, Point};
 
 /// Runs `apply ARGS` with `input` on standard input.
 fn apply_stdin(args: &[&str], input: &str) -> std::process::Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_warpbench"))
+    let mut child = crate::support::warpbench_command()
         .arg("apply")
         .args(args)
         .stdin(Stdio::piped())

@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Read as _};
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::Instant;
 
 use warpbench::io::mcap::read_session;
@@ -102,7 +102,7 @@ fn peak_rss_of(args: &[&str]) -> (String, u64) {
         clippy::zombie_processes,
         reason = "reaped by wait4 below, which also gives its rusage"
     )]
-    let mut child = Command::new(env!("CARGO_BIN_EXE_warpbench"))
+    let mut child = crate::support::warpbench_command()
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

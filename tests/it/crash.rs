@@ -6,7 +6,7 @@
 //! by the study loader, and a re-run succeeds.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::Instant;
 
 use crate::support::{arg, raw_import_args, rrd_verifies, stderr, two_subject_study, warpbench};
@@ -26,7 +26,7 @@ fn kill_and_check(name: &str, args: &[String], check: &dyn Fn(&str)) {
     let mut finished = 0;
     for kill in 0..KILLS {
         let fraction = 0.05 + 0.9 * f64::from(kill) / f64::from(KILLS - 1);
-        let mut child = Command::new(env!("CARGO_BIN_EXE_warpbench"))
+        let mut child = crate::support::warpbench_command()
             .args(args)
             .stdout(Stdio::null())
             .stderr(Stdio::null())

@@ -436,7 +436,7 @@ proptest! {
         let Mapping3::Similarity(s3) = fit::spatial::fit3(Model::Similarity, &stats3, &options).unwrap() else { unreachable!() };
         let Mapping::Similarity(s2) = fit::fit(Model::Similarity, &stats2, &options).unwrap() else { unreachable!() };
         prop_assert!(s3.rotation_vector_rad[0].abs() < 1e-9 && s3.rotation_vector_rad[1].abs() < 1e-9);
-        prop_assert!((s3.rotation_vector_rad[2] - s2.theta_rad).abs() < 1e-9);
+        prop_assert!((s3.rotation_vector_rad[2] - s2.theta_rad()).abs() < 1e-9);
     }
 }
 

@@ -27,11 +27,8 @@ fn similarity() -> impl Strategy<Value = Similarity> {
         -1.0f64..1.0,
         any::<bool>(),
     )
-        .prop_map(|(scale, theta_rad, gx, gy, reflection)| Similarity {
-            scale,
-            theta_rad,
-            offset_m: [gx, gy],
-            reflection,
+        .prop_map(|(scale, theta_rad, gx, gy, reflection)| {
+            Similarity::new(scale, theta_rad, [gx, gy], reflection)
         })
 }
 
@@ -63,7 +60,7 @@ proptest! {
         };
         prop_assert_eq!(fitted.reflection, truth.reflection);
         prop_assert!((fitted.scale - truth.scale).abs() < TOL * truth.scale);
-        prop_assert!(angle_difference(fitted.theta_rad, truth.theta_rad) < TOL);
+        prop_assert!(angle_difference(fitted.theta_rad(), truth.theta_rad()) < TOL);
         prop_assert!((fitted.offset_m[0] - truth.offset_m[0]).abs() < TOL);
         prop_assert!((fitted.offset_m[1] - truth.offset_m[1]).abs() < TOL);
     }
@@ -77,7 +74,7 @@ proptest! {
         };
         prop_assert!(!fitted.reflection);
         if !truth.reflection {
-            prop_assert!(angle_difference(fitted.theta_rad, truth.theta_rad) < TOL);
+            prop_assert!(angle_difference(fitted.theta_rad(), truth.theta_rad()) < TOL);
         }
     }
 
@@ -144,11 +141,11 @@ proptest! {
 
     #[test]
     fn constant_planes_apply_as_the_similarity(truth in similarity(), p in point()) {
-        let truth = Similarity { reflection: false, ..truth };
+        let truth = Similarity::new(truth.scale, truth.theta_rad(), truth.offset_m, false);
         let constant = VariableSimilarity {
             segments: 3,
             planes: Planes {
-                theta_rad: [0.0, 0.0, truth.theta_rad],
+                theta_rad: [0.0, 0.0, truth.theta_rad()],
                 scale: [0.0, 0.0, truth.scale],
                 offset_x_m: [0.0, 0.0, truth.offset_m[0]],
                 offset_y_m: [0.0, 0.0, truth.offset_m[1]],
@@ -215,12 +212,7 @@ fn fits_never_return_nan() {
 /// planes are constant and the variable similarity equals the similarity fit.
 #[test]
 fn variable_similarity_of_similarity_data_is_the_similarity() {
-    let truth = Similarity {
-        scale: 1.37,
-        theta_rad: -0.4,
-        offset_m: [0.12, -0.3],
-        reflection: false,
-    };
+    let truth = Similarity::new(1.37, -0.4, [0.12, -0.3], false);
     let recordings: Vec<FitStats> = [0.0, 1.1, 2.3]
         .iter()
         .map(|&phase| {
@@ -248,7 +240,7 @@ fn variable_similarity_of_similarity_data_is_the_similarity() {
         variable.planes.offset_y_m,
     ];
     let constants = [
-        similarity.theta_rad,
+        similarity.theta_rad(),
         similarity.scale,
         similarity.offset_m[0],
         similarity.offset_m[1],
@@ -268,12 +260,7 @@ fn variable_similarity_of_similarity_data_is_the_similarity() {
 /// Leave-one-out by subtraction equals the fit on the others' points.
 #[test]
 fn subtracting_a_recording_equals_fitting_the_rest() {
-    let truth = Similarity {
-        scale: 0.9,
-        theta_rad: 0.3,
-        offset_m: [0.0, 0.2],
-        reflection: false,
-    };
+    let truth = Similarity::new(0.9, 0.3, [0.0, 0.2], false);
     let make = |phase: f64, wobble: f64| {
         let human = lissajous(900, phase);
         let robot: Vec<Point> = human
@@ -336,7 +323,7 @@ proptest! {
         prop_assert!((metric::median_by_selection(&mut raw_distances) - uncentred).abs() < TOL);
         // And the similarity's own formula, by hand: s·R(θ)·h + γ.
         let Mapping::Similarity(s) = &mapping else { unreachable!() };
-        let (sin, cos) = s.theta_rad.sin_cos();
+        let (sin, cos) = s.theta_rad().sin_cos();
         let flip = if s.reflection { -1.0 } else { 1.0 };
         let h = human[0];
         let by_hand = Point::new(
@@ -368,5 +355,23 @@ proptest! {
         let expected_first = FitStats::from_pairs(pairs.as_ref().slice(0..prefix), segment_samples).unwrap();
         prop_assert_eq!(whole, expected_whole);
         prop_assert_eq!(first, expected_first);
+    }
+}
+
+proptest! {
+    /// The error's median through the squares is the median of the
+    /// distances, bit for bit: odd and even counts, ties, zeros.
+    #[test]
+    fn the_median_of_roots_is_the_median_of_the_distances(
+        values in proptest::collection::vec(
+            prop_oneof![Just(0.0f64), 0.0f64..1e-3, 0.0f64..2.0, Just(0.25f64)],
+            1..300,
+        )
+    ) {
+        let mut roots: Vec<f64> = values.iter().map(|v| v.sqrt()).collect();
+        let mut bits: Vec<u64> = values.iter().map(|v| v.to_bits()).collect();
+        let expected = warpbench::fit::median::median_by_selection(&mut roots);
+        let got = warpbench::fit::median::median_of_roots(&mut bits);
+        prop_assert_eq!(got.to_bits(), expected.to_bits());
     }
 }

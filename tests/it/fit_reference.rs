@@ -20,7 +20,7 @@ fn check_similarity(mapping: Mapping, scale: f64, theta_rad: f64, offset_m: [f64
         panic!("not a similarity: {mapping:?}")
     };
     assert_close(s.scale, scale, REL);
-    assert_close(s.theta_rad, theta_rad, REL);
+    assert_close(s.theta_rad(), theta_rad, REL);
     assert_close(s.offset_m[0], offset_m[0], REL);
     assert_close(s.offset_m[1], offset_m[1], REL);
     assert!(!s.reflection);

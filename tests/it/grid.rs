@@ -43,12 +43,7 @@ fn warping_applies_the_mapping_to_every_vertex() {
             assert!((q - expected).norm() < 1e-12);
         }
     }
-    let identity = Mapping::Similarity(Similarity {
-        scale: 1.0,
-        theta_rad: 0.0,
-        offset_m: [0.0, 0.0],
-        reflection: false,
-    });
+    let identity = Mapping::Similarity(Similarity::new(1.0, 0.0, [0.0, 0.0], false));
     assert_eq!(grid.warped(&identity), grid);
 }
 

@@ -15,7 +15,7 @@ use warpbench::fit::Model;
 use warpbench::gui::import_form::ImportAction;
 use warpbench::gui::panel::{ControlPanel, PanelAction, PanelView};
 use warpbench::gui::settings::Settings;
-use warpbench::live::refit::{Refit, Refitter};
+use warpbench::live::refit::{Refit, Refitter, StudyWarps};
 use warpbench::progress::NoProgress;
 use warpbench::sim::SimOptions;
 use warpbench::study::Study;
@@ -44,6 +44,7 @@ struct Bench {
     study: Arc<Study>,
     refitter: Refitter,
     refit: Option<Refit>,
+    warps: Option<StudyWarps>,
     validation: Option<Arc<Validation>>,
     refits: usize,
     /// The other actions the panel asked for, in order.
@@ -60,6 +61,7 @@ impl Bench {
             refitter: Refitter::new(study.clone()),
             study,
             refit: None,
+            warps: None,
             validation: None,
             refits: 0,
             requested: Vec::new(),
@@ -71,6 +73,7 @@ impl Bench {
     fn refit(&mut self) {
         let request = self.panel.request();
         self.refit = Some(self.refitter.refit(&request).expect("refits"));
+        self.warps = Some(self.refitter.study_warps(&request).expect("fits the warps"));
         self.validation = Some(self.refitter.validation(&request).expect("validates"));
         self.refits += 1;
     }
@@ -129,7 +132,11 @@ fn changing_the_model_refits_the_model_grids() {
     let before = harness.state().refit.clone().unwrap();
     assert_eq!(before.request.model, Model::VariableSimilarity);
     assert!(
-        before
+        harness
+            .state()
+            .warps
+            .as_ref()
+            .unwrap()
             .model_mappings
             .iter()
             .all(|m| m.as_ref().unwrap().model() == Model::VariableSimilarity)
@@ -143,9 +150,11 @@ fn changing_the_model_refits_the_model_grids() {
     assert_eq!(bench.panel.settings.model, Model::Affine);
     let after = bench.refit.as_ref().unwrap();
     assert_eq!(after.request.model, Model::Affine);
-    assert_eq!(after.model_mappings.len(), 3);
+    let warps = bench.warps.as_ref().unwrap();
+    assert_eq!(warps.request.model, Model::Affine);
+    assert_eq!(warps.model_mappings.len(), 3);
     assert!(
-        after
+        warps
             .model_mappings
             .iter()
             .all(|m| m.as_ref().unwrap().model() == Model::Affine)
@@ -642,6 +651,7 @@ fn opening_a_bad_folder_names_the_problem() {
         &StudySource::Folder(empty.path().to_owned()),
         Dims::Planar,
         warpbench::prep::PrepOptions::default(),
+        None,
     )
     .unwrap_err();
     match &failure {
@@ -664,6 +674,7 @@ fn opening_a_bad_folder_names_the_problem() {
         &StudySource::Folder(bad.path().to_owned()),
         Dims::Spatial,
         warpbench::prep::PrepOptions::default(),
+        None,
     )
     .unwrap_err();
     assert!(

@@ -23,6 +23,7 @@ mod import;
 mod layers;
 mod pilot;
 mod prep;
+mod prep_cache;
 #[cfg(feature = "rerun")]
 mod rerun_log;
 mod sessions;

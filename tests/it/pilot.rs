@@ -306,6 +306,7 @@ fn check_numbers_are_the_protocols(dir: &Path, json: &serde_json::Value) {
     let options = warpbench::io::study_folder::LoadOptions {
         prep,
         skip_bad: false,
+        cache: None,
     };
     let study =
         warpbench::io::study_folder::load_study(dir, &options, &warpbench::progress::NoProgress)

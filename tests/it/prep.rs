@@ -90,12 +90,7 @@ fn recording(seed: u64, m: usize, lead: usize, gaps: &[(usize, usize)]) -> (Huma
         )
     };
     let robot: Vec<Point> = (0..m).map(|k| path(k as f64 / 20.0)).collect();
-    let s = Similarity {
-        scale: 0.8,
-        theta_rad: 0.2,
-        offset_m: [0.01, -0.02],
-        reflection: false,
-    };
+    let s = Similarity::new(0.8, 0.2, [0.01, -0.02], false);
     let g_len = m + lead + 30;
     let mut human = HumanGrid {
         positions_m: Vec::new(),

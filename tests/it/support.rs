@@ -60,9 +60,20 @@ pub fn lissajous(n: usize, phase: f64) -> Vec<Point> {
         .collect()
 }
 
+/// The `warpbench` binary, its pre-processed cache kept under the tests'
+/// own folder (never the user's cache folder).
+pub fn warpbench_command() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_warpbench"));
+    command.env(
+        "XDG_CACHE_HOME",
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join("xdg-cache"),
+    );
+    command
+}
+
 /// Runs the `warpbench` binary with `args`.
 pub fn warpbench<S: AsRef<OsStr>>(args: impl IntoIterator<Item = S>) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_warpbench"))
+    warpbench_command()
         .args(args)
         .output()
         .expect("binary runs")
@@ -170,7 +181,7 @@ pub fn spawn_serve(
 ) -> (std::process::Child, ServedPorts) {
     use std::io::{BufRead, BufReader};
     let ports = free_ports();
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_warpbench"))
+    let mut child = warpbench_command()
         .arg("serve")
         .args(args)
         .args(["--port", &ports.page.to_string()])

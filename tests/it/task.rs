@@ -129,12 +129,7 @@ fn reference_block() -> TaskBlock {
             position_m: Point::new(0.8 * s.position_m.x - 0.05, 0.8 * s.position_m.y - 0.1),
         })
         .collect();
-    let mapping = Mapping::Similarity(Similarity {
-        scale: 1.3,
-        theta_rad: 0.05,
-        offset_m: [0.02, -0.01],
-        reflection: false,
-    });
+    let mapping = Mapping::Similarity(Similarity::new(1.3, 0.05, [0.02, -0.01], false));
     TaskBlock {
         meta: BlockMeta {
             subject: "07".into(),
@@ -457,12 +452,8 @@ fn a_similarity_with_its_scale_off_gives_more_corrections_and_less_throughput() 
         let (mut corrections, mut throughput) = (Vec::new(), Vec::new());
         for error in [0.0, 0.1, 0.2, 0.4] {
             // The scale off by `error`, the mapping unchanged at the ring's centre.
-            let mut off = Similarity {
-                scale: a.hypot(b) * (1.0 + error),
-                theta_rad: b.atan2(a),
-                offset_m: [0.0, 0.0],
-                reflection: false,
-            };
+            let mut off =
+                Similarity::new(a.hypot(b) * (1.0 + error), b.atan2(a), [0.0, 0.0], false);
             let shift = person.true_mapping(hand_centre) - off.apply(hand_centre);
             off.offset_m = [shift.x, shift.y];
             assert!((off.apply(hand_centre) - person.true_mapping(hand_centre)).norm() < 1e-12);

@@ -91,25 +91,24 @@ fn median_by_selection_is_numpys_median() {
 #[test]
 fn centred_error_ignores_translation_and_measures_the_rest() {
     let human: Vec<Point> = crate::support::lissajous(500, 0.2);
-    let truth = Similarity {
-        scale: 1.2,
-        theta_rad: 0.3,
-        offset_m: [0.1, 0.0],
-        reflection: false,
-    };
+    let truth = Similarity::new(1.2, 0.3, [0.1, 0.0], false);
     let robot: Vec<Point> = human.iter().map(|&h| truth.apply(h)).collect();
     let pairs = warpbench::fit::Pairs::contiguous(human, robot).unwrap();
-    let shifted = Mapping::Similarity(Similarity {
-        offset_m: [5.0, -3.0],
-        ..truth
-    });
+    let shifted = Mapping::Similarity(Similarity::new(
+        truth.scale,
+        truth.theta_rad(),
+        [5.0, -3.0],
+        false,
+    ));
     let mut scratch = eval::metric::Scratch::default();
     assert!(eval::metric::centred_median_error(&shifted, pairs.as_ref(), &mut scratch) < 1e-12);
     // A 10 % scale error: each centred distance is 0.1·c·‖h − h̄‖.
-    let scaled = Mapping::Similarity(Similarity {
-        scale: 1.2 * 1.1,
-        ..truth
-    });
+    let scaled = Mapping::Similarity(Similarity::new(
+        1.2 * 1.1,
+        truth.theta_rad(),
+        truth.offset_m,
+        false,
+    ));
     let h_mean = pairs
         .human_m
         .iter()

@@ -200,11 +200,15 @@ fn the_worker_runs_only_the_newest_of_queued_refits() {
         });
     }
     let mut refits = Vec::new();
+    let mut warps = Vec::new();
     let mut validations = Vec::new();
     while validations.is_empty() {
         match worker.outcomes.recv_timeout(WAIT).unwrap() {
             Outcome::Refit { generation, result } => {
                 refits.push((generation, result.unwrap().request().segment_s))
+            }
+            Outcome::StudyWarps { generation, result } => {
+                warps.push((generation, result.unwrap().request().segment_s))
             }
             Outcome::Validation { generation, result } => {
                 validations.push((generation, result.unwrap().segment_s))
@@ -214,6 +218,8 @@ fn the_worker_runs_only_the_newest_of_queued_refits() {
     }
     assert!(refits.len() < segments.len(), "{refits:?}");
     assert_eq!(refits.last(), Some(&(5, 1.0)), "{refits:?}");
+    // The views first; every subject's warps and the validation only for the newest.
+    assert_eq!(warps, vec![(5, 1.0)]);
     assert_eq!(validations, vec![(5, 1.0)]);
 }
 
@@ -237,10 +243,12 @@ fn the_workbench_drops_stale_refits() {
     let refit = wb.refit.clone().unwrap();
     assert_eq!(refit.request().segment_s, 2.5, "{:?}", wb.messages);
     assert_eq!(wb.validation.as_ref().unwrap().segment_s, 2.5);
-    let (logged, validation) = wb.take_to_log();
-    let (logged, refit) = (logged.unwrap(), refit.planar().unwrap().clone());
-    assert!(Arc::ptr_eq(logged.planar().unwrap(), &refit));
-    assert_eq!(validation.unwrap().segment_s, 2.5);
+    let logged = wb.take_to_log();
+    let refit = refit.planar().unwrap().clone();
+    assert!(Arc::ptr_eq(logged.refit.unwrap().planar().unwrap(), &refit));
+    // Only the newest request's warps and validation are to be logged.
+    assert_eq!(logged.warps.unwrap().request().segment_s, 2.5);
+    assert_eq!(logged.validation.unwrap().segment_s, 2.5);
 }
 
 /// The panel's 2-D / 3-D switch: the same folder is reloaded and refitted
@@ -767,4 +775,86 @@ fn a_pointer_block_of_the_task_mode_runs_end_to_end_and_is_saved() {
     )
     .unwrap();
     assert_eq!(loaded.study.recordings().count(), 2);
+}
+
+/// A slider move fits its views from the selected subject's statistics
+/// alone (the whole study's for test 4), and a sweep back and forth finds
+/// them cached: every mapping and error is, bit for bit, what the protocol
+/// gives from the whole study's statistics, and the validation what
+/// `validate` gives.
+#[test]
+fn staged_and_cached_refits_equal_the_protocol_on_the_whole_study() {
+    use warpbench::eval::{self, StudyStats, Test, protocol};
+    use warpbench::fit::{Model, PerModel, Planar};
+    use warpbench::live::refit::Refitter;
+    use warpbench::live::stats_cache::StatsCache;
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(
+        dir.path(),
+        2,
+        &["s01_m1_v1", "s01_m2_v1", "s02_m1_v1", "s02_m2_v1"],
+    );
+    let options = warpbench::io::study_folder::LoadOptions::default();
+    let study = Arc::new(
+        warpbench::io::study_folder::load_study(
+            dir.path(),
+            &options,
+            &warpbench::progress::NoProgress,
+        )
+        .unwrap()
+        .study,
+    );
+    let mut refitter = Refitter::<Planar>::new(study.clone());
+    // Two sweeps over the segment lengths, and over the tests, models and recordings.
+    for sweep in 0..2 {
+        for segment_s in [0.3, 0.5, 0.7, 0.5, 0.3] {
+            let segment_samples = warpbench::fit::segment_samples(segment_s).unwrap();
+            let stats = StudyStats::<Planar>::of_study(&study, segment_samples).unwrap();
+            for test in Test::ALL {
+                for (s, r) in [(0, 1), (1, 0)] {
+                    let mut req = request(&study, segment_s);
+                    req.subject = study.subjects[s].id.clone();
+                    req.recording = study.subjects[s].recordings[r].name.clone();
+                    req.test = test;
+                    req.model = Model::ALL[(s + r + sweep) % 4];
+                    let refit = refitter.refit(&req).unwrap();
+                    let expected = PerModel::from_fn(|m| {
+                        protocol::fit_unit(&study, &stats, test, (s, r), m, false).unwrap()
+                    });
+                    assert_eq!(
+                        refit.recording_mappings, expected,
+                        "{test} {s} {r} {segment_s}"
+                    );
+                    let own = PerModel::from_fn(|m| {
+                        eval::fit_subject(&study, &stats, s, m, false).unwrap()
+                    });
+                    assert_eq!(refit.subject_mappings, own);
+                    let warps = refitter.study_warps(&req).unwrap();
+                    for (i, warp) in warps.model_mappings.iter().enumerate() {
+                        let fitted =
+                            eval::fit_subject(&study, &stats, i, req.model, false).unwrap();
+                        assert_eq!(warp.as_ref(), Some(&fitted));
+                    }
+                }
+            }
+            let validation = refitter.validation(&request(&study, segment_s)).unwrap();
+            let options = eval::ValidateOptions {
+                segment_s,
+                ..Default::default()
+            };
+            let (expected, _) = eval::validate::<Planar>(&study, None, &options).unwrap();
+            assert_eq!(*validation, expected);
+        }
+    }
+    // The cache holds at most its bound of (trim, segment length) grids.
+    let mut cache = StatsCache::<Planar>::default();
+    let trim = request(&study, 0.5).trim_key();
+    for n in 10..10 + StatsCache::<Planar>::GRIDS + 5 {
+        let whole = cache.study((trim, n), &study).unwrap();
+        assert_eq!(
+            whole.total,
+            StudyStats::<Planar>::of_study(&study, n).unwrap().total
+        );
+    }
+    assert_eq!(cache.len(), StatsCache::<Planar>::GRIDS);
 }

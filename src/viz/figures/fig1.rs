@@ -94,7 +94,7 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
     let mut heads = Vec::with_capacity(points.len());
     let mut errors_deg = Vec::with_capacity(points.len());
     for &p in &points {
-        let theta_rad = variable.local_similarity(p).theta_rad;
+        let theta_rad = variable.local_similarity(p).theta_rad();
         errors_deg.push((-theta_rad).to_degrees());
         let direction = hand_direction(theta_rad);
         let start = axes.page(p);
@@ -163,13 +163,8 @@ mod tests {
     #[test]
     fn the_hand_direction_maps_to_straight_ahead() {
         for theta_deg in [-25.0f64, -3.0, 0.0, 10.0, 40.0] {
-            let similarity = Similarity {
-                scale: 1.3,
-                theta_rad: theta_deg.to_radians(),
-                offset_m: [0.2, -0.1],
-                reflection: false,
-            };
-            let d = hand_direction(similarity.theta_rad);
+            let similarity = Similarity::new(1.3, theta_deg.to_radians(), [0.2, -0.1], false);
+            let d = hand_direction(similarity.theta_rad());
             let moved = similarity.apply(Point::from(d)) - similarity.apply(Point::origin());
             let unit = moved / moved.norm();
             assert!(
