@@ -294,14 +294,9 @@ pub fn validate_in<S: EvalSpace>(
     }
 
     let start = Instant::now();
-    let errors: Vec<_> = {
-        use rayon::prelude::*;
-        Test::ALL
-            .par_iter()
-            .zip(&fitted)
-            .map(|(&test, m)| protocol::evaluate_test::<S>(study, test, m, options.centred))
-            .collect()
-    };
+    let tests: Vec<(Test, &protocol::TestMappings<S::Mapping>)> =
+        Test::ALL.into_iter().zip(&fitted).collect();
+    let errors = protocol::evaluate_tests::<S>(study, &tests, options.centred);
     timings.evaluate = start.elapsed();
 
     let start = Instant::now();

@@ -506,23 +506,59 @@ pub fn evaluate_test<S: EvalSpace>(
     mappings: &TestMappings<S::Mapping>,
     centred: bool,
 ) -> TestErrors {
-    study
-        .subjects
+    let mut tests = evaluate_tests::<S>(study, &[(test, mappings)], centred);
+    tests.pop().unwrap_or_default()
+}
+
+/// [`evaluate_test`] for several tests at once, recording by recording: a
+/// recording's errors under mappings whose error is the same number
+/// ([`EvalSpace::error_key`]: the traditional mapping's of tests 1, 3 and
+/// 4, which share its scale and its validation pairs) are computed once.
+pub fn evaluate_tests<S: EvalSpace>(
+    study: &Study<S::Point>,
+    tests: &[(Test, &TestMappings<S::Mapping>)],
+    centred: bool,
+) -> Vec<TestErrors> {
+    // Per recording (in parallel): its errors in each test.
+    let per_recording: Vec<Vec<Option<PerModel<f64>>>> = study
+        .units()
         .par_iter()
-        .zip(mappings)
-        .map(|(subject, subject_mappings)| {
-            let mut scratch = super::metric::Scratch::<S::Point>::default();
-            subject
-                .recordings
+        .map_init(
+            super::metric::Scratch::<S::Point>::default,
+            |scratch, &(s, r)| {
+                let recording = &study.subjects[s].recordings[r];
+                // (validation start, error key) → error, for this recording.
+                let mut known: Vec<((usize, [u64; 4]), f64)> = Vec::new();
+                tests
+                    .iter()
+                    .map(|(test, mappings)| {
+                        let four = mappings[s][r].as_ref()?.as_ref().ok()?;
+                        let pairs = validation_pairs(*test, recording);
+                        let start = validation_range(*test, recording.prepared.pairs.len()).start;
+                        Some(PerModel::from_fn(|m| {
+                            let key = S::error_key(&four[m], centred).map(|k| (start, k));
+                            let seen = key.and_then(|k| known.iter().find(|(x, _)| *x == k));
+                            if let Some(&(_, error)) = seen {
+                                return error;
+                            }
+                            let error = S::median_error(&four[m], pairs, centred, scratch);
+                            if let Some(k) = key {
+                                known.push((k, error));
+                            }
+                            error
+                        }))
+                    })
+                    .collect()
+            },
+        )
+        .collect();
+    (0..tests.len())
+        .map(|t| {
+            let mut rows = per_recording.iter().map(|errors| errors[t]);
+            study
+                .subjects
                 .iter()
-                .zip(subject_mappings)
-                .map(|(recording, four)| {
-                    let four = four.as_ref()?.as_ref().ok()?;
-                    let pairs = validation_pairs(test, recording);
-                    Some(PerModel::from_fn(|m| {
-                        S::median_error(&four[m], pairs, centred, &mut scratch)
-                    }))
-                })
+                .map(|subject| rows.by_ref().take(subject.recordings.len()).collect())
                 .collect()
         })
         .collect()

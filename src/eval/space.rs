@@ -25,6 +25,12 @@ pub trait EvalSpace: fit::Space<Point: SamplePosition> {
         pairs: PairsRef<'_, Self::Point>,
         centred: bool,
     ) -> Vec<f64>;
+    /// What alone sets `mapping`'s error on given pairs, when that is less
+    /// than the whole mapping: two mappings with the same key have the same
+    /// error, bit for bit. In the plane, centred, an affine mapping's error
+    /// is computed from its linear part alone (the offset cancels before any
+    /// rounding); otherwise `None`.
+    fn error_key(mapping: &Self::Mapping, centred: bool) -> Option<[u64; 4]>;
     /// `‖f(h) − r‖²` of `mapping` = f, square metres.
     fn squared_error_m2(mapping: &Self::Mapping, h: Self::Point, r: Self::Point) -> f64;
     /// The lattice points of a true warp (and their images) in the subject's
@@ -53,6 +59,10 @@ impl EvalSpace for Planar {
             metric::uncentred_distances(mapping, pairs)
         }
     }
+    fn error_key(mapping: &fit::Mapping, centred: bool) -> Option<[u64; 4]> {
+        let m = mapping.linear_part().filter(|_| centred)?;
+        Some([m[0][0], m[0][1], m[1][0], m[1][1]].map(f64::to_bits))
+    }
     fn squared_error_m2(mapping: &fit::Mapping, h: fit::Point, r: fit::Point) -> f64 {
         (mapping.apply(h) - r).norm_squared()
     }
@@ -76,6 +86,10 @@ impl EvalSpace for Spatial {
         centred: bool,
     ) -> Vec<f64> {
         metric::distances3(mapping, pairs, centred)
+    }
+    /// In space the offset enters the mapped points before the centring.
+    fn error_key(_: &fit::spatial::Mapping3, _: bool) -> Option<[u64; 4]> {
+        None
     }
     fn squared_error_m2(mapping: &fit::spatial::Mapping3, h: fit::Point3, r: fit::Point3) -> f64 {
         (mapping.apply(h) - r).norm_squared()
