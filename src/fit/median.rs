@@ -28,11 +28,86 @@ pub fn median_of_roots(squares_bits: &mut [u64]) -> f64 {
         return f64::NAN;
     }
     let mid = n / 2;
-    let (lower, &mut upper_middle, _) = squares_bits.select_nth_unstable(mid);
+    let (lower_middle, upper_middle) = middle_pair(squares_bits, mid);
     let upper_middle = f64::from_bits(upper_middle).sqrt();
     if n % 2 == 1 {
         return upper_middle;
     }
-    let lower_middle = f64::from_bits(lower.iter().copied().fold(0, u64::max)).sqrt();
-    0.5 * (lower_middle + upper_middle)
+    0.5 * (f64::from_bits(lower_middle).sqrt() + upper_middle)
+}
+
+/// Order statistics `k − 1` and `k` (0-based; `k ≥ 1`, or the first is
+/// meaningless) of `values`. Floyd and Rivest's sampling (1975): a sorted
+/// sample of every 16th value brackets the two between two of its values;
+/// one pass counts the values below the bracket and keeps those within, and
+/// the selection runs on those few. Exact: when the bracket misses (rare),
+/// the whole slice is selected instead.
+fn middle_pair(values: &mut [u64], k: usize) -> (u64, u64) {
+    const STRIDE: usize = 16;
+    let n = values.len();
+    if n >= 64 * STRIDE {
+        let mut sample: Vec<u64> = values.iter().step_by(STRIDE).copied().collect();
+        sample.sort_unstable();
+        let m = sample.len();
+        // ±3 standard deviations of the sample rank of the k-th value.
+        let at = k * m / n;
+        let margin = 3 * m.isqrt() / 2 + 2;
+        let (lo, hi) = (
+            sample[at.saturating_sub(margin)],
+            sample[(at + margin).min(m - 1)],
+        );
+        let mut within = Vec::with_capacity(4 * margin * STRIDE);
+        let mut below = 0;
+        for &v in values.iter() {
+            below += usize::from(v < lo);
+            if (lo..=hi).contains(&v) {
+                within.push(v);
+            }
+        }
+        if below < k && k < below + within.len() {
+            let (lower, &mut kth, _) = within.select_nth_unstable(k - below);
+            return (lower.iter().copied().fold(0, u64::max), kth);
+        }
+    }
+    let (lower, &mut kth, _) = values.select_nth_unstable(k);
+    (lower.iter().copied().fold(0, u64::max), kth)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{median_by_selection, median_of_roots};
+
+    /// The sorted median of the roots, the plain way.
+    fn sorted_median(squares: &[f64]) -> f64 {
+        let mut roots: Vec<f64> = squares.iter().map(|v| v.sqrt()).collect();
+        median_by_selection(&mut roots)
+    }
+
+    fn check(squares: &[f64]) {
+        let mut bits: Vec<u64> = squares.iter().map(|v| v.to_bits()).collect();
+        assert_eq!(
+            median_of_roots(&mut bits).to_bits(),
+            sorted_median(squares).to_bits(),
+            "{} values",
+            squares.len()
+        );
+    }
+
+    #[test]
+    fn the_sampled_selection_and_its_fallback_are_exact() {
+        // Smooth and spread: the sample brackets the middle.
+        let smooth: Vec<f64> = (0..5001)
+            .map(|i| (1e-3 * (i as f64 * 0.01).sin()).powi(2))
+            .collect();
+        check(&smooth);
+        check(&smooth[..5000]);
+        // Every 16th value 0, the rest large: the sample (all zeros) misses, the fallback selects.
+        let misleading: Vec<f64> = (0..4096)
+            .map(|i| if i % 16 == 0 { 0.0 } else { 1.0 + i as f64 })
+            .collect();
+        check(&misleading);
+        check(&misleading[..4095]);
+        // All equal.
+        check(&[0.5; 2048]);
+    }
 }

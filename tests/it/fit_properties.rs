@@ -360,14 +360,19 @@ proptest! {
 
 proptest! {
     /// The error's median through the squares is the median of the
-    /// distances, bit for bit: odd and even counts, ties, zeros.
+    /// distances, bit for bit: odd and even counts, ties, zeros, below and
+    /// above the size where the selection samples (1 024), sorted runs.
     #[test]
     fn the_median_of_roots_is_the_median_of_the_distances(
-        values in proptest::collection::vec(
+        mut values in proptest::collection::vec(
             prop_oneof![Just(0.0f64), 0.0f64..1e-3, 0.0f64..2.0, Just(0.25f64)],
-            1..300,
-        )
+            1..4000,
+        ),
+        sorted_run in 0usize..4000,
     ) {
+        // A sorted stretch: a strided sample may then misjudge the bracket.
+        let run = sorted_run.min(values.len());
+        values[..run].sort_by(f64::total_cmp);
         let mut roots: Vec<f64> = values.iter().map(|v| v.sqrt()).collect();
         let mut bits: Vec<u64> = values.iter().map(|v| v.to_bits()).collect();
         let expected = warpbench::fit::median::median_by_selection(&mut roots);
