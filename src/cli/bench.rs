@@ -17,6 +17,7 @@ use serde::Serialize;
 use crate::eval::{self, StudyStats, Test, ValidateOptions};
 use crate::fit::{Mapping, Model, Planar, Point, Position, Spatial};
 use crate::io::mcap::{Compression, write_session};
+use crate::io::prep_cache::PrepCache;
 use crate::io::study_folder::{self, LoadOptions};
 use crate::live::refit::{RefitRequest, Refitter};
 use crate::live::views::LoggedViews;
@@ -430,6 +431,56 @@ fn task_targets(
     Ok(targets)
 }
 
+/// `validate --study` as a process of its own, on 16 recordings of 93 s
+/// (2 subjects × 8, simulated into a temporary folder) through a cache in
+/// `cache_dir` filled by a first run: the best of 5 wall times.
+fn whole_process_validate(cache_dir: &std::path::Path) -> Result<Target> {
+    let study = tempfile::tempdir().context("a temporary folder")?;
+    let stems: Vec<String> = ["01", "02"]
+        .iter()
+        .flat_map(|s| {
+            (1..=7)
+                .map(move |m| format!("s{s}_m{m}_v1"))
+                .chain(std::iter::once(format!("s{s}_m1_v2")))
+        })
+        .collect();
+    let options = SimOptions {
+        subjects: 2,
+        ..SimOptions::default()
+    };
+    let simulator = sim::Simulator::new(options);
+    use rayon::prelude::*;
+    simulator
+        .plan()
+        .par_iter()
+        .filter(|planned| stems.contains(&planned.name))
+        .try_for_each(|planned| {
+            write_session(
+                &study.path().join(format!("{}.mcap", planned.name)),
+                &simulator.recording(planned),
+                Compression::Zstd,
+            )
+        })?;
+    let exe = std::env::current_exe().context("this program's path")?;
+    let run = || -> Result<()> {
+        let out = std::process::Command::new(&exe)
+            .args(["validate", "--json", "--study"])
+            .arg(study.path())
+            .arg("--cache-dir")
+            .arg(cache_dir)
+            .output()
+            .context("validate as a process")?;
+        anyhow::ensure!(
+            out.status.success(),
+            "validate: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        Ok(())
+    };
+    run()?;
+    best_of("validate/process/16x93s/cached", 5, 40.0, run)
+}
+
 /// `warpbench bench`.
 pub fn bench_command(args: &BenchArgs) -> Result<()> {
     let profile = if cfg!(debug_assertions) {
@@ -464,7 +515,7 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         }
     };
     let mut loaded = None;
-    let load = best_of("load/study", 3, 2000.0, || {
+    let load = best_of("load/study", 3, 1500.0, || {
         let study = study_folder::load_study(&dir, &LoadOptions::default(), &NoProgress)
             .with_context(|| format!("{}", dir.display()))?;
         let recordings = study.study.recordings().count();
@@ -473,6 +524,23 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     })?;
     let study = Arc::new(loaded.context("loaded")?.study);
     targets.push(load);
+    // load/study/cached: the same through a pre-processed cache filled first.
+    let cache_dir = tempfile::tempdir().context("a temporary folder")?;
+    let cached = LoadOptions {
+        cache: Some(PrepCache::in_dir(cache_dir.path())),
+        ..LoadOptions::default()
+    };
+    study_folder::load_study(&dir, &cached, &NoProgress)?;
+    targets.push(best_of("load/study/cached", 3, 300.0, || {
+        let loaded = study_folder::load_study(&dir, &cached, &NoProgress)?;
+        anyhow::ensure!(
+            loaded.cache.hits == loaded.study.recordings().count(),
+            "the cache served {} of the sessions",
+            loaded.cache.hits
+        );
+        Ok::<_, anyhow::Error>(loaded.study.recordings().count())
+    })?);
+    targets.push(whole_process_validate(cache_dir.path())?);
 
     // validate/4x4 after loading.
     targets.push(best_of("validate/4x4", 5, 40.0, || {
