@@ -179,15 +179,18 @@ fn centred_squares_into(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Sc
     if n == 0 {
         return;
     }
-    let mean = |points: &mut dyn Iterator<Item = Point>| {
-        let sum = points.fold(nalgebra::Vector2::zeros(), |acc, p| acc + p.coords);
+    // Summed in order, as a plain loop (a `dyn Iterator` cost a call a point).
+    let mean = |points: &[Point]| {
+        let sum = points
+            .iter()
+            .fold(nalgebra::Vector2::zeros(), |acc, p| acc + p.coords);
         sum / n as f64
     };
-    let robot_mean = mean(&mut pairs.robot_m.iter().copied());
+    let robot_mean = mean(pairs.robot_m);
     match mapping.linear_part() {
         // An affine map commutes with the mean: f(h) − mean f = M·(h − h̄).
         Some(m) => {
-            let human_mean = mean(&mut pairs.human_m.iter().copied());
+            let human_mean = mean(pairs.human_m);
             squares.extend(pairs.human_m.iter().zip(pairs.robot_m).map(|(h, r)| {
                 let (dx, dy) = (h.x - human_mean.x, h.y - human_mean.y);
                 let ex = dx * m[0][0] + dy * m[1][0] - (r.x - robot_mean.x);
@@ -198,7 +201,7 @@ fn centred_squares_into(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Sc
         None => {
             mapped.clear();
             mapped.extend(pairs.human_m.iter().map(|&h| mapping.apply(h)));
-            let mapped_mean = mean(&mut mapped.iter().copied());
+            let mapped_mean = mean(mapped);
             squares.extend(mapped.iter().zip(pairs.robot_m).map(|(f, r)| {
                 ((f.coords - mapped_mean) - (r.coords - robot_mean))
                     .norm_squared()
