@@ -249,10 +249,14 @@ fn window_worker_under_a_big_session(folder: &Path, big: &Path, small: &Path) {
             generation,
             request,
         });
-        // The refit, then its validation (the worker's two stages).
+        // The refit, every subject's warps, then the validation (the worker's three stages).
         match worker.outcomes.recv_timeout(WAIT).unwrap() {
             Outcome::Refit { result, .. } => assert!(result.is_ok(), "{:?}", result.err()),
             _ => panic!("the refit answers"),
+        }
+        match worker.outcomes.recv_timeout(WAIT).unwrap() {
+            Outcome::StudyWarps { result, .. } => assert!(result.is_ok(), "{:?}", result.err()),
+            _ => panic!("every subject's warps follow"),
         }
         match worker.outcomes.recv_timeout(WAIT).unwrap() {
             Outcome::Validation { result, .. } => result,
