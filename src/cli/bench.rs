@@ -431,11 +431,33 @@ fn task_targets(
     Ok(targets)
 }
 
+/// The simulated study of `options` (the recordings `keep` names) as
+/// sessions in a temporary folder.
+fn simulated_folder(
+    options: SimOptions,
+    keep: impl Fn(&str) -> bool + Sync,
+) -> Result<tempfile::TempDir> {
+    let folder = tempfile::tempdir().context("a temporary folder")?;
+    let simulator = sim::Simulator::new(options);
+    use rayon::prelude::*;
+    simulator
+        .plan()
+        .par_iter()
+        .filter(|planned| keep(&planned.name))
+        .try_for_each(|planned| {
+            write_session(
+                &folder.path().join(format!("{}.mcap", planned.name)),
+                &simulator.recording(planned),
+                Compression::Zstd,
+            )
+        })?;
+    Ok(folder)
+}
+
 /// `validate --study` as a process of its own, on 16 recordings of 93 s
 /// (2 subjects × 8, simulated into a temporary folder) through a cache in
 /// `cache_dir` filled by a first run: the best of 5 wall times.
 fn whole_process_validate(cache_dir: &std::path::Path) -> Result<Target> {
-    let study = tempfile::tempdir().context("a temporary folder")?;
     let stems: Vec<String> = ["01", "02"]
         .iter()
         .flat_map(|s| {
@@ -448,19 +470,7 @@ fn whole_process_validate(cache_dir: &std::path::Path) -> Result<Target> {
         subjects: 2,
         ..SimOptions::default()
     };
-    let simulator = sim::Simulator::new(options);
-    use rayon::prelude::*;
-    simulator
-        .plan()
-        .par_iter()
-        .filter(|planned| stems.contains(&planned.name))
-        .try_for_each(|planned| {
-            write_session(
-                &study.path().join(format!("{}.mcap", planned.name)),
-                &simulator.recording(planned),
-                Compression::Zstd,
-            )
-        })?;
+    let study = simulated_folder(options, |name| stems.iter().any(|s| s == name))?;
     let exe = std::env::current_exe().context("this program's path")?;
     let run = || -> Result<()> {
         let out = std::process::Command::new(&exe)
@@ -500,17 +510,7 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         Some(dir) => dir.clone(),
         None => {
             eprintln!("bench: writing the demo study (9 × 14 sessions) to a temporary folder …");
-            written = tempfile::tempdir().context("a temporary folder")?;
-            let simulator = sim::Simulator::new(sim_options);
-            let plan = simulator.plan();
-            use rayon::prelude::*;
-            plan.par_iter().try_for_each(|planned| {
-                write_session(
-                    &written.path().join(format!("{}.mcap", planned.name)),
-                    &simulator.recording(planned),
-                    Compression::Zstd,
-                )
-            })?;
+            written = simulated_folder(sim_options, |_| true)?;
             written.path().to_owned()
         }
     };

@@ -499,19 +499,8 @@ pub fn fit_test<S: EvalSpace>(
 /// Errors of one test, metres: `[subject][recording][model]`, none where it did not validate.
 pub type TestErrors = Vec<Vec<Option<PerModel<f64>>>>;
 
-/// The centred median error of every mapping on its validation recording.
-pub fn evaluate_test<S: EvalSpace>(
-    study: &Study<S::Point>,
-    test: Test,
-    mappings: &TestMappings<S::Mapping>,
-    centred: bool,
-) -> TestErrors {
-    let mut tests = evaluate_tests::<S>(study, &[(test, mappings)], centred);
-    tests.pop().unwrap_or_default()
-}
-
-/// [`evaluate_test`] for several tests at once, recording by recording: a
-/// recording's errors under mappings whose error is the same number
+/// The centred median error of every mapping on its validation recording,
+/// for several tests at once, recording by recording: a recording's errors under mappings whose error is the same number
 /// ([`EvalSpace::error_key`]: the traditional mapping's of tests 1, 3 and
 /// 4, which share its scale and its validation pairs) are computed once.
 pub fn evaluate_tests<S: EvalSpace>(
