@@ -10,6 +10,10 @@ use super::progress::Bar;
 use super::study_source::{with_skip_bad_hint, write_output};
 use super::{TrimArgs, parse_model};
 use crate::eval::EvalSpace;
+use crate::eval::uncertainty::{
+    Ci95, model_uncertainty, recording_blocks, resampled_mappings, subject_stream,
+};
+use crate::fit::bootstrap::{BootstrapOptions, RecordingBlocks};
 use crate::fit::{self, ArmLengths, Dims, FitOptions, FitStats, Model, Planar, Spatial};
 use crate::io::pairs_csv::{CsvPosition, read_pairs_csv_of};
 use crate::io::study_folder::{self, LoadOptions};
@@ -57,6 +61,8 @@ pub struct FitArgs {
     /// Write the mapping JSON here (atomically) instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub bootstrap: super::BootstrapArgs,
     /// 2: the paper's planar mappings; 3: their 3-D form (docs/design.md §2.1).
     #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
     pub dims: fit::Dims,
@@ -104,11 +110,14 @@ fn source_stats<S: EvalSpace>(
     args: &FitArgs,
     mut arms: Option<ArmLengths>,
     segment_samples: usize,
-) -> Result<(FitStats<S>, Option<ArmLengths>, String)>
+    bootstrap: Option<&BootstrapOptions>,
+) -> Result<Source<S>>
 where
     S::Point: CsvPosition,
 {
     let mut stats = FitStats::<S>::default();
+    let mut blocks = Vec::new();
+    let mut stream = subject_stream("");
     let source = if let (Some(dir), Some(id)) = (&args.study, &args.subject) {
         let prep = args.trims.prep();
         let options = LoadOptions {
@@ -131,6 +140,18 @@ where
             stats += FitStats::<S>::from_pairs(recording.prepared.pairs.as_ref(), segment_samples)
                 .with_context(|| format!("{}: recording {}", dir.display(), recording.name))?;
         }
+        if let Some(options) = bootstrap {
+            stream = subject_stream(id);
+            blocks = recording_blocks::<S>(
+                subject
+                    .recordings
+                    .iter()
+                    .map(|r| (r.name.as_str(), r.prepared.pairs.as_ref())),
+                segment_samples,
+                options,
+            )
+            .with_context(|| dir.display().to_string())?;
+        }
         if arms.is_none()
             && let Some(first) = subject.recordings.first()
         {
@@ -147,11 +168,38 @@ where
             recordings.iter().map(|r| (&r.name, r.pairs.as_ref())),
             segment_samples,
         )?;
+        if let Some(options) = bootstrap {
+            blocks = recording_blocks::<S>(
+                recordings
+                    .iter()
+                    .map(|r| (r.name.as_str(), r.pairs.as_ref())),
+                segment_samples,
+                options,
+            )
+            .with_context(|| path.display().to_string())?;
+        }
         path.display().to_string()
     } else {
         bail!("give --pairs FILE.csv or --study DIR --subject ID");
     };
-    Ok((stats, arms, source))
+    Ok(Source {
+        stats,
+        arms,
+        name: source,
+        blocks,
+        stream,
+    })
+}
+
+/// What `fit` fits: the summed statistics, the arm lengths (a study
+/// subject's own unless given), the source's name, and with `--ci` each
+/// recording ready to be resampled and the bootstrap's stream.
+struct Source<S: EvalSpace> {
+    stats: FitStats<S>,
+    arms: Option<ArmLengths>,
+    name: String,
+    blocks: Vec<RecordingBlocks<S>>,
+    stream: u64,
 }
 
 /// The mapping JSON of `args.model` fitted in space `S` to `fit`'s source.
@@ -163,15 +211,59 @@ fn fitted_json<S: EvalSpace>(
 where
     S::Point: CsvPosition,
 {
-    let (stats, arms, source) = source_stats::<S>(args, arms, segment_samples)?;
-    if args.model == Model::Traditional && arms.is_none() {
+    let bootstrap = args.bootstrap.options()?;
+    let source = source_stats::<S>(args, arms, segment_samples, bootstrap.as_ref())?;
+    if args.model == Model::Traditional && source.arms.is_none() {
         bail!("the traditional model needs --human-arm-m and --robot-arm-m");
     }
     let options = FitOptions {
         allow_reflection: args.allow_reflection,
-        arms,
+        arms: source.arms,
     };
-    let mapping = S::fit(args.model, &stats, &options)
-        .with_context(|| format!("{source}: cannot fit the {} mapping", args.model))?;
-    Ok(format!("{}\n", serde_json::to_string(&mapping)?))
+    let mapping = S::fit(args.model, &source.stats, &options)
+        .with_context(|| format!("{}: cannot fit the {} mapping", source.name, args.model))?;
+    let Some(bootstrap) = bootstrap else {
+        return Ok(format!("{}\n", serde_json::to_string(&mapping)?));
+    };
+    let resamples = resampled_mappings(
+        &source.blocks,
+        &[args.model],
+        &options,
+        &bootstrap,
+        source.stream,
+    );
+    let fitted: Vec<&S::Mapping> = resamples.iter().filter_map(|m| m[0].as_ref()).collect();
+    let failed = resamples.len() - fitted.len();
+    let uncertainty = model_uncertainty::<S>(mapping, &fitted, failed, &[]);
+    let with_ci = MappingWithCi {
+        mapping: &uncertainty.mapping,
+        ci95: Ci95(&uncertainty.parameters),
+        bootstrap: BootstrapSummary {
+            resamples: bootstrap.resamples,
+            block_s: bootstrap.block_s,
+            seed: bootstrap.seed,
+            failed_resamples: failed,
+        },
+    };
+    Ok(format!("{}\n", serde_json::to_string(&with_ci)?))
+}
+
+/// The mapping JSON with its parameters' intervals beside it (`apply`
+/// reads the mapping and ignores the rest).
+#[derive(serde::Serialize)]
+struct MappingWithCi<'a, M: serde::Serialize> {
+    #[serde(flatten)]
+    mapping: &'a M,
+    ci95: Ci95<'a>,
+    bootstrap: BootstrapSummary,
+}
+
+/// How the intervals were made.
+#[derive(serde::Serialize)]
+struct BootstrapSummary {
+    resamples: usize,
+    block_s: f64,
+    seed: u64,
+    /// Resamples that did not determine the model (left out of the intervals).
+    failed_resamples: usize,
 }

@@ -163,6 +163,46 @@ pub struct StudyArgs {
     pub cache: CacheArgs,
 }
 
+/// The bootstrap's intervals (`--ci`) and how it resamples.
+#[derive(Debug, Args)]
+pub struct BootstrapArgs {
+    /// Add 95 % bootstrap intervals (moving blocks within each recording;
+    /// whole segments for the variable similarity; docs/uncertainty.md).
+    #[arg(long)]
+    pub ci: bool,
+    /// Bootstrap resamples.
+    #[arg(long, default_value_t = crate::fit::bootstrap::DEFAULT_RESAMPLES, value_name = "N", requires = "ci")]
+    pub resamples: usize,
+    /// Bootstrap block length, seconds (whole 120 Hz samples).
+    #[arg(long, default_value_t = crate::fit::bootstrap::DEFAULT_BLOCK_S, value_name = "S", requires = "ci")]
+    pub block_s: f64,
+    /// Seed of the bootstrap's generator: the same seed gives the same intervals.
+    #[arg(long, default_value_t = 0, value_name = "N", requires = "ci")]
+    pub seed: u64,
+}
+
+impl BootstrapArgs {
+    /// The bootstrap's options, checked; `None` without `--ci`.
+    pub fn options(&self) -> anyhow::Result<Option<crate::fit::bootstrap::BootstrapOptions>> {
+        if !self.ci {
+            return Ok(None);
+        }
+        let options = crate::fit::bootstrap::BootstrapOptions {
+            resamples: self.resamples,
+            block_s: self.block_s,
+            seed: self.seed,
+        };
+        options.block_samples().map_err(|e| {
+            let flag = match e {
+                crate::fit::bootstrap::BootstrapError::Resamples(_) => "--resamples",
+                _ => "--block-s",
+            };
+            anyhow::anyhow!("{flag}: {e}")
+        })?;
+        Ok(Some(options))
+    }
+}
+
 /// Where pre-processed sessions are kept between runs.
 #[derive(Debug, Args)]
 pub struct CacheArgs {

@@ -8,7 +8,10 @@ use clap::Args;
 
 use super::StudyArgs;
 use super::study_source::{load_study, load_truth};
-use crate::eval::{EvalSpace, ValidateOptions};
+use crate::eval::retest::{Retest, retest, retest_text};
+use crate::eval::uncertainty::{study_uncertainty, uncertainty_text};
+use crate::eval::{EvalSpace, StudyStats, ValidateOptions};
+use crate::fit::bootstrap::BootstrapOptions;
 use crate::fit::{self, Dims, Planar, Spatial};
 use crate::prep::{PrepOptions, SamplePosition};
 use crate::sim::Simulated;
@@ -26,6 +29,12 @@ pub struct ValidateArgs {
     /// Print the time of each phase to stderr.
     #[arg(long)]
     pub timings: bool,
+    #[command(flatten)]
+    pub bootstrap: super::BootstrapArgs,
+    /// Add the test-retest across the two viewings: each subject's mappings
+    /// fitted per viewing, ICC(2,1) and ICC(3,1) per parameter.
+    #[arg(long)]
+    pub retest: bool,
     /// 2: the paper's planar study; 3: the 3-D study of docs/design.md §2.1 (sessions' z kept).
     #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
     pub dims: fit::Dims,
@@ -41,9 +50,13 @@ pub(super) fn validate_command(args: &ValidateArgs) -> Result<()> {
         ..Default::default()
     };
     let prep = args.study.prep();
-    let (loaded_times, load_wall, trims, (validation, timings)) = match args.dims {
-        Dims::Planar => validate_in::<Planar>(&args.study, &prep, &options, start)?,
-        Dims::Spatial => validate_in::<Spatial>(&args.study, &prep, &options, start)?,
+    let extras = Extras {
+        bootstrap: args.bootstrap.options()?,
+        retest: args.retest,
+    };
+    let (loaded_times, load_wall, trims, (validation, timings), added) = match args.dims {
+        Dims::Planar => validate_in::<Planar>(&args.study, &prep, &options, &extras, start)?,
+        Dims::Spatial => validate_in::<Spatial>(&args.study, &prep, &options, &extras, start)?,
     };
     if args.timings {
         let read = if args.study.study.is_some() {
@@ -80,12 +93,43 @@ pub(super) fn validate_command(args: &ValidateArgs) -> Result<()> {
         }
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&validation)?);
+        println!("{}", added.json);
     } else {
         print!("{}", crate::eval::report_text(&validation));
         println!("\n{}{}.", trims[..1].to_uppercase(), &trims[1..]);
+        if let Some(text) = &added.uncertainty_text {
+            print!("{text}");
+        }
+        if let Some(retest) = &added.retest {
+            print!("\n{}", retest_text(retest));
+        }
     }
     Ok(())
+}
+
+/// What `--ci` and `--retest` ask for beside the validation.
+struct Extras {
+    bootstrap: Option<BootstrapOptions>,
+    retest: bool,
+}
+
+/// The whole JSON report, and the uncertainty's text and the retest for the table.
+#[derive(Default)]
+struct Added {
+    json: String,
+    uncertainty_text: Option<String>,
+    retest: Option<Retest>,
+}
+
+/// The validation JSON, with `"uncertainty"` (`--ci`) and `"retest"` (`--retest`) after it.
+#[derive(serde::Serialize)]
+struct Report<'a, U: serde::Serialize> {
+    #[serde(flatten)]
+    validation: &'a crate::eval::Validation,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    uncertainty: Option<&'a U>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    retest: Option<&'a Retest>,
 }
 
 /// What [`validate_in`] measured: the load's CPU times (read, pre-process)
@@ -95,6 +139,7 @@ type Validated = (
     Duration,
     String,
     (crate::eval::Validation, crate::eval::Timings),
+    Added,
 );
 
 /// Loads the study and its truth in space `S` and validates it.
@@ -102,6 +147,7 @@ fn validate_in<S: Simulated + EvalSpace>(
     study: &StudyArgs,
     prep: &PrepOptions,
     options: &ValidateOptions,
+    extras: &Extras,
     start: Instant,
 ) -> Result<Validated>
 where
@@ -112,10 +158,39 @@ where
     let load_wall = start.elapsed();
     let result = crate::eval::validate::<S>(&loaded.study, truth.as_ref(), options)?;
     let trims = loaded.study.trim_summary(prep);
+    let segment_samples = fit::segment_samples(options.segment_s)?;
+    let mut added = Added::default();
+    let mut uncertainty = None;
+    if let Some(bootstrap) = &extras.bootstrap {
+        let stats = StudyStats::<S>::of_study(&loaded.study, segment_samples)?;
+        let u = study_uncertainty::<S>(
+            &loaded.study,
+            &stats.subjects,
+            &result.0,
+            segment_samples,
+            options.allow_reflection,
+            bootstrap,
+        )?;
+        added.uncertainty_text = Some(uncertainty_text(&u));
+        uncertainty = Some(u);
+    }
+    if extras.retest {
+        added.retest = Some(retest::<S>(
+            &loaded.study,
+            segment_samples,
+            options.allow_reflection,
+        )?);
+    }
+    added.json = serde_json::to_string_pretty(&Report {
+        validation: &result.0,
+        uncertainty: uncertainty.as_ref(),
+        retest: added.retest.as_ref(),
+    })?;
     Ok((
         (loaded.read_cpu, loaded.prepare_cpu, loaded.cache),
         load_wall,
         trims,
         result,
+        added,
     ))
 }

@@ -2,11 +2,14 @@
 //! validation tests, the statistics and the ground-truth recovery. Pure: a
 //! study in, numbers out; [`validate`] runs it all.
 
+pub mod icc;
 pub mod metric;
 pub mod protocol;
 pub mod recovery;
+pub mod retest;
 pub mod space;
 pub mod stats;
+pub mod uncertainty;
 pub mod warps;
 
 use std::collections::BTreeMap;

@@ -134,6 +134,30 @@ pub fn anova_two_way(table: &[PerModel<f64>]) -> Result<Anova, StatsError> {
     })
 }
 
+/// The mean of `values` and its `level` t-interval, `x̄ ± t(1 − (1 − level)/2, n − 1)·s/√n`
+/// (`s` the sample standard deviation); `None` below two values or when one is not finite.
+pub fn t_interval(values: &[f64], level: f64) -> Option<(f64, crate::fit::interval::Interval)> {
+    use statrs::distribution::StudentsT;
+    let n = values.len();
+    if n < 2 || values.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let nf = n as f64;
+    let mean = values.iter().sum::<f64>() / nf;
+    let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (nf - 1.0)).sqrt();
+    let t = StudentsT::new(0.0, 1.0, nf - 1.0)
+        .ok()?
+        .inverse_cdf(1.0 - (1.0 - level) / 2.0);
+    let half = t * sd / nf.sqrt();
+    Some((
+        mean,
+        crate::fit::interval::Interval {
+            lo: mean - half,
+            hi: mean + half,
+        },
+    ))
+}
+
 /// `P(F > f)` for the F distribution with `(d1, d2)` degrees of freedom.
 pub fn f_survival(f: f64, d1: f64, d2: f64) -> f64 {
     if f.is_nan() {

@@ -11,8 +11,10 @@
 
 mod affine;
 mod any_mapping;
+pub mod bootstrap;
 mod dims;
 pub mod grid;
+pub mod interval;
 pub mod median;
 mod moments;
 mod pairs;
@@ -22,6 +24,7 @@ mod segments;
 mod similarity;
 mod space;
 pub mod spatial;
+pub mod spread;
 mod traditional;
 mod variable;
 

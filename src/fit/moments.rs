@@ -141,6 +141,29 @@ impl<const C: usize> Moments<C> {
         }
     }
 
+    /// Components of the flat raw sums [`Moments::from_flat_shifted_sums`]
+    /// takes: the `C` first-order sums, then the `C(C+1)/2` products `j ≤ k`.
+    pub const FLAT_SUMS: usize = C + C * (C + 1) / 2;
+
+    /// [`Moments::from_shifted_sums`] from flat sums (the layout of
+    /// [`Moments::FLAT_SUMS`]): `flat[j] = Σ (z_j − s_j)`, then
+    /// `Σ (z_j − s_j)(z_k − s_k)` for `j ≤ k`, row by row.
+    pub fn from_flat_shifted_sums(count: u64, shift: &[f64], flat: &[f64]) -> Self {
+        let sum: [f64; C] = std::array::from_fn(|j| flat[j]);
+        // Row a of the upper triangle starts after Σ_{i<a} (C − i) = a·C − a(a − 1)/2 entries.
+        let upper = |j: usize, k: usize| {
+            let (a, b) = (j.min(k), j.max(k));
+            flat[C + a * C - a * a.saturating_sub(1) / 2 + (b - a)]
+        };
+        let products = std::array::from_fn(|j| std::array::from_fn(|k| upper(j, k)));
+        Self::from_shifted_sums(count, std::array::from_fn(|j| shift[j]), sum, products)
+    }
+
+    /// The mean of component `j` (`HX` … `RY`; in 3-D human x, y, z then robot x, y, z).
+    pub fn mean(&self, j: usize) -> f64 {
+        self.mean[j]
+    }
+
     /// Number of pairs.
     pub fn count(&self) -> u64 {
         self.count

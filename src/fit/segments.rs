@@ -24,6 +24,8 @@ pub struct SegmentCounts {
 pub(crate) struct SegmentScan<S: Space> {
     pub moments: S::Moments,
     pub fits: Vec<S::Segment>,
+    /// The pairs of each fit, in the same order.
+    pub ranges: Vec<std::ops::Range<usize>>,
     pub counts: SegmentCounts,
 }
 
@@ -48,12 +50,14 @@ pub(crate) fn scan_segments_with_prefix<S: Space>(
 ) -> (SegmentScan<S>, (S::Moments, usize, SegmentCounts)) {
     let mut total = S::Moments::default();
     let mut fits = Vec::new();
+    let mut ranges = Vec::new();
     let mut counts = SegmentCounts::default();
     let (Some(&first_k), Some(&last_k)) = (pairs.sample_index.first(), pairs.sample_index.last())
     else {
         let empty = SegmentScan {
             moments: total,
             fits,
+            ranges,
             counts,
         };
         return (empty, (S::Moments::default(), 0, counts));
@@ -90,6 +94,7 @@ pub(crate) fn scan_segments_with_prefix<S: Space>(
             Some(fit) => {
                 counts.used += 1;
                 fits.push(fit);
+                ranges.push(first_pair..pair);
             }
             None => counts.skipped_spread += 1,
         }
@@ -103,6 +108,7 @@ pub(crate) fn scan_segments_with_prefix<S: Space>(
     let scan = SegmentScan {
         moments: total,
         fits,
+        ranges,
         counts,
     };
     (scan, prefix_scan)

@@ -8,7 +8,7 @@ use std::ops::{Add, AddAssign, Sub, SubAssign};
 
 use super::position::{Point, Point3, Position};
 use super::segments::{PlaneMoments, SegmentCounts};
-use super::{FitError, FitOptions, FitStats, Model, Moments};
+use super::{FitError, FitOptions, FitStats, Model, Moments, Parameter};
 
 /// A dimension of fitting: its points, statistics, segments and mappings.
 pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
@@ -63,6 +63,12 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
     ) -> Result<Self::Mapping, FitError>;
     /// The model a mapping is of.
     fn model(mapping: &Self::Mapping) -> Model;
+    /// The mapping's parameters, named, in a stable order.
+    fn parameters(mapping: &Self::Mapping) -> Vec<Parameter>;
+    /// Moments from flat raw sums about `shift` ([`Moments::from_flat_shifted_sums`]).
+    fn moments_from_flat(count: u64, shift: &[f64], flat: &[f64]) -> Self::Moments;
+    /// The means of the moments' components (human coordinates, then robot's).
+    fn moments_means(moments: &Self::Moments) -> Vec<f64>;
     /// The robot position `mapping` commands for human position `p`.
     fn apply(mapping: &Self::Mapping, p: Self::Point) -> Self::Point;
     /// [`Space::apply`] to every point.
@@ -123,6 +129,15 @@ impl Space for Planar {
     fn model(mapping: &super::Mapping) -> Model {
         mapping.model()
     }
+    fn parameters(mapping: &super::Mapping) -> Vec<Parameter> {
+        mapping.parameters()
+    }
+    fn moments_from_flat(count: u64, shift: &[f64], flat: &[f64]) -> Moments<4> {
+        Moments::from_flat_shifted_sums(count, shift, flat)
+    }
+    fn moments_means(moments: &Moments<4>) -> Vec<f64> {
+        (0..4).map(|j| moments.mean(j)).collect()
+    }
     fn apply(mapping: &super::Mapping, p: Point) -> Point {
         mapping.apply(p)
     }
@@ -175,6 +190,15 @@ impl Space for Spatial {
     }
     fn model(mapping: &super::spatial::Mapping3) -> Model {
         mapping.model()
+    }
+    fn parameters(mapping: &super::spatial::Mapping3) -> Vec<Parameter> {
+        mapping.parameters()
+    }
+    fn moments_from_flat(count: u64, shift: &[f64], flat: &[f64]) -> Moments<6> {
+        Moments::from_flat_shifted_sums(count, shift, flat)
+    }
+    fn moments_means(moments: &Moments<6>) -> Vec<f64> {
+        (0..6).map(|j| moments.mean(j)).collect()
     }
     fn apply(mapping: &super::spatial::Mapping3, p: Point3) -> Point3 {
         mapping.apply(p)

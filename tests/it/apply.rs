@@ -9,7 +9,7 @@ use crate::support::{arg, stderr, warpbench};
 use warpbench::fit::{AnyMapping, Point};
 
 /// Runs `apply ARGS` with `input` on standard input.
-fn apply_stdin(args: &[&str], input: &str) -> std::process::Output {
+pub(crate) fn apply_stdin(args: &[&str], input: &str) -> std::process::Output {
     let mut child = crate::support::warpbench_command()
         .arg("apply")
         .args(args)

@@ -6,6 +6,7 @@ mod alloc_probe;
 mod apply;
 mod big_session;
 mod cli_fit;
+mod cli_uncertainty;
 #[cfg(all(feature = "rerun", feature = "figures"))]
 mod crash;
 mod determinism;
@@ -31,6 +32,7 @@ mod study3;
 mod support;
 mod task;
 mod teleop;
+mod uncertainty;
 mod validate;
 #[cfg(feature = "web")]
 mod web;

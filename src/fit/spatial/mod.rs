@@ -29,7 +29,9 @@ pub use variable::{Planes3, SegmentFit3, VariableSimilarity3, segment_fit};
 
 use super::moments::Moments3;
 use super::space::Spatial;
-use super::{ArmLengths, FitError, FitOptions, FitStats, Model, Point3, check_fit_input};
+use super::{
+    ArmLengths, FitError, FitOptions, FitStats, Model, Parameter, Point3, check_fit_input,
+};
 
 /// Smallest accepted ratio of a scatter's second eigenvalue to its largest;
 /// below it the points are collinear for all numerical purposes.
@@ -173,6 +175,55 @@ impl Mapping3 {
         Some((self.linear_part()?.transpose(), Vector3::from(offset)))
     }
 
+    /// The parameters, named, in a stable order (as [`crate::fit::Mapping::parameters`]).
+    pub fn parameters(&self) -> Vec<Parameter> {
+        let p = |name, value, unit| Parameter { name, value, unit };
+        let offsets = |o: [f64; 3]| {
+            [
+                p("offset_x_m", o[0], "m"),
+                p("offset_y_m", o[1], "m"),
+                p("offset_z_m", o[2], "m"),
+            ]
+        };
+        match self {
+            Mapping3::Traditional(m) => [p("scale", m.scale, "")]
+                .into_iter()
+                .chain(offsets(m.offset_m))
+                .collect(),
+            Mapping3::Similarity(m) => {
+                let [wx, wy, wz] = m.rotation_vector_rad;
+                [
+                    p("scale", m.scale, ""),
+                    p("rotation_x_rad", wx, "rad"),
+                    p("rotation_y_rad", wy, "rad"),
+                    p("rotation_z_rad", wz, "rad"),
+                ]
+                .into_iter()
+                .chain(offsets(m.offset_m))
+                .chain([p("reflection", if m.reflection { 1.0 } else { 0.0 }, "")])
+                .collect()
+            }
+            Mapping3::Affine(m) => AFFINE3_NAMES
+                .iter()
+                .zip(m.matrix.iter().flatten())
+                .map(|(name, &v)| p(name, v, ""))
+                .chain(offsets(m.offset_m))
+                .collect(),
+            Mapping3::VariableSimilarity(m) => {
+                let mut out = vec![p("segments", m.segments as f64, "")];
+                for (names, (row, unit)) in VARIABLE3_NAMES
+                    .iter()
+                    .zip(m.planes.rows().iter().zip(VARIABLE3_UNITS))
+                {
+                    for i in 0..4 {
+                        out.push(p(names[i], row[i], unit[i]));
+                    }
+                }
+                out
+            }
+        }
+    }
+
     /// Every number of the mapping, for the finiteness check of a read JSON.
     fn numbers(&self) -> Vec<f64> {
         match self {
@@ -232,3 +283,31 @@ pub fn fit3(
         }
     })
 }
+
+/// The 3-D affine matrix's entries, row (human axis) by row: `a_jk` maps human axis `j` to robot axis `k`.
+const AFFINE3_NAMES: [&str; 9] = [
+    "a_xx", "a_xy", "a_xz", "a_yx", "a_yy", "a_yz", "a_zx", "a_zy", "a_zz",
+];
+
+/// The 3-D variable similarity's hyperplane coefficients `a·x + b·y + c·z + d`,
+/// per parameter in [`variable::Planes3::rows`] order.
+const VARIABLE3_NAMES: [[&str; 4]; 7] = [
+    ["omega_x_a", "omega_x_b", "omega_x_c", "omega_x_d_rad"],
+    ["omega_y_a", "omega_y_b", "omega_y_c", "omega_y_d_rad"],
+    ["omega_z_a", "omega_z_b", "omega_z_c", "omega_z_d_rad"],
+    ["scale_a", "scale_b", "scale_c", "scale_d"],
+    ["offset_x_a", "offset_x_b", "offset_x_c", "offset_x_d_m"],
+    ["offset_y_a", "offset_y_b", "offset_y_c", "offset_y_d_m"],
+    ["offset_z_a", "offset_z_b", "offset_z_c", "offset_z_d_m"],
+];
+
+/// Units of [`VARIABLE3_NAMES`].
+const VARIABLE3_UNITS: [[&str; 4]; 7] = [
+    ["rad/m", "rad/m", "rad/m", "rad"],
+    ["rad/m", "rad/m", "rad/m", "rad"],
+    ["rad/m", "rad/m", "rad/m", "rad"],
+    ["1/m", "1/m", "1/m", ""],
+    ["", "", "", "m"],
+    ["", "", "", "m"],
+    ["", "", "", "m"],
+];
