@@ -15,7 +15,7 @@ use clap::Args;
 use serde::Serialize;
 
 use crate::eval::{self, StudyStats, Test, ValidateOptions};
-use crate::fit::{Mapping, Model, Planar, Point, Position, Spatial};
+use crate::fit::{Mapping, Model, Planar, Point, Position, Space, Spatial};
 use crate::io::mcap::{Compression, write_session};
 use crate::io::prep_cache::PrepCache;
 use crate::io::study_folder::{self, LoadOptions};
@@ -491,6 +491,108 @@ fn whole_process_validate(cache_dir: &std::path::Path) -> Result<Target> {
     best_of("validate/process/16x93s/cached", 5, 40.0, run)
 }
 
+/// The uncertainty's targets: 1000 resamples of one subject's four models
+/// (2-D and 3-D, no nodes) within 200 ms; the window's Uncertainty toggle,
+/// from switching it on to the subject's node ellipses logged (the
+/// study-wide numbers' 40 ms; each subject's first toggle is cold, the
+/// rest hit the cache), and on to every subject's (Figs. 9–11); and
+/// `validate --ci` of the demo folder as a process of its own within 5 s.
+fn uncertainty_targets(
+    study: &Arc<Study>,
+    study3: &Arc<Study<crate::fit::Point3>>,
+    dir: &std::path::Path,
+    cache_dir: &std::path::Path,
+    moves: usize,
+) -> Result<Vec<Target>> {
+    use crate::eval::uncertainty::subject_uncertainty;
+    use crate::fit::bootstrap::BootstrapOptions;
+    let options = BootstrapOptions::default();
+    let mut targets = Vec::new();
+    let stats = StudyStats::<Planar>::of_study(study, 60)?;
+    targets.push(best_of("bootstrap/subject", 5, 200.0, || {
+        subject_uncertainty::<Planar>(
+            &study.subjects[0],
+            &stats.subjects[0],
+            60,
+            false,
+            &options,
+            &[],
+        )
+    })?);
+    let stats3 = StudyStats::<Spatial>::of_study(study3, 360)?;
+    targets.push(best_of("bootstrap3/subject", 5, 200.0, || {
+        subject_uncertainty::<Spatial>(
+            &study3.subjects[0],
+            &stats3.subjects[0],
+            360,
+            false,
+            &options,
+            &[],
+        )
+    })?);
+
+    let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
+        .memory()
+        .context("an in-memory stream")?
+        .0;
+    let first = &study.subjects[0];
+    let base = RefitRequest::opening(&first.id, &first.recordings[0].name, Planar::DIMENSION);
+    let mut refitter = Refitter::<Planar>::new(study.clone());
+    let mut views = LoggedViews::<Planar>::new()?;
+    views.log_refit(&rec, &refitter.refit(&base).map_err(anyhow::Error::msg)?)?;
+    let (mut to_subject, mut to_all) = (Vec::new(), Vec::new());
+    for i in 0..moves {
+        let subject = &study.subjects[i % study.subjects.len()];
+        let on = RefitRequest {
+            subject: subject.id.clone(),
+            recording: subject.recordings[0].name.clone(),
+            uncertainty: true,
+            ..base.clone()
+        };
+        let start = Instant::now();
+        views.log_refit(&rec, &refitter.refit(&on).map_err(anyhow::Error::msg)?)?;
+        views.log_uncertainty(&rec, &refitter.uncertainty(&on)?)?;
+        rec.flush_blocking()?;
+        to_subject.push(start.elapsed());
+        for other in &study.subjects {
+            let request = RefitRequest {
+                subject: other.id.clone(),
+                ..on.clone()
+            };
+            views.log_uncertainty(&rec, &refitter.uncertainty(&request)?)?;
+        }
+        rec.flush_blocking()?;
+        to_all.push(start.elapsed());
+        // Off again: the next move switches it on.
+        let off = RefitRequest {
+            uncertainty: false,
+            ..on.clone()
+        };
+        views.log_refit(&rec, &refitter.refit(&off).map_err(anyhow::Error::msg)?)?;
+    }
+    targets.push(spread("toggle/uncertainty", to_subject, 40.0));
+    targets.push(spread("toggle/uncertainty/all_subjects", to_all, 40.0));
+
+    let exe = std::env::current_exe().context("this program's path")?;
+    let run = || -> Result<()> {
+        let out = std::process::Command::new(&exe)
+            .args(["validate", "--ci", "--json", "--study"])
+            .arg(dir)
+            .arg("--cache-dir")
+            .arg(cache_dir)
+            .output()
+            .context("validate --ci as a process")?;
+        anyhow::ensure!(
+            out.status.success(),
+            "validate --ci: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        Ok(())
+    };
+    targets.push(best_of("validate/process/ci", 3, 5000.0, run)?);
+    Ok(targets)
+}
+
 /// `warpbench bench`.
 pub fn bench_command(args: &BenchArgs) -> Result<()> {
     let profile = if cfg!(debug_assertions) {
@@ -614,6 +716,13 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         ));
     }
 
+    targets.extend(uncertainty_targets(
+        &study,
+        &study3,
+        &dir,
+        cache_dir.path(),
+        args.moves as usize,
+    )?);
     targets.extend(teleop_targets(&study, &stats, args.moves as usize)?);
     let truth = args.study.is_none().then(|| sim::subjects(&sim_options));
     targets.extend(task_targets(&study, &stats, truth.as_deref())?);

@@ -59,6 +59,8 @@ pub struct FigureArgs {
     /// warp as horizontal slices and a side view (docs/design.md §2.1).
     #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
     pub dims: fit::Dims,
+    #[command(flatten)]
+    pub bootstrap: super::BootstrapArgs,
 }
 
 /// One file to write.
@@ -231,6 +233,11 @@ pub fn figure_command(args: &FigureArgs) -> Result<()> {
     let rendered = if FigureName::TASK.contains(&figures[0]) && !all {
         render_task(args, segment_s, &outputs)?
     } else if args.dims == fit::Dims::Spatial {
+        if args.bootstrap.ci {
+            bail!(
+                "--uncertainty draws the node ellipses of 2-D figures; the 3-D figures have none"
+            );
+        }
         let study = super::load_study::<crate::fit::Spatial>(&args.study)?.study;
         let data = FigureData3::new(&study, args.subject.as_deref(), segment_s, args.width_in)?;
         render(|f| data.draw(f), &outputs, args.dpi, all)?
@@ -243,6 +250,7 @@ pub fn figure_command(args: &FigureArgs) -> Result<()> {
             segment_s,
             width_in: args.width_in,
             centred: true,
+            uncertainty: args.bootstrap.options()?,
         };
         let data = FigureData::new(&study, options)?;
         render(|f| data.draw(f), &outputs, args.dpi, all)?

@@ -121,6 +121,10 @@ pub struct GuiArgs {
     /// every recording [default: the last one used, else fixed].
     #[arg(long, value_enum, value_name = "fixed|auto")]
     pub trim: Option<TrimRule>,
+    /// Open with the Uncertainty toggle on: each warp node's 95 % bootstrap
+    /// ellipse, the parameters' intervals and the "is the warp real?" verdict.
+    #[arg(long)]
+    pub uncertainty: bool,
     #[command(flatten)]
     pub cache: CacheArgs,
 }
@@ -167,8 +171,9 @@ pub struct StudyArgs {
 #[derive(Debug, Args)]
 pub struct BootstrapArgs {
     /// Add 95 % bootstrap intervals (moving blocks within each recording;
-    /// whole segments for the variable similarity; docs/uncertainty.md).
-    #[arg(long)]
+    /// whole segments for the variable similarity; docs/uncertainty.md). In
+    /// figures: each warp node's 95 % ellipse, and Fig. 4's 95 % intervals.
+    #[arg(long, visible_alias = "uncertainty")]
     pub ci: bool,
     /// Bootstrap resamples.
     #[arg(long, default_value_t = crate::fit::bootstrap::DEFAULT_RESAMPLES, value_name = "N", requires = "ci")]
@@ -356,6 +361,7 @@ pub fn run(cli: Cli) -> Result<()> {
             trim_end_s: args.trim_end_s,
             trim: args.trim,
             dims: args.dims,
+            uncertainty: args.uncertainty,
             no_cache: args.cache.no_cache,
             cache_dir: args.cache.cache_dir,
         }),

@@ -31,6 +31,9 @@ pub struct StreamArgs {
     /// 2: the paper's planar study; 3: a 3-D study, in 3-D views (`log` only so far).
     #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
     pub dims: fit::Dims,
+    /// With --ci: each subject's warp node ellipses (95 %, bootstrap).
+    #[command(flatten)]
+    pub bootstrap: super::BootstrapArgs,
 }
 
 impl StreamArgs {
@@ -42,6 +45,7 @@ impl StreamArgs {
             subject: self.subject.clone(),
             rate_hz: self.rate_hz,
             allow_reflection: false,
+            uncertainty: self.bootstrap.options()?,
         };
         options.step().context("--rate-hz")?;
         fit::segment_samples(segment_s).context("--segment-s")?;

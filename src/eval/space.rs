@@ -41,6 +41,8 @@ pub trait EvalSpace: fit::Space<Point: SamplePosition> {
         subject: &Subject<Self::Point>,
         true_warp: &TrueWarp<Self::Point>,
     ) -> Vec<(Self::Point, Self::Point)>;
+    /// The warp lattice's nodes the workbench draws uncertainty ellipses at.
+    fn ellipse_nodes() -> Vec<Self::Point>;
 }
 
 impl EvalSpace for Planar {
@@ -65,6 +67,9 @@ impl EvalSpace for Planar {
     }
     fn squared_error_m2(mapping: &fit::Mapping, h: fit::Point, r: fit::Point) -> f64 {
         (mapping.apply(h) - r).norm_squared()
+    }
+    fn ellipse_nodes() -> Vec<fit::Point> {
+        fit::grid::planar_ellipse_nodes()
     }
     fn lattice_inside(subject: &Subject, true_warp: &TrueWarp) -> Vec<(fit::Point, fit::Point)> {
         recovery::lattice_inside(subject, true_warp)
@@ -99,5 +104,8 @@ impl EvalSpace for Spatial {
         true_warp: &TrueWarp<fit::Point3>,
     ) -> Vec<(fit::Point3, fit::Point3)> {
         recovery::lattice_inside3(subject, true_warp)
+    }
+    fn ellipse_nodes() -> Vec<fit::Point3> {
+        fit::grid::spatial_ellipse_nodes()
     }
 }

@@ -134,10 +134,15 @@ pub fn anova_two_way(table: &[PerModel<f64>]) -> Result<Anova, StatsError> {
     })
 }
 
+/// Student's t quantile `t(p, df)` (NaN for `df ≤ 0`).
+pub fn t_quantile(p: f64, df: f64) -> f64 {
+    use statrs::distribution::StudentsT;
+    StudentsT::new(0.0, 1.0, df).map_or(f64::NAN, |t| t.inverse_cdf(p))
+}
+
 /// The mean of `values` and its `level` t-interval, `x̄ ± t(1 − (1 − level)/2, n − 1)·s/√n`
 /// (`s` the sample standard deviation); `None` below two values or when one is not finite.
 pub fn t_interval(values: &[f64], level: f64) -> Option<(f64, crate::fit::interval::Interval)> {
-    use statrs::distribution::StudentsT;
     let n = values.len();
     if n < 2 || values.iter().any(|v| !v.is_finite()) {
         return None;
@@ -145,9 +150,7 @@ pub fn t_interval(values: &[f64], level: f64) -> Option<(f64, crate::fit::interv
     let nf = n as f64;
     let mean = values.iter().sum::<f64>() / nf;
     let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (nf - 1.0)).sqrt();
-    let t = StudentsT::new(0.0, 1.0, nf - 1.0)
-        .ok()?
-        .inverse_cdf(1.0 - (1.0 - level) / 2.0);
+    let t = t_quantile(1.0 - (1.0 - level) / 2.0, nf - 1.0);
     let half = t * sd / nf.sqrt();
     Some((
         mean,

@@ -262,6 +262,30 @@ pub fn subject_uncertainty<S: EvalSpace>(
     }))
 }
 
+/// Every subject's [`subject_uncertainty`] at `nodes` (subjects in
+/// parallel), `subject_stats[s]` subject `s`'s summed statistics; `None`
+/// for a subject whose recordings do not determine its mappings.
+pub fn every_subject_uncertainty<S: EvalSpace>(
+    study: &crate::study::Study<S::Point>,
+    subject_stats: &[FitStats<S>],
+    segment_samples: usize,
+    options: &BootstrapOptions,
+    nodes: &[S::Point],
+) -> Result<Vec<Option<SubjectUncertainty<S>>>, UncertaintyError> {
+    study
+        .subjects
+        .par_iter()
+        .zip(subject_stats)
+        .map(|(subject, stats)| {
+            match subject_uncertainty::<S>(subject, stats, segment_samples, false, options, nodes) {
+                Ok(u) => Ok(Some(u)),
+                Err(UncertaintyError::Fit(_)) => Ok(None),
+                Err(e) => Err(e),
+            }
+        })
+        .collect()
+}
+
 /// The mean over subjects of one model's error in a test and its 95 %
 /// t-interval, `mean ± t(0.975, n − 1)·sd/√n`, metres.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -453,22 +477,33 @@ fn validation_has(validation: &Validation, id: &str) -> bool {
         .any(|t| t.mean_error_m.contains_key(id))
 }
 
-/// A parameter's value and interval in readable units: metres as mm,
-/// radians as degrees.
-fn parameter_text(p: &ParameterInterval) -> String {
+/// `value` of parameter `p` in readable units: metres as mm, radians as degrees.
+pub fn value_text(p: &ParameterInterval, value: f64) -> String {
     let (factor, unit, digits) = match p.unit {
         "m" => (1e3, " mm".to_owned(), 2),
         "rad" => (180.0 / std::f64::consts::PI, "°".to_owned(), 2),
         "" => (1.0, String::new(), 4),
         other => (1.0, format!(" {other}"), 4),
     };
-    let f = |v: f64| format!("{:.*}", digits, v * factor);
+    format!("{:.*}{unit}", digits, value * factor)
+}
+
+/// A parameter's value and interval in readable units ([`value_text`]).
+fn parameter_text(p: &ParameterInterval) -> String {
+    let bare = |v: f64| {
+        let text = value_text(p, v);
+        text.split(' ')
+            .next()
+            .unwrap_or_default()
+            .trim_end_matches('°')
+            .to_owned()
+    };
     format!(
-        "{} {}{unit} [{}, {}]",
+        "{} {} [{}, {}]",
         p.name,
-        f(p.value),
-        f(p.ci95.lo),
-        f(p.ci95.hi)
+        value_text(p, p.value),
+        bare(p.ci95.lo),
+        bare(p.ci95.hi)
     )
 }
 

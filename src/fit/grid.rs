@@ -42,6 +42,62 @@ pub struct Grid {
     pub lines: Vec<Vec<Point>>,
 }
 
+/// Heights of the 3-D warp lattice's horizontal slices, human frame, metres.
+pub const LATTICE3_SLICES_Z_M: [f64; 3] = [-0.15, -0.05, 0.05];
+/// The 3-D lattice's extent in x and y, human frame, metres.
+pub const LATTICE3_X_M: (f64, f64) = (-0.2, 0.4);
+pub const LATTICE3_Y_M: (f64, f64) = (0.2, 0.7);
+/// The 3-D lattice's pitch, metres.
+pub const LATTICE3_PITCH_M: f64 = 0.05;
+
+/// Pitch of the nodes the workbench draws uncertainty ellipses at, metres:
+/// every other line of the warp lattices (fewer, larger marks).
+pub const ELLIPSE_NODE_PITCH_M: f64 = 0.1;
+
+/// The nodes of the workbench's planar warp grid ([`GridSpec::default`]) at
+/// [`ELLIPSE_NODE_PITCH_M`].
+pub fn planar_ellipse_nodes() -> Vec<Point> {
+    lattice_nodes(&GridSpec {
+        pitch_m: ELLIPSE_NODE_PITCH_M,
+        vertices_per_pitch: 1,
+        ..GridSpec::default()
+    })
+}
+
+/// The nodes of the 3-D warp lattice at [`ELLIPSE_NODE_PITCH_M`]: on each
+/// slice, x by y.
+pub fn spatial_ellipse_nodes() -> Vec<crate::fit::Point3> {
+    let steps = |(lo, hi): (f64, f64)| {
+        let n = ((hi - lo) / ELLIPSE_NODE_PITCH_M).round() as usize;
+        (0..=n).map(move |i| lo + ELLIPSE_NODE_PITCH_M * i as f64)
+    };
+    LATTICE3_SLICES_Z_M
+        .iter()
+        .flat_map(|&z| {
+            steps(LATTICE3_X_M).flat_map(move |x| {
+                steps(LATTICE3_Y_M).map(move |y| crate::fit::Point3::new(x, y, z))
+            })
+        })
+        .collect()
+}
+
+/// The lattice nodes of [`Grid::regular`]`(spec)`: where its lines cross,
+/// column by column (bit for bit the lines' own vertices there).
+pub fn lattice_nodes(spec: &GridSpec) -> Vec<Point> {
+    let cells = |span: f64| ((span / spec.pitch_m).round() as usize).max(1);
+    let (nx, ny) = (
+        cells(spec.x_max_m - spec.x_min_m),
+        cells(spec.y_max_m - spec.y_min_m),
+    );
+    let along = ny * spec.vertices_per_pitch.max(1);
+    let ys: Vec<f64> = ticks(spec.y_min_m, spec.y_max_m, along)
+        .step_by(spec.vertices_per_pitch.max(1))
+        .collect();
+    ticks(spec.x_min_m, spec.x_max_m, nx)
+        .flat_map(|x| ys.iter().map(move |&y| Point::new(x, y)))
+        .collect()
+}
+
 /// `count + 1` evenly spaced values from `min` to `max` inclusive.
 fn ticks(min: f64, max: f64, count: usize) -> impl Iterator<Item = f64> {
     (0..=count).map(move |i| min + (max - min) * i as f64 / count as f64)

@@ -16,7 +16,7 @@ use crate::fit::{Model, Point};
 use crate::gui::settings::{Dims, PanelTab, Settings};
 use crate::gui::teleop_loop::LoopState;
 use crate::gui::workbench::Workbench;
-use crate::live::dims::{AnyRefit, AnyStudyWarps};
+use crate::live::dims::{AnyRefit, AnyStudyWarps, AnyUncertainty};
 use crate::live::views::AnyLoggedViews;
 use crate::viz::entities::{FrontTab, SUBJECTS_PATH, ViewSelection};
 use crate::viz::rerun as rr;
@@ -53,6 +53,8 @@ pub struct WorkbenchApp {
     pending_validation: Option<Arc<Validation>>,
     /// Every subject's warp, arrived after the refit logged last.
     pending_warps: Option<AnyStudyWarps>,
+    /// Bootstraps arrived, their ellipses to log after the refit's views.
+    pending_uncertainty: Vec<AnyUncertainty>,
     screenshot: Option<ScreenshotPlan>,
     /// Set when `--screenshot-to` failed; `gui::run` then returns the error.
     screenshot_error: Arc<std::sync::Mutex<Option<String>>>,
@@ -115,6 +117,7 @@ impl WorkbenchApp {
             pending: None,
             pending_validation: None,
             pending_warps: None,
+            pending_uncertainty: Vec::new(),
             screenshot: screenshot_to.map(|path| ScreenshotPlan {
                 path,
                 ready_at: None,
@@ -140,6 +143,10 @@ impl WorkbenchApp {
         if arrived.refit.is_some() || arrived.warps.is_some() {
             self.pending_warps = arrived.warps;
         }
+        if arrived.refit.is_some() {
+            self.pending_uncertainty.clear();
+        }
+        self.pending_uncertainty.extend(arrived.uncertainty);
         if arrived.refit.is_none() {
             return;
         }
@@ -175,6 +182,16 @@ impl WorkbenchApp {
             && let Err(e) = views.log_study_warps(&self.rec, &warps)
         {
             self.workbench.messages.action_error = Some(format!("logging to the viewer: {e}"));
+        }
+        if self.pending.is_none()
+            && let Some(views) = self.views.as_mut()
+        {
+            for u in std::mem::take(&mut self.pending_uncertainty) {
+                if let Err(e) = views.log_uncertainty(&self.rec, &u) {
+                    self.workbench.messages.action_error =
+                        Some(format!("logging to the viewer: {e}"));
+                }
+            }
         }
         if let Some(validation) = self.pending_validation.take()
             && let Err(e) = rr::log_errors_table(&self.rec, Ok(&validation))
@@ -338,7 +355,9 @@ impl WorkbenchApp {
             && wb.validation.is_some()
             && wb.all_logged()
             && self.pending.is_none()
-            && self.pending_validation.is_none();
+            && self.pending_validation.is_none()
+            && self.pending_uncertainty.is_empty()
+            && (!wb.panel.settings.uncertainty || wb.uncertainty.is_some());
         if !plan.first_frame_reported {
             plan.first_frame_reported = true;
             eprintln!(

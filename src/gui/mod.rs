@@ -48,6 +48,8 @@ pub struct GuiOptions {
     pub trim_start_s: Option<f64>,
     pub trim_end_s: Option<f64>,
     pub trim: Option<crate::prep::TrimRule>,
+    /// Switch the Uncertainty toggle on (node ellipses, intervals, the warp verdict).
+    pub uncertainty: bool,
     /// Open folders without the pre-processed cache.
     pub no_cache: bool,
     /// The pre-processed cache's folder instead of the user's cache folder.
@@ -151,6 +153,9 @@ pub fn run(options: GuiOptions) -> Result<()> {
             }
             if let Some(rule) = options.trim {
                 settings.trim_auto = rule == crate::prep::TrimRule::Auto;
+            }
+            if options.uncertainty {
+                settings.uncertainty = true;
             }
             if let Some(dims) = options.dims
                 && dims != settings.dims

@@ -19,6 +19,7 @@ use crate::gui::settings::{
 };
 use crate::gui::workbench::Messages;
 use crate::gui::{ERROR_RED, NOTICE_GREEN, REPORT_AMBER};
+use crate::live::dims::AnyUncertainty;
 use crate::live::refit::{Refit, RefitRequest};
 use crate::prep::TrimRule;
 use crate::study::Study;
@@ -38,6 +39,8 @@ pub struct PanelView<'a, S: EvalSpace = Planar> {
     /// The workbench's messages (problems in red, skipped files in amber,
     /// confirmations in green).
     pub messages: Option<&'a Messages>,
+    /// The selected subject's bootstrap, with the Uncertainty toggle on.
+    pub uncertainty: Option<&'a AnyUncertainty>,
 }
 
 impl<S: EvalSpace> Default for PanelView<'_, S> {
@@ -50,6 +53,7 @@ impl<S: EvalSpace> Default for PanelView<'_, S> {
             loading: false,
             refitting: false,
             messages: None,
+            uncertainty: None,
         }
     }
 }
@@ -110,6 +114,7 @@ impl ControlPanel {
             trim_end_s: s.trim_end_s,
             trim_rule: s.trim_rule(),
             centred: s.centred,
+            uncertainty: s.uncertainty,
         }
     }
 
@@ -431,6 +436,12 @@ impl ControlPanel {
             &mut s.centred,
             "Centring (translate the centres together first)",
         );
+        ui.checkbox(&mut s.uncertainty, "Uncertainty (95 % bootstrap)")
+            .on_hover_text(
+                "Resamples each recording in 2 s blocks (1000 times) and draws each warp node's \
+                 95 % ellipse over Table I and Figs. 9–11; the panel shows the parameters' \
+                 intervals and whether the variable similarity's warp is real.",
+            );
         ui.horizontal(|ui| {
             if view.refitting {
                 ui.add(egui::Spinner::new());
@@ -600,6 +611,16 @@ fn numbers_ui<S: EvalSpace>(ui: &mut egui::Ui, settings: &Settings, view: &Panel
              selection's; this selection's validation is on its way.",
         );
     }
+    if settings.uncertainty {
+        uncertainty_ui(
+            ui,
+            settings,
+            refit.subject_id(),
+            view.uncertainty,
+            validation,
+        );
+        ui.add_space(4.0);
+    }
     ui.strong(format!(
         "Subject {}: mean error per test, mm",
         refit.subject_id()
@@ -674,6 +695,71 @@ fn numbers_ui<S: EvalSpace>(ui: &mut egui::Ui, settings: &Settings, view: &Panel
         ui.strong("What this study cannot validate");
         for skipped in &validation.skipped {
             ui.colored_label(REPORT_AMBER, skipped.sentence());
+        }
+    }
+}
+
+/// With the Uncertainty toggle: the selected model's parameters with their
+/// 95 % intervals and the subject's "is the warp real?" verdict (test 3).
+fn uncertainty_ui(
+    ui: &mut egui::Ui,
+    settings: &Settings,
+    subject: &str,
+    uncertainty: Option<&AnyUncertainty>,
+    validation: &Validation,
+) {
+    let model = settings.model;
+    ui.strong(format!(
+        "Subject {subject}, {}: 95 % bootstrap intervals",
+        model.label()
+    ));
+    match uncertainty {
+        Some(u) => {
+            let (parameters, failed) = u.parameters(model);
+            egui::Grid::new("parameter_intervals")
+                .striped(true)
+                .show(ui, |ui| {
+                    for p in parameters {
+                        ui.label(RichText::new(p.name).small());
+                        ui.label(crate::eval::uncertainty::value_text(p, p.value));
+                        ui.label(format!(
+                            "[{}, {}]",
+                            crate::eval::uncertainty::value_text(p, p.ci95.lo),
+                            crate::eval::uncertainty::value_text(p, p.ci95.hi)
+                        ));
+                        ui.end_row();
+                    }
+                });
+            if failed > 0 {
+                ui.colored_label(
+                    REPORT_AMBER,
+                    format!("{failed} resamples did not determine the model"),
+                );
+            }
+        }
+        None => {
+            ui.horizontal(|ui| {
+                ui.add(egui::Spinner::new());
+                ui.label("bootstrapping…");
+            });
+        }
+    }
+    let verdicts =
+        crate::eval::uncertainty::warp_verdicts(validation, &crate::live::refit::LIVE_BOOTSTRAP);
+    match verdicts.get(subject) {
+        Some(v) => {
+            let colour = if v.supported {
+                egui::Color32::from_rgb(0x1b, 0x7f, 0x3b)
+            } else {
+                REPORT_AMBER
+            };
+            ui.label(RichText::new("Is the warp real?").strong());
+            ui.colored_label(colour, &v.sentence);
+        }
+        None => {
+            ui.label(
+                RichText::new("Is the warp real? Test 3 did not run for this subject.").small(),
+            );
         }
     }
 }

@@ -97,6 +97,9 @@ pub struct Settings {
     pub trim_auto: bool,
     /// Translate the centres together before measuring (docs/design.md §2).
     pub centred: bool,
+    /// Bootstrap the subjects' mappings: node ellipses over the warps,
+    /// parameter intervals and the "is the warp real?" verdict in the panel.
+    pub uncertainty: bool,
     /// "Export figure…": which figure, in which format, into which folder.
     pub figure: FigureChoice,
     pub figure_format: Format,
@@ -120,6 +123,7 @@ impl Default for Settings {
             trim_end_s: crate::prep::PrepOptions::default().trim_end_s,
             trim_auto: false,
             centred: true,
+            uncertainty: false,
             figure: FigureChoice::MatchingView,
             figure_format: Format::Pdf,
             figure_folder: PathBuf::from("figures"),

@@ -13,7 +13,7 @@ use crate::gui::import_form::{self, ImportAction, ImportUpdate};
 use crate::gui::panel::{ControlPanel, PanelAction, PanelView};
 use crate::gui::settings::{PanelTab, Settings, StudySource};
 use crate::gui::teleop_tab::{TeleopTab, TeleopView};
-use crate::live::dims::{AnyRefit, AnyStudy, AnyStudyWarps};
+use crate::live::dims::{AnyRefit, AnyStudy, AnyStudyWarps, AnyUncertainty};
 use crate::live::refit::RefitError;
 use crate::live::worker::{Job, Outcome, Worker};
 use crate::viz::figures::{self, FigureName, Format};
@@ -57,6 +57,8 @@ pub struct ToLog {
     pub warps: Option<AnyStudyWarps>,
     /// Stage 3: the validation (the errors table).
     pub validation: Option<Arc<Validation>>,
+    /// With the Uncertainty toggle: subjects' bootstraps (their node ellipses), in order.
+    pub uncertainty: Vec<AnyUncertainty>,
 }
 
 /// Skipped files named in the load report; the rest are counted.
@@ -74,6 +76,8 @@ pub struct Workbench {
     pub refit_in_flight: bool,
     pub refit: Option<AnyRefit>,
     pub validation: Option<Arc<Validation>>,
+    /// The selected subject's bootstrap (with the Uncertainty toggle on).
+    pub uncertainty: Option<AnyUncertainty>,
     pub messages: Messages,
     /// A new study arrived (the viewer's static entities must be re-logged).
     pub study_changed: bool,
@@ -122,6 +126,7 @@ impl Workbench {
             refit_in_flight: false,
             refit: None,
             validation: None,
+            uncertainty: None,
             messages: Messages::default(),
             study_changed: false,
             to_log: ToLog::default(),
@@ -184,6 +189,7 @@ impl Workbench {
                     loading,
                     refitting,
                     messages,
+                    uncertainty: self.uncertainty.as_ref(),
                 };
                 if teleoperate {
                     teleop_ui(ui, &mut self.panel, &mut self.teleop, &view, None)
@@ -200,6 +206,7 @@ impl Workbench {
                     loading,
                     refitting,
                     messages,
+                    uncertainty: self.uncertainty.as_ref(),
                 };
                 if teleoperate {
                     let planar = view.refit;
@@ -222,6 +229,7 @@ impl Workbench {
         self.to_log.refit.is_none()
             && self.to_log.warps.is_none()
             && self.to_log.validation.is_none()
+            && self.to_log.uncertainty.is_empty()
     }
 
     /// The validation shown is an earlier selection's: the current one's is
@@ -240,9 +248,21 @@ impl Workbench {
         self.refit_in_flight = true;
         // An earlier selection's warps are not this one's.
         self.to_log.warps = None;
+        let request = self.panel.request();
+        // Nor its bootstrap, unless only the model, split, recording or centring moved.
+        let same_bootstrap = |u: &AnyUncertainty| {
+            let r = u.request();
+            request.uncertainty
+                && r.subject == request.subject
+                && r.trim_key() == request.trim_key()
+                && r.segment_s.to_bits() == request.segment_s.to_bits()
+        };
+        if !self.uncertainty.as_ref().is_some_and(same_bootstrap) {
+            self.uncertainty = None;
+        }
         self.worker.send(Job::Refit {
             generation: self.generation,
-            request: self.panel.request(),
+            request,
         });
     }
 
@@ -358,8 +378,22 @@ impl Workbench {
                     Err(error) => self.messages.validation_error = Some(error),
                 }
             }
-            // A stale refit, warps or validation: a newer request supersedes it.
-            Outcome::Refit { .. } | Outcome::StudyWarps { .. } | Outcome::Validation { .. } => {}
+            Outcome::Uncertainty { generation, result } if generation == self.generation => {
+                match result {
+                    Ok(u) => {
+                        if u.request().subject == self.panel.settings.subject {
+                            self.uncertainty = Some(u.clone());
+                        }
+                        self.to_log.uncertainty.push(u);
+                    }
+                    Err(error) => self.messages.refit_error = Some(error),
+                }
+            }
+            // A stale refit, warps, bootstrap or validation: a newer request supersedes it.
+            Outcome::Refit { .. }
+            | Outcome::StudyWarps { .. }
+            | Outcome::Validation { .. }
+            | Outcome::Uncertainty { .. } => {}
         }
     }
 

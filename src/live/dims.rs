@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use crate::fit::Dims;
 use crate::fit::{Planar, Point3, Spatial};
-use crate::live::refit::{Refit, RefitError, RefitRequest, Refitter, StudyWarps};
+use crate::live::refit::{LiveUncertainty, Refit, RefitError, RefitRequest, Refitter, StudyWarps};
 use crate::study::Study;
 
 /// A loaded study in its dimension.
@@ -95,6 +95,39 @@ impl AnyStudyWarps {
     }
 }
 
+/// The uncertainty stage's result in its dimension.
+#[derive(Clone, Debug)]
+pub enum AnyUncertainty {
+    Planar(Arc<LiveUncertainty>),
+    Spatial(Arc<LiveUncertainty<Spatial>>),
+}
+
+impl AnyUncertainty {
+    pub fn request(&self) -> &RefitRequest {
+        match self {
+            AnyUncertainty::Planar(u) => &u.request,
+            AnyUncertainty::Spatial(u) => &u.request,
+        }
+    }
+
+    /// The `model`'s parameters with their intervals, and its resamples that did not fit.
+    pub fn parameters(
+        &self,
+        model: crate::fit::Model,
+    ) -> (&[crate::eval::uncertainty::ParameterInterval], usize) {
+        match self {
+            AnyUncertainty::Planar(u) => (
+                &u.models[model].parameters,
+                u.models[model].failed_resamples,
+            ),
+            AnyUncertainty::Spatial(u) => (
+                &u.models[model].parameters,
+                u.models[model].failed_resamples,
+            ),
+        }
+    }
+}
+
 /// The refitter of the loaded study, in its dimension.
 pub enum AnyRefitter {
     Planar(Refitter<Planar>),
@@ -114,6 +147,22 @@ impl AnyRefitter {
         Ok(match self {
             AnyRefitter::Planar(r) => AnyRefit::Planar(Arc::new(r.refit(request)?)),
             AnyRefitter::Spatial(r) => AnyRefit::Spatial(Arc::new(r.refit(request)?)),
+        })
+    }
+
+    /// The loaded study's subjects, in order.
+    pub fn subject_ids(&self) -> Vec<String> {
+        match self {
+            AnyRefitter::Planar(r) => r.study().subjects.iter().map(|s| s.id.clone()).collect(),
+            AnyRefitter::Spatial(r) => r.study().subjects.iter().map(|s| s.id.clone()).collect(),
+        }
+    }
+
+    /// The uncertainty stage (see [`Refitter::uncertainty`]).
+    pub fn uncertainty(&mut self, request: &RefitRequest) -> Result<AnyUncertainty, RefitError> {
+        Ok(match self {
+            AnyRefitter::Planar(r) => AnyUncertainty::Planar(Arc::new(r.uncertainty(request)?)),
+            AnyRefitter::Spatial(r) => AnyUncertainty::Spatial(Arc::new(r.uncertainty(request)?)),
         })
     }
 

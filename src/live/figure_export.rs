@@ -25,6 +25,7 @@ pub fn draw_for_refit(
                 segment_s: request.segment_s,
                 width_in: None,
                 centred: request.centred,
+                uncertainty: None,
             };
             let data = FigureData::new(&refit.study, options)?;
             Ok((data.file_stem(figure), data.draw(figure)?))

@@ -18,7 +18,9 @@
 
 use std::sync::Arc;
 
+use crate::eval::uncertainty::SubjectUncertainty;
 use crate::eval::{self, EvalSpace, StudyStats, Test, Validation};
+use crate::fit::bootstrap::BootstrapOptions;
 use crate::fit::{self, Model, PerModel, Planar};
 use crate::live::recent::Recent;
 use crate::live::stats_cache::{StatsCache, StatsKey};
@@ -44,6 +46,9 @@ pub struct RefitRequest {
     /// How a recording too short for the trims is trimmed.
     pub trim_rule: TrimRule,
     pub centred: bool,
+    /// Bootstrap the subject's four mappings and draw their warps' node
+    /// ellipses ([`Refitter::uncertainty`]).
+    pub uncertainty: bool,
 }
 
 impl RefitRequest {
@@ -61,6 +66,7 @@ impl RefitRequest {
             trim_end_s: crate::prep::PrepOptions::default().trim_end_s,
             trim_rule: TrimRule::Fixed,
             centred: true,
+            uncertainty: false,
         }
     }
 
@@ -114,6 +120,22 @@ pub struct StudyWarps<S: EvalSpace = Planar> {
     pub model_mappings: Vec<Option<S::Mapping>>,
 }
 
+/// The result of the uncertainty stage: the selected subject's four
+/// mappings with their bootstrap intervals and node spreads.
+#[derive(Clone, Debug)]
+pub struct LiveUncertainty<S: EvalSpace = Planar> {
+    pub request: RefitRequest,
+    pub subject: String,
+    pub models: Arc<SubjectUncertainty<S>>,
+}
+
+/// The bootstrap the window draws: the defaults (1000 resamples, 2 s blocks, seed 0).
+pub const LIVE_BOOTSTRAP: BootstrapOptions = BootstrapOptions {
+    resamples: fit::bootstrap::DEFAULT_RESAMPLES,
+    block_s: fit::bootstrap::DEFAULT_BLOCK_S,
+    seed: 0,
+};
+
 /// A trim's start and end, bit for bit, and its rule (the caches' key).
 pub type TrimKey = (u64, u64, TrimRule);
 
@@ -142,6 +164,9 @@ pub enum RefitError {
     /// The validation (stage 2) failed.
     #[error(transparent)]
     Validation(#[from] eval::EvalError),
+    /// The bootstrap of the uncertainty stage failed.
+    #[error("uncertainty: {0}")]
+    Uncertainty(String),
 }
 
 /// Caches of the refit: keyed by trim, segment length and centring.
@@ -150,11 +175,14 @@ pub struct Refitter<S: EvalSpace = Planar> {
     trimmed: Option<(TrimKey, Arc<Study<S::Point>>)>,
     stats: StatsCache<S>,
     validations: Recent<(TrimKey, u64, bool), Arc<Validation>>,
+    uncertainties: Recent<(StatsKey, String), Arc<SubjectUncertainty<S>>>,
 }
 
 impl<S: EvalSpace> Refitter<S> {
     /// Validations kept (each a few tens of kB), the least recently used dropped.
     pub const VALIDATIONS: usize = 64;
+    /// Subjects' bootstraps kept (each about 100 kB with its node spreads).
+    pub const UNCERTAINTIES: usize = 16;
 
     /// A refitter of `study` as loaded (with its default trim).
     pub fn new(study: Arc<Study<S::Point>>) -> Self {
@@ -163,6 +191,7 @@ impl<S: EvalSpace> Refitter<S> {
             trimmed: None,
             stats: StatsCache::default(),
             validations: Recent::new(Self::VALIDATIONS),
+            uncertainties: Recent::new(Self::UNCERTAINTIES),
         }
     }
 
@@ -277,6 +306,51 @@ impl<S: EvalSpace> Refitter<S> {
             request: request.clone(),
             study,
             model_mappings,
+        })
+    }
+
+    /// The uncertainty stage: the selected subject's four mappings on all
+    /// its recordings with their bootstrap intervals ([`LIVE_BOOTSTRAP`]) and
+    /// the spreads of the warp lattice's [`EvalSpace::ellipse_nodes`]
+    /// (cached per trim, segment length and subject).
+    pub fn uncertainty(
+        &mut self,
+        request: &RefitRequest,
+    ) -> Result<LiveUncertainty<S>, RefitError> {
+        let study = self.trimmed(request)?;
+        let key = (Self::stats_key(request)?, request.subject.clone());
+        if let Some(models) = self.uncertainties.peek(&key) {
+            return Ok(LiveUncertainty {
+                request: request.clone(),
+                subject: request.subject.clone(),
+                models: models.clone(),
+            });
+        }
+        let s = study
+            .subjects
+            .iter()
+            .position(|s| s.id == request.subject)
+            .ok_or_else(|| RefitError::UnknownSubject(request.subject.clone()))?;
+        let own = self.stats.subject(key.0, &study, s)?;
+        let models = eval::uncertainty::subject_uncertainty::<S>(
+            &study.subjects[s],
+            &own.sum,
+            key.0.1,
+            false,
+            &LIVE_BOOTSTRAP,
+            &S::ellipse_nodes(),
+        )
+        .map_err(|e| match e {
+            eval::uncertainty::UncertaintyError::Fit(e) => RefitError::Fit(e),
+            other => RefitError::Uncertainty(other.to_string()),
+        })?;
+        let models = Arc::new(models);
+        self.uncertainties
+            .get_or_insert_with(key, || models.clone());
+        Ok(LiveUncertainty {
+            request: request.clone(),
+            subject: request.subject.clone(),
+            models,
         })
     }
 

@@ -9,8 +9,8 @@ use rerun::RecordingStream;
 use crate::fit::Dims;
 use crate::fit::Model;
 use crate::fit::{Planar, Spatial};
-use crate::live::dims::{AnyRefit, AnyStudyWarps};
-use crate::live::refit::{Refit, StudyWarps};
+use crate::live::dims::{AnyRefit, AnyStudyWarps, AnyUncertainty};
+use crate::live::refit::{LiveUncertainty, Refit, StudyWarps};
 use crate::viz::entities::{self, FrontTab, ViewSelection};
 use crate::viz::rerun as rr;
 use crate::viz::views::ViewSpace;
@@ -28,6 +28,9 @@ pub struct LoggedViews<S: ViewSpace = Planar> {
     /// fit of a recording is logged once, under its own
     /// `…/<recording>/fit<N>` path, so series never pile up on one entity.
     fits: Option<HashMap<FitKey, String>>,
+    /// The subjects whose node ellipses are shown, with the trim and
+    /// segment length they were bootstrapped at.
+    ellipses: HashMap<String, crate::live::stats_cache::StatsKey>,
 }
 
 /// What a recording's four mappings depend on: the recording, the training
@@ -50,6 +53,7 @@ impl<S: ViewSpace> LoggedViews<S> {
             lattice: S::lattice()?,
             warps: HashMap::new(),
             fits: None,
+            ellipses: HashMap::new(),
         })
     }
 
@@ -148,11 +152,52 @@ impl<S: ViewSpace> LoggedViews<S> {
             .iter()
             .map(|(model, m)| (subject, model, m));
         self.log_warps(rec, warps)?;
+        self.clear_stale_ellipses(rec, request)?;
         Ok((entities::recording_path(subject, &shown_as), shown_as))
     }
 }
 
 impl<S: ViewSpace> LoggedViews<S> {
+    /// Logs a subject's node ellipses under its four mappings.
+    pub fn log_uncertainty(
+        &mut self,
+        rec: &RecordingStream,
+        uncertainty: &LiveUncertainty<S>,
+    ) -> Result<(), rr::LogError> {
+        let Some(key) = stats_key(&uncertainty.request) else {
+            return Ok(());
+        };
+        for (model, u) in uncertainty.models.iter() {
+            S::log_ellipses(rec, &uncertainty.subject, model, &u.nodes)?;
+        }
+        self.ellipses.insert(uncertainty.subject.clone(), key);
+        Ok(())
+    }
+
+    /// Clears the ellipses that no longer hold for `request`: all of them
+    /// with the toggle off, those of another trim or segment length with it on.
+    fn clear_stale_ellipses(
+        &mut self,
+        rec: &RecordingStream,
+        request: &crate::live::refit::RefitRequest,
+    ) -> Result<(), rr::LogError> {
+        let current = stats_key(request).filter(|_| request.uncertainty);
+        let stale: Vec<String> = self
+            .ellipses
+            .iter()
+            .filter(|(_, key)| Some(**key) != current)
+            .map(|(subject, _)| subject.clone())
+            .collect();
+        for subject in stale {
+            rec.log_static(
+                format!("{}/ellipses", entities::warp_path(&subject)),
+                &rerun::Clear::recursive(),
+            )?;
+            self.ellipses.remove(&subject);
+        }
+        Ok(())
+    }
+
     /// Logs the selected model's warp of every other subject (Figs. 9–11),
     /// those that differ from what is shown.
     pub fn log_study_warps(
@@ -189,6 +234,14 @@ impl<S: ViewSpace> LoggedViews<S> {
         }
         Ok(())
     }
+}
+
+/// The statistics key (trim, segment samples) a request's bootstrap is made at.
+fn stats_key(
+    request: &crate::live::refit::RefitRequest,
+) -> Option<crate::live::stats_cache::StatsKey> {
+    let n = crate::fit::segment_samples(request.segment_s).ok()?;
+    Some((request.trim_key(), n))
 }
 
 /// The refit views in the study's dimension.
@@ -238,6 +291,23 @@ impl AnyLoggedViews {
 }
 
 impl AnyLoggedViews {
+    /// [`LoggedViews::log_uncertainty`]; nothing for another dimension's (a stale study's).
+    pub fn log_uncertainty(
+        &mut self,
+        rec: &RecordingStream,
+        uncertainty: &AnyUncertainty,
+    ) -> Result<(), rr::LogError> {
+        match (uncertainty, self) {
+            (AnyUncertainty::Planar(u), AnyLoggedViews::Planar(views)) => {
+                views.log_uncertainty(rec, u)
+            }
+            (AnyUncertainty::Spatial(u), AnyLoggedViews::Spatial(views)) => {
+                views.log_uncertainty(rec, u)
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// [`LoggedViews::log_study_warps`]; nothing for warps of the other dimension (a stale study's).
     pub fn log_study_warps(
         &mut self,

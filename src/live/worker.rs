@@ -2,7 +2,8 @@
 //! never blocks. Requests queue up; the worker takes them all at once and
 //! runs only the newest load and the newest refit (latest request wins).
 //! A refit answers in three outcomes — the views first, then every
-//! subject's warp, then the validation — and the later two are skipped
+//! subject's warp, then the validation (with the Uncertainty toggle on, the
+//! subject's bootstrap comes right after the views) — and the later ones are skipped
 //! when a newer request already waits (moves faster than the worker
 //! coalesce). Results carry the request's generation; the app drops stale ones.
 
@@ -14,7 +15,7 @@ use crate::eval::Validation;
 use crate::fit::{Dims, Planar, Spatial};
 use crate::io::prep_cache::PrepCache;
 use crate::io::study_folder::{self, LoadOptions};
-use crate::live::dims::{AnyRefit, AnyRefitter, AnyStudy, AnyStudyWarps};
+use crate::live::dims::{AnyRefit, AnyRefitter, AnyStudy, AnyStudyWarps, AnyUncertainty};
 use crate::live::refit::{RefitError, RefitRequest};
 use crate::live::source::StudySource;
 use crate::prep::{PrepOptions, SamplePosition, TrimRule};
@@ -54,6 +55,12 @@ pub enum Outcome {
     Refit {
         generation: u64,
         result: Result<AnyRefit, RefitError>,
+    },
+    /// With the Uncertainty toggle on, after stage 1: the subject's
+    /// bootstrap (its mappings' intervals and node ellipses).
+    Uncertainty {
+        generation: u64,
+        result: Result<AnyUncertainty, RefitError>,
     },
     /// Stage 2: every subject's warp under the selected model (after a
     /// successful stage 1, unless a newer request already waits).
@@ -312,8 +319,37 @@ fn run(
         if !ok || !newest() {
             continue;
         }
+        if request.uncertainty {
+            let result = refitter.uncertainty(&request);
+            send(Outcome::Uncertainty { generation, result });
+            if !newest() {
+                continue;
+            }
+        }
         let result = refitter.study_warps(&request);
         send(Outcome::StudyWarps { generation, result });
+        if request.uncertainty {
+            // Every other subject's ellipses for Figs. 9–11, one by one (a
+            // subject its recordings do not determine has none).
+            for id in refitter.subject_ids() {
+                if !newest() {
+                    break;
+                }
+                if id == request.subject {
+                    continue;
+                }
+                let other = RefitRequest {
+                    subject: id,
+                    ..request.clone()
+                };
+                if let Ok(u) = refitter.uncertainty(&other) {
+                    send(Outcome::Uncertainty {
+                        generation,
+                        result: Ok(u),
+                    });
+                }
+            }
+        }
         let cached = refitter.cached_validation(&request);
         if cached.is_some() || newest() {
             let result = match cached {

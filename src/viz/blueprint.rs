@@ -46,6 +46,7 @@ fn warp_view(views: Dims, name: String, subject: &str, model: Model) -> Containe
         vec![
             format!("+ /{base}/{ORIGINAL_GRID}"),
             format!("+ /{base}/{}", model.name()),
+            format!("+ /{base}/ellipses/{}", model.name()),
         ],
     )
 }

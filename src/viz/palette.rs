@@ -44,3 +44,6 @@ pub fn lightness(colour: Rgb) -> f64 {
         y * 24389.0 / 27.0
     }
 }
+
+/// Ink of the uncertainty ellipses: near-black over the model-coloured warps.
+pub const ELLIPSE_INK: Rgb = [30, 30, 30];

@@ -40,6 +40,8 @@ pub struct LogOptions {
     /// Samples per second of the paths, cursors and error series (≤ 120: every pair).
     pub rate_hz: f64,
     pub allow_reflection: bool,
+    /// Each subject's node ellipses from this bootstrap (`log --ci`).
+    pub uncertainty: Option<crate::fit::bootstrap::BootstrapOptions>,
 }
 
 impl Default for LogOptions {
@@ -49,6 +51,7 @@ impl Default for LogOptions {
             subject: None,
             rate_hz: DEFAULT_RATE_HZ,
             allow_reflection: false,
+            uncertainty: None,
         }
     }
 }
@@ -86,6 +89,8 @@ pub enum LogError {
     Serialize(#[from] rerun::SerializationError),
     #[error("encoding the .rrd: {0}")]
     Encode(String),
+    #[error("the uncertainty: {0}")]
+    Uncertainty(String),
 }
 
 /// What [`log_study`] logged.
@@ -272,6 +277,11 @@ pub fn log_subject_warps<S: Space<Point: RerunPosition>>(
         )?;
     }
     Ok(())
+}
+
+/// `subject/<id>/warp/ellipses/<model>`: the model's node ellipses.
+pub fn ellipses_path(subject: &str, model: Model) -> String {
+    format!("{}/ellipses/{}", warp_path(subject), model.name())
 }
 
 /// The validation table as markdown: Fig. 4's means ± s.e. per test × model,

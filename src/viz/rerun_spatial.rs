@@ -9,12 +9,10 @@ use rerun::{RecordingStream, ViewCoordinates};
 use super::rerun::LogError;
 use crate::fit::Point3;
 
-/// Heights of the lattice's horizontal slices, human frame, metres.
-pub const SLICES_Z_M: [f64; 3] = [-0.15, -0.05, 0.05];
-/// The lattice's extent in x and y, human frame, metres, and its pitch.
-const LATTICE_X_M: (f64, f64) = (-0.2, 0.4);
-const LATTICE_Y_M: (f64, f64) = (0.2, 0.7);
-const PITCH_M: f64 = 0.05;
+pub use crate::fit::grid::LATTICE3_SLICES_Z_M as SLICES_Z_M;
+use crate::fit::grid::{
+    LATTICE3_PITCH_M as PITCH_M, LATTICE3_X_M as LATTICE_X_M, LATTICE3_Y_M as LATTICE_Y_M,
+};
 /// Points per lattice line segment of one pitch (the warped lines bend).
 const SAMPLES_PER_PITCH: usize = 5;
 

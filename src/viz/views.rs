@@ -10,7 +10,9 @@ use super::rerun::{self as rr, LogError};
 use super::rerun_position::RerunPosition;
 use super::rerun_spatial as rr3;
 use crate::eval::EvalSpace;
+use crate::eval::uncertainty::NodeSpread;
 use crate::fit::grid::{Grid, GridSpec};
+use crate::fit::spread::{Ellipse, Ellipsoid};
 use crate::fit::{Planar, Point, Point3, Spatial};
 use crate::study::Recording;
 
@@ -51,6 +53,29 @@ pub trait ViewSpace:
     ) -> Result<(), LogError> {
         rr::log_recording::<Self>(rec, subject, recording, mappings, step, centred)
     }
+    /// A lattice node's 95 % ellipse (2-D) or its ellipsoid's three
+    /// principal ellipses (3-D), as closed polylines about its image.
+    fn ellipse_outlines(spread: &NodeSpread<Self::Point>) -> Vec<Vec<Self::Point>>;
+    /// One subject's node ellipses under `model`, at
+    /// `subject/<id>/warp/ellipses/<model>`.
+    fn log_ellipses(
+        rec: &RecordingStream,
+        subject: &str,
+        model: crate::fit::Model,
+        nodes: &[NodeSpread<Self::Point>],
+    ) -> Result<(), LogError> {
+        let strips: Vec<Vec<Self::Point>> = nodes.iter().flat_map(Self::ellipse_outlines).collect();
+        rec.log_static(
+            rr::ellipses_path(subject, model),
+            &Self::Point::line_strips(
+                strips,
+                rr::colour(crate::viz::palette::ELLIPSE_INK),
+                rerun::Radius::new_ui_points(0.6),
+                Some(10.0),
+            ),
+        )?;
+        Ok(())
+    }
     /// One subject's warp of the lattice under `mapping`.
     fn log_warp(
         rec: &RecordingStream,
@@ -63,6 +88,16 @@ pub trait ViewSpace:
 }
 
 impl ViewSpace for Planar {
+    fn ellipse_outlines(spread: &NodeSpread<Point>) -> Vec<Vec<Point>> {
+        let ellipse = Ellipse::from_covariance(&spread.covariance_m2);
+        vec![
+            ellipse
+                .outline([spread.image.x, spread.image.y], 32)
+                .into_iter()
+                .map(|[x, y]| Point::new(x, y))
+                .collect(),
+        ]
+    }
     fn lattice() -> Result<Vec<Vec<Point>>, LogError> {
         Ok(Grid::regular(&GridSpec::default())?.lines)
     }
@@ -72,12 +107,53 @@ impl ViewSpace for Planar {
 }
 
 impl ViewSpace for Spatial {
+    fn ellipse_outlines(spread: &NodeSpread<Point3>) -> Vec<Vec<Point3>> {
+        let p = spread.image;
+        Ellipsoid::from_covariance(&spread.covariance_m2)
+            .outlines([p.x, p.y, p.z], 24)
+            .into_iter()
+            .map(|ring| ring.into_iter().map(Point3::from).collect())
+            .collect()
+    }
     fn lattice() -> Result<Vec<Vec<Point3>>, LogError> {
         Ok(rr3::lattice_lines())
     }
     fn log_view_frame(rec: &RecordingStream) -> Result<(), LogError> {
         rr3::log_view_coordinates(rec)
     }
+}
+
+/// `log --ci`: every subject's node ellipses under its four mappings
+/// (subjects in parallel; a subject without mappings has none).
+fn log_study_ellipses<S: ViewSpace>(
+    rec: &RecordingStream,
+    study: &crate::study::Study<S::Point>,
+    stats: &crate::eval::StudyStats<S>,
+    mappings: &[crate::eval::SubjectFit<S::Mapping>],
+    segment_samples: usize,
+    bootstrap: &crate::fit::bootstrap::BootstrapOptions,
+) -> Result<(), LogError> {
+    let spreads = crate::eval::uncertainty::every_subject_uncertainty::<S>(
+        study,
+        &stats.subjects,
+        segment_samples,
+        bootstrap,
+        &S::ellipse_nodes(),
+    )
+    .map_err(|e| LogError::Uncertainty(e.to_string()))?;
+    let spreads = study
+        .subjects
+        .iter()
+        .zip(spreads)
+        .zip(mappings)
+        .filter(|(_, four)| four.is_ok())
+        .filter_map(|((subject, u), _)| Some((subject.id.clone(), u?)));
+    for (id, four) in spreads {
+        for (model, u) in four.iter() {
+            S::log_ellipses(rec, &id, model, &u.nodes)?;
+        }
+    }
+    Ok(())
 }
 
 /// Logs a whole study to `rec` in its dimension: the view's axes and every
@@ -112,6 +188,9 @@ pub fn log_study_in<S: ViewSpace>(
             }
             Err(why) => left_out.push(why.to_string()),
         }
+    }
+    if let Some(bootstrap) = &options.uncertainty {
+        log_study_ellipses::<S>(rec, study, &stats, &mappings, segment_samples, bootstrap)?;
     }
     let recordings = rr::log_each_recording(study, &selected, progress, |s, recording| {
         let Ok(four) = &mappings[s] else {

@@ -202,7 +202,8 @@ fn log_outcomes(
     let mut study_logged = false;
     while let Ok(outcome) = outcomes.recv() {
         match outcome {
-            Outcome::Loaded { .. } | Outcome::LoadFailed { .. } => {}
+            // The page has no Uncertainty toggle: its requests never ask for a bootstrap.
+            Outcome::Loaded { .. } | Outcome::LoadFailed { .. } | Outcome::Uncertainty { .. } => {}
             Outcome::Refit { generation, result } => {
                 if generation < lock(&shared.0).generation {
                     continue;

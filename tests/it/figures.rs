@@ -652,3 +652,55 @@ fn figure_refuses_bad_names_outputs_and_subjects_writing_nothing() {
     );
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
+
+/// `--uncertainty`: Table I and Figs. 9–11 get each node's ellipse over
+/// their warps (one ring a node of the figure grid), and Fig. 4's whiskers
+/// become the 95 % t-interval, `t(0.975, n − 1)` standard errors.
+#[test]
+fn uncertainty_draws_node_ellipses_and_fig4_intervals() {
+    let options = FigureOptions {
+        uncertainty: Some(warpbench::fit::bootstrap::BootstrapOptions {
+            resamples: 60,
+            ..Default::default()
+        }),
+        ..FigureOptions::default()
+    };
+    let nodes = warpbench::fit::grid::lattice_nodes(
+        &warpbench::viz::figures::figure_grid_spec(study()).unwrap(),
+    );
+    for figure in [FigureName::Table1, FigureName::Fig11] {
+        let svg = draw(figure, options.clone());
+        for (panel, series) in panels(&svg) {
+            assert_eq!(
+                series.last().map(String::as_str),
+                Some("ellipses/95"),
+                "{panel}"
+            );
+        }
+        // One ring (one `M` of the path) a node, in every panel.
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let rings: Vec<usize> = doc
+            .descendants()
+            .filter(|n| n.attribute("data-series") == Some("ellipses/95"))
+            .map(|n| n.attribute("d").unwrap().matches('M').count())
+            .collect();
+        let panels = if figure == FigureName::Table1 { 4 } else { 3 };
+        assert_eq!(rings, vec![nodes.len(); panels], "{figure:?}");
+    }
+    // Fig. 4: the whisker half-width is t(0.975, 2) = 4.303 standard errors (3 subjects).
+    let plain = draw(FigureName::Fig4, FigureOptions::default());
+    let ci = draw(FigureName::Fig4, options);
+    let attr = |svg: &str, key: &str| -> Vec<f64> {
+        roxmltree::Document::parse(svg)
+            .unwrap()
+            .descendants()
+            .filter_map(|n| n.attribute(key).map(|v| v.parse().unwrap()))
+            .collect()
+    };
+    let se = attr(&plain, "data-standard-error-m");
+    let half = attr(&ci, "data-ci95-half-width-m");
+    assert_eq!(se.len(), 16);
+    for (h, s) in half.iter().zip(&se) {
+        assert!((h / s - 4.302_652_729_911_275).abs() < 1e-9, "{h} / {s}");
+    }
+}

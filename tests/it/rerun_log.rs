@@ -443,3 +443,66 @@ fn teleop_rrd_holds_the_driven_arm_and_verifies() {
         stderr(&output)
     );
 }
+
+/// `log --ci`: every subject's node ellipses under each model, one closed
+/// ring a node about the node's image under the subject's own mapping, and
+/// the same spreads the library's bootstrap gives.
+#[test]
+fn log_ci_draws_each_subjects_node_ellipses_about_the_warped_nodes() {
+    use warpbench::eval::EvalSpace;
+    use warpbench::fit::Planar;
+    use warpbench::fit::bootstrap::BootstrapOptions;
+    let study = small_study();
+    let bootstrap = BootstrapOptions {
+        resamples: 80,
+        ..BootstrapOptions::default()
+    };
+    let options = LogOptions {
+        uncertainty: Some(bootstrap),
+        ..LogOptions::default()
+    };
+    let (rec, storage) =
+        rerun::RecordingStreamBuilder::new(warpbench::viz::entities::APPLICATION_ID)
+            .memory()
+            .unwrap();
+    rr::log_study::<Planar>(&rec, &study, &options, &NoProgress).unwrap();
+    let chunks = recording_chunks(storage.take());
+    let nodes = Planar::ellipse_nodes();
+    let stats = eval::StudyStats::<Planar>::of_study(&study, 60).unwrap();
+    for (s, subject) in study.subjects.iter().enumerate() {
+        let expected = eval::uncertainty::subject_uncertainty::<Planar>(
+            subject,
+            &stats.subjects[s],
+            60,
+            false,
+            &bootstrap,
+            &nodes,
+        )
+        .unwrap();
+        for model in Model::ALL {
+            let path = format!("subject/{}/warp/ellipses/{}", subject.id, model.name());
+            let rings = strips(&chunks[&path]);
+            assert_eq!(rings.len(), nodes.len(), "{path}");
+            for (ring, spread) in rings.iter().zip(&expected[model].nodes) {
+                assert_eq!(ring.len(), 33, "32 points, closed");
+                assert_eq!(ring.first(), ring.last());
+                // The ring's points average to its centre: the node's image.
+                let n = (ring.len() - 1) as f64;
+                let cx = ring[..32].iter().map(|p| p[0] as f64).sum::<f64>() / n;
+                let cy = ring[..32].iter().map(|p| p[1] as f64).sum::<f64>() / n;
+                assert!((cx - spread.image.x).abs() < 1e-5 && (cy - spread.image.y).abs() < 1e-5);
+            }
+        }
+    }
+    // Without --ci: no ellipses.
+    let (rec, storage) =
+        rerun::RecordingStreamBuilder::new(warpbench::viz::entities::APPLICATION_ID)
+            .memory()
+            .unwrap();
+    rr::log_study::<Planar>(&rec, &study, &LogOptions::default(), &NoProgress).unwrap();
+    assert!(
+        !recording_chunks(storage.take())
+            .keys()
+            .any(|p| p.contains("ellipses"))
+    );
+}

@@ -165,22 +165,17 @@ fn request(study: &warpbench::study::Study, segment_s: f64) -> RefitRequest {
         trim_end_s: 2.0,
         trim_rule: warpbench::prep::TrimRule::Fixed,
         centred: true,
+        uncertainty: false,
     }
 }
 
 /// Requests queued while the worker is busy: only the newest refit runs,
 /// and only its validation is computed.
-#[test]
-fn the_worker_runs_only_the_newest_of_queued_refits() {
-    let dir = tempfile::tempdir().unwrap();
-    simulated_folder(
-        dir.path(),
-        2,
-        &["s01_m1_v1", "s01_m2_v1", "s02_m1_v1", "s02_m2_v1"],
-    );
+/// A worker that has loaded the 2-D study in `dir`, and the study.
+fn loaded_worker(dir: &Path) -> (Worker, Arc<warpbench::study::Study>) {
     let worker = Worker::spawn(|| {}).unwrap();
     worker.send(Job::Load(
-        StudySource::Folder(dir.path().to_owned()),
+        StudySource::Folder(dir.to_owned()),
         Dims::Planar,
         warpbench::prep::PrepOptions::default(),
     ));
@@ -191,6 +186,18 @@ fn the_worker_runs_only_the_newest_of_queued_refits() {
         } => study,
         _ => panic!("the load answers first"),
     };
+    (worker, study)
+}
+
+#[test]
+fn the_worker_runs_only_the_newest_of_queued_refits() {
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(
+        dir.path(),
+        2,
+        &["s01_m1_v1", "s01_m2_v1", "s02_m1_v1", "s02_m2_v1"],
+    );
+    let (worker, study) = loaded_worker(dir.path());
     // Five refits sent at once: all queued before the worker looks.
     let segments = [0.3, 0.4, 0.6, 0.8, 1.0];
     for (generation, segment_s) in (1..).zip(segments) {
@@ -857,4 +864,131 @@ fn staged_and_cached_refits_equal_the_protocol_on_the_whole_study() {
         );
     }
     assert_eq!(cache.len(), StatsCache::<Planar>::GRIDS);
+}
+
+/// The Uncertainty toggle: the worker answers the views, then the selected
+/// subject's bootstrap, then every other subject's; each equals the
+/// library's bootstrap of that subject on the same statistics, at the
+/// workbench's nodes; the panel gets the selected subject's.
+#[test]
+fn the_uncertainty_toggle_bootstraps_the_subject_then_the_others() {
+    use warpbench::eval::uncertainty::subject_uncertainty;
+    use warpbench::eval::{EvalSpace, StudyStats};
+    use warpbench::fit::Planar;
+    use warpbench::live::dims::AnyUncertainty;
+    use warpbench::live::refit::LIVE_BOOTSTRAP;
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(
+        dir.path(),
+        2,
+        &["s01_m1_v1", "s01_m2_v1", "s02_m1_v1", "s02_m2_v1"],
+    );
+    let (worker, study) = loaded_worker(dir.path());
+    let mut on = request(&study, 0.5);
+    on.uncertainty = true;
+    worker.send(Job::Refit {
+        generation: 1,
+        request: on.clone(),
+    });
+    let mut order = Vec::new();
+    let mut bootstraps = Vec::new();
+    loop {
+        match worker.outcomes.recv_timeout(WAIT).unwrap() {
+            Outcome::Refit { .. } => order.push("views"),
+            Outcome::Uncertainty { result, .. } => {
+                let AnyUncertainty::Planar(u) = result.unwrap() else {
+                    panic!("a 2-D study's bootstrap")
+                };
+                order.push(if u.subject == on.subject {
+                    "subject"
+                } else {
+                    "other"
+                });
+                bootstraps.push(u);
+            }
+            Outcome::StudyWarps { .. } => order.push("warps"),
+            Outcome::Validation { .. } => break,
+            _ => panic!("no other outcome"),
+        }
+    }
+    assert_eq!(order, ["views", "subject", "warps", "other"]);
+    let stats = StudyStats::<Planar>::of_study(&study, 60).unwrap();
+    let nodes = Planar::ellipse_nodes();
+    assert_eq!(nodes.len(), 11 * 9, "the 1 m × 0.8 m grid at 10 cm");
+    for u in &bootstraps {
+        let s = study
+            .subjects
+            .iter()
+            .position(|s| s.id == u.subject)
+            .unwrap();
+        let expected = subject_uncertainty::<Planar>(
+            &study.subjects[s],
+            &stats.subjects[s],
+            60,
+            false,
+            &LIVE_BOOTSTRAP,
+            &nodes,
+        )
+        .unwrap();
+        assert_eq!(*u.models, expected, "subject {}", u.subject);
+    }
+    // The workbench shows the selected subject's, and drops it with the toggle off.
+    let mut settings = folder_settings(dir.path());
+    settings.uncertainty = true;
+    let mut wb = Workbench::new(settings, || {}).unwrap();
+    assert!(wb.wait_idle(WAIT));
+    let shown = wb
+        .uncertainty
+        .clone()
+        .expect("the subject's bootstrap arrived");
+    assert_eq!(shown.request().subject, wb.panel.settings.subject);
+    assert_eq!(
+        wb.take_to_log().uncertainty.len(),
+        2,
+        "both subjects' ellipses to log"
+    );
+    wb.panel.settings.uncertainty = false;
+    wb.handle(vec![warpbench::gui::panel::PanelAction::Refit]);
+    assert!(wb.wait_idle(WAIT));
+    assert!(wb.uncertainty.is_none());
+    assert!(wb.take_to_log().uncertainty.is_empty());
+}
+
+/// The panel's Uncertainty checkbox, clicked: the selected model's
+/// parameters with their intervals and the subject's warp verdict appear.
+#[test]
+fn the_uncertainty_checkbox_shows_intervals_and_the_verdict() {
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(
+        dir.path(),
+        2,
+        &["s01_m1_v1", "s01_m2_v1", "s02_m1_v1", "s02_m2_v1"],
+    );
+    let mut harness = workbench_harness(folder_settings(dir.path()));
+    settle(&mut harness);
+    assert!(
+        harness
+            .query_by_label_contains("Is the warp real?")
+            .is_none()
+    );
+    harness
+        .get_by_label_contains("Uncertainty (95 % bootstrap)")
+        .click();
+    harness.run_steps(2);
+    settle(&mut harness);
+    assert!(harness.state().panel.settings.uncertainty);
+    assert!(
+        harness
+            .query_by_label_contains("95 % bootstrap intervals")
+            .is_some()
+    );
+    // The variable similarity's twelve plane coefficients, each with its interval.
+    assert!(harness.query_by_label("theta_a_rad_per_m").is_some());
+    assert!(harness.query_by_label("offset_y_c_m").is_some());
+    assert!(harness.query_by_label("Is the warp real?").is_some());
+    assert!(
+        harness
+            .query_by_label_contains("subject 01: the variable similarity's held-out error")
+            .is_some()
+    );
 }

@@ -4,9 +4,11 @@
 
 use std::cell::OnceCell;
 
+use crate::eval::uncertainty::{SubjectUncertainty, every_subject_uncertainty};
 use crate::eval::{self, StudyStats, ValidateOptions, Validation};
-use crate::fit::grid::{Grid, GridSpec};
-use crate::fit::{self, Mapping, Model, PerModel};
+use crate::fit::bootstrap::BootstrapOptions;
+use crate::fit::grid::{Grid, GridSpec, lattice_nodes};
+use crate::fit::{self, Mapping, Model, PerModel, Planar};
 use crate::study::{Recording, Study, Subject};
 
 use super::*;
@@ -27,6 +29,9 @@ pub struct FigureOptions {
     /// for a GUI export with "centring off", so the figure shows the
     /// numbers the window shows.
     pub centred: bool,
+    /// Table I, Figs. 9–11: each lattice node's 95 % ellipse from this
+    /// bootstrap; Fig. 4: 95 % intervals instead of standard errors.
+    pub uncertainty: Option<BootstrapOptions>,
 }
 
 impl Default for FigureOptions {
@@ -38,6 +43,7 @@ impl Default for FigureOptions {
             segment_s: fit::DEFAULT_SEGMENT_S,
             width_in: None,
             centred: true,
+            uncertainty: None,
         }
     }
 }
@@ -55,6 +61,8 @@ pub struct FigureData<'a> {
     subject_mappings: OnceCell<Vec<eval::SubjectFit<Mapping>>>,
     validation: OnceCell<Validation>,
     grid: OnceCell<Grid>,
+    /// Per subject, its four models' node spreads (with `uncertainty`).
+    spreads: OnceCell<Vec<Option<SubjectUncertainty<Planar>>>>,
 }
 
 /// Pitch of the figures' warp grids, metres.
@@ -65,12 +73,17 @@ pub const FIGURE_GRID_PITCH_M: f64 = 0.1;
 /// the fits are supported by data — the GUI's fixed workspace rectangle
 /// would let the variable similarity's extrapolated corners set the scale.
 pub fn figure_grid(study: &Study) -> Result<Grid, FigureError> {
+    Ok(Grid::regular(&figure_grid_spec(study)?)?)
+}
+
+/// The [`GridSpec`] of [`figure_grid`].
+pub fn figure_grid_spec(study: &Study) -> Result<GridSpec, FigureError> {
     let human = study
         .recordings()
         .flat_map(|r| r.prepared.pairs.as_ref().human_m.iter().copied());
     let (x, y) =
         axes::bounds(human).ok_or(FigureError::NothingToDraw("the study's hand positions"))?;
-    figure_grid_over(grid_range(x), grid_range(y))
+    Ok(figure_grid_spec_over(grid_range(x), grid_range(y)))
 }
 
 /// `range` rounded out to the figures' grid pitch, metres.
@@ -83,14 +96,18 @@ pub(crate) fn grid_range(range: axes::Range) -> (f64, f64) {
 
 /// The figures' regular grid over `x × y` (metres, on the pitch), 10 vertices a pitch.
 pub(crate) fn figure_grid_over(x: (f64, f64), y: (f64, f64)) -> Result<Grid, FigureError> {
-    Ok(Grid::regular(&GridSpec {
+    Ok(Grid::regular(&figure_grid_spec_over(x, y))?)
+}
+
+fn figure_grid_spec_over(x: (f64, f64), y: (f64, f64)) -> GridSpec {
+    GridSpec {
         x_min_m: x.0,
         x_max_m: x.1,
         y_min_m: y.0,
         y_max_m: y.1,
         pitch_m: FIGURE_GRID_PITCH_M,
         vertices_per_pitch: 10,
-    })?)
+    }
 }
 
 /// A model's label as a figure prints it: capitalised ("Variable similarity").
@@ -169,6 +186,7 @@ impl<'a> FigureData<'a> {
             subject_mappings: OnceCell::new(),
             validation: OnceCell::new(),
             grid: OnceCell::new(),
+            spreads: OnceCell::new(),
         })
     }
 
@@ -217,6 +235,30 @@ impl<'a> FigureData<'a> {
         }
         let grid = figure_grid(self.study)?;
         Ok(self.grid.get_or_init(|| grid))
+    }
+
+    /// With `uncertainty`: each subject's four models with the spreads of
+    /// the figure grid's nodes (`None` for a subject without mappings);
+    /// without it, no spreads at all.
+    pub fn node_spreads(
+        &self,
+    ) -> Result<Option<&Vec<Option<SubjectUncertainty<Planar>>>>, FigureError> {
+        let Some(bootstrap) = &self.options.uncertainty else {
+            return Ok(None);
+        };
+        if let Some(spreads) = self.spreads.get() {
+            return Ok(Some(spreads));
+        }
+        let nodes = lattice_nodes(&figure_grid_spec(self.study)?);
+        let spreads = every_subject_uncertainty::<Planar>(
+            self.study,
+            &self.stats.subjects,
+            self.stats.segment_samples,
+            bootstrap,
+            &nodes,
+        )
+        .map_err(|e| FigureError::Uncertainty(e.to_string()))?;
+        Ok(Some(self.spreads.get_or_init(|| spreads)))
     }
 
     /// The width of `figure`: the option, or the figure's default.

@@ -51,6 +51,9 @@ pub enum FigureError {
     TaskFigure(FigureName),
     #[error("{0}")]
     Task(#[from] crate::task::TaskError),
+    /// The bootstrap behind the uncertainty drawings could not run.
+    #[error("the uncertainty: {0}")]
+    Uncertainty(String),
 }
 
 /// Why an export failed: the figure, or the file.

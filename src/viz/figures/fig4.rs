@@ -115,7 +115,28 @@ fn bar_tops_pt(summary: &[ModelSummary; 4], pt_per_mm: f64) -> [f64; 4] {
 pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
     let validation = data.validation()?;
     let reports: Vec<&TestReport> = validation.tests.iter().collect();
-    let summaries: Vec<[ModelSummary; 4]> = reports.iter().map(|r| r.model_summary().0).collect();
+    // The whiskers: ± s.e., or with the uncertainty on the 95 % t-interval
+    // over subjects (t(0.975, n − 1)·s.e.).
+    let with_intervals = data.options.uncertainty.is_some();
+    let summaries: Vec<[ModelSummary; 4]> = reports
+        .iter()
+        .map(|r| {
+            let factor = if with_intervals {
+                crate::eval::stats::t_quantile(0.975, r.subject_count() as f64 - 1.0)
+            } else {
+                1.0
+            };
+            r.model_summary().0.map(|s| ModelSummary {
+                mean_m: s.mean_m,
+                standard_error_m: s.standard_error_m * factor,
+            })
+        })
+        .collect();
+    let whisker_key = if with_intervals {
+        "data-ci95-half-width-m"
+    } else {
+        "data-standard-error-m"
+    };
     let entries: Vec<(Mark, String)> = Model::ALL
         .iter()
         .map(|&m| {
@@ -180,7 +201,7 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
                         ("data-test", report.test.number().to_string()),
                         ("data-model", model.name().to_owned()),
                         ("data-mean-m", format!("{:?}", s.mean_m)),
-                        ("data-standard-error-m", format!("{:?}", s.standard_error_m)),
+                        (whisker_key, format!("{:?}", s.standard_error_m)),
                     ]);
                     svg.rect(
                         (bar_x(m), top_y),

@@ -22,7 +22,9 @@ mod data;
 mod error;
 mod name;
 
-pub use data::{FIGURE_GRID_PITCH_M, FigureData, FigureOptions, figure_grid, model_title};
+pub use data::{
+    FIGURE_GRID_PITCH_M, FigureData, FigureOptions, figure_grid, figure_grid_spec, model_title,
+};
 pub(crate) use data::{choose_subject, figure_grid_over, grid_range};
 pub use error::{ExportError, FigureError};
 pub use name::{FigureName, valid_names};

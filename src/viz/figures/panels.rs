@@ -6,8 +6,10 @@ use super::axes::{
     Axes, AxisLabels, LABEL_PT, PanelGrid, Range, Rect, TICK_LENGTH_PT, TICK_PT, text_width_pt,
 };
 use super::svg::{Anchor, PagePoint, Stroke, Svg, TextStyle};
-use crate::fit::Model;
+use crate::eval::uncertainty::NodeSpread;
 use crate::fit::grid::Grid;
+use crate::fit::spread::Ellipse;
+use crate::fit::{Model, Point};
 use crate::viz::palette;
 
 /// Data lines, points.
@@ -177,6 +179,27 @@ pub fn warp_panel(svg: &mut Svg, axes: &Axes, original: &Grid, warped: &Grid, mo
         &page_lines(warped),
         &Stroke::solid(palette::model_colour(model), GRID_WIDTH_PT),
         &series_attrs(&format!("grid/{}", model.name())),
+    );
+}
+
+/// Each lattice node's 95 % ellipse ([`crate::fit::spread::Ellipse`]) about
+/// its image under the mapping, at the panel's scale.
+pub fn node_ellipses(svg: &mut Svg, axes: &Axes, nodes: &[NodeSpread<Point>]) {
+    let lines: Vec<Vec<PagePoint>> = nodes
+        .iter()
+        .map(|n| {
+            let ellipse = Ellipse::from_covariance(&n.covariance_m2);
+            ellipse
+                .outline([n.image.x, n.image.y], 32)
+                .into_iter()
+                .map(|[x, y]| axes.page(Point::new(x, y)))
+                .collect()
+        })
+        .collect();
+    svg.polylines(
+        &lines,
+        &Stroke::solid(palette::ELLIPSE_INK, 0.45),
+        &series_attrs("ellipses/95"),
     );
 }
 

@@ -11,10 +11,12 @@ use crate::fit::grid::Grid;
 pub fn draw(data: &FigureData<'_>, model: Model, width_pt: f64) -> Result<Svg, FigureError> {
     let grid = data.grid()?;
     // The subjects whose recordings determine their mappings.
-    let (subjects, warped): (Vec<&crate::study::Subject>, Vec<Grid>) = data
+    let spreads = data.node_spreads()?;
+    let (subjects, warped): (Vec<(usize, &crate::study::Subject)>, Vec<Grid>) = data
         .study
         .subjects
         .iter()
+        .enumerate()
         .zip(data.subject_mappings()?)
         .filter_map(|(subject, four)| Some((subject, grid.warped(&four.as_ref().ok()?[model]))))
         .unzip();
@@ -24,10 +26,13 @@ pub fn draw(data: &FigureData<'_>, model: Model, width_pt: f64) -> Result<Svg, F
     let cols = (count as f64).sqrt().ceil() as usize;
     let (layout, height_pt) = panels::map_grid(width_pt, count, cols, x, y, &MAP_MARGINS);
     let mut svg = Svg::new(width_pt, height_pt);
-    for (i, (subject, warped)) in subjects.iter().zip(&warped).enumerate() {
+    for (i, ((s, subject), warped)) in subjects.iter().zip(&warped).enumerate() {
         let (axes, labels) = panels::map_panel_axes(&layout, i, count, x, y);
         svg.group(&panels::panel_attrs(&subject.id), |svg| {
             panels::warp_panel(svg, &axes, grid, warped, model);
+            if let Some(u) = spreads.and_then(|all| all[*s].as_ref()) {
+                panels::node_ellipses(svg, &axes, &u[model].nodes);
+            }
             axes.draw_frame(svg, &labels, (4, 4));
             panels::panel_title(svg, &axes.area, &format!("Subject {}", subject.id));
         });

@@ -19,12 +19,18 @@ pub fn draw(data: &FigureData<'_>, width_pt: f64) -> Result<Svg, FigureError> {
         panels::warp_bounds(grid, &warped).ok_or(FigureError::NothingToDraw("the warp grids"))?;
     let cols = if width_pt < ONE_ROW_MIN_PT { 2 } else { 4 };
     let (layout, height_pt) = panels::map_grid(width_pt, 4, cols, x, y, &MAP_MARGINS);
+    let spreads = data
+        .node_spreads()?
+        .and_then(|all| all[data.subject].as_ref());
     let mut svg = Svg::new(width_pt, height_pt);
     for (i, mapping) in four.values().enumerate() {
         let model = mapping.model();
         let (axes, labels) = panels::map_panel_axes(&layout, i, 4, x, y);
         svg.group(&panels::panel_attrs(model.name()), |svg| {
             panels::warp_panel(svg, &axes, grid, &warped[i], model);
+            if let Some(spreads) = spreads {
+                panels::node_ellipses(svg, &axes, &spreads[model].nodes);
+            }
             axes.draw_frame(svg, &labels, (5, 5));
             panels::panel_title(svg, &axes.area, &super::model_title(model));
         });
