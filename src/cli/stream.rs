@@ -122,7 +122,7 @@ fn opening<S: crate::viz::views::ViewSpace>(
 ) -> Result<(
     crate::viz::entities::ViewSelection,
     crate::eval::Test,
-    rerun::blueprint::Blueprint,
+    crate::viz::blueprint::Layout,
 )> {
     let selection = rr::default_selection(study, options)?;
     let s = study
@@ -173,9 +173,11 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
         }
     };
     let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
-        .with_blueprint(layout)
         .serve_grpc_opts(&bind, args.grpc_port, rerun::ServerOptions::default())
         .with_context(|| format!("starting the gRPC server on {bind}:{}", args.grpc_port))?;
+    layout
+        .send(&rec, rerun::blueprint::BlueprintActivation::default())
+        .context("sending the layout")?;
     // The page must reach the data from the browser: a wildcard bind is
     // reached on localhost; a specific address on itself.
     let host = if args.bind.is_unspecified() {

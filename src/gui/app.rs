@@ -229,7 +229,7 @@ impl WorkbenchApp {
         if wanted == self.layout {
             return Ok(());
         }
-        let blueprint = match &wanted {
+        let layout = match &wanted {
             Some(Layout::Analyse((dims, selection))) => {
                 crate::viz::blueprint::blueprint(selection, *dims)
             }
@@ -238,11 +238,11 @@ impl WorkbenchApp {
                     rerun_teleop::log_live_frame(&self.rec)?;
                     self.live.frame_logged = true;
                 }
-                rerun_teleop::live_blueprint(*model)
+                rerun_teleop::live_blueprint(*model).into()
             }
             None => return Ok(()),
         };
-        blueprint.send(&self.rec, rerun::blueprint::BlueprintActivation::default())?;
+        layout.send(&self.rec, rerun::blueprint::BlueprintActivation::default())?;
         self.layout = wanted;
         Ok(())
     }

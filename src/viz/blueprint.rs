@@ -14,14 +14,18 @@
 
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
-    Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial2DView,
-    Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
+    Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Grid, Horizontal,
+    SelectionPanel, Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TimePanel,
+    TimeSeriesView, Vertical,
 };
+use rerun::external::re_sdk_types::blueprint::archetypes::EyeControls3D;
+use rerun::log::LogMsg;
+use rerun::{RecordingStream, RecordingStreamBuilder, RecordingStreamResult};
 
 use crate::fit::{Dims, Model};
 use crate::viz::entities::{
-    ERRORS_PATH, FrontTab, HUMAN_MAPPED, HUMAN_RAW, ORIGINAL_GRID, ROBOT, TIMELINE, ViewSelection,
-    recording_path, warp_path,
+    APPLICATION_ID, ERRORS_PATH, FrontTab, HUMAN_MAPPED, HUMAN_RAW, ORIGINAL_GRID, ROBOT, TIMELINE,
+    ViewSelection, recording_path, warp_path,
 };
 
 /// A spatial view rooted at `/` showing `contents`.
@@ -38,9 +42,17 @@ fn spatial_view(views: Dims, name: String, contents: Vec<String>) -> ContainerLi
     }
 }
 
-fn warp_view(views: Dims, name: String, subject: &str, model: Model) -> ContainerLike {
+/// A warp view; a 3-D one's blueprint path goes into `eyes` (its eye is set
+/// when the layout is sent: [`Layout::send`]).
+fn warp_view(
+    views: Dims,
+    name: String,
+    subject: &str,
+    model: Model,
+    eyes: &mut Vec<String>,
+) -> ContainerLike {
     let base = warp_path(subject);
-    spatial_view(
+    let view = spatial_view(
         views,
         name,
         vec![
@@ -48,12 +60,91 @@ fn warp_view(views: Dims, name: String, subject: &str, model: Model) -> Containe
             format!("+ /{base}/{}", model.name()),
             format!("+ /{base}/ellipses/{}", model.name()),
         ],
-    )
+    );
+    if let (Dims::Spatial, ContainerLike::View(v)) = (views, &view) {
+        eyes.push(v.blueprint_path().to_string());
+    }
+    view
+}
+
+/// The eye of a 3-D warp view: from behind the subject's right shoulder and
+/// above (robot frame, metres), looking at the middle of where the warped
+/// lattices lie — far enough that a whole lattice and its ellipsoids show
+/// (the viewer's default eye sits inside them).
+fn warp_eye() -> EyeControls3D {
+    EyeControls3D::new()
+        .with_position([-0.55, -1.05, 0.75])
+        .with_look_target([0.2, 0.6, -0.06])
+        .with_eye_up([0.0, 0.0, 1.0])
+}
+
+/// A blueprint and the 3-D warp views whose eye it sets (the Rust
+/// `Spatial3DView` builder has no setter for it: [`Layout::send`] logs the
+/// `EyeControls3D` property into the blueprint's own store).
+pub struct Layout {
+    pub blueprint: Blueprint,
+    eyes: Vec<String>,
+}
+
+impl From<Blueprint> for Layout {
+    fn from(blueprint: Blueprint) -> Self {
+        Self {
+            blueprint,
+            eyes: Vec::new(),
+        }
+    }
+}
+
+impl Layout {
+    /// Sends the layout to `rec`: the blueprint, then each 3-D warp view's
+    /// eye in the same blueprint store, then the activation — so the viewer
+    /// activates it whole.
+    pub fn send(
+        &self,
+        rec: &RecordingStream,
+        activation: BlueprintActivation,
+    ) -> RecordingStreamResult<()> {
+        if self.eyes.is_empty() {
+            return self.blueprint.send(rec, activation);
+        }
+        // The blueprint's messages, caught in memory (its store id is its
+        // own; taking them flushes the stream).
+        let (staging, storage) = RecordingStreamBuilder::new(APPLICATION_ID).memory()?;
+        self.blueprint.send(&staging, activation)?;
+        let msgs: Vec<LogMsg> = storage
+            .take()
+            .into_iter()
+            .filter(|m| !m.store_id().is_recording())
+            .collect();
+        let Some(store) = msgs.first().map(|m| m.store_id().clone()) else {
+            return Ok(());
+        };
+        let (eyes, eye_storage) = RecordingStreamBuilder::new(APPLICATION_ID)
+            .recording_id(store.recording_id().clone())
+            .blueprint()
+            .memory()?;
+        eyes.set_time_sequence("blueprint", 0);
+        for view in &self.eyes {
+            eyes.log(format!("{view}/EyeControls3D"), &warp_eye())?;
+        }
+        let eye_msgs = eye_storage
+            .take()
+            .into_iter()
+            .filter(|m| matches!(m, LogMsg::ArrowMsg(..)) && *m.store_id() == store);
+        let (activations, data): (Vec<LogMsg>, Vec<LogMsg>) = msgs
+            .into_iter()
+            .partition(|m| matches!(m, LogMsg::BlueprintActivationCommand(_)));
+        for msg in data.into_iter().chain(eye_msgs).chain(activations) {
+            rec.record_msg(msg);
+        }
+        Ok(())
+    }
 }
 
 /// The layout for `selection`, with 2-D spatial views (the paper's study) or
 /// 3-D ones (docs/design.md §2.1).
-pub fn blueprint(selection: &ViewSelection, views: Dims) -> Blueprint {
+pub fn blueprint(selection: &ViewSelection, views: Dims) -> Layout {
+    let mut eyes = Vec::new();
     let base = recording_path(&selection.subject, &selection.recording);
     let trajectories = spatial_view(
         views,
@@ -76,6 +167,7 @@ pub fn blueprint(selection: &ViewSelection, views: Dims) -> Blueprint {
             format!("subject {}: {}", selection.subject, model.label()),
             &selection.subject,
             model,
+            &mut eyes,
         )
     }))
     .with_grid_columns(2)
@@ -89,6 +181,7 @@ pub fn blueprint(selection: &ViewSelection, views: Dims) -> Blueprint {
             format!("subject {subject}: {}", selection.model.label()),
             subject,
             selection.model,
+            &mut eyes,
         )
     }))
     .with_grid_columns(3)
@@ -107,10 +200,13 @@ pub fn blueprint(selection: &ViewSelection, views: Dims) -> Blueprint {
     ];
     tabs.sort_by_key(|(tab, _)| *tab != selection.front);
     let right = Tabs::new(tabs.into_iter().map(|(_, c)| c));
-    quiet_panels(
-        Blueprint::new(Horizontal::new([left.into(), right.into()])),
-        PanelState::Collapsed,
-    )
+    Layout {
+        blueprint: quiet_panels(
+            Blueprint::new(Horizontal::new([left.into(), right.into()])),
+            PanelState::Collapsed,
+        ),
+        eyes,
+    }
 }
 
 /// `layout` with the blueprint and selection panels collapsed and the time

@@ -460,14 +460,13 @@ pub fn study_rrd<S: ViewSpace>(
     })
 }
 
-/// An in-memory `.rrd`: `blueprint` first, then what `log` writes.
+/// An in-memory `.rrd`: `layout` first, then what `log` writes.
 pub(crate) fn rrd_bytes(
-    blueprint: rerun::blueprint::Blueprint,
+    layout: super::blueprint::Layout,
     log: impl FnOnce(&RecordingStream) -> Result<LogSummary, LogError>,
 ) -> Result<(Vec<u8>, LogSummary), LogError> {
-    let (rec, storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
-        .with_blueprint(blueprint)
-        .memory()?;
+    let (rec, storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID).memory()?;
+    layout.send(&rec, rerun::blueprint::BlueprintActivation::default())?;
     let summary = log(&rec)?;
     let bytes = storage
         .drain_as_bytes()

@@ -3,7 +3,6 @@
 //! axes and the layout; the study's stream is written once over it.
 
 use rerun::RecordingStream;
-use rerun::blueprint::Blueprint;
 
 use super::entities::ViewSelection;
 use super::rerun::{self as rr, LogError};
@@ -26,7 +25,7 @@ pub trait ViewSpace:
     /// Once per study: the view's axes.
     fn log_view_frame(rec: &RecordingStream) -> Result<(), LogError>;
     /// The layout: 2-D or 3-D spatial views.
-    fn blueprint(selection: &ViewSelection) -> Blueprint {
+    fn blueprint(selection: &ViewSelection) -> super::blueprint::Layout {
         super::blueprint::blueprint(selection, Self::DIMENSION)
     }
 

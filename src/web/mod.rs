@@ -237,9 +237,9 @@ fn log_outcomes(
                         Ok((_, selection)) => {
                             study_logged = true;
                             if layout.as_ref() != Some(&selection) {
-                                let blueprint =
+                                let views =
                                     crate::viz::blueprint::blueprint(&selection.1, selection.0);
-                                let _ = blueprint
+                                let _ = views
                                     .send(rec, rerun::blueprint::BlueprintActivation::default());
                                 layout = Some(selection);
                             }

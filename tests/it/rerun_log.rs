@@ -506,3 +506,56 @@ fn log_ci_draws_each_subjects_node_ellipses_about_the_warped_nodes() {
             .any(|p| p.contains("ellipses"))
     );
 }
+
+/// A 3-D study's layout sets each warp view's eye (`EyeControls3D` in the
+/// blueprint's own store, before the activation command): Table I's four
+/// and one a subject; a 2-D layout sets none.
+#[test]
+fn the_3d_warp_views_get_an_eye_that_frames_the_lattice() {
+    let eyes = |bytes: &[u8]| -> (usize, bool) {
+        let msgs: Vec<LogMsg> = DecoderApp::decode_lazy(bytes)
+            .collect::<Result<_, _>>()
+            .expect("the .rrd decodes");
+        let blueprint: Vec<&LogMsg> = msgs
+            .iter()
+            .filter(|m| !m.store_id().is_recording())
+            .collect();
+        let eyes = blueprint
+            .iter()
+            .filter_map(|m| match m {
+                LogMsg::ArrowMsg(_, arrow) => Some(Chunk::from_arrow_msg(arrow).unwrap()),
+                _ => None,
+            })
+            .filter(|c| c.entity_path().to_string().ends_with("/EyeControls3D"))
+            .count();
+        let activated_last = matches!(
+            blueprint.last(),
+            Some(LogMsg::BlueprintActivationCommand(_))
+        );
+        (eyes, activated_last)
+    };
+    let options3 = SimOptions {
+        seed: 5,
+        subjects: 2,
+    };
+    let study3 = demo_study::<warpbench::fit::Spatial>(&options3, &Default::default(), &NoProgress)
+        .unwrap()
+        .study;
+    let log3 = LogOptions {
+        segment_s: warpbench::fit::DEFAULT_SEGMENT_3D_S,
+        rate_hz: 2.0,
+        ..LogOptions::default()
+    };
+    let (bytes, _) = rr::study_rrd::<warpbench::fit::Spatial>(&study3, &log3, &NoProgress).unwrap();
+    assert_eq!(eyes(&bytes), (4 + 2, true));
+    let (bytes, _) = rr::study_rrd::<warpbench::fit::Planar>(
+        &small_study(),
+        &LogOptions {
+            rate_hz: 2.0,
+            ..LogOptions::default()
+        },
+        &NoProgress,
+    )
+    .unwrap();
+    assert_eq!(eyes(&bytes), (0, true));
+}
