@@ -73,7 +73,7 @@ fn warp_view(
 /// (the viewer's default eye sits inside them).
 fn warp_eye() -> EyeControls3D {
     EyeControls3D::new()
-        .with_position([-0.55, -1.05, 0.75])
+        .with_position([-0.36, -0.64, 0.55])
         .with_look_target([0.2, 0.6, -0.06])
         .with_eye_up([0.0, 0.0, 1.0])
 }
