@@ -45,5 +45,10 @@ pub fn lightness(colour: Rgb) -> f64 {
     }
 }
 
-/// Ink of the uncertainty ellipses: near-black over the model-coloured warps.
+/// Ink of the uncertainty ellipses in figures: near-black over the
+/// model-coloured warps on white.
 pub const ELLIPSE_INK: Rgb = [30, 30, 30];
+
+/// Ink of the uncertainty ellipses in the viewer: near-white over the
+/// model-coloured warps on its dark background.
+pub const ELLIPSE_INK_ON_DARK: Rgb = [240, 240, 240];

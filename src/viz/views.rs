@@ -68,7 +68,7 @@ pub trait ViewSpace:
             rr::ellipses_path(subject, model),
             &Self::Point::line_strips(
                 strips,
-                rr::colour(crate::viz::palette::ELLIPSE_INK),
+                rr::colour(crate::viz::palette::ELLIPSE_INK_ON_DARK),
                 rerun::Radius::new_ui_points(0.6),
                 Some(10.0),
             ),
