@@ -407,15 +407,13 @@ pub fn mean_error_intervals(validation: &Validation) -> BTreeMap<String, PerMode
         .collect()
 }
 
-/// Each subject's "is the warp real?" from test 3's per-recording errors.
-pub fn warp_verdicts(
-    validation: &Validation,
-    options: &BootstrapOptions,
-) -> BTreeMap<String, WarpVerdict> {
-    let Some(report) = validation.test(Test::OtherRecordings) else {
-        return BTreeMap::new();
-    };
+/// Test 3's held-out error differences similarity − variable similarity of
+/// each subject's recordings, metres.
+fn warp_differences_m(validation: &Validation) -> BTreeMap<&str, Vec<f64>> {
     let mut by_subject: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    let Some(report) = validation.test(Test::OtherRecordings) else {
+        return by_subject;
+    };
     for (name, errors) in &report.recording_errors_m {
         if let Some(recording) = validation.recordings.get(name) {
             by_subject
@@ -425,9 +423,27 @@ pub fn warp_verdicts(
         }
     }
     by_subject
+}
+
+/// Each subject's "is the warp real?" from test 3's per-recording errors.
+pub fn warp_verdicts(
+    validation: &Validation,
+    options: &BootstrapOptions,
+) -> BTreeMap<String, WarpVerdict> {
+    warp_differences_m(validation)
         .into_iter()
         .filter_map(|(id, d)| Some((id.to_owned(), warp_verdict(id, &d, options)?)))
         .collect()
+}
+
+/// One subject's "is the warp real?" (the same as its entry of [`warp_verdicts`]).
+pub fn subject_warp_verdict(
+    validation: &Validation,
+    subject: &str,
+    options: &BootstrapOptions,
+) -> Option<WarpVerdict> {
+    let differences_m = warp_differences_m(validation).remove(subject)?;
+    warp_verdict(subject, &differences_m, options)
 }
 
 /// `validate --ci`: every subject's four mappings with their intervals
@@ -488,6 +504,19 @@ pub fn value_text(p: &ParameterInterval, value: f64) -> String {
     format!("{:.*}{unit}", digits, value * factor)
 }
 
+/// `p`'s name without the unit suffix its [`value_text`] already shows
+/// (`theta_c_rad` → `theta_c`, `scale_a_per_m` → `scale_a`).
+pub fn label_text(p: &ParameterInterval) -> &'static str {
+    let suffix = match p.unit {
+        "m" => "_m",
+        "rad" => "_rad",
+        "1/m" => "_per_m",
+        "rad/m" => "_rad_per_m",
+        _ => return p.name,
+    };
+    p.name.strip_suffix(suffix).unwrap_or(p.name)
+}
+
 /// A parameter's value and interval in readable units ([`value_text`]).
 fn parameter_text(p: &ParameterInterval) -> String {
     let bare = |v: f64| {
@@ -500,7 +529,7 @@ fn parameter_text(p: &ParameterInterval) -> String {
     };
     format!(
         "{} {} [{}, {}]",
-        p.name,
+        label_text(p),
         value_text(p, p.value),
         bare(p.ci95.lo),
         bare(p.ci95.hi)

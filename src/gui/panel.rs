@@ -720,7 +720,7 @@ fn uncertainty_ui(
                 .striped(true)
                 .show(ui, |ui| {
                     for p in parameters {
-                        ui.label(RichText::new(p.name).small());
+                        ui.label(RichText::new(crate::eval::uncertainty::label_text(p)).small());
                         ui.label(crate::eval::uncertainty::value_text(p, p.value));
                         ui.label(format!(
                             "[{}, {}]",
@@ -744,9 +744,13 @@ fn uncertainty_ui(
             });
         }
     }
-    let verdicts =
-        crate::eval::uncertainty::warp_verdicts(validation, &crate::live::refit::LIVE_BOOTSTRAP);
-    match verdicts.get(subject) {
+    // One subject's verdict a frame (a thousand means of its dozen recordings).
+    let verdict = crate::eval::uncertainty::subject_warp_verdict(
+        validation,
+        subject,
+        &crate::live::refit::LIVE_BOOTSTRAP,
+    );
+    match verdict {
         Some(v) => {
             let colour = if v.supported {
                 egui::Color32::from_rgb(0x1b, 0x7f, 0x3b)

@@ -274,6 +274,62 @@ fn a_block_longer_than_the_recording_is_an_error() {
     assert!(zero.block_samples().is_err());
 }
 
+/// The window's one-subject verdict is the study's entry for that subject,
+/// and a subject test 3 never saw has none.
+#[test]
+fn one_subjects_warp_verdict_is_its_entry_of_the_studys() {
+    use warpbench::eval::uncertainty::{subject_warp_verdict, warp_verdicts};
+    let options = warpbench::sim::SimOptions {
+        seed: 5,
+        subjects: 2,
+    };
+    let study = warpbench::demo::demo_study::<Planar>(
+        &options,
+        &Default::default(),
+        &warpbench::progress::NoProgress,
+    )
+    .unwrap()
+    .study;
+    let (validation, _) =
+        warpbench::eval::validate::<Planar>(&study, None, &Default::default()).unwrap();
+    let bootstrap = bootstrap::BootstrapOptions {
+        resamples: 200,
+        ..Default::default()
+    };
+    let all = warp_verdicts(&validation, &bootstrap);
+    assert_eq!(all.len(), 2);
+    for subject in &study.subjects {
+        let one = subject_warp_verdict(&validation, &subject.id, &bootstrap).unwrap();
+        assert_eq!(one, all[&subject.id]);
+    }
+    assert!(subject_warp_verdict(&validation, "nobody", &bootstrap).is_none());
+}
+
+/// The panel and the table name a parameter without the unit its value shows.
+#[test]
+fn labels_drop_the_unit_the_value_shows() {
+    use warpbench::eval::uncertainty::{ParameterInterval, label_text, value_text};
+    let p = |name, unit| ParameterInterval {
+        name,
+        unit,
+        value: 0.5,
+        ci95: warpbench::fit::interval::Interval { lo: 0.25, hi: 1.0 },
+    };
+    let cases = [
+        (p("theta_c_rad", "rad"), "theta_c", "28.65°"),
+        (p("offset_x_c_m", "m"), "offset_x_c", "500.00 mm"),
+        (p("theta_a_rad_per_m", "rad/m"), "theta_a", "0.5000 rad/m"),
+        (p("scale_a_per_m", "1/m"), "scale_a", "0.5000 1/m"),
+        (p("offset_x_a", ""), "offset_x_a", "0.5000"),
+        // A name that does not end in its unit keeps it whole.
+        (p("scale_d", "1/m"), "scale_d", "0.5000 1/m"),
+    ];
+    for (parameter, label, value) in cases {
+        assert_eq!(label_text(&parameter), label);
+        assert_eq!(value_text(&parameter, parameter.value), value);
+    }
+}
+
 /// Tables and the ICCs `pingouin.intraclass_corr` gives for them
 /// (tests/reference/icc_reference.py): ICC(A,1) = ICC(2,1), ICC(C,1) = ICC(3,1).
 #[test]

@@ -982,9 +982,11 @@ fn the_uncertainty_checkbox_shows_intervals_and_the_verdict() {
             .query_by_label_contains("95 % bootstrap intervals")
             .is_some()
     );
-    // The variable similarity's twelve plane coefficients, each with its interval.
-    assert!(harness.query_by_label("theta_a_rad_per_m").is_some());
-    assert!(harness.query_by_label("offset_y_c_m").is_some());
+    // The variable similarity's twelve plane coefficients, each with its
+    // interval, named without the unit their values show.
+    assert!(harness.query_by_label("theta_a").is_some());
+    assert!(harness.query_by_label("offset_y_c").is_some());
+    assert!(harness.query_by_label("theta_a_rad_per_m").is_none());
     assert!(harness.query_by_label("Is the warp real?").is_some());
     assert!(
         harness
