@@ -131,6 +131,9 @@ impl<P: Position> Study<P> {
                     },
                 })
             })
+            // In order: the error names the first recording too short.
+            .collect::<Vec<_>>()
+            .into_iter()
             .collect::<Result<Vec<Recording<P>>, (String, PrepError)>>()?
             .into_iter();
         let subjects = self

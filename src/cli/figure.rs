@@ -150,6 +150,9 @@ fn render(
             progress.advance(1);
             bytes
         })
+        // In order, so that an error names the first figure that has one.
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<Result<Vec<_>>>()?;
     progress.finish();
     Ok(Rendered { bytes, failed })

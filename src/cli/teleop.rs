@@ -121,6 +121,9 @@ pub(crate) fn study_replay(
             PerModel::from_fn(|model| replay_one(study, stats, test, unit, model).map(|(m, _)| m))
                 .transpose()
         })
+        // In order, so that an error names the first unit that has one.
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<Result<_>>()?;
     let mean = |value: &dyn Fn(&ModelReplay) -> f64| {
         study

@@ -220,6 +220,9 @@ impl<S: EvalSpace> StudyStats<S> {
         let mut stats = all
             .par_iter()
             .map(|r| recording_stats::<S>(r, segment_samples))
+            // In order, so that an error names the first recording that has one.
+            .collect::<Vec<_>>()
+            .into_iter()
             .collect::<Result<Vec<_>, _>>()?
             .into_iter();
         let recordings: Vec<Vec<(FitStats<S>, FitStats<S>)>> = study
@@ -603,6 +606,9 @@ pub fn run_one<S: EvalSpace>(
                 Ok((mapping, error))
             },
         )
+        // In order, so that an error names the first unit that has one.
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<Result<_, ValidationError>>()?;
     let mut results = results.into_iter();
     Ok(study

@@ -283,6 +283,9 @@ pub fn every_subject_uncertainty<S: EvalSpace>(
                 Err(e) => Err(e),
             }
         })
+        // In order, so that an error names the first subject that has one.
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect()
 }
 
@@ -473,6 +476,9 @@ pub fn study_uncertainty<S: EvalSpace>(
             )
             .map(|u| (subject.id.clone(), u))
         })
+        // In subject order, so that an error names the first subject that has one.
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<Result<BTreeMap<_, _>, _>>()?;
     Ok(StudyUncertainty {
         resamples: options.resamples,

@@ -75,5 +75,8 @@ pub fn subject_mappings<S: EvalSpace>(
                 fit => Ok(fit),
             }
         })
+        // In order, so that an error names the first subject that has one.
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect()
 }

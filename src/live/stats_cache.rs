@@ -139,6 +139,9 @@ fn fill<S: EvalSpace>(
     let scanned = missing
         .par_iter()
         .map(|&(s, r)| recording_stats::<S>(&study.subjects[s].recordings[r], segment_samples))
+        // In order, so that an error names the first recording that has one.
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<Result<Vec<_>, _>>()?;
     for ((s, r), stats) in missing.into_iter().zip(scanned) {
         grid.recordings[s][r] = Some(stats);
