@@ -540,8 +540,11 @@ fn uncertainty_targets(
     let mut refitter = Refitter::<Planar>::new(study.clone());
     let mut views = LoggedViews::<Planar>::new()?;
     views.log_refit(&rec, &refitter.refit(&base).map_err(anyhow::Error::msg)?)?;
-    let (mut to_subject, mut to_all) = (Vec::new(), Vec::new());
+    // Every move cold (the subject's bootstraps not cached, as after a trim
+    // or segment-length move), then the same toggle again with them cached.
+    let (mut to_subject, mut to_all, mut again) = (Vec::new(), Vec::new(), Vec::new());
     for i in 0..moves {
+        refitter.forget_uncertainties();
         let subject = &study.subjects[i % study.subjects.len()];
         let on = RefitRequest {
             subject: subject.id.clone(),
@@ -569,9 +572,16 @@ fn uncertainty_targets(
             ..on.clone()
         };
         views.log_refit(&rec, &refitter.refit(&off).map_err(anyhow::Error::msg)?)?;
+        let start = Instant::now();
+        views.log_refit(&rec, &refitter.refit(&on).map_err(anyhow::Error::msg)?)?;
+        views.log_uncertainty(&rec, &refitter.uncertainty(&on)?)?;
+        rec.flush_blocking()?;
+        again.push(start.elapsed());
+        views.log_refit(&rec, &refitter.refit(&off).map_err(anyhow::Error::msg)?)?;
     }
     targets.push(spread("toggle/uncertainty", to_subject, 40.0));
     targets.push(spread("toggle/uncertainty/all_subjects", to_all, 40.0));
+    targets.push(spread("toggle/uncertainty/cached", again, 8.0));
 
     let exe = std::env::current_exe().context("this program's path")?;
     let run = || -> Result<()> {

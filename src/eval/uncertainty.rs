@@ -187,13 +187,18 @@ pub fn model_uncertainty<S: EvalSpace>(
         })
         .collect();
     let dims = S::Point::DIMS;
-    let coords = |p: S::Point| (0..dims).map(|j| p.coord(j)).collect::<Vec<f64>>();
+    // The nodes in parallel; each node's images summed in resample order.
     let nodes = nodes
-        .iter()
+        .par_iter()
         .map(|&node| {
             let mut spread = Spread::new(dims);
+            let mut coords = [0.0; 3];
             for m in resampled {
-                spread.add(&coords(S::apply(m, node)));
+                let image = S::apply(m, node);
+                for (j, c) in coords.iter_mut().enumerate().take(dims) {
+                    *c = image.coord(j);
+                }
+                spread.add(&coords[..dims]);
             }
             NodeSpread {
                 node,

@@ -11,7 +11,10 @@ pub const RADIUS_95_2D: f64 = 2.447_746_830_680_816;
 /// `√χ²₃(0.95)`: a 95 % ellipsoid's radius in standard deviations.
 pub const RADIUS_95_3D: f64 = 2.795_483_482_915_107;
 
-/// Running mean and covariance of points with `dims` coordinates.
+/// The most coordinates a [`Spread`] takes (the plane's 2, space's 3).
+pub const MAX_DIMS: usize = 3;
+
+/// Running mean and covariance of points with `dims` (≤ [`MAX_DIMS`]) coordinates.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spread {
     count: u64,
@@ -22,6 +25,7 @@ pub struct Spread {
 
 impl Spread {
     pub fn new(dims: usize) -> Self {
+        assert!(dims <= MAX_DIMS, "a spread of {dims} coordinates");
         Self {
             count: 0,
             mean: vec![0.0; dims],
@@ -34,13 +38,17 @@ impl Spread {
         let d = self.mean.len();
         self.count += 1;
         let n = self.count as f64;
-        let before: Vec<f64> = x.iter().zip(&self.mean).map(|(x, m)| x - m).collect();
-        for (m, delta) in self.mean.iter_mut().zip(&before) {
+        let mut buffer = [0.0; MAX_DIMS];
+        let before = &mut buffer[..d];
+        for ((b, x), m) in before.iter_mut().zip(x).zip(&self.mean) {
+            *b = x - m;
+        }
+        for (m, delta) in self.mean.iter_mut().zip(before.iter()) {
             *m += delta / n;
         }
         for ((row, x), mean) in self.comoment.chunks_exact_mut(d).zip(x).zip(&self.mean) {
             let after = x - mean;
-            for (c, b) in row.iter_mut().zip(&before) {
+            for (c, b) in row.iter_mut().zip(before.iter()) {
                 *c += b * after;
             }
         }

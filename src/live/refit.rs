@@ -199,6 +199,12 @@ impl<S: EvalSpace> Refitter<S> {
         &self.base
     }
 
+    /// Drops the cached bootstraps, as a trim or segment-length move does
+    /// (`bench` times cold toggles with it).
+    pub fn forget_uncertainties(&mut self) {
+        self.uncertainties = Recent::new(Self::UNCERTAINTIES);
+    }
+
     fn trimmed(&mut self, request: &RefitRequest) -> Result<Arc<Study<S::Point>>, RefitError> {
         let key = request.trim_key();
         if let Some((k, study)) = &self.trimmed
