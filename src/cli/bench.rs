@@ -497,6 +497,27 @@ fn whole_process_validate(cache_dir: &std::path::Path) -> Result<Target> {
 /// study-wide numbers' 40 ms; each subject's first toggle is cold, the
 /// rest hit the cache), and on to every subject's (Figs. 9–11); and
 /// `validate --ci` of the demo folder as a process of its own within 5 s.
+/// The first subject's default bootstrap (1000 resamples of its four
+/// models, no node spreads), best of 5.
+fn subject_bootstrap<S: eval::EvalSpace>(
+    name: &'static str,
+    study: &Study<S::Point>,
+    segment_samples: usize,
+) -> Result<Target> {
+    let options = crate::fit::bootstrap::BootstrapOptions::default();
+    let stats = StudyStats::<S>::of_study(study, segment_samples)?;
+    Ok(best_of(name, 5, 200.0, || {
+        eval::uncertainty::subject_uncertainty::<S>(
+            &study.subjects[0],
+            &stats.subjects[0],
+            segment_samples,
+            false,
+            &options,
+            &[],
+        )
+    })?)
+}
+
 fn uncertainty_targets(
     study: &Arc<Study>,
     study3: &Arc<Study<crate::fit::Point3>>,
@@ -504,32 +525,10 @@ fn uncertainty_targets(
     cache_dir: &std::path::Path,
     moves: usize,
 ) -> Result<Vec<Target>> {
-    use crate::eval::uncertainty::subject_uncertainty;
-    use crate::fit::bootstrap::BootstrapOptions;
-    let options = BootstrapOptions::default();
-    let mut targets = Vec::new();
-    let stats = StudyStats::<Planar>::of_study(study, 60)?;
-    targets.push(best_of("bootstrap/subject", 5, 200.0, || {
-        subject_uncertainty::<Planar>(
-            &study.subjects[0],
-            &stats.subjects[0],
-            60,
-            false,
-            &options,
-            &[],
-        )
-    })?);
-    let stats3 = StudyStats::<Spatial>::of_study(study3, 360)?;
-    targets.push(best_of("bootstrap3/subject", 5, 200.0, || {
-        subject_uncertainty::<Spatial>(
-            &study3.subjects[0],
-            &stats3.subjects[0],
-            360,
-            false,
-            &options,
-            &[],
-        )
-    })?);
+    let mut targets = vec![
+        subject_bootstrap::<Planar>("bootstrap/subject", study, 60)?,
+        subject_bootstrap::<Spatial>("bootstrap3/subject", study3, 360)?,
+    ];
 
     let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .memory()
