@@ -25,13 +25,14 @@
 //! | [`fit`] | the shared fitting core: `Model`, `Mapping`, `PerModel`, one model a file, moments, warp grids; `Space` (`Planar`, `Spatial`) and the 3-D solvers in `fit::spatial`. Pure. |
 //! | [`prep`] | resample, align, trim; shoulder frames and capture rates for imports. Pure. |
 //! | [`eval`] | `protocol` (the four tests, `Test`, `PerTest`, `ValidationError`), `metric`, `stats`, `warps`, `recovery`, `validate`, written once over `EvalSpace`. Pure but for rayon over independent work. |
-//! | [`robot`] | the PR2: planar kinematics and URDF limits (`planar`), the arm in space (`spatial`), the joint `controller`, the eight `motions`. Pure. |
+//! | [`robot`] | the PR2: planar kinematics and URDF limits (`planar`), the arm in space (`spatial`), the joint `controller`, the eight `motions`; any arm from its parsed URDF (`urdf`: chain, kinematics, IK, reach, workspace). Pure. |
+//! | [`reach`] | how much of each subject's motion the robot reaches under each of its mappings (any `robot::reach_check::ReachCheck`). Pure but for rayon over independent cells. |
 //! | [`sim`] | synthetic subjects mimicking the robot, the simulated study (2-D; 3-D in `spatial`; `Simulated` gives each space its simulator), raw-file export. Pure. |
 //! | [`demo`] | the built-in demo study: the simulator run in memory and pre-processed (a study source the faces choose). |
 //! | [`study`] | the data model: `Study`, `Subject`, `Recording`. |
 //! | [`truth`] | a known warp to measure fits against (written by `sim`, read by `eval`). |
 //! | [`session`] | one recording as read or simulated (`Session`, `SessionMeta`). |
-//! | [`io`] | files: MCAP sessions and task sessions (one streamed reader), CDR, pairs CSV, imports (C3D, TRC, bags), the study loader, atomic writes. |
+//! | [`io`] | files: MCAP sessions and task sessions (one streamed reader), CDR, pairs CSV, imports (C3D, TRC, bags), robot descriptions (`urdf`), the study loader, atomic writes. |
 //! | [`progress`] | the `Progress` trait the library reports through (only `cli` draws bars). |
 //! | [`viz`] | `entities` (paths, views), `rerun` (the one logger of a study, in either dimension), `rerun_position` (`RerunPosition`: the archetypes of a 2-D or 3-D position), `rerun_spatial` (the 3-D lattice and frame), `views` (`ViewSpace`: lattice, axes and layout of a dimension), `blueprint`, `palette`, `figures` (with `warps3`: the 3-D Table I and Figs. 9–11). |
 //! | [`live`] | the live refit the window and the served page share: `refit` (generic over the dimension), `dims` (a study, refit and refitter in 2-D or 3-D at run time), `worker` (newest request wins), `source`, `views` (what a refit re-logs to the viewer), `figure_export` (the figure of a refit). |
@@ -59,6 +60,7 @@ pub mod io;
 pub mod live;
 pub mod prep;
 pub mod progress;
+pub mod reach;
 pub mod robot;
 pub mod session;
 pub mod sim;

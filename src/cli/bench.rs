@@ -38,6 +38,12 @@ pub struct BenchArgs {
     /// An existing study folder for `load/study` (default: the demo study, written to a temporary folder).
     #[arg(long, value_name = "DIR")]
     pub study: Option<PathBuf>,
+    /// A robot's description for the `robot/…` rows (forward and inverse
+    /// kinematics of its chain); without it they are not measured.
+    #[arg(long, value_name = "FILE.urdf")]
+    pub urdf: Option<PathBuf>,
+    #[command(flatten)]
+    pub chain: super::robot::ChainArgs,
 }
 
 /// One measured target: what was measured, against its limit.
@@ -725,6 +731,10 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         ));
     }
 
+    match &args.urdf {
+        Some(urdf) => targets.extend(robot_targets(&args.chain.load(urdf)?)?),
+        None => eprintln!("bench: no --urdf FILE.urdf: the robot/… rows are not measured"),
+    }
     targets.extend(uncertainty_targets(
         &study,
         &study3,
@@ -756,6 +766,87 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// A chain's forward kinematics (ns a configuration, over quasi-random
+/// configurations) and its warm-started inverse kinematics (the p95 of a
+/// solve along a slowly moving path of targets, each from the last
+/// solution); the limits are half the targets (a 2× margin).
+fn robot_targets(chain: &crate::robot::urdf::Chain) -> Result<Vec<Target>> {
+    use crate::robot::urdf::IkOptions;
+    use crate::robot::urdf::workspace::quasi_random_configuration;
+    let configurations: Vec<Vec<f64>> = (0..1024)
+        .map(|k| quasi_random_configuration(chain, k))
+        .collect();
+    let rounds = 100;
+    let mut fk_ns = f64::INFINITY;
+    for _ in 0..3 {
+        let start = Instant::now();
+        let mut sum = 0.0;
+        for _ in 0..rounds {
+            for q in &configurations {
+                sum += std::hint::black_box(chain.tip_position_base(std::hint::black_box(q))).x;
+            }
+        }
+        std::hint::black_box(sum);
+        fk_ns =
+            fk_ns.min(start.elapsed().as_secs_f64() * 1e9 / (rounds * configurations.len()) as f64);
+    }
+    let options = IkOptions::default();
+    // A path through the workspace: the tip at configurations moving slowly.
+    let path: Vec<crate::fit::Point3> = (0..2000)
+        .map(|i| {
+            let t = i as f64 * 0.002;
+            let q: Vec<f64> = chain
+                .dofs
+                .iter()
+                .enumerate()
+                .map(|(j, d)| {
+                    let [lower, upper] = d.sampled_range();
+                    let middle = 0.5 * (lower + upper);
+                    middle + 0.3 * (upper - lower) * (t * (1.0 + 0.2 * j as f64)).sin() * 0.5
+                })
+                .collect();
+            chain.study_frame.to_study(chain.tip_position_base(&q))
+        })
+        .collect();
+    let mut times = Vec::with_capacity(path.len());
+    let mut q = chain.home();
+    let mut unreached = 0;
+    for target in &path {
+        let start = Instant::now();
+        let solution = chain.ik_study(*target, &q, &options);
+        times.push(start.elapsed());
+        if !solution.reached(&options) {
+            unreached += 1;
+        }
+        q = solution.q;
+    }
+    anyhow::ensure!(
+        unreached * 100 <= path.len(),
+        "robot/ik: {unreached} of {} targets on the path unreached",
+        path.len()
+    );
+    // The first solves walk from home to the path: not warm.
+    let mut warm = times.split_off(10);
+    warm.sort();
+    let p95 = percentile(&warm, 0.95);
+    Ok(vec![
+        Target::new(
+            &format!("robot/fk/{}-joint", chain.dof_count()),
+            Measured::PerPoint {
+                ns_per_point: fk_ns,
+                target_ns: 1000.0,
+            },
+        ),
+        Target::new(
+            &format!("robot/ik/warm/{}-joint/p95", chain.dof_count()),
+            Measured::PerPoint {
+                ns_per_point: p95.as_secs_f64() * 1e9,
+                target_ns: 25_000.0,
+            },
+        ),
+    ])
 }
 
 /// The served workbench on loopback, in this process, on the demo

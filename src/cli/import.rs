@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use crate::io::atomic::write_atomic;
 use crate::io::cdr::{self, Header, JointState};
-use crate::io::import::bag::{PositionQuery, TopicWrite, bag_bytes, pose_topic};
+use crate::io::import::bag::{PositionQuery, SharedChain, TopicWrite, bag_bytes, pose_topic};
 use crate::io::import::c3d::{C3dWrite, c3d_bytes};
 use crate::io::import::capture::LengthUnit;
 use crate::io::import::manifest::{ManifestRow, manifest_text, read_manifest};
@@ -84,9 +84,20 @@ pub struct ImportArgs {
     #[arg(long, value_name = "L1,L2", value_delimiter = ',',
           default_values_t = planar::LINKS_M.to_vec(), allow_hyphen_values = true)]
     pub robot_links_m: Vec<f64>,
-    /// The robot's shoulder in the base frame, metres (subtracted first).
-    #[arg(long, value_name = "x,y,z", value_delimiter = ',',
-          default_values_t = vec![0.0, 0.0, 0.0], allow_hyphen_values = true)]
+    /// JointState: the robot's description; the hand is the chain's tip
+    /// through its forward kinematics (with --base-link, --tip-link, --tool-offset-m).
+    #[arg(long, value_name = "FILE.urdf", conflicts_with = "robot_joints")]
+    pub urdf: Option<PathBuf>,
+    #[command(flatten)]
+    pub chain: crate::cli::robot::ChainArgs,
+    /// The robot's shoulder in the base frame, metres (subtracted first)
+    /// [default: 0,0,0; with --urdf, the chain's first moving joint].
+    #[arg(
+        long,
+        value_name = "x,y,z",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
     pub robot_origin_m: Vec<f64>,
     /// rep103: ROS base frame (x forward, y left); xyz: already X right, Y forward.
     #[arg(long, default_value = "rep103", value_name = "rep103|xyz")]
@@ -100,7 +111,8 @@ pub struct ImportArgs {
     /// The person's arm length, metres (else measured with --elbow).
     #[arg(long, value_name = "A")]
     pub human_arm_m: Option<f64>,
-    /// The robot's arm length, metres (else L1 + L2 for joint states).
+    /// The robot's arm length, metres (else L1 + L2 for joint states, or
+    /// the chain's sampled reach with --urdf).
     #[arg(long, value_name = "B")]
     pub robot_arm_m: Option<f64>,
     /// Many recordings: a CSV with columns subject, motion, viewing, human, robot and,
@@ -125,9 +137,25 @@ pub struct MarkersArgs {
 }
 
 impl ImportArgs {
+    /// The robot's chain from `--urdf`, read once for every recording.
+    fn chain(&self) -> Result<Option<SharedChain>> {
+        match &self.urdf {
+            Some(urdf) => Ok(Some(SharedChain(std::sync::Arc::new(
+                self.chain.load(urdf)?,
+            )))),
+            None => Ok(None),
+        }
+    }
+
     /// The request for one recording; `human`, `robot`, `meta` from the
     /// flags or from a manifest row.
-    fn request(&self, human: &Path, robot: &Path, meta: MetaSpec) -> Result<ImportRequest> {
+    fn request(
+        &self,
+        human: &Path,
+        robot: &Path,
+        meta: MetaSpec,
+        chain: Option<&SharedChain>,
+    ) -> Result<ImportRequest> {
         let joints = match self.robot_joints.as_slice() {
             [] => None,
             [a, b] => Some([a.clone(), b.clone()]),
@@ -136,8 +164,12 @@ impl ImportArgs {
         let [l1, l2] = self.robot_links_m[..] else {
             bail!("--robot-links-m takes two lengths, L1,L2");
         };
-        let [ox, oy, oz] = self.robot_origin_m[..] else {
-            bail!("--robot-origin-m takes three numbers, x,y,z");
+        let chain = chain.cloned();
+        let [ox, oy, oz] = match (&self.robot_origin_m[..], &chain) {
+            ([x, y, z], _) => [*x, *y, *z],
+            ([], Some(chain)) => chain.0.study_frame.origin_base_m.into(),
+            ([], None) => [0.0; 3],
+            _ => bail!("--robot-origin-m takes three numbers, x,y,z"),
         };
         if !(l1 > 0.0 && l2 > 0.0 && l1.is_finite() && l2.is_finite()) {
             bail!("--robot-links-m {l1},{l2}: lengths must be positive");
@@ -161,6 +193,7 @@ impl ImportArgs {
                     base: self.robot_base.clone(),
                     joints,
                     links_m: [l1, l2],
+                    chain,
                 },
                 origin_m: [ox, oy, oz],
                 axes: self.robot_axes,
@@ -209,7 +242,8 @@ pub fn import_command(args: &ImportArgs) -> Result<()> {
                 human_arm_m: None,
                 robot_arm_m: None,
             };
-            let session = import_session(&args.request(human, robot, meta)?)?;
+            let chain = args.chain()?;
+            let session = import_session(&args.request(human, robot, meta, chain.as_ref())?)?;
             write_session(&args.out, &session, Compression::Zstd)?;
             print_paths(std::slice::from_ref(&args.out));
             Ok(())
@@ -239,12 +273,13 @@ fn import_manifest(args: &ImportArgs, manifest: &Path) -> Result<()> {
             );
         }
     }
+    let chain = args.chain()?;
     let bar = super::progress::Bar::new("importing", rows.len() as u64);
     let encoded: Vec<Result<Vec<u8>>> = rows
         .par_iter()
         .map(|row| {
             let result = args
-                .request(&row.human, &row.robot, row.meta.clone())
+                .request(&row.human, &row.robot, row.meta.clone(), chain.as_ref())
                 .and_then(|r| import_bytes(&r))
                 .with_context(|| format!("{}: line {}", manifest.display(), row.line));
             crate::progress::Progress::advance(&bar, 1);

@@ -21,6 +21,7 @@ mod fit;
 pub mod import;
 mod inspect;
 pub mod progress;
+pub mod robot;
 mod simulate;
 #[cfg(feature = "rerun")]
 mod stream;
@@ -62,6 +63,8 @@ pub enum Command {
     Import(Box<import::ImportArgs>),
     /// What a capture (C3D, TRC) or a ROS 2 bag holds: labels, rate, frames, topics.
     Markers(import::MarkersArgs),
+    /// A robot's chain from its URDF: joints, limits, reach, workspace; `--fk`, `--ik`.
+    Robot(robot::RobotArgs),
     /// The pre-processed cache: where it is and its size; `--clear` empties it.
     Cache(cache::CacheCommandArgs),
     /// Paper figures (Table I, Figs. 1, 3–11) as SVG, PDF or PNG.
@@ -337,6 +340,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Validate(args)) => validate::validate_command(&args),
         Some(Command::Import(args)) => import::import_command(&args),
         Some(Command::Markers(args)) => import::markers_command(&args),
+        Some(Command::Robot(args)) => robot::robot_command(&args),
         Some(Command::Cache(args)) => cache::cache_command(&args),
         Some(Command::Apply(args)) => apply::apply_command(&args),
         Some(Command::Teleop(args)) => teleop::teleop_command(&args),

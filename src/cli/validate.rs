@@ -14,6 +14,8 @@ use crate::eval::{EvalSpace, StudyStats, ValidateOptions};
 use crate::fit::bootstrap::BootstrapOptions;
 use crate::fit::{self, Dims, Planar, Spatial};
 use crate::prep::{PrepOptions, SamplePosition};
+use crate::robot::reach_check::{BuiltinPr2, ReachCheck};
+use crate::robot::urdf::Chain;
 use crate::sim::Simulated;
 
 #[derive(Debug, Args)]
@@ -38,6 +40,16 @@ pub struct ValidateArgs {
     /// 2: the paper's planar study; 3: the 3-D study of docs/design.md §2.1 (sessions' z kept).
     #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
     pub dims: fit::Dims,
+    /// Add the reach table: per subject and model, the share of the
+    /// subject's hand positions whose mapped target the robot reaches (the
+    /// built-in PR2, or the arm of --urdf).
+    #[arg(long)]
+    pub reach: bool,
+    /// The robot of the reach table, from its URDF (implies --reach).
+    #[arg(long, value_name = "FILE.urdf")]
+    pub urdf: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub chain: super::robot::ChainArgs,
 }
 
 /// `warpbench validate`: tests 1–4, ANOVA, Tukey-Kramer, recovery.
@@ -53,6 +65,10 @@ pub(super) fn validate_command(args: &ValidateArgs) -> Result<()> {
     let extras = Extras {
         bootstrap: args.bootstrap.options()?,
         retest: args.retest,
+        reach: match &args.urdf {
+            Some(urdf) => Some(Some(args.chain.load(urdf)?)),
+            None => args.reach.then_some(None),
+        },
     };
     let (loaded_times, load_wall, trims, (validation, timings), added) = match args.dims {
         Dims::Planar => validate_in::<Planar>(&args.study, &prep, &options, &extras, start)?,
@@ -103,14 +119,19 @@ pub(super) fn validate_command(args: &ValidateArgs) -> Result<()> {
         if let Some(retest) = &added.retest {
             print!("\n{}", retest_text(retest));
         }
+        if let Some(reach) = &added.reach {
+            print!("\n{}", crate::reach::reach_text(reach));
+        }
     }
     Ok(())
 }
 
-/// What `--ci` and `--retest` ask for beside the validation.
+/// What `--ci`, `--retest` and `--reach` ask for beside the validation.
 struct Extras {
     bootstrap: Option<BootstrapOptions>,
     retest: bool,
+    /// The reach table's robot: `Some(None)` the built-in PR2, `Some(Some(chain))` a URDF arm.
+    reach: Option<Option<Chain>>,
 }
 
 /// The whole JSON report, and the uncertainty's text and the retest for the table.
@@ -119,6 +140,7 @@ struct Added {
     json: String,
     uncertainty_text: Option<String>,
     retest: Option<Retest>,
+    reach: Option<crate::reach::ReachTable>,
 }
 
 /// The validation JSON, with `"uncertainty"` (`--ci`) and `"retest"` (`--retest`) after it.
@@ -130,6 +152,8 @@ struct Report<'a, U: serde::Serialize> {
     uncertainty: Option<&'a U>,
     #[serde(skip_serializing_if = "Option::is_none")]
     retest: Option<&'a Retest>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reach: Option<&'a crate::reach::ReachTable>,
 }
 
 /// What [`validate_in`] measured: the load's CPU times (read, pre-process)
@@ -152,6 +176,8 @@ fn validate_in<S: Simulated + EvalSpace>(
 ) -> Result<Validated>
 where
     S::Point: SamplePosition,
+    BuiltinPr2: ReachCheck<S::Point>,
+    Chain: ReachCheck<S::Point>,
 {
     let loaded = load_study::<S>(study)?;
     let truth = load_truth::<S>(study)?;
@@ -181,10 +207,28 @@ where
             options.allow_reflection,
         )?);
     }
+    if let Some(robot) = &extras.reach {
+        let stats = StudyStats::<S>::of_study(&loaded.study, segment_samples)?;
+        let mappings: Vec<_> =
+            crate::eval::subject_mappings::<S>(&loaded.study, &stats, options.allow_reflection)?
+                .into_iter()
+                .map(Result::ok)
+                .collect();
+        let check: &dyn ReachCheck<S::Point> = match robot {
+            Some(chain) => chain,
+            None => &BuiltinPr2,
+        };
+        added.reach = Some(crate::reach::reach_table::<S>(
+            &loaded.study,
+            &mappings,
+            check,
+        ));
+    }
     added.json = serde_json::to_string_pretty(&Report {
         validation: &result.0,
         uncertainty: uncertainty.as_ref(),
         retest: added.retest.as_ref(),
+        reach: added.reach.as_ref(),
     })?;
     Ok((
         (loaded.read_cpu, loaded.prepare_cpu, loaded.cache),

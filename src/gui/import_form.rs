@@ -360,6 +360,7 @@ impl ImportForm {
                     joints: (kind == Some(PositionType::Joints))
                         .then(|| self.joints.clone().map(|j| j.trim().to_owned())),
                     links_m: planar::LINKS_M,
+                    chain: None,
                 },
                 origin_m: [ox, oy, oz],
                 axes: self.axes,

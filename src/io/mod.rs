@@ -9,3 +9,4 @@ pub mod pairs_csv;
 pub mod prep_cache;
 pub mod study_folder;
 pub mod task_session;
+pub mod urdf;

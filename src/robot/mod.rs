@@ -8,4 +8,6 @@
 pub mod controller;
 pub mod motions;
 pub mod planar;
+pub mod reach_check;
 pub mod spatial;
+pub mod urdf;

@@ -373,6 +373,51 @@ fn fuzz_the_mapping_json_reader() {
     });
 }
 
+/// A small arm's description with the elements the reader handles: a
+/// mimic, fixed and prismatic joints, limits, visuals with meshes and a
+/// material inside a geometry (as the PR2's has).
+fn urdf_seed(joints: usize) -> Vec<u8> {
+    let mut text = String::from("<?xml version=\"1.0\"?>\n<robot name=\"seed\">\n");
+    text.push_str("  <material name=\"grey\"><color rgba=\"0.5 0.5 0.5 1\"/></material>\n");
+    for i in 0..=joints {
+        text.push_str(&format!(
+            "  <link name=\"l{i}\"><visual><origin xyz=\"0 0 0.05\" rpy=\"0 0 0\"/><geometry><mesh filename=\"package://arm/l{i}.stl\" scale=\"1 1 1\"/><material name=\"x\"/></geometry></visual></link>\n"
+        ));
+    }
+    for i in 0..joints {
+        let kind = ["revolute", "continuous", "prismatic", "fixed"][i % 4];
+        let mimic = if i == 4 {
+            "<mimic joint=\"j0\" multiplier=\"0.5\" offset=\"0.1\"/>"
+        } else {
+            ""
+        };
+        text.push_str(&format!(
+            "  <joint name=\"j{i}\" type=\"{kind}\"><parent link=\"l{i}\"/><child link=\"l{}\"/><origin xyz=\"0.1 0 0.2\" rpy=\"0.1 -0.2 0.3\"/><axis xyz=\"0 0.6 0.8\"/><limit lower=\"-1.5\" upper=\"1.5\" effort=\"1\" velocity=\"1\"/>{mimic}</joint>\n",
+            i + 1
+        ));
+    }
+    text.push_str("</robot>\n");
+    text.into_bytes()
+}
+
+#[test]
+fn fuzz_the_urdf_reader() {
+    use warpbench::robot::urdf::{Chain, ChainSpec};
+    let seeds = vec![urdf_seed(3), urdf_seed(7)];
+    fuzz("URDF", seeds, |bytes| {
+        warpbench::io::urdf::parse_description_bytes(bytes)
+            .ok()
+            .and_then(|robot| Chain::from_description(&robot, &ChainSpec::default()).ok())
+            .is_some_and(|chain| {
+                chain
+                    .tip_position_base(&chain.home())
+                    .coords
+                    .iter()
+                    .all(|c| c.is_finite())
+            })
+    });
+}
+
 #[cfg(feature = "web")]
 #[test]
 fn fuzz_the_selection_json_reader() {

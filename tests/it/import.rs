@@ -884,7 +884,12 @@ fn bag_problems_name_the_file_and_what_is_wrong() {
 
     let mut joints = bag_spec("/joint_states", [0.0; 3], RobotAxes::Xyz);
     joints.query.joints = None;
-    assert!(problem(joints).contains("name its shoulder and elbow joints"));
+    let e = problem(joints);
+    assert!(
+        e.contains("give the robot's URDF (--urdf)")
+            && e.contains("name a planar arm's shoulder and elbow joints (--robot-joints)"),
+        "{e}"
+    );
 
     let dir = tempfile::tempdir().unwrap();
     let not_mcap = dir.path().join("robot.mcap");

@@ -47,6 +47,13 @@ const RULES: &[(&str, &[&str], &str)] = &[
         "the robot uses only the fitting core's geometry",
     ),
     (
+        "reach",
+        &[
+            "sim", "io", "task", "teleop", "live", "viz", "gui", "web", "cli", "demo",
+        ],
+        "reach is pure: a study, its mappings and a robot in, shares out",
+    ),
+    (
         "io",
         &[
             "sim", "eval", "teleop", "live", "viz", "gui", "web", "cli", "demo",

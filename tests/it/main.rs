@@ -33,6 +33,7 @@ mod support;
 mod task;
 mod teleop;
 mod uncertainty;
+mod urdf;
 mod validate;
 #[cfg(feature = "web")]
 mod web;

@@ -86,7 +86,9 @@ pub enum BagProblem {
         joint: String,
         names: Vec<String>,
     },
-    #[error("topic {topic} is a JointState: name its shoulder and elbow joints")]
+    #[error(
+        "topic {topic} is a JointState: give the robot's URDF (--urdf), or name a planar arm's shoulder and elbow joints (--robot-joints)"
+    )]
     NoJoints { topic: String },
 }
 
@@ -204,6 +206,19 @@ pub struct PositionQuery {
     pub joints: Option<[String; 2]>,
     /// JointState: link lengths `[L1, L2]`, metres.
     pub links_m: [f64; 2],
+    /// JointState: a robot's chain from its URDF; the hand is its tip
+    /// (base frame), every moving joint of the chain read by name.
+    pub chain: Option<SharedChain>,
+}
+
+/// A chain shared by the queries that use it; equal when it is the same chain.
+#[derive(Clone, Debug)]
+pub struct SharedChain(pub std::sync::Arc<crate::robot::urdf::Chain>);
+
+impl PartialEq for SharedChain {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 impl Bag {
@@ -267,6 +282,31 @@ impl Bag {
                 let t = m.transform.translation;
                 Ok((m.header.stamp, [t.x, t.y, t.z]))
             })?,
+            PositionType::Joints if query.chain.is_some() => {
+                let chain = query.chain.as_ref().map(|c| &c.0);
+                self.decoded(topic, |index, m: JointState| {
+                    let Some(chain) = chain else {
+                        return Err(BagProblem::NoJoints {
+                            topic: topic.to_owned(),
+                        });
+                    };
+                    let mut q = Vec::with_capacity(chain.dof_count());
+                    for dof in &chain.dofs {
+                        let at = m.name.iter().position(|n| *n == dof.name);
+                        q.push(
+                            at.and_then(|at| m.position.get(at).copied())
+                                .ok_or_else(|| BagProblem::MissingJoint {
+                                    topic: topic.to_owned(),
+                                    index,
+                                    joint: dof.name.clone(),
+                                    names: m.name.clone(),
+                                })?,
+                        );
+                    }
+                    let hand = chain.tip_position_base(&q);
+                    Ok((m.header.stamp, [hand.x, hand.y, hand.z]))
+                })?
+            }
             PositionType::Joints => {
                 let Some(joints) = &query.joints else {
                     return Err(BagProblem::NoJoints {

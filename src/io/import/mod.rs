@@ -382,6 +382,15 @@ pub fn import_session(request: &ImportRequest) -> Result<Session, ImportError> {
     let rp = &robot.path;
     let robot_arm_m = match (meta.robot_arm_m, kind) {
         (Some(given), _) => check_length(rp, "the robot arm length", given)?,
+        (None, PositionType::Joints) if robot.query.chain.is_some() => check_length(
+            rp,
+            "the robot's reach",
+            robot
+                .query
+                .chain
+                .as_ref()
+                .map_or(0.0, |c| c.0.workspace().reach_m),
+        )?,
         (None, PositionType::Joints) => check_length(
             rp,
             "the robot arm length L1 + L2",
