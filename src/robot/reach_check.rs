@@ -91,17 +91,10 @@ impl ReachCheck<Point3> for BuiltinPr2 {
     }
 }
 
-/// The options a reach table solves with: reached within 1 mm, and no
-/// restarts for targets past the arm's hard bound (the warm start stretches
-/// towards them, which measures how far outside they are).
-fn table_options() -> IkOptions {
-    IkOptions::default()
-}
-
 impl Chain {
     /// How far outside `target` (study frame) lies, warm-started from `warm`.
     fn outside_study(&self, target: Point3, warm: &mut Vec<f64>) -> Option<Outside> {
-        let options = table_options();
+        let options = IkOptions::default();
         let outcome = if target.coords.norm() > self.reach_bound_m()
             && target.coords.iter().all(|c| c.is_finite())
         {

@@ -188,7 +188,7 @@ pub enum ChainError {
 }
 
 /// A serial chain of a robot, base link to tip link (plus a tool offset).
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Chain {
     /// The robot's name in its description.
     pub robot_name: String,
@@ -203,21 +203,6 @@ pub struct Chain {
     /// The study's frame on this robot.
     pub study_frame: StudyFrame,
     workspace: OnceLock<Workspace>,
-}
-
-impl Clone for Chain {
-    fn clone(&self) -> Self {
-        Self {
-            robot_name: self.robot_name.clone(),
-            base_link: self.base_link.clone(),
-            tip_link: self.tip_link.clone(),
-            joints: self.joints.clone(),
-            dofs: self.dofs.clone(),
-            tool_offset_m: self.tool_offset_m,
-            study_frame: self.study_frame,
-            workspace: self.workspace.clone(),
-        }
-    }
 }
 
 /// The description's tree: each link's parent joint, each link's child joints.
