@@ -376,7 +376,12 @@ fn teleop_targets(study: &Study, stats: &StudyStats, moves: usize) -> Result<Vec
         },
     ));
     targets.push(best_of("teleop/study", 3, 3000.0, || {
-        crate::cli::teleop::study_replay(study, stats, Test::OtherRecordings)
+        crate::cli::teleop::study_replay(
+            &crate::robot::choice::Robot::BuiltinPr2,
+            study,
+            stats,
+            Test::OtherRecordings,
+        )
     })?);
 
     let looper = TeleopLoop::spawn(|| {})?;
@@ -418,6 +423,8 @@ fn task_targets(
         subjects: (0..study.subjects.len()).collect(),
         seed: task::DEFAULT_SEED,
         params: task::OperatorParams::default(),
+        robot: crate::robot::choice::Robot::BuiltinPr2,
+        centre_m: None,
     };
     let mut blocks = Vec::new();
     let mut targets = vec![best_of("task/study", 3, 3000.0, || {

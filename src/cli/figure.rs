@@ -169,12 +169,16 @@ fn render_task(args: &FigureArgs, segment_s: f64, outputs: &[Output]) -> Result<
     let test = crate::eval::Test::from_number(args.test).context("--test")?;
     let run = super::task::simulate(
         &args.study,
-        TaskSpec::default(),
-        test,
-        Model::ALL.to_vec(),
-        "all",
-        task::DEFAULT_SEED,
-        segment_s,
+        super::task::TaskRequest {
+            spec: TaskSpec::default(),
+            test,
+            models: Model::ALL.to_vec(),
+            subject: "all",
+            seed: task::DEFAULT_SEED,
+            segment_s,
+            robot: crate::robot::choice::Robot::BuiltinPr2,
+            centre_m: None,
+        },
     )?;
     let scores = super::task::score_blocks(&run.blocks, false)?;
     let summary = compare::summarise(&scores);

@@ -66,6 +66,24 @@ pub struct FitArgs {
     /// 2: the paper's planar mappings; 3: their 3-D form (docs/design.md §2.1).
     #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
     pub dims: fit::Dims,
+    /// Shrink the fitted similarity or traditional mapping, about the image
+    /// of the mean hand position, to the largest scale (not above the
+    /// fitted one) that keeps --reach-share of the hand positions (10 Hz)
+    /// in the robot's reach (the built-in PR2, or --urdf); the mapping JSON
+    /// gets a `within_reach` entry with the scale, the shares and the error
+    /// it costs.
+    #[arg(long, conflicts_with = "ci")]
+    pub within_reach: bool,
+    /// The share of hand positions --within-reach keeps in reach.
+    #[arg(
+        long,
+        default_value_t = 0.99,
+        value_name = "SHARE",
+        requires = "within_reach"
+    )]
+    pub reach_share: f64,
+    #[command(flatten)]
+    pub robot: super::robot::RobotChoiceArgs,
 }
 
 /// `warpbench fit --pairs …`: the mapping JSON of the pairs.
@@ -76,9 +94,14 @@ pub(super) fn fit_command(args: &FitArgs) -> Result<()> {
         (Some(human), Some(robot)) => Some(ArmLengths::new(human, robot)?),
         _ => None,
     };
-    let json = match args.dims {
-        Dims::Planar => fitted_json::<Planar>(args, arms, segment_samples)?,
-        Dims::Spatial => fitted_json::<Spatial>(args, arms, segment_samples)?,
+    if args.robot.urdf.is_some() && !args.within_reach {
+        bail!("--urdf names the robot of --within-reach: add --within-reach");
+    }
+    let json = match (args.dims, args.within_reach) {
+        (Dims::Planar, true) => within_reach_json(args, arms, segment_samples)?,
+        (Dims::Spatial, true) => bail!("--within-reach shrinks a planar mapping: drop --dims 3"),
+        (Dims::Planar, false) => fitted_json::<Planar>(args, arms, segment_samples)?,
+        (Dims::Spatial, false) => fitted_json::<Spatial>(args, arms, segment_samples)?,
     };
     match &args.out {
         Some(out) => write_output(out, json.as_bytes()),
@@ -113,8 +136,16 @@ fn source_stats<S: EvalSpace>(
     bootstrap: Option<&BootstrapOptions>,
 ) -> Result<Source<S>>
 where
-    S::Point: CsvPosition,
+    S::Point: CsvPosition + Clone,
 {
+    let keep = |pairs: fit::PairsRef<'_, S::Point>| -> Option<fit::Pairs<S::Point>> {
+        args.within_reach.then(|| fit::Pairs {
+            human_m: pairs.human_m.to_vec(),
+            robot_m: pairs.robot_m.to_vec(),
+            sample_index: pairs.sample_index.to_vec(),
+        })
+    };
+    let mut recordings_kept = Vec::new();
     let mut stats = FitStats::<S>::default();
     let mut blocks = Vec::new();
     let mut stream = subject_stream("");
@@ -139,6 +170,7 @@ where
         for recording in &subject.recordings {
             stats += FitStats::<S>::from_pairs(recording.prepared.pairs.as_ref(), segment_samples)
                 .with_context(|| format!("{}: recording {}", dir.display(), recording.name))?;
+            recordings_kept.extend(keep(recording.prepared.pairs.as_ref()));
         }
         if let Some(options) = bootstrap {
             stream = subject_stream(id);
@@ -168,6 +200,7 @@ where
             recordings.iter().map(|r| (&r.name, r.pairs.as_ref())),
             segment_samples,
         )?;
+        recordings_kept.extend(recordings.iter().filter_map(|r| keep(r.pairs.as_ref())));
         if let Some(options) = bootstrap {
             blocks = recording_blocks::<S>(
                 recordings
@@ -188,6 +221,7 @@ where
         name: source,
         blocks,
         stream,
+        recordings: recordings_kept,
     })
 }
 
@@ -200,6 +234,8 @@ struct Source<S: EvalSpace> {
     name: String,
     blocks: Vec<RecordingBlocks<S>>,
     stream: u64,
+    /// With `--within-reach`, each recording's pairs.
+    recordings: Vec<fit::Pairs<S::Point>>,
 }
 
 /// The mapping JSON of `args.model` fitted in space `S` to `fit`'s source.
@@ -246,6 +282,109 @@ where
         },
     };
     Ok(format!("{}\n", serde_json::to_string(&with_ci)?))
+}
+
+/// `fit --within-reach`: the fitted mapping shrunk into the robot's reach,
+/// its JSON with a `within_reach` entry.
+fn within_reach_json(
+    args: &FitArgs,
+    arms: Option<ArmLengths>,
+    segment_samples: usize,
+) -> Result<String> {
+    use crate::reach::within;
+    if !matches!(args.model, Model::Similarity | Model::Traditional) {
+        bail!(
+            "--within-reach shrinks the similarity or the traditional mapping, not the {}",
+            args.model
+        );
+    }
+    let source = source_stats::<Planar>(args, arms, segment_samples, None)?;
+    if args.model == Model::Traditional && source.arms.is_none() {
+        bail!("the traditional model needs --human-arm-m and --robot-arm-m");
+    }
+    let options = FitOptions {
+        allow_reflection: args.allow_reflection,
+        arms: source.arms,
+    };
+    let mapping = <Planar as fit::Space>::fit(args.model, &source.stats, &options)
+        .with_context(|| format!("{}: cannot fit the {} mapping", source.name, args.model))?;
+    let robot = args.robot.robot()?;
+    let paths: Vec<Vec<fit::Point>> = source
+        .recordings
+        .iter()
+        .map(|r| {
+            r.human_m
+                .iter()
+                .step_by(crate::reach::STRIDE_SAMPLES)
+                .copied()
+                .collect()
+        })
+        .collect();
+    let found = within::within_reach(&mapping, &paths, &robot, args.reach_share)
+        .with_context(|| format!("{}: --within-reach", source.name))?;
+    // The error as `validate` measures it (the centred median), averaged
+    // over the recordings.
+    let mut scratch = crate::eval::metric::Scratch::default();
+    let mut error = |m: &fit::Mapping| {
+        source
+            .recordings
+            .iter()
+            .map(|r| crate::eval::metric::median_error(m, r.as_ref(), true, &mut scratch))
+            .sum::<f64>()
+            / source.recordings.len() as f64
+    };
+    let entry = WithinReachJson {
+        robot: crate::robot::reach_check::ReachCheck::<fit::Point>::robot_name(&robot),
+        reach_share: args.reach_share,
+        fitted_scale: found.fitted_scale,
+        scale: found.scale,
+        scale_ratio: found.scale_ratio,
+        fitted_share: found.fitted_share,
+        share: found.share,
+        fitted_error_m: error(&mapping),
+        error_m: error(&found.mapping),
+        anchor_m: [found.anchor_m.x, found.anchor_m.y],
+        checked: found.checked,
+    };
+    Ok(format!(
+        "{}\n",
+        serde_json::to_string(&WithReach {
+            mapping: &found.mapping,
+            within_reach: entry,
+        })?
+    ))
+}
+
+/// The shrunk mapping JSON with what it kept and cost beside it.
+#[derive(serde::Serialize)]
+struct WithReach<'a> {
+    #[serde(flatten)]
+    mapping: &'a fit::Mapping,
+    within_reach: WithinReachJson,
+}
+
+/// `within_reach` of `fit --within-reach`.
+#[derive(serde::Serialize)]
+struct WithinReachJson {
+    robot: String,
+    /// The share asked for.
+    reach_share: f64,
+    fitted_scale: f64,
+    scale: f64,
+    /// `scale / fitted_scale`.
+    scale_ratio: f64,
+    /// The share of the hand positions the fitted mapping keeps in reach.
+    fitted_share: f64,
+    /// The share the shrunk mapping keeps.
+    share: f64,
+    /// The centred median error (as `validate`'s), mean over the
+    /// recordings, of the fitted and of the shrunk mapping, metres.
+    fitted_error_m: f64,
+    error_m: f64,
+    /// The image of the mean hand position the mapping is shrunk about, metres.
+    anchor_m: [f64; 2],
+    /// Hand positions checked.
+    checked: usize,
 }
 
 /// The mapping JSON with its parameters' intervals beside it (`apply`

@@ -68,6 +68,29 @@ impl ChainArgs {
     }
 }
 
+/// The robot a loop drives: `--urdf` and its chain flags, else the built-in PR2.
+#[derive(Debug, Args)]
+pub struct RobotChoiceArgs {
+    /// Drive this arm, from its URDF, instead of the built-in PR2 (the
+    /// chain flags pick its base, tip and plane).
+    #[arg(long, value_name = "FILE.urdf")]
+    pub urdf: Option<PathBuf>,
+    #[command(flatten)]
+    pub chain: ChainArgs,
+}
+
+impl RobotChoiceArgs {
+    /// The robot these flags name.
+    pub fn robot(&self) -> Result<crate::robot::choice::Robot> {
+        Ok(match &self.urdf {
+            Some(urdf) => {
+                crate::robot::choice::Robot::Chain(std::sync::Arc::new(self.chain.load(urdf)?))
+            }
+            None => crate::robot::choice::Robot::BuiltinPr2,
+        })
+    }
+}
+
 #[derive(Debug, Args)]
 pub struct RobotArgs {
     /// The robot's description (URDF).

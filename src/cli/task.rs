@@ -74,6 +74,18 @@ pub struct TaskArgs {
     /// With --json, list every trial under its condition.
     #[arg(long, requires = "json")]
     pub trials: bool,
+    /// The rings' centre for every subject, metres (robot frame); default:
+    /// each subject's robot centre, or the nearest centre where the arm
+    /// reaches every target.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "X,Y"
+    )]
+    pub centre_m: Vec<f64>,
+    #[command(flatten)]
+    pub robot: super::robot::RobotChoiceArgs,
 }
 
 /// The design as the JSON reports it.
@@ -106,6 +118,10 @@ struct Report<'a> {
 struct OperatorModelJson {
     correspondence: &'static str,
     seed: u64,
+    /// The arm driven.
+    robot: String,
+    /// Each subject's rings' centre, metres (robot frame).
+    ring_centres_m: BTreeMap<String, [f64; 2]>,
     #[serde(flatten)]
     params: OperatorParams,
 }
@@ -125,16 +141,45 @@ pub fn task_command(args: &TaskArgs) -> Result<()> {
     spec.check()?;
     let test = Test::from_number(args.test).context("--test")?;
     let models = super::parse_models(&args.model)?;
+    let centre_m = match args.centre_m[..] {
+        [] => None,
+        [x, y] if x.is_finite() && y.is_finite() => Some(fit::Point::new(x, y)),
+        _ => bail!("--centre-m takes two finite numbers, X,Y (metres)"),
+    };
     let run = simulate(
         &args.study,
-        spec,
-        test,
-        models,
-        &args.subject,
-        args.seed,
-        args.segment_s,
+        TaskRequest {
+            spec,
+            test,
+            models,
+            subject: &args.subject,
+            seed: args.seed,
+            segment_s: args.segment_s,
+            robot: args.robot.robot()?,
+            centre_m,
+        },
     )?;
     let (blocks, truth, options) = (run.blocks, run.truth, run.options);
+    let robot = crate::robot::reach_check::ReachCheck::<fit::Point>::robot_name(&options.robot);
+    let ring_centres_m: BTreeMap<String, [f64; 2]> = blocks
+        .iter()
+        .map(|b| (b.meta.subject.clone(), b.meta.centre_m))
+        .collect();
+    if !args.json && (args.robot.urdf.is_some() || centre_m.is_some() || run.rings_moved) {
+        let centres: Vec<String> = ring_centres_m
+            .iter()
+            .map(|(s, [x, y])| format!("{s} ({x:.3}, {y:.3})"))
+            .collect();
+        println!(
+            "robot: {robot}; rings about {} m{}",
+            centres.join(", "),
+            if run.rings_moved {
+                " (moved from the subjects' robot centres to where the arm reaches every target)"
+            } else {
+                ""
+            }
+        );
+    }
     if let Some(out) = &args.out {
         write_blocks(out, &blocks, args.force)?;
     }
@@ -152,6 +197,8 @@ pub fn task_command(args: &TaskArgs) -> Result<()> {
         Some(OperatorModelJson {
             correspondence,
             seed: args.seed,
+            robot,
+            ring_centres_m,
             params: options.params,
         }),
         Some(test),
@@ -164,19 +211,37 @@ pub(crate) struct SimulatedTask {
     pub blocks: Vec<TaskBlock>,
     pub truth: Option<Vec<SubjectParams>>,
     pub options: TaskStudyOptions,
+    /// Some subject's rings were placed away from its robot centre.
+    pub rings_moved: bool,
 }
 
-/// Loads the study and runs the simulated operator for `subject` (an id or
-/// `all`) and `models`, each mapping trained as `test` trains it.
-pub(crate) fn simulate(
-    study_args: &StudyArgs,
-    spec: TaskSpec,
-    test: Test,
-    models: Vec<Model>,
-    subject: &str,
-    seed: u64,
-    segment_s: f64,
-) -> Result<SimulatedTask> {
+/// What a simulated task study runs: the design, the test that trains the
+/// mappings, the models, `subject` (an id or `all`), the seed, the
+/// variable similarity's segment, the arm and the rings' centre.
+pub(crate) struct TaskRequest<'a> {
+    pub spec: TaskSpec,
+    pub test: Test,
+    pub models: Vec<Model>,
+    pub subject: &'a str,
+    pub seed: u64,
+    pub segment_s: f64,
+    pub robot: crate::robot::choice::Robot,
+    pub centre_m: Option<fit::Point>,
+}
+
+/// Loads the study and runs the simulated operator as `request` says, each
+/// mapping trained as its test trains it.
+pub(crate) fn simulate(study_args: &StudyArgs, request: TaskRequest<'_>) -> Result<SimulatedTask> {
+    let TaskRequest {
+        spec,
+        test,
+        models,
+        subject,
+        seed,
+        segment_s,
+        robot,
+        centre_m,
+    } = request;
     spec.check()?;
     let n = fit::segment_samples(segment_s).context("--segment-s")?;
     let study = super::load_study::<crate::fit::Planar>(study_args)?.study;
@@ -200,12 +265,26 @@ pub(crate) fn simulate(
         subjects,
         seed,
         params: OperatorParams::default(),
+        robot,
+        centre_m,
     };
     let blocks = task::run_study(&study, &stats, truth.as_deref(), &options)?;
+    let rings_moved = options.centre_m.is_none()
+        && blocks.iter().any(|b| {
+            study
+                .subjects
+                .iter()
+                .position(|s| s.id == b.meta.subject)
+                .is_some_and(|s| {
+                    let c = task::plan::robot_centre(&study, s);
+                    [c.x, c.y] != b.meta.centre_m
+                })
+        });
     Ok(SimulatedTask {
         blocks,
         truth,
         options,
+        rings_moved,
     })
 }
 

@@ -12,6 +12,7 @@ use serde::Serialize;
 use super::StudyArgs;
 use crate::eval::{self, StudyStats, Test};
 use crate::fit::{self, Model, PerModel};
+use crate::robot::choice::Robot;
 use crate::teleop;
 
 #[derive(Debug, Args)]
@@ -39,6 +40,8 @@ pub struct TeleopArgs {
     /// tracking error over time.
     #[arg(long, value_name = "FILE.rrd")]
     pub rrd: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub robot: super::robot::RobotChoiceArgs,
 }
 
 /// What a replay under one model gives: the tracking, and `validate`'s
@@ -57,14 +60,42 @@ struct Replay {
     models: std::collections::BTreeMap<&'static str, ModelReplay>,
 }
 
+/// Drives `robot` with `mapping` through `human_m` (120 Hz): the steps,
+/// each with its joints.
+fn drive_robot(robot: &Robot, mapping: &fit::Mapping, human_m: &[fit::Point]) -> Vec<Step> {
+    match robot {
+        Robot::BuiltinPr2 => teleop::drive(mapping, human_m, crate::SAMPLE_RATE_HZ)
+            .into_iter()
+            .map(|s| teleop::TeleopStep {
+                time_s: s.time_s,
+                commanded_m: s.commanded_m,
+                reached_m: s.reached_m,
+                clamped: s.clamped,
+                joints_rad: s.joints_rad.to_vec(),
+                joint_speeds_rad_s: s.joint_speeds_rad_s.to_vec(),
+            })
+            .collect(),
+        Robot::Chain(chain) => teleop::drive_arm(
+            |first| teleop::chain_arm::ChainArm::at_rest(chain.clone(), first),
+            mapping,
+            human_m,
+            crate::SAMPLE_RATE_HZ,
+        ),
+    }
+}
+
+/// A step with its joints, of either robot.
+type Step = teleop::TeleopStep<Vec<f64>>;
+
 /// Replays recording `(s, r)` under `model`: the report and the drive's steps.
 fn replay_one(
+    robot: &Robot,
     study: &crate::study::Study,
     stats: &StudyStats,
     test: Test,
     (s, r): (usize, usize),
     model: Model,
-) -> Result<(ModelReplay, Vec<teleop::TeleopStep>)> {
+) -> Result<(ModelReplay, Vec<Step>)> {
     let recording = &study.subjects[s].recordings[r];
     let pairs = recording.prepared.pairs.as_ref();
     if pairs.len() < crate::SAMPLE_RATE_HZ as usize {
@@ -75,7 +106,7 @@ fn replay_one(
         );
     }
     let mapping = eval::protocol::fit_unit(study, stats, test, (s, r), model, false)?;
-    let steps = teleop::drive(&mapping, pairs.human_m, crate::SAMPLE_RATE_HZ);
+    let steps = drive_robot(robot, &mapping, pairs.human_m);
     // Measured on the samples the test validates on (the second half for
     // test 2; the arm is driven through the whole recording).
     let range = eval::protocol::validation_range(test, pairs.len());
@@ -109,6 +140,7 @@ pub(crate) struct StudyReplay {
 }
 
 pub(crate) fn study_replay(
+    robot: &Robot,
     study: &crate::study::Study,
     stats: &StudyStats,
     test: Test,
@@ -118,8 +150,10 @@ pub(crate) fn study_replay(
     let replays: Vec<PerModel<ModelReplay>> = units
         .par_iter()
         .map(|&unit| {
-            PerModel::from_fn(|model| replay_one(study, stats, test, unit, model).map(|(m, _)| m))
-                .transpose()
+            PerModel::from_fn(|model| {
+                replay_one(robot, study, stats, test, unit, model).map(|(m, _)| m)
+            })
+            .transpose()
         })
         // In order, so that an error names the first unit that has one.
         .collect::<Vec<_>>()
@@ -165,11 +199,12 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
     let n = fit::segment_samples(args.segment_s).context("--segment-s")?;
     let study = super::load_study::<crate::fit::Planar>(&args.study)?.study;
     let stats = StudyStats::new(&study, n)?;
+    let robot = args.robot.robot()?;
     if args.rrd.is_some() && args.recording.is_none() {
         bail!("--rrd logs one recording's replay: give --recording NAME");
     }
     let Some(name) = &args.recording else {
-        let replay = study_replay(&study, &stats, test)?;
+        let replay = study_replay(&robot, &study, &stats, test)?;
         if args.json {
             println!("{}", serde_json::to_string(&replay)?);
         } else {
@@ -225,7 +260,7 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
     let mut out = std::collections::BTreeMap::new();
     let mut driven = Vec::new();
     for &model in &models {
-        let (replay, steps) = replay_one(&study, &stats, test, (s, r), model)?;
+        let (replay, steps) = replay_one(&robot, &study, &stats, test, (s, r), model)?;
         out.insert(model.name(), replay);
         driven.push((model, steps));
     }
@@ -245,7 +280,8 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
             .map(|&k| f64::from(k) / crate::SAMPLE_RATE_HZ)
             .collect();
         // 60 Hz in the viewer, as the window logs.
-        let bytes = crate::viz::rerun_teleop::teleop_rrd(name, pairs.robot_m, &times_s, &runs, 2)?;
+        let bytes =
+            crate::viz::rerun_teleop::teleop_rrd(name, &robot, pairs.robot_m, &times_s, &runs, 2)?;
         super::write_rrd_file(path, &bytes)?;
     }
     #[cfg(not(feature = "rerun"))]
@@ -281,7 +317,10 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
                 m.tracking.centred_tracking_error_m.median * 1e3,
                 m.validation_error_m * 1e3,
                 m.tracking.clamped_fraction * 100.0,
-                m.tracking.peak_joint_speed_rad_s[0].max(m.tracking.peak_joint_speed_rad_s[1])
+                m.tracking
+                    .peak_joint_speed_rad_s
+                    .iter()
+                    .fold(0.0, |a: f64, &b| a.max(b))
             );
         }
     }

@@ -168,7 +168,7 @@ impl TaskMode {
             .map(|i| models[i])
             .collect();
         let centre = task::plan::robot_centre(&refit.study, refit.subject);
-        task::ring::check_reachable(&self.spec, centre)?;
+        task::ring::check_reachable(&self.spec, centre, &crate::robot::reach_check::BuiltinPr2)?;
         self.begin(order, 0, refit);
         Ok(())
     }
@@ -237,7 +237,11 @@ impl TaskMode {
             clamped: state.clamped,
         };
         match &mut block.live {
-            None => match LiveBlock::start(block.meta.clone(), sample) {
+            None => match LiveBlock::start(
+                block.meta.clone(),
+                sample,
+                &crate::robot::reach_check::BuiltinPr2,
+            ) {
                 Ok(live) => block.live = Some(live),
                 Err(e) => {
                     self.message = Some(Err(e.to_string()));

@@ -9,6 +9,8 @@
 //! of its recordings, as the warps are), checked in order along each
 //! recording so that each check is warm-started from the last.
 
+pub mod within;
+
 use rayon::prelude::*;
 use serde::ser::{SerializeMap, Serializer};
 

@@ -18,12 +18,12 @@ pub struct JointController<const N: usize = 2> {
 impl<const N: usize> JointController<N> {
     /// At rest at `q`, with a ~6 Hz, well-damped loop.
     pub fn at_rest(q: [f64; N]) -> Self {
-        let omega = 2.0 * std::f64::consts::PI * 6.0;
+        let (kp, kd) = default_gains();
         Self {
             q,
             qd: [0.0; N],
-            kp: omega * omega,
-            kd: 2.0 * 0.9 * omega,
+            kp,
+            kd,
         }
     }
 
@@ -44,12 +44,36 @@ impl<const N: usize> JointController<N> {
         desired_acceleration: [f64; N],
         dt_s: f64,
     ) {
-        for i in 0..N {
-            let acceleration = desired_acceleration[i]
-                + self.kp * (desired[i] - self.q[i])
-                + self.kd * (desired_velocity[i] - self.qd[i]);
-            self.qd[i] += acceleration * dt_s;
-            self.q[i] += self.qd[i] * dt_s;
-        }
+        computed_torque_step(
+            (&mut self.q, &mut self.qd),
+            (&desired, &desired_velocity, &desired_acceleration),
+            (self.kp, self.kd),
+            dt_s,
+        );
+    }
+}
+
+/// The gains of [`JointController::at_rest`]: `(Kp, Kd)` of a ~6 Hz loop
+/// damped at ζ = 0.9.
+pub fn default_gains() -> (f64, f64) {
+    let omega = 2.0 * std::f64::consts::PI * 6.0;
+    (omega * omega, 2.0 * 0.9 * omega)
+}
+
+/// One semi-implicit Euler step of the computed-torque law
+/// `q̈ = q̈_d + Kp·(q_d − q) + Kd·(q̇_d − q̇)` on joints of any number (the
+/// law [`JointController`] runs; a chain from a description has as many
+/// joints as it drives).
+pub fn computed_torque_step(
+    (q, qd): (&mut [f64], &mut [f64]),
+    (desired, desired_velocity, desired_acceleration): (&[f64], &[f64], &[f64]),
+    (kp, kd): (f64, f64),
+    dt_s: f64,
+) {
+    for i in 0..q.len() {
+        let acceleration =
+            desired_acceleration[i] + kp * (desired[i] - q[i]) + kd * (desired_velocity[i] - qd[i]);
+        qd[i] += acceleration * dt_s;
+        q[i] += qd[i] * dt_s;
     }
 }

@@ -3,8 +3,10 @@
 //! the joint controller both run under ([`controller`]) and the eight
 //! motions of the paper's Fig. 3 ([`motions`]). Pure: the simulator, the
 //! importer, the teleoperation loop, the task studies and the views take the
-//! arm from here.
+//! arm from here; [`choice::Robot`] picks it or an arm from its URDF
+//! ([`urdf`]).
 
+pub mod choice;
 pub mod controller;
 pub mod motions;
 pub mod planar;

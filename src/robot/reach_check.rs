@@ -27,6 +27,12 @@ pub trait ReachCheck<P>: Sync {
     /// far outside it lies. `warm` is the last check's joints, replaced by
     /// this one's.
     fn outside(&self, target: P, warm: &mut Vec<f64>) -> Option<Outside>;
+    /// True when `target` is out of reach on a bound alone (no solve):
+    /// a quick rejection before [`Self::outside`]. False when unsure.
+    fn surely_outside(&self, target: P) -> bool {
+        let _ = target;
+        false
+    }
 }
 
 /// The built-in PR2 (the paper's arm): planar, or in space.
@@ -40,6 +46,10 @@ impl ReachCheck<Point> for BuiltinPr2 {
 
     fn start(&self) -> Vec<f64> {
         Vec::new()
+    }
+
+    fn surely_outside(&self, target: Point) -> bool {
+        target.coords.norm() > planar::ARM_M
     }
 
     fn outside(&self, target: Point, _warm: &mut Vec<f64>) -> Option<Outside> {
@@ -148,6 +158,10 @@ impl ReachCheck<Point> for Chain {
     /// In the planar study's plane (`z_study = 0`).
     fn outside(&self, target: Point, warm: &mut Vec<f64>) -> Option<Outside> {
         self.outside_study(Point3::new(target.x, target.y, 0.0), warm)
+    }
+
+    fn surely_outside(&self, target: Point) -> bool {
+        target.coords.norm() > self.reach_bound_m()
     }
 }
 

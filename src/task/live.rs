@@ -7,6 +7,7 @@ use super::TaskError;
 use super::block::{BlockMeta, EventKind, TaskBlock, TaskEvent, TimedPoint};
 use super::ring::{self, Condition, check_reachable};
 use crate::fit::Point;
+use crate::robot::reach_check::ReachCheck;
 
 /// Slack of the time comparisons, seconds: sample times are whole
 /// nanoseconds, so a dwell of 0.3 s at 120 Hz is 36 samples, not 35.
@@ -41,12 +42,16 @@ pub struct LiveBlock {
 }
 
 impl LiveBlock {
-    /// Starts a block at `first` (its design checked, every target reachable):
-    /// the first target is shown at once.
-    pub fn start(meta: BlockMeta, first: Sample) -> Result<Self, TaskError> {
+    /// Starts a block at `first` (its design checked, every target
+    /// reachable by `robot`): the first target is shown at once.
+    pub fn start(
+        meta: BlockMeta,
+        first: Sample,
+        robot: &dyn ReachCheck<Point>,
+    ) -> Result<Self, TaskError> {
         meta.spec.check()?;
         let centre = Point::new(meta.centre_m[0], meta.centre_m[1]);
-        check_reachable(&meta.spec, centre)?;
+        check_reachable(&meta.spec, centre, robot)?;
         let conditions = meta.spec.conditions();
         let order = ring::visit_order(meta.spec.targets);
         let ring = ring::ring_targets(centre, conditions[0].amplitude_m, meta.spec.targets);

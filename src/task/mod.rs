@@ -21,8 +21,8 @@ pub mod score;
 use rayon::prelude::*;
 
 use crate::eval::{StudyStats, Test};
-use crate::fit::{FitError, Model};
-use crate::robot::planar::ReachLimit;
+use crate::fit::{FitError, Model, Point};
+use crate::robot::choice::Robot;
 use crate::sim::SubjectParams;
 use crate::study::Study;
 pub use block::{BlockMeta, EventKind, OperatorKind, TaskBlock, TaskEvent, TimedPoint, Tlx};
@@ -47,7 +47,8 @@ pub enum TaskError {
         target: usize,
         amplitude_m: f64,
         position_m: [f64; 2],
-        limit: ReachLimit,
+        /// The limit in the way, in words.
+        limit: String,
     },
     #[error("the {stream} stream, sample {index}: {problem}")]
     BadStream {
@@ -103,7 +104,7 @@ pub enum TaskError {
 }
 
 /// Which subjects and mappings, trained how, run with which design and seed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct TaskStudyOptions {
     pub spec: TaskSpec,
     pub test: Test,
@@ -112,6 +113,12 @@ pub struct TaskStudyOptions {
     pub subjects: Vec<usize>,
     pub seed: u64,
     pub params: OperatorParams,
+    /// The arm the operator drives.
+    pub robot: Robot,
+    /// The rings' centre for every subject, metres; `None`: each subject's
+    /// robot centre, or the nearest centre where the arm reaches every
+    /// target ([`ring::place_rings`]).
+    pub centre_m: Option<Point>,
 }
 
 /// One block's seed: SplitMix64 of the study seed, the subject and the model,
@@ -137,7 +144,7 @@ pub fn run_study(
     options: &TaskStudyOptions,
 ) -> Result<Vec<TaskBlock>, TaskError> {
     options.spec.check()?;
-    let plans = options
+    let mut plans = options
         .subjects
         .iter()
         .map(|&s| {
@@ -146,8 +153,18 @@ pub fn run_study(
             plan::plan_subject(study, stats, options.test, s, &options.models, params)
         })
         .collect::<Result<Vec<_>, _>>()?;
-    for plan in &plans {
-        ring::check_reachable(&options.spec, plan.centre_m)?;
+    let centres = plans
+        .par_iter()
+        .map(|plan| match options.centre_m {
+            Some(centre_m) => {
+                ring::check_reachable(&options.spec, centre_m, &options.robot).map(|()| centre_m)
+            }
+            None => ring::place_rings(&options.spec, plan.centre_m, &options.robot),
+        })
+        // In order, so that an error names the first subject that has one.
+        .collect::<Vec<_>>();
+    for (plan, centre) in plans.iter_mut().zip(centres) {
+        plan.centre_m = centre?;
     }
     let jobs: Vec<(&plan::SubjectPlan, usize)> = plans
         .iter()
@@ -167,7 +184,13 @@ pub fn run_study(
                 centre_m: [plan.centre_m.x, plan.centre_m.y],
                 tlx: None,
             };
-            operator::run_block(meta, &|h| mapping.apply(h), &plan.operator, &options.params)
+            operator::run_block(
+                meta,
+                &|h| mapping.apply(h),
+                &plan.operator,
+                &options.params,
+                &options.robot,
+            )
         })
         .collect()
 }

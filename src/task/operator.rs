@@ -34,7 +34,9 @@ use super::block::{BlockMeta, EventKind, TaskBlock};
 use super::correspondence::Correspondence;
 use super::live::{LiveBlock, Sample};
 use crate::fit::Point;
-use crate::teleop::{Arm, CONTROL_RATE_HZ};
+use crate::robot::choice::Robot;
+use crate::teleop::chain_arm::ChainArm;
+use crate::teleop::{Arm, CONTROL_RATE_HZ, DrivenArm};
 
 /// The operator model's parameters, each with its source.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -109,12 +111,12 @@ enum Motion {
 }
 
 /// The simulated person and the arm it drives, sample by sample.
-struct Run<'a> {
+struct Run<'a, A: DrivenArm> {
     mapping: &'a (dyn Fn(Point) -> Point + Sync),
     operator: &'a dyn Correspondence,
     params: OperatorParams,
     rng: ChaCha8Rng,
-    arm: Arm,
+    arm: A,
     ticks_done: u64,
     hand: Point,
     motion: Motion,
@@ -123,7 +125,7 @@ struct Run<'a> {
     live: LiveBlock,
 }
 
-impl Run<'_> {
+impl<A: DrivenArm> Run<'_, A> {
     fn samples(&self, seconds: f64) -> usize {
         (seconds * self.params.rate_hz).round() as usize
     }
@@ -195,7 +197,7 @@ impl Run<'_> {
             time_s: sample_time_s(k, rate_hz),
             hand_m: self.hand,
             reached_m: self.arm.reached_m(),
-            clamped: self.arm.clamped,
+            clamped: self.arm.clamped(),
         })
     }
 
@@ -225,7 +227,7 @@ pub fn sample_time_s(k: usize, rate_hz: f64) -> f64 {
     (k as f64 * 1e9 / rate_hz).round() / 1e9
 }
 
-/// Runs one block: the person of `operator` drives the arm through
+/// Runs one block: the person of `operator` drives `robot`'s arm through
 /// `mapping` (human → robot) over every condition of `meta.spec`, rings
 /// about `meta.centre_m`, noise seeded by `meta.seed`. The hand starts at
 /// rest where the person puts it for the ring's centre. Checks the design
@@ -235,6 +237,7 @@ pub fn run_block(
     mapping: &(dyn Fn(Point) -> Point + Sync),
     operator: &dyn Correspondence,
     params: &OperatorParams,
+    robot: &Robot,
 ) -> Result<TaskBlock, TaskError> {
     if !(params.rate_hz.is_finite() && params.rate_hz >= 10.0) {
         return Err(TaskError::BadSpec(format!(
@@ -245,7 +248,36 @@ pub fn run_block(
     meta.spec.check()?;
     let centre = Point::new(meta.centre_m[0], meta.centre_m[1]);
     let hand = operator.hand_for(centre);
-    let arm = Arm::at_rest(mapping(hand));
+    match robot {
+        Robot::BuiltinPr2 => run_with(
+            meta,
+            (mapping, operator, params),
+            hand,
+            Arm::at_rest(mapping(hand)),
+            robot,
+        ),
+        Robot::Chain(chain) => run_with(
+            meta,
+            (mapping, operator, params),
+            hand,
+            ChainArm::at_rest(chain.clone(), mapping(hand)),
+            robot,
+        ),
+    }
+}
+
+/// [`run_block`] with the arm at rest for the hand's start.
+fn run_with<A: DrivenArm>(
+    meta: BlockMeta,
+    (mapping, operator, params): (
+        &(dyn Fn(Point) -> Point + Sync),
+        &dyn Correspondence,
+        &OperatorParams,
+    ),
+    hand: Point,
+    arm: A,
+    robot: &Robot,
+) -> Result<TaskBlock, TaskError> {
     let rng = ChaCha8Rng::seed_from_u64(meta.seed.unwrap_or(0));
     let live = LiveBlock::start(
         meta,
@@ -253,8 +285,9 @@ pub fn run_block(
             time_s: 0.0,
             hand_m: hand,
             reached_m: arm.reached_m(),
-            clamped: arm.clamped,
+            clamped: arm.clamped(),
         },
+        robot,
     )?;
     let mut run = Run {
         mapping,

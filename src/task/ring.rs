@@ -5,11 +5,12 @@
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::TaskError;
 use crate::fit::Point;
-use crate::robot::planar;
+use crate::robot::reach_check::ReachCheck;
 
 /// Targets on each ring (odd, so that stepping `(N + 1) / 2` visits all).
 pub const DEFAULT_TARGETS: usize = 13;
@@ -140,24 +141,77 @@ pub fn ring_targets(centre_m: Point, amplitude_m: f64, n: usize) -> Vec<Point> {
         .collect()
 }
 
-/// Checks that the planar arm reaches every target centre of every ring
-/// about `centre_m` with every joint inside its URDF limits; the first that
-/// it does not is an error naming the target, its ring and the limit.
-pub fn check_reachable(spec: &TaskSpec, centre_m: Point) -> Result<(), TaskError> {
+/// Checks that `robot` reaches every target centre of every ring about
+/// `centre_m` with every joint inside its limits (each ring's targets in
+/// turn, each check warm-started from the last); the first that it does
+/// not is an error naming the target, its ring and the limit.
+pub fn check_reachable(
+    spec: &TaskSpec,
+    centre_m: Point,
+    robot: &dyn ReachCheck<Point>,
+) -> Result<(), TaskError> {
+    let mut warm = robot.start();
     for &amplitude_m in &spec.amplitudes_m {
         for (target, p) in ring_targets(centre_m, amplitude_m, spec.targets)
             .into_iter()
             .enumerate()
         {
-            if let Some(limit) = planar::reach_limit(p) {
+            if let Some(outside) = robot.outside(p, &mut warm) {
                 return Err(TaskError::Unreachable {
                     target,
                     amplitude_m,
                     position_m: [p.x, p.y],
-                    limit,
+                    limit: outside.limit,
                 });
             }
         }
     }
     Ok(())
+}
+
+/// How far [`place_rings`] looks from the preferred centre, metres.
+pub const PLACEMENT_RADIUS_M: f64 = 0.5;
+/// The spacing of the centres [`place_rings`] tries, metres.
+pub const PLACEMENT_STEP_M: f64 = 0.01;
+
+/// The rings' centre: `preferred_m` when `robot` reaches every target
+/// there, else the nearest centre on a [`PLACEMENT_STEP_M`] grid about it
+/// (within [`PLACEMENT_RADIUS_M`]) where it does. Nearest first; among
+/// centres equally near, the one at the smaller angle from +x
+/// anticlockwise. When none fits, the error is the preferred centre's.
+pub fn place_rings(
+    spec: &TaskSpec,
+    preferred_m: Point,
+    robot: &dyn ReachCheck<Point>,
+) -> Result<Point, TaskError> {
+    let first = match check_reachable(spec, preferred_m, robot) {
+        Ok(()) => return Ok(preferred_m),
+        Err(error) => error,
+    };
+    let steps = (PLACEMENT_RADIUS_M / PLACEMENT_STEP_M).round() as i64;
+    let mut offsets: Vec<(i64, f64, i64, i64)> = (-steps..=steps)
+        .flat_map(|i| (-steps..=steps).map(move |j| (i, j)))
+        .filter(|&(i, j)| (i, j) != (0, 0) && i * i + j * j <= steps * steps)
+        .map(|(i, j)| {
+            let angle = (j as f64).atan2(i as f64).rem_euclid(TAU);
+            (i * i + j * j, angle, i, j)
+        })
+        .collect();
+    offsets.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    // The first in order that fits, checked in parallel (the same answer
+    // as one by one).
+    offsets
+        .into_par_iter()
+        .map(|(_, _, i, j)| {
+            preferred_m + nalgebra::Vector2::new(i as f64, j as f64) * PLACEMENT_STEP_M
+        })
+        .find_first(|&centre| {
+            let surely_out = spec.amplitudes_m.iter().any(|&a| {
+                ring_targets(centre, a, spec.targets)
+                    .into_iter()
+                    .any(|p| robot.surely_outside(p))
+            });
+            !surely_out && check_reachable(spec, centre, robot).is_ok()
+        })
+        .ok_or(first)
 }

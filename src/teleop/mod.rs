@@ -5,7 +5,11 @@
 //! out of reach or past a joint limit goes to the nearest reachable
 //! configuration and is flagged ([`planar::reachable_joints`]); the joint
 //! PD controller of [`crate::robot::controller`] tracks it at 1 kHz; the
-//! hand is its forward kinematics. Pure: no I/O, no clock.
+//! hand is its forward kinematics. An arm from its description drives the
+//! same way through its own inverse kinematics ([`chain_arm::ChainArm`]);
+//! both are a [`DrivenArm`]. Pure: no I/O, no clock.
+
+pub mod chain_arm;
 
 use std::f64::consts::{PI, TAU};
 
@@ -16,9 +20,10 @@ use crate::robot::planar::{self, Joints, reachable_joints};
 /// The controller's rate, Hz.
 pub const CONTROL_RATE_HZ: f64 = 1000.0;
 
-/// One human sample's step of the loop.
+/// One human sample's step of the loop; `J` holds the joints (two for the
+/// built-in PR2, as many as a chain drives for an arm from its URDF).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TeleopStep {
+pub struct TeleopStep<J = Joints> {
     /// Time of the human sample, seconds from the first.
     pub time_s: f64,
     /// The mapping's command `f(h)`, metres, robot shoulder frame.
@@ -28,8 +33,39 @@ pub struct TeleopStep {
     /// The command was out of reach or past a joint limit.
     pub clamped: bool,
     /// The arm's joints and joint speeds at the end of the sample.
-    pub joints_rad: Joints,
-    pub joint_speeds_rad_s: Joints,
+    pub joints_rad: J,
+    pub joint_speeds_rad_s: J,
+}
+
+/// An arm the loop drives: a command each human sample, the controller's
+/// ticks between them, the hand its forward kinematics in the study's plane.
+pub trait DrivenArm {
+    /// The joints as a step keeps them.
+    type Joints: AsRef<[f64]>;
+    /// A new command, `rate_hz` as [`Arm::command`]'s.
+    fn command(&mut self, commanded_m: Point, rate_hz: Option<f64>);
+    /// `ticks` controller steps of `1 / CONTROL_RATE_HZ`.
+    fn run_ticks(&mut self, ticks: u64);
+    /// The hand, metres, study frame.
+    fn reached_m(&self) -> Point;
+    /// The last command, metres.
+    fn commanded_m(&self) -> Point;
+    /// The last command was out of reach or past a joint limit.
+    fn clamped(&self) -> bool;
+    fn joints_rad(&self) -> Self::Joints;
+    fn joint_speeds_rad_s(&self) -> Self::Joints;
+
+    /// The step the loop records after a sample at `time_s`.
+    fn step(&self, time_s: f64) -> TeleopStep<Self::Joints> {
+        TeleopStep {
+            time_s,
+            commanded_m: self.commanded_m(),
+            reached_m: self.reached_m(),
+            clamped: self.clamped(),
+            joints_rad: self.joints_rad(),
+            joint_speeds_rad_s: self.joint_speeds_rad_s(),
+        }
+    }
 }
 
 /// The arm in the loop: the desired joints of the last command, held while
@@ -129,15 +165,57 @@ impl Arm {
     }
 }
 
+impl DrivenArm for Arm {
+    type Joints = Joints;
+
+    fn command(&mut self, commanded_m: Point, rate_hz: Option<f64>) {
+        Arm::command(self, commanded_m, rate_hz);
+    }
+
+    fn run_ticks(&mut self, ticks: u64) {
+        Arm::run_ticks(self, ticks);
+    }
+
+    fn reached_m(&self) -> Point {
+        Arm::reached_m(self)
+    }
+
+    fn commanded_m(&self) -> Point {
+        self.commanded_m
+    }
+
+    fn clamped(&self) -> bool {
+        self.clamped
+    }
+
+    fn joints_rad(&self) -> Joints {
+        Arm::joints_rad(self)
+    }
+
+    fn joint_speeds_rad_s(&self) -> Joints {
+        Arm::joint_speeds_rad_s(self)
+    }
+}
+
 /// Drives the arm with `mapping` through `human_m`, samples at `rate_hz`:
 /// the desired joints (and their finite-difference velocity) are held over
 /// each sample while the PD controller runs at [`CONTROL_RATE_HZ`]. The arm
 /// starts at rest at the first command's joints.
 pub fn drive(mapping: &Mapping, human_m: &[Point], rate_hz: f64) -> Vec<TeleopStep> {
+    drive_arm(Arm::at_rest, mapping, human_m, rate_hz)
+}
+
+/// [`drive`] for any arm: `at_rest` puts it at rest on the first command.
+pub fn drive_arm<A: DrivenArm>(
+    at_rest: impl FnOnce(Point) -> A,
+    mapping: &Mapping,
+    human_m: &[Point],
+    rate_hz: f64,
+) -> Vec<TeleopStep<A::Joints>> {
     let Some(&first) = human_m.first() else {
         return Vec::new();
     };
-    let mut arm = Arm::at_rest(mapping.apply(first));
+    let mut arm = at_rest(mapping.apply(first));
     let mut ticks_done = 0u64;
     human_m
         .iter()
@@ -148,14 +226,7 @@ pub fn drive(mapping: &Mapping, human_m: &[Point], rate_hz: f64) -> Vec<TeleopSt
             let ticks_end = (((i + 1) as f64 / rate_hz) * CONTROL_RATE_HZ).round() as u64;
             arm.run_ticks(ticks_end - ticks_done);
             ticks_done = ticks_end;
-            TeleopStep {
-                time_s: i as f64 / rate_hz,
-                commanded_m: arm.commanded_m,
-                reached_m: arm.reached_m(),
-                clamped: arm.clamped,
-                joints_rad: arm.joints_rad(),
-                joint_speeds_rad_s: arm.joint_speeds_rad_s(),
-            }
+            arm.step(i as f64 / rate_hz)
         })
         .collect()
 }
@@ -184,7 +255,7 @@ impl Spread {
 }
 
 /// How a drive tracked the robot path the subject mimicked.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Tracking {
     /// `‖reached_i − r_i‖`.
     pub tracking_error_m: Spread,
@@ -192,13 +263,14 @@ pub struct Tracking {
     pub centred_tracking_error_m: Spread,
     /// Fraction of the samples whose command was out of reach or past a limit.
     pub clamped_fraction: f64,
-    /// Peak shoulder and elbow speeds, rad/s.
-    pub peak_joint_speed_rad_s: [f64; 2],
+    /// Each joint's peak speed (the PR2's shoulder and elbow), rad/s
+    /// (m/s for a prismatic joint).
+    pub peak_joint_speed_rad_s: Vec<f64>,
 }
 
 impl Tracking {
     /// Of `steps` against `robot_m`, the robot path paired with their human samples.
-    pub fn of(steps: &[TeleopStep], robot_m: &[Point]) -> Self {
+    pub fn of<J: AsRef<[f64]>>(steps: &[TeleopStep<J>], robot_m: &[Point]) -> Self {
         let n = steps.len().min(robot_m.len()).max(1) as f64;
         let mean = |points: &mut dyn Iterator<Item = Point>| {
             points.map(|p| p.coords).sum::<nalgebra::Vector2<f64>>() / n
@@ -215,17 +287,20 @@ impl Tracking {
             .zip(robot_m)
             .map(|(s, r)| ((s.reached_m.coords - reached_mean) - (r.coords - robot_mean)).norm())
             .collect();
+        let joints = steps
+            .first()
+            .map_or(0, |s| s.joint_speeds_rad_s.as_ref().len());
         let peak = |j: usize| {
             steps
                 .iter()
-                .map(|s| s.joint_speeds_rad_s[j].abs())
+                .map(|s| s.joint_speeds_rad_s.as_ref()[j].abs())
                 .fold(0.0, f64::max)
         };
         Self {
             tracking_error_m: Spread::of(&mut raw),
             centred_tracking_error_m: Spread::of(&mut centred),
             clamped_fraction: steps.iter().filter(|s| s.clamped).count() as f64 / n,
-            peak_joint_speed_rad_s: [peak(0), peak(1)],
+            peak_joint_speed_rad_s: (0..joints).map(peak).collect(),
         }
     }
 }

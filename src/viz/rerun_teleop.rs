@@ -15,6 +15,7 @@ use super::entities::{APPLICATION_ID, ROBOT_PATH, TIMELINE, TRACKING_ERROR};
 use super::palette;
 use super::rerun::{LogError, colour};
 use crate::fit::{Model, Point};
+use crate::robot::choice::Robot;
 use crate::robot::planar;
 use crate::teleop::TeleopStep;
 
@@ -28,14 +29,18 @@ fn xy(p: Point) -> [f32; 2] {
 /// One model's replay: every `step`-th sample, at `times_s` (robot time).
 pub struct ModelRun<'a> {
     pub model: Model,
-    pub steps: &'a [TeleopStep],
+    pub steps: &'a [Step],
 }
+
+/// A step with its joints, of either robot.
+type Step = TeleopStep<Vec<f64>>;
 
 /// The replay of `recording` as an in-memory `.rrd`: `robot_m` is the
 /// mimicked robot path (one point per step, aligned), `times_s` their
 /// robot times; every `stride`-th sample is logged.
 pub fn teleop_rrd(
     recording: &str,
+    robot: &Robot,
     robot_m: &[Point],
     times_s: &[f64],
     runs: &[ModelRun<'_>],
@@ -65,9 +70,11 @@ pub fn teleop_rrd(
         let arms: Vec<Vec<[f32; 2]>> = kept
             .iter()
             .map(|&i| {
-                let q = run.steps[i].joints_rad;
-                let elbow = crate::robot::planar::elbow_m(q);
-                vec![[0.0, 0.0], xy(elbow), xy(planar::forward_kinematics(q))]
+                robot
+                    .polyline_m(&run.steps[i].joints_rad)
+                    .into_iter()
+                    .map(xy)
+                    .collect()
             })
             .collect();
         rec.log_static(
@@ -83,7 +90,9 @@ pub fn teleop_rrd(
                 .with_strips(arms.iter().cloned())
                 .columns_of_unit_batches()?,
         )?;
-        let joints: Vec<Vec<[f32; 2]>> = arms.iter().map(|a| a[..2].to_vec()).collect();
+        // Every joint drawn: the points but the hand.
+        let joints: Vec<Vec<[f32; 2]>> = arms.iter().map(|a| a[..a.len() - 1].to_vec()).collect();
+        let joint_counts: Vec<usize> = joints.iter().map(Vec::len).collect();
         rec.log_static(
             format!("{path}/joints"),
             &Points2D::update_fields()
@@ -95,15 +104,15 @@ pub fn teleop_rrd(
             [time()],
             Points2D::update_fields()
                 .with_positions(joints.into_iter().flatten())
-                .columns(std::iter::repeat_n(2, kept.len()))?,
+                .columns(joint_counts)?,
         )?;
         for (name, point, ink) in [
             (
                 "commanded",
-                (|s: &TeleopStep| s.commanded_m) as fn(&TeleopStep) -> Point,
+                (|s: &Step| s.commanded_m) as fn(&Step) -> Point,
                 Color::from_rgb(0xE0, 0x60, 0x50),
             ),
-            ("reached", |s: &TeleopStep| s.reached_m, colour(rgb)),
+            ("reached", |s: &Step| s.reached_m, colour(rgb)),
         ] {
             rec.log_static(
                 format!("{path}/{name}"),

@@ -27,6 +27,7 @@ mod prep;
 mod prep_cache;
 #[cfg(feature = "rerun")]
 mod rerun_log;
+mod robot_loops;
 mod sessions;
 mod study3;
 mod support;
@@ -37,6 +38,7 @@ mod urdf;
 mod validate;
 #[cfg(feature = "web")]
 mod web;
+mod within_reach;
 #[cfg(feature = "gui")]
 mod workbench;
 

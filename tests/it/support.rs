@@ -219,3 +219,16 @@ pub fn raw_import_args(raw: &Path, into: &Path) -> Vec<String> {
         })
         .collect()
 }
+
+/// The repository's two sample recordings (`sessions/`) as a study, loaded
+/// with the default options.
+pub fn sample_study() -> warpbench::study::Study {
+    let sessions = Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    warpbench::io::study_folder::load_study(
+        &sessions,
+        &warpbench::io::study_folder::LoadOptions::default(),
+        &warpbench::progress::NoProgress,
+    )
+    .unwrap()
+    .study
+}

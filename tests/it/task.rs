@@ -372,7 +372,14 @@ fn simulated_block(
         centre_m: sim::subject::ROBOT_WORKSPACE_CENTRE_M,
         tlx: None,
     };
-    operator::run_block(meta, mapping, subject, params).unwrap()
+    operator::run_block(
+        meta,
+        mapping,
+        subject,
+        params,
+        &warpbench::robot::choice::Robot::BuiltinPr2,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -970,7 +977,12 @@ fn a_live_block_selects_by_dwell_times_out_and_refuses_to_end_early() {
         reached_m: p,
         clamped: false,
     };
-    let mut live = LiveBlock::start(meta, at(0, centre)).unwrap();
+    let mut live = LiveBlock::start(
+        meta,
+        at(0, centre),
+        &warpbench::robot::reach_check::BuiltinPr2,
+    )
+    .unwrap();
     let mut k = 0;
     let mut ends = Vec::new();
     let mut interrupted = None;

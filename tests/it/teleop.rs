@@ -209,13 +209,7 @@ fn teleop_under_test_2_measures_the_second_half() {
     use warpbench::eval::{StudyStats, Test, protocol};
     use warpbench::fit::Model;
     let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
-    let study = warpbench::io::study_folder::load_study(
-        &sessions,
-        &warpbench::io::study_folder::LoadOptions::default(),
-        &warpbench::progress::NoProgress,
-    )
-    .unwrap()
-    .study;
+    let study = crate::support::sample_study();
     let recording = &study.subjects[0].recordings[0];
     let out = warpbench([
         "teleop",

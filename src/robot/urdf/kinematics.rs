@@ -11,7 +11,7 @@
 use nalgebra::{Isometry3, Matrix3xX, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use super::chain::{Chain, ChainJoint, Drive, JointKind};
-use crate::fit::Point3;
+use crate::fit::{Point, Point3};
 
 impl Chain {
     /// The value of `joint` for the degrees of freedom `q` (a missing entry
@@ -75,6 +75,29 @@ impl Chain {
     pub fn tip_position_base(&self, q: &[f64]) -> Point3 {
         let (rotation, origin) = self.walk(q, |_, _, _| {});
         Point3::from(origin + rotation * self.tool_offset_m)
+    }
+
+    /// The arm drawn in the planar study's plane for `q`: each moving
+    /// joint's origin from the first (the study frame's origin), then the
+    /// tool point, projected onto the plane (points that coincide there
+    /// once), metres.
+    pub fn polyline_planar_m(&self, q: &[f64]) -> Vec<Point> {
+        let mut points: Vec<Point> = Vec::with_capacity(self.dofs.len() + 1);
+        let mut push = |p: Point| {
+            if points.last().is_none_or(|last| (last - p).norm() > 1e-9) {
+                points.push(p);
+            }
+        };
+        let (rotation, origin) = self.walk(q, |joint, _, origin| {
+            if joint.kind.moves() {
+                push(self.study_frame.to_planar(Point3::from(*origin)));
+            }
+        });
+        push(
+            self.study_frame
+                .to_planar(Point3::from(origin + rotation * self.tool_offset_m)),
+        );
+        points
     }
 
     /// Every link's frame in the base frame for `q`, base first, then each

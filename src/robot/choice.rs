@@ -1,0 +1,70 @@
+//! The robot a study's loops drive: the built-in PR2 (the paper's planar
+//! arm) or an arm from its URDF. One value the teleoperation preview, the
+//! task studies and the reach checks take, so each answers for either.
+
+use std::sync::Arc;
+
+use crate::fit::Point;
+
+use super::planar;
+use super::reach_check::{BuiltinPr2, Outside, ReachCheck};
+use super::urdf::Chain;
+
+/// The built-in PR2 or a chain from a description.
+#[derive(Clone, Debug, Default)]
+pub enum Robot {
+    /// The PR2's right arm in the paper's plane ([`planar`]).
+    #[default]
+    BuiltinPr2,
+    /// A serial chain of a robot's description, driven in the study's plane.
+    Chain(Arc<Chain>),
+}
+
+impl Robot {
+    /// The arm's links drawn in the study's plane for joints `q`: the
+    /// first moving joint (the study frame's origin), each later joint
+    /// that moves, and the hand, metres.
+    pub fn polyline_m(&self, q: &[f64]) -> Vec<Point> {
+        match self {
+            Self::BuiltinPr2 => {
+                let q = [q[0], q[1]];
+                vec![
+                    Point::origin(),
+                    planar::elbow_m(q),
+                    planar::forward_kinematics(q),
+                ]
+            }
+            Self::Chain(chain) => chain.polyline_planar_m(q),
+        }
+    }
+}
+
+impl ReachCheck<Point> for Robot {
+    fn robot_name(&self) -> String {
+        match self {
+            Self::BuiltinPr2 => ReachCheck::<Point>::robot_name(&BuiltinPr2),
+            Self::Chain(chain) => ReachCheck::<Point>::robot_name(chain.as_ref()),
+        }
+    }
+
+    fn start(&self) -> Vec<f64> {
+        match self {
+            Self::BuiltinPr2 => ReachCheck::<Point>::start(&BuiltinPr2),
+            Self::Chain(chain) => ReachCheck::<Point>::start(chain.as_ref()),
+        }
+    }
+
+    fn outside(&self, target: Point, warm: &mut Vec<f64>) -> Option<Outside> {
+        match self {
+            Self::BuiltinPr2 => BuiltinPr2.outside(target, warm),
+            Self::Chain(chain) => ReachCheck::<Point>::outside(chain.as_ref(), target, warm),
+        }
+    }
+
+    fn surely_outside(&self, target: Point) -> bool {
+        match self {
+            Self::BuiltinPr2 => BuiltinPr2.surely_outside(target),
+            Self::Chain(chain) => ReachCheck::<Point>::surely_outside(chain.as_ref(), target),
+        }
+    }
+}
