@@ -739,7 +739,16 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     }
 
     match &args.urdf {
-        Some(urdf) => targets.extend(robot_targets(&args.chain.load(urdf)?)?),
+        Some(urdf) => {
+            let chain = std::sync::Arc::new(args.chain.load(urdf)?);
+            targets.extend(robot_targets(&chain)?);
+            targets.extend(robot_study_targets(
+                &chain,
+                &study,
+                &stats,
+                truth_for_tasks(&args.study, &sim_options).as_deref(),
+            )?);
+        }
         None => eprintln!("bench: no --urdf FILE.urdf: the robot/… rows are not measured"),
     }
     targets.extend(uncertainty_targets(
@@ -750,7 +759,7 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         args.moves as usize,
     )?);
     targets.extend(teleop_targets(&study, &stats, args.moves as usize)?);
-    let truth = args.study.is_none().then(|| sim::subjects(&sim_options));
+    let truth = truth_for_tasks(&args.study, &sim_options);
     targets.extend(task_targets(&study, &stats, truth.as_deref())?);
     #[cfg(feature = "web")]
     targets.extend(web_targets(&study, (args.moves as usize).min(60))?);
@@ -773,6 +782,96 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The demo's synthetic subjects (the task studies' operators), or none
+/// for a study of the user's.
+fn truth_for_tasks(
+    study: &Option<PathBuf>,
+    sim_options: &crate::sim::SimOptions,
+) -> Option<Vec<crate::sim::SubjectParams>> {
+    study.is_none().then(|| sim::subjects(sim_options))
+}
+
+/// A chain in the study's loops: one recording driven through it (times
+/// real time; target 100× with the 2× margin), the study's reach table
+/// (target 200 ms) and the simulated task study with its rings placed in
+/// reach (target 3 s), each limit half its target.
+fn robot_study_targets(
+    chain: &std::sync::Arc<crate::robot::urdf::Chain>,
+    study: &Study,
+    stats: &StudyStats,
+    truth: Option<&[crate::sim::SubjectParams]>,
+) -> Result<Vec<Target>> {
+    use crate::robot::choice::Robot;
+    use crate::task::{self, TaskStudyOptions};
+    let joints = chain.dof_count();
+    let mapping = eval::protocol::fit_unit(
+        study,
+        stats,
+        Test::OtherRecordings,
+        (0, 0),
+        Model::VariableSimilarity,
+        false,
+    )?;
+    let human_m = study.subjects[0].recordings[0]
+        .prepared
+        .pairs
+        .as_ref()
+        .human_m;
+    let best = (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            std::hint::black_box(crate::teleop::drive_arm(
+                |first| crate::teleop::chain_arm::ChainArm::at_rest(chain.clone(), first),
+                &mapping,
+                std::hint::black_box(human_m),
+                crate::SAMPLE_RATE_HZ,
+            ));
+            start.elapsed()
+        })
+        .min()
+        .unwrap_or_default();
+    let mut targets = vec![Target::new(
+        &format!("robot/teleop/{joints}-joint"),
+        Measured::RealTime {
+            times_real_time: human_m.len() as f64 / crate::SAMPLE_RATE_HZ / best.as_secs_f64(),
+            target_times: 200.0,
+        },
+    )];
+    let mappings: Vec<_> = eval::subject_mappings(study, stats, false)?
+        .into_iter()
+        .map(Result::ok)
+        .collect();
+    targets.push(best_of(
+        &format!("robot/reach-table/{joints}-joint"),
+        3,
+        100.0,
+        || {
+            Ok::<_, anyhow::Error>(crate::reach::reach_table::<crate::fit::Planar>(
+                study,
+                &mappings,
+                chain.as_ref(),
+            ))
+        },
+    )?);
+    let options = TaskStudyOptions {
+        spec: task::TaskSpec::default(),
+        test: Test::OtherRecordings,
+        models: Model::ALL.to_vec(),
+        subjects: (0..study.subjects.len()).collect(),
+        seed: task::DEFAULT_SEED,
+        params: task::OperatorParams::default(),
+        robot: Robot::Chain(chain.clone()),
+        centre_m: None,
+    };
+    targets.push(best_of(
+        &format!("robot/task/{joints}-joint"),
+        3,
+        1500.0,
+        || task::run_study(study, stats, truth, &options).map(|blocks| blocks.len()),
+    )?);
+    Ok(targets)
 }
 
 /// A chain's forward kinematics (ns a configuration, over quasi-random

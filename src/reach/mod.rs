@@ -7,7 +7,10 @@
 //! The hand positions are each recording's trimmed pairs at 10 Hz (every
 //! 12th 120 Hz sample), mapped by the subject's own mapping (fitted to all
 //! of its recordings, as the warps are), checked in order along each
-//! recording so that each check is warm-started from the last.
+//! recording so that each check is warm-started from the last. A target
+//! past a hard bound of the reach ([`ReachCheck::beyond_bound_m`]: a chain's
+//! link lengths) is out without a solve; of those only the one farthest past
+//! the bound is solved, for the farthest distance outside.
 
 pub mod within;
 
@@ -15,7 +18,7 @@ use rayon::prelude::*;
 use serde::ser::{SerializeMap, Serializer};
 
 use crate::fit::{Model, PerModel, Space};
-use crate::robot::reach_check::ReachCheck;
+use crate::robot::reach_check::{Outside, ReachCheck};
 use crate::study::Study;
 
 /// Every how many 120 Hz samples a hand position is checked.
@@ -120,23 +123,39 @@ fn subject_reach<S: Space>(
 ) -> SubjectReach {
     let (mut reached, mut checked) = (0, 0);
     let mut farthest: Option<(f64, String)> = None;
+    let mut keep = |outside: Outside| {
+        if farthest
+            .as_ref()
+            .is_none_or(|(d, _)| outside.distance_m > *d)
+        {
+            farthest = Some((outside.distance_m, outside.limit));
+        }
+    };
+    // The target farthest past the robot's hard bound, with the joints
+    // its path had reached there: solved once, at the end.
+    let mut beyond: Option<(f64, S::Point, Vec<f64>)> = None;
     for recording in &study.subjects[s].recordings {
         let pairs = recording.prepared.pairs.as_ref();
         let mut warm = robot.start();
         for &human in pairs.human_m.iter().step_by(STRIDE_SAMPLES) {
             checked += 1;
-            match robot.outside(S::apply(mapping, human), &mut warm) {
-                None => reached += 1,
-                Some(outside) => {
-                    if farthest
-                        .as_ref()
-                        .is_none_or(|(d, _)| outside.distance_m > *d)
-                    {
-                        farthest = Some((outside.distance_m, outside.limit));
-                    }
+            let target = S::apply(mapping, human);
+            if let Some(excess_m) = robot.beyond_bound_m(target) {
+                if beyond.as_ref().is_none_or(|(e, _, _)| excess_m > *e) {
+                    beyond = Some((excess_m, target, warm.clone()));
                 }
+                continue;
+            }
+            match robot.outside(target, &mut warm) {
+                None => reached += 1,
+                Some(outside) => keep(outside),
             }
         }
+    }
+    if let Some((_, target, mut warm)) = beyond
+        && let Some(outside) = robot.outside(target, &mut warm)
+    {
+        keep(outside);
     }
     SubjectReach {
         share: if checked == 0 {

@@ -100,7 +100,11 @@ pub fn share_in_reach(
         let mut warm = robot.start();
         for &h in path {
             checked += 1;
-            reached += usize::from(robot.outside(mapping.apply(h), &mut warm).is_none());
+            let target = mapping.apply(h);
+            reached += usize::from(
+                robot.beyond_bound_m(target).is_none()
+                    && robot.outside(target, &mut warm).is_none(),
+            );
         }
     }
     if checked == 0 {

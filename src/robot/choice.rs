@@ -61,10 +61,10 @@ impl ReachCheck<Point> for Robot {
         }
     }
 
-    fn surely_outside(&self, target: Point) -> bool {
+    fn beyond_bound_m(&self, target: Point) -> Option<f64> {
         match self {
-            Self::BuiltinPr2 => BuiltinPr2.surely_outside(target),
-            Self::Chain(chain) => ReachCheck::<Point>::surely_outside(chain.as_ref(), target),
+            Self::BuiltinPr2 => BuiltinPr2.beyond_bound_m(target),
+            Self::Chain(chain) => ReachCheck::<Point>::beyond_bound_m(chain.as_ref(), target),
         }
     }
 }

@@ -27,11 +27,12 @@ pub trait ReachCheck<P>: Sync {
     /// far outside it lies. `warm` is the last check's joints, replaced by
     /// this one's.
     fn outside(&self, target: P, warm: &mut Vec<f64>) -> Option<Outside>;
-    /// True when `target` is out of reach on a bound alone (no solve):
-    /// a quick rejection before [`Self::outside`]. False when unsure.
-    fn surely_outside(&self, target: P) -> bool {
+    /// How far `target` lies beyond a hard bound of the reach, metres,
+    /// when it does (so it is out of reach, known without a solve): a
+    /// quick rejection before [`Self::outside`]. `None` when unsure.
+    fn beyond_bound_m(&self, target: P) -> Option<f64> {
         let _ = target;
-        false
+        None
     }
 }
 
@@ -46,10 +47,6 @@ impl ReachCheck<Point> for BuiltinPr2 {
 
     fn start(&self) -> Vec<f64> {
         Vec::new()
-    }
-
-    fn surely_outside(&self, target: Point) -> bool {
-        target.coords.norm() > planar::ARM_M
     }
 
     fn outside(&self, target: Point, _warm: &mut Vec<f64>) -> Option<Outside> {
@@ -108,11 +105,10 @@ impl Chain {
         let outcome = if target.coords.norm() > self.reach_bound_m()
             && target.coords.iter().all(|c| c.is_finite())
         {
-            // Certainly outside: a short warm solve for the distance (the
-            // tip stretched towards the target), no restarts.
+            // Certainly outside: a warm solve for the distance (the tip
+            // stretched towards the target), no restarts.
             let short = IkOptions {
                 restarts: 0,
-                max_iterations: 15,
                 ..options
             };
             let solution = self.ik_study(target, warm, &short);
@@ -160,8 +156,9 @@ impl ReachCheck<Point> for Chain {
         self.outside_study(Point3::new(target.x, target.y, 0.0), warm)
     }
 
-    fn surely_outside(&self, target: Point) -> bool {
-        target.coords.norm() > self.reach_bound_m()
+    fn beyond_bound_m(&self, target: Point) -> Option<f64> {
+        let excess = target.coords.norm() - self.reach_bound_m();
+        (excess > 0.0).then_some(excess)
     }
 }
 
@@ -176,5 +173,10 @@ impl ReachCheck<Point3> for Chain {
 
     fn outside(&self, target: Point3, warm: &mut Vec<f64>) -> Option<Outside> {
         self.outside_study(target, warm)
+    }
+
+    fn beyond_bound_m(&self, target: Point3) -> Option<f64> {
+        let excess = target.coords.norm() - self.reach_bound_m();
+        (excess > 0.0).then_some(excess)
     }
 }

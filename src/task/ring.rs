@@ -209,7 +209,7 @@ pub fn place_rings(
             let surely_out = spec.amplitudes_m.iter().any(|&a| {
                 ring_targets(centre, a, spec.targets)
                     .into_iter()
-                    .any(|p| robot.surely_outside(p))
+                    .any(|p| robot.beyond_bound_m(p).is_some())
             });
             !surely_out && check_reachable(spec, centre, robot).is_ok()
         })

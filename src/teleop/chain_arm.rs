@@ -25,6 +25,7 @@ const TELEOP_IK: IkOptions = IkOptions {
     max_iterations: 100,
     max_step: 0.5,
     restarts: 2,
+    stalled_steps: 8,
 };
 
 /// A chain in the loop: its joints, the desired ones of the last command.

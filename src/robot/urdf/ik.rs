@@ -29,6 +29,9 @@ pub struct IkOptions {
     /// Starts tried after the warm start fails (home, the limits' middle,
     /// then quasi-random configurations).
     pub restarts: usize,
+    /// The solver gives up after this many steps in a row that each lower
+    /// the residual by under 0.1 %.
+    pub stalled_steps: usize,
 }
 
 impl Default for IkOptions {
@@ -40,6 +43,7 @@ impl Default for IkOptions {
             max_iterations: 100,
             max_step: 0.5,
             restarts: 6,
+            stalled_steps: 8,
         }
     }
 }
@@ -172,7 +176,7 @@ impl Chain {
                 }
                 step.iter_mut().for_each(|s| *s *= 0.5);
             }
-            if !accepted || stalled >= 8 {
+            if !accepted || stalled >= options.stalled_steps {
                 break;
             }
         }
