@@ -60,6 +60,16 @@ pub struct LogArgs {
     /// The recording to write (atomically: a temporary file, then a rename).
     #[arg(long, value_name = "FILE.rrd")]
     pub rrd: PathBuf,
+    /// Add the reach table (`study/reach`) and, in each subject's views,
+    /// the mapped targets the robot does not reach (the built-in PR2, or
+    /// the arm of --urdf).
+    #[arg(long)]
+    pub reach: bool,
+    /// The robot of the reach views, from its URDF (implies --reach).
+    #[arg(long, value_name = "FILE.urdf")]
+    pub urdf: Option<PathBuf>,
+    #[command(flatten)]
+    pub chain: super::robot::ChainArgs,
 }
 
 #[derive(Debug, Args)]
@@ -80,26 +90,51 @@ pub struct ServeArgs {
     pub bind: IpAddr,
 }
 
+/// The study's `.rrd` in space `S`; with `reach`, the reach views of the
+/// built-in PR2 (`Some(None)`) or of a chain.
+fn log_in<S: crate::viz::views::ViewSpace + crate::sim::Simulated>(
+    args: &LogArgs,
+    options: &LogOptions,
+    reach: Option<Option<&crate::robot::urdf::Chain>>,
+    progress: &Bar,
+) -> Result<(Vec<u8>, rr::LogSummary)>
+where
+    S::Point: crate::viz::rerun_position::RerunPosition + crate::prep::SamplePosition,
+    crate::robot::reach_check::BuiltinPr2: crate::robot::reach_check::ReachCheck<S::Point>,
+    crate::robot::urdf::Chain: crate::robot::reach_check::ReachCheck<S::Point>,
+{
+    let loaded = super::load_study::<S>(&args.stream.study)?;
+    let study = &loaded.study;
+    let Some(robot) = reach else {
+        return Ok(rr::study_rrd::<S>(study, options, progress)?);
+    };
+    let segment_samples = fit::segment_samples(options.segment_s)?;
+    let (table, outside) = super::validate::reach_of::<S>(study, segment_samples, false, robot)?;
+    Ok(rr::study_rrd_with::<S>(study, options, progress, |rec| {
+        crate::viz::rerun_reach::log_reach(rec, &table, &outside)
+    })?)
+}
+
 /// `warpbench log`: the study, its fits and grids to an `.rrd` file.
 pub fn log_command(args: &LogArgs) -> Result<()> {
     let progress = Bar::new("logging", 0);
     let options = args.stream.options()?;
+    let chain = args
+        .urdf
+        .as_deref()
+        .map(|u| args.chain.load(u))
+        .transpose()?;
+    let reach = (args.reach || chain.is_some()).then_some(chain.as_ref());
     let (bytes, summary) = match args.stream.dims {
-        fit::Dims::Planar => {
-            let loaded = super::load_study::<fit::Planar>(&args.stream.study)?;
-            rr::study_rrd::<fit::Planar>(&loaded.study, &options, &progress)?
-        }
-        fit::Dims::Spatial => {
-            let loaded = super::load_study::<fit::Spatial>(&args.stream.study)?;
-            rr::study_rrd::<fit::Spatial>(&loaded.study, &options, &progress)?
-        }
+        fit::Dims::Planar => log_in::<fit::Planar>(args, &options, reach, &progress)?,
+        fit::Dims::Spatial => log_in::<fit::Spatial>(args, &options, reach, &progress)?,
     };
     write_atomic(&args.rrd, &bytes).with_context(|| format!("writing {}", args.rrd.display()))?;
     for why in &summary.left_out {
         eprintln!("no warps or mapped paths: {why}");
     }
     eprintln!(
-        "wrote {} ({:.1} MB): {} recordings, warps of {} subjects, validation {}",
+        "wrote {} ({:.1} MB): {} recordings, warps of {} subjects, validation {}{}",
         args.rrd.display(),
         bytes.len() as f64 / 1e6,
         summary.recordings,
@@ -108,6 +143,11 @@ pub fn log_command(args: &LogArgs) -> Result<()> {
             "table"
         } else {
             "skipped (study too small)"
+        },
+        if reach.is_some() {
+            ", reach (study/reach; the targets out of reach under subject/<id>/reach)"
+        } else {
+            ""
         }
     );
     Ok(())

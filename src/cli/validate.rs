@@ -52,6 +52,36 @@ pub struct ValidateArgs {
     pub chain: super::robot::ChainArgs,
 }
 
+/// The reach of each subject's own mappings (fitted with `segment_samples`)
+/// on the built-in PR2 (`robot` `None`) or a chain: the table and the
+/// targets out of reach.
+pub(super) fn reach_of<S: EvalSpace>(
+    study: &crate::study::Study<S::Point>,
+    segment_samples: usize,
+    allow_reflection: bool,
+    robot: Option<&Chain>,
+) -> Result<(
+    crate::reach::ReachTable,
+    Vec<crate::reach::OutsideTargets<S::Point>>,
+)>
+where
+    BuiltinPr2: ReachCheck<S::Point>,
+    Chain: ReachCheck<S::Point>,
+{
+    let stats = StudyStats::<S>::of_study(study, segment_samples)?;
+    let mappings: Vec<_> = crate::eval::subject_mappings::<S>(study, &stats, allow_reflection)?
+        .into_iter()
+        .map(Result::ok)
+        .collect();
+    let check: &dyn ReachCheck<S::Point> = match robot {
+        Some(chain) => chain,
+        None => &BuiltinPr2,
+    };
+    Ok(crate::reach::reach_table_and_outside::<S>(
+        study, &mappings, check,
+    ))
+}
+
 /// `warpbench validate`: tests 1–4, ANOVA, Tukey-Kramer, recovery.
 pub(super) fn validate_command(args: &ValidateArgs) -> Result<()> {
     let start = Instant::now();
@@ -208,21 +238,15 @@ where
         )?);
     }
     if let Some(robot) = &extras.reach {
-        let stats = StudyStats::<S>::of_study(&loaded.study, segment_samples)?;
-        let mappings: Vec<_> =
-            crate::eval::subject_mappings::<S>(&loaded.study, &stats, options.allow_reflection)?
-                .into_iter()
-                .map(Result::ok)
-                .collect();
-        let check: &dyn ReachCheck<S::Point> = match robot {
-            Some(chain) => chain,
-            None => &BuiltinPr2,
-        };
-        added.reach = Some(crate::reach::reach_table::<S>(
-            &loaded.study,
-            &mappings,
-            check,
-        ));
+        added.reach = Some(
+            reach_of::<S>(
+                &loaded.study,
+                segment_samples,
+                options.allow_reflection,
+                robot.as_ref(),
+            )?
+            .0,
+        );
     }
     added.json = serde_json::to_string_pretty(&Report {
         validation: &result.0,

@@ -87,17 +87,49 @@ pub fn reach_table<S: Space>(
     mappings: &[Option<PerModel<S::Mapping>>],
     robot: &dyn ReachCheck<S::Point>,
 ) -> ReachTable {
+    reach_table_and_outside::<S>(study, mappings, robot).0
+}
+
+/// The mapped targets a subject's mapping of one model sends out of reach
+/// (10 Hz, in recording order), study frame, metres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutsideTargets<P> {
+    pub subject: usize,
+    pub model: Model,
+    pub targets_m: Vec<P>,
+}
+
+/// [`reach_table`] and, per subject and model, the targets out of reach.
+pub fn reach_table_and_outside<S: Space>(
+    study: &Study<S::Point>,
+    mappings: &[Option<PerModel<S::Mapping>>],
+    robot: &dyn ReachCheck<S::Point>,
+) -> (ReachTable, Vec<OutsideTargets<S::Point>>) {
     let cells: Vec<(usize, Model)> = (0..study.subjects.len())
         .flat_map(|s| Model::ALL.map(|m| (s, m)))
         .collect();
-    let results: Vec<Option<SubjectReach>> = cells
+    let (results, outside): (Vec<_>, Vec<_>) = cells
         .par_iter()
         .map(|&(s, model)| {
-            let four = mappings.get(s)?.as_ref()?;
-            let mapping = four.iter().find(|(m, _)| *m == model)?.1;
-            Some(subject_reach::<S>(study, s, mapping, robot))
+            let Some(mapping) = mappings
+                .get(s)
+                .and_then(Option::as_ref)
+                .and_then(|four| four.iter().find(|(m, _)| *m == model))
+                .map(|(_, mapping)| mapping)
+            else {
+                return (None, None);
+            };
+            let (reach, targets_m) = subject_reach::<S>(study, s, mapping, robot);
+            (
+                Some(reach),
+                Some(OutsideTargets {
+                    subject: s,
+                    model,
+                    targets_m,
+                }),
+            )
         })
-        .collect();
+        .unzip();
     let by_model = PerModel::from_fn(|model| {
         cells
             .iter()
@@ -106,22 +138,25 @@ pub fn reach_table<S: Space>(
             .map(|(_, r)| r.clone())
             .collect()
     });
-    ReachTable {
+    let table = ReachTable {
         robot: robot.robot_name(),
         rate_hz: RATE_HZ,
         subjects: study.subjects.iter().map(|s| s.id.clone()).collect(),
         by_model,
-    }
+    };
+    (table, outside.into_iter().flatten().collect())
 }
 
-/// One subject's positions through one mapping, checked along each recording.
+/// One subject's positions through one mapping, checked along each
+/// recording; and the targets out of reach.
 fn subject_reach<S: Space>(
     study: &Study<S::Point>,
     s: usize,
     mapping: &S::Mapping,
     robot: &dyn ReachCheck<S::Point>,
-) -> SubjectReach {
+) -> (SubjectReach, Vec<S::Point>) {
     let (mut reached, mut checked) = (0, 0);
+    let mut outside_m = Vec::new();
     let mut farthest: Option<(f64, String)> = None;
     let mut keep = |outside: Outside| {
         if farthest
@@ -141,6 +176,7 @@ fn subject_reach<S: Space>(
             checked += 1;
             let target = S::apply(mapping, human);
             if let Some(excess_m) = robot.beyond_bound_m(target) {
+                outside_m.push(target);
                 if beyond.as_ref().is_none_or(|(e, _, _)| excess_m > *e) {
                     beyond = Some((excess_m, target, warm.clone()));
                 }
@@ -148,7 +184,10 @@ fn subject_reach<S: Space>(
             }
             match robot.outside(target, &mut warm) {
                 None => reached += 1,
-                Some(outside) => keep(outside),
+                Some(outside) => {
+                    outside_m.push(target);
+                    keep(outside);
+                }
             }
         }
     }
@@ -157,7 +196,7 @@ fn subject_reach<S: Space>(
     {
         keep(outside);
     }
-    SubjectReach {
+    let reach = SubjectReach {
         share: if checked == 0 {
             0.0
         } else {
@@ -167,7 +206,8 @@ fn subject_reach<S: Space>(
         checked,
         farthest_outside_m: farthest.as_ref().map_or(0.0, |(d, _)| *d),
         farthest_limit: farthest.map(|(_, limit)| limit),
-    }
+    };
+    (reach, outside_m)
 }
 
 /// The table as text: a row a subject, a column a model: the share reached

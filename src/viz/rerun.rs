@@ -454,9 +454,21 @@ pub fn study_rrd<S: ViewSpace>(
     options: &LogOptions,
     progress: &dyn Progress,
 ) -> Result<(Vec<u8>, LogSummary), LogError> {
+    study_rrd_with::<S>(study, options, progress, |_| Ok(()))
+}
+
+/// [`study_rrd`], then `more` logged into the same recording.
+pub fn study_rrd_with<S: ViewSpace>(
+    study: &Study<S::Point>,
+    options: &LogOptions,
+    progress: &dyn Progress,
+    more: impl FnOnce(&RecordingStream) -> Result<(), LogError>,
+) -> Result<(Vec<u8>, LogSummary), LogError> {
     let selection = default_selection(study, options)?;
     rrd_bytes(S::blueprint(&selection), |rec| {
-        log_study::<S>(rec, study, options, progress)
+        let summary = log_study::<S>(rec, study, options, progress)?;
+        more(rec)?;
+        Ok(summary)
     })
 }
 

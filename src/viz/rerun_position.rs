@@ -25,6 +25,8 @@ pub trait RerunPosition: Position {
     fn cursor_style(color: Color, radius: Radius) -> impl AsComponents;
     /// A cursor's positions as columns, one row a position.
     fn cursor_columns(points: Vec<Self>) -> Result<Vec<SerializedComponentColumn>, LogError>;
+    /// Points in one colour and size.
+    fn points(points: Vec<Self>, color: Color, radius: Radius) -> impl AsComponents;
 }
 
 fn xy(points: impl IntoIterator<Item = Point>) -> Vec<[f32; 2]> {
@@ -67,6 +69,11 @@ impl RerunPosition for Point {
             .columns_of_unit_batches()?
             .collect())
     }
+    fn points(points: Vec<Point>, color: Color, radius: Radius) -> impl AsComponents {
+        Points2D::new(xy(points))
+            .with_colors([color])
+            .with_radii([radius])
+    }
 }
 
 impl RerunPosition for Point3 {
@@ -90,5 +97,10 @@ impl RerunPosition for Point3 {
             .with_positions(xyz(points))
             .columns_of_unit_batches()?
             .collect())
+    }
+    fn points(points: Vec<Point3>, color: Color, radius: Radius) -> impl AsComponents {
+        Points3D::new(xyz(points))
+            .with_colors([color])
+            .with_radii([radius])
     }
 }

@@ -559,3 +559,50 @@ fn the_3d_warp_views_get_an_eye_that_frames_the_lattice() {
     .unwrap();
     assert_eq!(eyes(&bytes), (0, true));
 }
+
+/// `log --reach` / `log --urdf`: the reach table as a document, and per
+/// subject and model exactly the mapped targets `validate` counts out of
+/// reach, drawn at `subject/<id>/reach/<model>/outside`; the file verifies.
+#[test]
+fn log_draws_the_targets_out_of_reach() {
+    let dir = tempfile::tempdir().unwrap();
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    let mut robots: Vec<Vec<String>> = vec![vec!["--reach".to_owned()]];
+    if let Some(shared) = crate::urdf::shared_robots() {
+        let so101 = shared.join("so101/so101_new_calib.urdf");
+        robots.push(vec!["--urdf".to_owned(), so101.display().to_string()]);
+    }
+    for robot in robots {
+        let rrd = dir.path().join("reach.rrd");
+        let mut args = vec!["log", "--study", arg(&sessions), "--rrd", arg(&rrd)];
+        args.extend(robot.iter().map(String::as_str));
+        let output = warpbench(args);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let mut args = vec!["validate", "--study", arg(&sessions), "--json"];
+        args.extend(robot.iter().map(String::as_str));
+        let validated = warpbench(args);
+        assert!(validated.status.success(), "{}", stderr(&validated));
+        let json: serde_json::Value = serde_json::from_slice(&validated.stdout).unwrap();
+        let bytes = std::fs::read(&rrd).unwrap();
+        let msgs: Vec<LogMsg> = DecoderApp::decode_lazy(bytes.as_slice())
+            .collect::<Result<_, _>>()
+            .expect("the .rrd decodes");
+        let chunks = recording_chunks(msgs);
+        let text_component = TextDocument::descriptor_text().component;
+        let doc: String = chunks["study/reach"]
+            .iter()
+            .flat_map(|c| c.iter_component::<rerun::components::Text>(text_component))
+            .flat_map(|b| b.iter().map(|t| t.as_str().to_owned()).collect::<Vec<_>>())
+            .collect();
+        let robot_name = json["reach"]["robot"].as_str().unwrap();
+        assert!(doc.contains(robot_name), "{doc}");
+        for model in Model::ALL {
+            let cell = &json["reach"]["by_model"][model.name()]["01"];
+            let unreached = cell["checked"].as_u64().unwrap() - cell["reached"].as_u64().unwrap();
+            let path = format!("subject/01/reach/{}/outside", model.name());
+            let drawn = chunks.get(&path).map_or(0, |c| positions(c).len());
+            assert_eq!(drawn as u64, unreached, "{robot:?} {path}");
+        }
+        crate::support::rrd_verifies(&rrd, &format!("log {robot:?}"));
+    }
+}
