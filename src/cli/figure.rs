@@ -23,7 +23,8 @@ pub struct FigureArgs {
     pub study: StudyArgs,
     /// table1, fig1, fig3, fig4, fig5 … fig8, fig9, fig10, fig11, or all
     /// (with --dims 3: table1, fig9, fig10, fig11); the task study's
-    /// task-throughput, task-fitts, task-paths.
+    /// task-throughput, task-fitts, task-paths; reach (the subject's mapped
+    /// paths in the robot's reach, with --urdf for an arm of your own).
     #[arg(long, value_name = "NAME")]
     pub figure: String,
     /// FILE.svg, FILE.pdf or FILE.png; or a folder (DIR/) for the figure in
@@ -61,6 +62,9 @@ pub struct FigureArgs {
     pub dims: fit::Dims,
     #[command(flatten)]
     pub bootstrap: super::BootstrapArgs,
+    /// The reach figure's robot (`--figure reach`): the built-in PR2, or this arm.
+    #[command(flatten)]
+    pub robot: super::robot::RobotChoiceArgs,
 }
 
 /// One file to write.
@@ -213,6 +217,87 @@ fn render_task(args: &FigureArgs, segment_s: f64, outputs: &[Output]) -> Result<
     render(|f| figures::task::draw(f, &data), outputs, args.dpi, false)
 }
 
+/// The reach figure of `--subject` (default the first): its mapped hand
+/// paths per model over the reachable region of `--urdf` (or the built-in
+/// PR2), the region on an 80 × 80 grid over the arm's reach bound.
+fn render_reach(args: &FigureArgs, segment_s: f64, outputs: &[Output]) -> Result<Rendered> {
+    use crate::reach::{self, region};
+    use crate::robot::choice::Robot;
+    use crate::robot::reach_check::ReachCheck;
+    use crate::viz::figures::reach::{ReachFigureData, ReachPanel};
+    if args.dims == fit::Dims::Spatial {
+        bail!("the reach figure is of the planar study: drop --dims 3");
+    }
+    let study = super::load_study::<crate::fit::Planar>(&args.study)?.study;
+    let s = match &args.subject {
+        Some(id) => study
+            .subjects
+            .iter()
+            .position(|s| &s.id == id)
+            .with_context(|| {
+                format!(
+                    "--subject {id}: no such subject (subjects: {})",
+                    study.subject_ids()
+                )
+            })?,
+        None => 0,
+    };
+    let robot = args.robot.robot()?;
+    let segment_samples = fit::segment_samples(segment_s)?;
+    let stats = crate::eval::StudyStats::<crate::fit::Planar>::of_study(&study, segment_samples)?;
+    let mappings = crate::eval::subject_mappings::<crate::fit::Planar>(&study, &stats, false)?;
+    let subject = &study.subjects[s];
+    let four = mappings[s]
+        .clone()
+        .with_context(|| format!("subject {}: its mappings cannot be fitted", subject.id))?;
+    let one: Vec<Option<fit::PerModel<fit::Mapping>>> = (0..study.subjects.len())
+        .map(|i| (i == s).then_some(four))
+        .collect();
+    let (table, outside) =
+        reach::reach_table_and_outside::<crate::fit::Planar>(&study, &one, &robot);
+    let half_m = match &robot {
+        Robot::BuiltinPr2 => crate::robot::planar::ARM_M,
+        Robot::Chain(chain) => chain.reach_bound_m(),
+    };
+    let (region_m, cell_m) = region::reachable_cells(&robot, half_m, 80);
+    let panels = Model::ALL
+        .into_iter()
+        .map(|model| {
+            let mapping = &four[model];
+            ReachPanel {
+                model,
+                paths_m: subject
+                    .recordings
+                    .iter()
+                    .map(|r| {
+                        reach::checked_positions(r.prepared.pairs.as_ref().human_m)
+                            .into_iter()
+                            .map(|h| mapping.apply(h))
+                            .collect()
+                    })
+                    .collect(),
+                outside_m: outside
+                    .iter()
+                    .find(|o| o.subject == s && o.model == model)
+                    .map(|o| o.targets_m.clone())
+                    .unwrap_or_default(),
+                share: table.by_model[model][s]
+                    .as_ref()
+                    .map_or(f64::NAN, |r| r.share),
+            }
+        })
+        .collect();
+    let data = ReachFigureData {
+        subject: subject.id.clone(),
+        robot: robot.robot_name(),
+        region_m,
+        cell_m,
+        panels,
+        width_in: args.width_in,
+    };
+    render(|_| figures::reach::draw(&data), outputs, args.dpi, false)
+}
+
 /// `warpbench figure`: renders everything first, then writes each file
 /// atomically and prints its path. With `--figure all`, figures the study
 /// cannot give (Fig. 4 and 8 need two subjects) are reported on stderr and
@@ -236,8 +321,13 @@ pub fn figure_command(args: &FigureArgs) -> Result<()> {
     }
     let segment_s = args.segment_s.unwrap_or(args.dims.default_segment_s());
     fit::segment_samples(segment_s).context("--segment-s")?;
+    if args.robot.urdf.is_some() && figures[0] != FigureName::Reach {
+        bail!("--urdf names the robot of --figure reach");
+    }
     let outputs = outputs(&figures, &args.out, all)?;
-    let rendered = if FigureName::TASK.contains(&figures[0]) && !all {
+    let rendered = if figures[0] == FigureName::Reach {
+        render_reach(args, segment_s, &outputs)?
+    } else if FigureName::TASK.contains(&figures[0]) && !all {
         render_task(args, segment_s, &outputs)?
     } else if args.dims == fit::Dims::Spatial {
         if args.bootstrap.ci {

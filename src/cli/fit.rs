@@ -312,13 +312,7 @@ fn within_reach_json(
     let paths: Vec<Vec<fit::Point>> = source
         .recordings
         .iter()
-        .map(|r| {
-            r.human_m
-                .iter()
-                .step_by(crate::reach::STRIDE_SAMPLES)
-                .copied()
-                .collect()
-        })
+        .map(|r| crate::reach::checked_positions(&r.human_m))
         .collect();
     let found = within::within_reach(&mapping, &paths, &robot, args.reach_share)
         .with_context(|| format!("{}: --within-reach", source.name))?;

@@ -12,6 +12,7 @@
 //! link lengths) is out without a solve; of those only the one farthest past
 //! the bound is solved, for the farthest distance outside.
 
+pub mod region;
 pub mod within;
 
 use rayon::prelude::*;
@@ -25,6 +26,12 @@ use crate::study::Study;
 pub const STRIDE_SAMPLES: usize = 12;
 /// The rate the positions are checked at, Hz.
 pub const RATE_HZ: f64 = 120.0 / STRIDE_SAMPLES as f64;
+
+/// The hand positions of a recording a reach check takes, in order: every
+/// [`STRIDE_SAMPLES`]-th of its 120 Hz samples.
+pub fn checked_positions<P: Copy>(human_m: &[P]) -> Vec<P> {
+    human_m.iter().step_by(STRIDE_SAMPLES).copied().collect()
+}
 
 /// One subject under one model.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -172,7 +179,7 @@ fn subject_reach<S: Space>(
     for recording in &study.subjects[s].recordings {
         let pairs = recording.prepared.pairs.as_ref();
         let mut warm = robot.start();
-        for &human in pairs.human_m.iter().step_by(STRIDE_SAMPLES) {
+        for human in checked_positions(pairs.human_m) {
             checked += 1;
             let target = S::apply(mapping, human);
             if let Some(excess_m) = robot.beyond_bound_m(target) {

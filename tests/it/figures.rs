@@ -704,3 +704,102 @@ fn uncertainty_draws_node_ellipses_and_fig4_intervals() {
         assert!((h / s - 4.302_652_729_911_275).abs() < 1e-9, "{h} / {s}");
     }
 }
+
+/// `figure --figure reach`: a panel per model with the reachable region,
+/// the mapped paths and the targets out of reach. The region is the grid
+/// cells the PR2's closed form reaches (80 × 80 over its reach); the dots
+/// out of reach are the ones `validate --reach` counts; the SVG names the
+/// robot and the subject.
+#[test]
+fn the_reach_figure_draws_the_region_the_paths_and_what_is_out_of_reach() {
+    use warpbench::robot::planar;
+    let dir = tempfile::tempdir().unwrap();
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    let svg_path = dir.path().join("reach.svg");
+    let output = warpbench([
+        "figure",
+        "--figure",
+        "reach",
+        "--study",
+        arg(&sessions),
+        "--out",
+        arg(&svg_path),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let svg = std::fs::read_to_string(&svg_path).unwrap();
+    let found = panels(&svg);
+    let names: Vec<String> = found.iter().map(|(p, _)| p.clone()).collect();
+    assert_eq!(names, model_names());
+    for (model, series) in &found {
+        assert_eq!(
+            series,
+            &[
+                "reachable".to_owned(),
+                format!("mapped/{model}"),
+                "outside".to_owned()
+            ]
+        );
+    }
+    let validated = warpbench(["validate", "--study", arg(&sessions), "--reach", "--json"]);
+    assert!(validated.status.success(), "{}", stderr(&validated));
+    let json: serde_json::Value = serde_json::from_slice(&validated.stdout).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    assert_eq!(
+        doc.root_element().attribute("data-robot"),
+        json["reach"]["robot"].as_str()
+    );
+    assert_eq!(doc.root_element().attribute("data-subject"), Some("01"));
+    let cells = 80;
+    let side = 2.0 * planar::ARM_M / f64::from(cells);
+    let expected_cells = (0..cells)
+        .flat_map(|j| (0..cells).map(move |i| (i, j)))
+        .filter(|&(i, j)| {
+            let centre = |k: u32| -planar::ARM_M + (f64::from(k) + 0.5) * side;
+            planar::reach_limit(warpbench::fit::Point::new(centre(i), centre(j))).is_none()
+        })
+        .count();
+    for panel in doc
+        .descendants()
+        .filter(|n| n.attribute("class") == Some("panel"))
+    {
+        let model = panel.attribute("data-panel").unwrap();
+        let series = |name: &str| {
+            panel
+                .descendants()
+                .find(|n| n.attribute("data-series") == Some(name))
+                .unwrap()
+        };
+        let rects = series("reachable")
+            .descendants()
+            .filter(|n| n.tag_name().name() == "rect")
+            .count();
+        assert_eq!(rects, expected_cells, "{model}");
+        let outside = series("outside");
+        let dots = outside
+            .descendants()
+            .filter(|n| n.tag_name().name() == "circle")
+            .count();
+        let cell = &json["reach"]["by_model"][model]["01"];
+        let unreached = cell["checked"].as_u64().unwrap() - cell["reached"].as_u64().unwrap();
+        assert_eq!(dots as u64, unreached, "{model}");
+        assert_eq!(
+            outside.attribute("data-count"),
+            Some(unreached.to_string().as_str())
+        );
+    }
+    let refused = warpbench([
+        "figure",
+        "--figure",
+        "fig3",
+        "--urdf",
+        "x.urdf",
+        "--out",
+        arg(&dir.path().join("f.svg")),
+    ]);
+    assert!(!refused.status.success());
+    assert!(
+        stderr(&refused).contains("--figure reach"),
+        "{}",
+        stderr(&refused)
+    );
+}

@@ -156,16 +156,7 @@ fn fit_within_reach_reports_the_scale_and_what_it_costs() {
         .unwrap()
         .recordings
         .iter()
-        .map(|r| {
-            r.prepared
-                .pairs
-                .as_ref()
-                .human_m
-                .iter()
-                .step_by(warpbench::reach::STRIDE_SAMPLES)
-                .copied()
-                .collect()
-        })
+        .map(|r| warpbench::reach::checked_positions(r.prepared.pairs.as_ref().human_m))
         .collect();
     let share = share_in_reach(&mapping, &paths, &BuiltinPr2);
     assert!(

@@ -47,7 +47,7 @@ pub enum FigureError {
         "{} is drawn of 2-D studies only; of a 3-D study: table1, fig9, fig10, fig11", .0.label()
     )]
     NotIn3d(FigureName),
-    #[error("{} is drawn of a task study: `warpbench figure --figure {}` runs one", .0.label(), .0.name())]
+    #[error("{} is drawn on its own: `warpbench figure --figure {}` draws it", .0.label(), .0.name())]
     TaskFigure(FigureName),
     #[error("{0}")]
     Task(#[from] crate::task::TaskError),

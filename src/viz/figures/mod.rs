@@ -12,6 +12,7 @@ mod fig1;
 mod fig3;
 mod fig4;
 mod panels;
+pub mod reach;
 mod subject_warps;
 mod table1;
 pub mod task;
@@ -83,7 +84,10 @@ impl FigureSource for FigureData<'_> {
             FigureName::Fig9 => subject_warps::draw(data, Model::Similarity, width_pt)?,
             FigureName::Fig10 => subject_warps::draw(data, Model::Affine, width_pt)?,
             FigureName::Fig11 => subject_warps::draw(data, Model::VariableSimilarity, width_pt)?,
-            FigureName::TaskThroughput | FigureName::TaskFitts | FigureName::TaskPaths => {
+            FigureName::TaskThroughput
+            | FigureName::TaskFitts
+            | FigureName::TaskPaths
+            | FigureName::Reach => {
                 return Err(FigureError::TaskFigure(figure));
             }
         };

@@ -31,6 +31,8 @@ pub enum FigureName {
     TaskFitts,
     /// Task studies: one subject's robot paths per mapping in the hardest condition.
     TaskPaths,
+    /// One subject's mapped hand paths per model over the robot's reachable region.
+    Reach,
 }
 
 impl FigureName {
@@ -80,6 +82,7 @@ impl FigureName {
             FigureName::TaskThroughput => "task-throughput",
             FigureName::TaskFitts => "task-fitts",
             FigureName::TaskPaths => "task-paths",
+            FigureName::Reach => "reach",
         }
     }
 
@@ -100,6 +103,7 @@ impl FigureName {
             FigureName::TaskThroughput => "Task throughput",
             FigureName::TaskFitts => "Task Fitts' law",
             FigureName::TaskPaths => "Task paths",
+            FigureName::Reach => "Reach",
         }
     }
 
@@ -120,6 +124,9 @@ impl FigureName {
             FigureName::TaskThroughput => "throughput per mapping over subjects",
             FigureName::TaskFitts => "movement time against difficulty per mapping",
             FigureName::TaskPaths => "one subject's paths per mapping, hardest condition",
+            FigureName::Reach => {
+                "one subject's mapped hand paths in the robot's reach (the share in reach, %)"
+            }
         }
     }
 
@@ -128,6 +135,7 @@ impl FigureName {
         Self::ALL
             .into_iter()
             .chain(Self::TASK)
+            .chain([Self::Reach])
             .find(|f| f.name().eq_ignore_ascii_case(name))
             .ok_or_else(|| FigureError::UnknownFigure(name.to_owned()))
     }
