@@ -130,6 +130,10 @@ pub struct GuiArgs {
     pub uncertainty: bool,
     #[command(flatten)]
     pub cache: CacheArgs,
+    /// The arm the Teleoperate tab drives, from its URDF (with the chain
+    /// flags); default the built-in PR2.
+    #[command(flatten)]
+    pub robot: robot::RobotChoiceArgs,
 }
 
 /// `--tab`: the panel's tabs by their command-line names.
@@ -368,6 +372,7 @@ pub fn run(cli: Cli) -> Result<()> {
             uncertainty: args.uncertainty,
             no_cache: args.cache.no_cache,
             cache_dir: args.cache.cache_dir,
+            robot: args.robot.robot()?,
         }),
         #[cfg(feature = "gui")]
         None => crate::gui::run(crate::gui::GuiOptions::default()),

@@ -60,30 +60,6 @@ struct Replay {
     models: std::collections::BTreeMap<&'static str, ModelReplay>,
 }
 
-/// Drives `robot` with `mapping` through `human_m` (120 Hz): the steps,
-/// each with its joints.
-fn drive_robot(robot: &Robot, mapping: &fit::Mapping, human_m: &[fit::Point]) -> Vec<Step> {
-    match robot {
-        Robot::BuiltinPr2 => teleop::drive(mapping, human_m, crate::SAMPLE_RATE_HZ)
-            .into_iter()
-            .map(|s| teleop::TeleopStep {
-                time_s: s.time_s,
-                commanded_m: s.commanded_m,
-                reached_m: s.reached_m,
-                clamped: s.clamped,
-                joints_rad: s.joints_rad.to_vec(),
-                joint_speeds_rad_s: s.joint_speeds_rad_s.to_vec(),
-            })
-            .collect(),
-        Robot::Chain(chain) => teleop::drive_arm(
-            |first| teleop::chain_arm::ChainArm::at_rest(chain.clone(), first),
-            mapping,
-            human_m,
-            crate::SAMPLE_RATE_HZ,
-        ),
-    }
-}
-
 /// A step with its joints, of either robot.
 type Step = teleop::TeleopStep<Vec<f64>>;
 
@@ -106,7 +82,7 @@ fn replay_one(
         );
     }
     let mapping = eval::protocol::fit_unit(study, stats, test, (s, r), model, false)?;
-    let steps = drive_robot(robot, &mapping, pairs.human_m);
+    let steps = teleop::drive_robot(robot, &mapping, pairs.human_m, crate::SAMPLE_RATE_HZ);
     // Measured on the samples the test validates on (the second half for
     // test 2; the arm is driven through the whole recording).
     let range = eval::protocol::validation_range(test, pairs.len());

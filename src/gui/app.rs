@@ -82,6 +82,8 @@ pub struct AppOptions {
     pub teleop_mode: Option<crate::gui::teleop_tab::TeleopMode>,
     /// Where folders' pre-processed sessions are kept.
     pub cache: Option<crate::io::prep_cache::PrepCache>,
+    /// The arm the Teleoperate tab drives (`gui --urdf`).
+    pub robot: crate::robot::choice::Robot,
 }
 
 impl WorkbenchApp {
@@ -100,6 +102,7 @@ impl WorkbenchApp {
             front,
             teleop_mode,
             cache,
+            robot,
         } = options;
         let wake_ctx = ctx.clone();
         let mut workbench =
@@ -107,6 +110,7 @@ impl WorkbenchApp {
         if let Some(mode) = teleop_mode {
             workbench.teleop.mode = mode;
         }
+        workbench.teleop.set_robot(robot);
         Ok(Self {
             viewer,
             rec,
@@ -235,10 +239,10 @@ impl WorkbenchApp {
             }
             Some(Layout::Teleoperate(model)) => {
                 if !self.live.frame_logged {
-                    rerun_teleop::log_live_frame(&self.rec)?;
+                    rerun_teleop::log_live_frame(&self.rec, self.workbench.teleop.robot())?;
                     self.live.frame_logged = true;
                 }
-                rerun_teleop::live_blueprint(*model).into()
+                rerun_teleop::live_blueprint(*model, self.workbench.teleop.robot()).into()
             }
             None => return Ok(()),
         };
@@ -318,8 +322,8 @@ impl WorkbenchApp {
             rerun_teleop::log_live_robot_path(&self.rec, robot_m)?;
             self.live.robot_path = replaying;
         }
-        if let (Some(commanded_m), Some(reached_m), Some(elbow_m)) =
-            (state.commanded_m, state.reached_m, state.elbow_m)
+        if let (Some(commanded_m), Some(reached_m), false) =
+            (state.commanded_m, state.reached_m, state.arm_m.is_empty())
         {
             self.live.trail_m.push_back(reached_m);
             while self.live.trail_m.len() > LIVE_TRAIL {
@@ -330,7 +334,7 @@ impl WorkbenchApp {
                 &self.rec,
                 &rerun_teleop::LiveArm {
                     model: live_model,
-                    elbow_m,
+                    arm_m: &state.arm_m,
                     reached_m,
                     commanded_m,
                     clamped: state.clamped,

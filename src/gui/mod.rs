@@ -54,6 +54,8 @@ pub struct GuiOptions {
     pub no_cache: bool,
     /// The pre-processed cache's folder instead of the user's cache folder.
     pub cache_dir: Option<PathBuf>,
+    /// The arm the Teleoperate tab drives: the built-in PR2 or one from its URDF.
+    pub robot: crate::robot::choice::Robot,
 }
 
 impl GuiOptions {
@@ -176,6 +178,7 @@ pub fn run(options: GuiOptions) -> Result<()> {
                     front: options.front,
                     teleop_mode: options.teleop_mode,
                     cache: options.cache(),
+                    robot: options.robot.clone(),
                 },
             )?))
         }),

@@ -62,6 +62,10 @@ pub struct TaskMode {
     pub finished: Vec<(TaskBlock, Result<score::BlockScore, crate::task::TaskError>)>,
     /// The last save or error.
     pub message: Option<Result<String, String>>,
+    /// The arm driven: the rings go where it reaches every target.
+    pub robot: crate::robot::choice::Robot,
+    /// The rings' centre of the blocks under way.
+    centre_m: Option<crate::fit::Point>,
 }
 
 /// Why a task could not start.
@@ -82,6 +86,8 @@ impl Default for TaskMode {
             state: TaskState::Setup,
             finished: Vec::new(),
             message: None,
+            robot: crate::robot::choice::Robot::default(),
+            centre_m: None,
         }
     }
 }
@@ -167,8 +173,8 @@ impl TaskMode {
             .into_iter()
             .map(|i| models[i])
             .collect();
-        let centre = task::plan::robot_centre(&refit.study, refit.subject);
-        task::ring::check_reachable(&self.spec, centre, &crate::robot::reach_check::BuiltinPr2)?;
+        let preferred = task::plan::robot_centre(&refit.study, refit.subject);
+        self.centre_m = Some(task::ring::place_rings(&self.spec, preferred, &self.robot)?);
         self.begin(order, 0, refit);
         Ok(())
     }
@@ -177,7 +183,9 @@ impl TaskMode {
     fn begin(&mut self, order: Vec<Model>, index: usize, refit: &Refit) {
         let model = order[index];
         let mapping = refit.recording_mappings[model];
-        let centre = task::plan::robot_centre(&refit.study, refit.subject);
+        let centre = self
+            .centre_m
+            .unwrap_or_else(|| task::plan::robot_centre(&refit.study, refit.subject));
         let meta = BlockMeta {
             subject: refit.subject_id().to_owned(),
             mapping_json: mapping.to_json(),
@@ -237,11 +245,7 @@ impl TaskMode {
             clamped: state.clamped,
         };
         match &mut block.live {
-            None => match LiveBlock::start(
-                block.meta.clone(),
-                sample,
-                &crate::robot::reach_check::BuiltinPr2,
-            ) {
+            None => match LiveBlock::start(block.meta.clone(), sample, &self.robot) {
                 Ok(live) => block.live = Some(live),
                 Err(e) => {
                     self.message = Some(Err(e.to_string()));

@@ -1,7 +1,8 @@
 //! The window's teleoperation loop, on its own thread so the UI
-//! never waits: the pure [`teleop::Arm`] stepped at its 1 kHz on the wall
-//! clock, commanded by the pad's hand through the chosen mapping, or a
-//! recording's replay ([`teleop::drive`]) played back at real speed. The UI
+//! never waits: the pure [`teleop::RobotArm`] (the built-in PR2 or an arm
+//! from its URDF) stepped at its 1 kHz on the wall clock, commanded by the
+//! pad's hand through the chosen mapping, or a recording's replay
+//! ([`teleop::drive_robot`]) played back at real speed. The UI
 //! sends [`LoopInput`]s and reads the latest [`LoopState`].
 
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, channel};
@@ -9,8 +10,8 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 use crate::fit::{Mapping, Point};
-use crate::robot::planar::Joints;
-use crate::teleop::{self, Arm, CONTROL_RATE_HZ, TeleopStep};
+use crate::robot::choice::Robot;
+use crate::teleop::{self, CONTROL_RATE_HZ, DrivenArm, RobotArm, TeleopStep};
 
 /// A recording's replay: its human stream driven through a mapping, and the
 /// robot path the subject mimicked (one point a sample).
@@ -32,6 +33,8 @@ pub enum LoopInput {
     /// Replay a recording at real speed (the pad's hand is ignored meanwhile).
     Replay(Box<ReplayInput>),
     StopReplay,
+    /// Drive this robot from now on (a replay stops; the arm starts anew).
+    Robot(Robot),
 }
 
 /// A replay in progress.
@@ -54,8 +57,9 @@ pub struct LoopState {
     /// until a hand and a mapping are both known.
     pub commanded_m: Option<Point>,
     pub reached_m: Option<Point>,
-    pub elbow_m: Option<Point>,
-    pub joints_rad: Joints,
+    /// The arm in the plane: its first moving joint, each joint, the hand.
+    pub arm_m: Vec<Point>,
+    pub joints_rad: Vec<f64>,
     /// The command was out of reach or past a joint limit.
     pub clamped: bool,
     pub replay: Option<ReplayProgress>,
@@ -107,16 +111,17 @@ impl TeleopLoop {
 /// A replay being played: its steps, computed when it arrived.
 struct Playing {
     input: ReplayInput,
-    steps: Vec<TeleopStep>,
+    steps: Vec<TeleopStep<Vec<f64>>>,
     started: Instant,
 }
 
 /// The loop's own state between wake-ups.
 #[derive(Default)]
 struct Looper {
+    robot: Robot,
     mapping: Option<Mapping>,
     hand_m: Option<Point>,
-    arm: Option<Arm>,
+    arm: Option<RobotArm>,
     playing: Option<Playing>,
     /// Wall time up to which the arm's ticks have run.
     clock: Option<Instant>,
@@ -139,7 +144,12 @@ impl Looper {
                 }
             }
             LoopInput::Replay(input) => {
-                let steps = teleop::drive(&input.mapping, &input.human_m, crate::SAMPLE_RATE_HZ);
+                let steps = teleop::drive_robot(
+                    &self.robot,
+                    &input.mapping,
+                    &input.human_m,
+                    crate::SAMPLE_RATE_HZ,
+                );
                 self.playing = (!steps.is_empty()).then(|| Playing {
                     input: *input,
                     steps,
@@ -147,6 +157,13 @@ impl Looper {
                 });
             }
             LoopInput::StopReplay => self.finish_replay(),
+            LoopInput::Robot(robot) => {
+                self.playing = None;
+                self.arm = None;
+                self.clock = None;
+                self.robot = robot;
+                self.command();
+            }
         }
     }
 
@@ -158,7 +175,7 @@ impl Looper {
         let commanded_m = mapping.apply(hand_m);
         match &mut self.arm {
             Some(arm) => arm.command(commanded_m, None),
-            None => self.arm = Some(Arm::at_rest(commanded_m)),
+            None => self.arm = Some(RobotArm::at_rest(&self.robot, commanded_m)),
         }
     }
 
@@ -167,7 +184,7 @@ impl Looper {
         if let Some(playing) = self.playing.take()
             && let Some(last) = playing.steps.last()
         {
-            self.arm = Some(Arm::at_rest(last.commanded_m));
+            self.arm = Some(RobotArm::at_rest(&self.robot, last.commanded_m));
             self.hand_m = playing.input.human_m.last().copied();
             self.clock = None;
         }
@@ -217,8 +234,8 @@ impl Looper {
             state.hand_m = playing.input.human_m.get(sample).copied();
             state.commanded_m = Some(step.commanded_m);
             state.reached_m = Some(step.reached_m);
-            state.elbow_m = Some(crate::robot::planar::elbow_m(step.joints_rad));
-            state.joints_rad = step.joints_rad;
+            state.arm_m = self.robot.polyline_m(&step.joints_rad);
+            state.joints_rad = step.joints_rad.clone();
             state.clamped = step.clamped;
             state.replay = Some(ReplayProgress {
                 recording: playing.input.recording.clone(),
@@ -234,11 +251,11 @@ impl Looper {
         } else {
             state.hand_m = self.hand_m;
             if let Some(arm) = &self.arm {
-                state.commanded_m = Some(arm.commanded_m);
+                state.commanded_m = Some(arm.commanded_m());
                 state.reached_m = Some(arm.reached_m());
-                state.elbow_m = Some(arm.elbow_m());
+                state.arm_m = arm.polyline_m();
                 state.joints_rad = arm.joints_rad();
-                state.clamped = arm.clamped;
+                state.clamped = arm.clamped();
             }
         }
         state

@@ -151,6 +151,17 @@ impl TeleopTab {
         })
     }
 
+    /// Drives `robot` from now on (the Task mode's rings are placed in its reach).
+    pub fn set_robot(&mut self, robot: crate::robot::choice::Robot) {
+        self.task.robot = robot.clone();
+        self.looper.send(LoopInput::Robot(robot));
+    }
+
+    /// The arm driven.
+    pub fn robot(&self) -> &crate::robot::choice::Robot {
+        &self.task.robot
+    }
+
     /// Reads the loop's latest state (what the tab draws and the viewer shows).
     pub fn refresh(&mut self) -> &LoopState {
         self.state = self.looper.state();
@@ -408,11 +419,7 @@ impl TeleopTab {
                 ui.label(xy(s.reached_m));
                 ui.end_row();
                 ui.label("joints");
-                ui.label(format!(
-                    "shoulder {:.1}°, elbow {:.1}°",
-                    s.joints_rad[0].to_degrees(),
-                    s.joints_rad[1].to_degrees()
-                ));
+                ui.label(joints_text(&s.joints_rad));
                 ui.end_row();
             });
         if s.clamped {
@@ -432,6 +439,25 @@ impl TeleopTab {
                 replay.sample as f64 / crate::SAMPLE_RATE_HZ,
                 replay.samples as f64 / crate::SAMPLE_RATE_HZ
             ));
+        }
+    }
+}
+
+/// The joints as the panel shows them: the built-in PR2's shoulder and
+/// elbow, or every joint of a chain, in degrees.
+fn joints_text(joints_rad: &[f64]) -> String {
+    match joints_rad {
+        [shoulder, elbow] => format!(
+            "shoulder {:.1}°, elbow {:.1}°",
+            shoulder.to_degrees(),
+            elbow.to_degrees()
+        ),
+        joints => {
+            let degrees: Vec<String> = joints
+                .iter()
+                .map(|q| format!("{:.1}", q.to_degrees()))
+                .collect();
+            format!("{}°", degrees.join(", "))
         }
     }
 }

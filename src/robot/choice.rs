@@ -20,6 +20,17 @@ pub enum Robot {
     Chain(Arc<Chain>),
 }
 
+impl PartialEq for Robot {
+    /// The same robot: both the built-in PR2, or the same loaded chain.
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Self::BuiltinPr2, Self::BuiltinPr2) => true,
+            (Self::Chain(a), Self::Chain(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        }
+    }
+}
+
 impl Robot {
     /// The arm's links drawn in the study's plane for joints `q`: the
     /// first moving joint (the study frame's origin), each later joint

@@ -167,4 +167,12 @@ impl DrivenArm for ChainArm {
     fn joint_speeds_rad_s(&self) -> Vec<f64> {
         self.qd_rad_s.clone()
     }
+
+    fn settled(&self) -> bool {
+        self.q_rad
+            .iter()
+            .zip(&self.desired_rad)
+            .zip(&self.qd_rad_s)
+            .all(|((q, d), qd)| (q - d).abs() < 1e-9 && qd.abs() < 1e-9)
+    }
 }

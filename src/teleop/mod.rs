@@ -14,6 +14,7 @@ pub mod chain_arm;
 use std::f64::consts::{PI, TAU};
 
 use crate::fit::{Mapping, Point};
+use crate::robot::choice::Robot;
 use crate::robot::controller::JointController;
 use crate::robot::planar::{self, Joints, reachable_joints};
 
@@ -54,6 +55,9 @@ pub trait DrivenArm {
     fn clamped(&self) -> bool;
     fn joints_rad(&self) -> Self::Joints;
     fn joint_speeds_rad_s(&self) -> Self::Joints;
+    /// At rest on its command (joints within 1e-9 of the desired ones,
+    /// speeds under 1e-9 per second).
+    fn settled(&self) -> bool;
 
     /// The step the loop records after a sample at `time_s`.
     fn step(&self, time_s: f64) -> TeleopStep<Self::Joints> {
@@ -194,6 +198,126 @@ impl DrivenArm for Arm {
 
     fn joint_speeds_rad_s(&self) -> Joints {
         Arm::joint_speeds_rad_s(self)
+    }
+
+    fn settled(&self) -> bool {
+        Arm::settled(self)
+    }
+}
+
+/// The arm of either robot in the loop.
+#[derive(Clone, Debug)]
+pub enum RobotArm {
+    BuiltinPr2(Arm),
+    Chain(chain_arm::ChainArm),
+}
+
+impl RobotArm {
+    /// `robot`'s arm at rest at the joints of `commanded_m`.
+    pub fn at_rest(robot: &Robot, commanded_m: Point) -> Self {
+        match robot {
+            Robot::BuiltinPr2 => Self::BuiltinPr2(Arm::at_rest(commanded_m)),
+            Robot::Chain(chain) => {
+                Self::Chain(chain_arm::ChainArm::at_rest(chain.clone(), commanded_m))
+            }
+        }
+    }
+
+    /// The arm drawn in the plane: its first moving joint, each joint, the hand.
+    pub fn polyline_m(&self) -> Vec<Point> {
+        match self {
+            Self::BuiltinPr2(arm) => vec![Point::origin(), arm.elbow_m(), arm.reached_m()],
+            Self::Chain(arm) => arm.chain().polyline_planar_m(&DrivenArm::joints_rad(arm)),
+        }
+    }
+}
+
+impl DrivenArm for RobotArm {
+    type Joints = Vec<f64>;
+
+    fn command(&mut self, commanded_m: Point, rate_hz: Option<f64>) {
+        match self {
+            Self::BuiltinPr2(arm) => arm.command(commanded_m, rate_hz),
+            Self::Chain(arm) => arm.command(commanded_m, rate_hz),
+        }
+    }
+
+    fn run_ticks(&mut self, ticks: u64) {
+        match self {
+            Self::BuiltinPr2(arm) => arm.run_ticks(ticks),
+            Self::Chain(arm) => arm.run_ticks(ticks),
+        }
+    }
+
+    fn reached_m(&self) -> Point {
+        match self {
+            Self::BuiltinPr2(arm) => arm.reached_m(),
+            Self::Chain(arm) => arm.reached_m(),
+        }
+    }
+
+    fn commanded_m(&self) -> Point {
+        match self {
+            Self::BuiltinPr2(arm) => arm.commanded_m,
+            Self::Chain(arm) => arm.commanded_m(),
+        }
+    }
+
+    fn clamped(&self) -> bool {
+        match self {
+            Self::BuiltinPr2(arm) => arm.clamped,
+            Self::Chain(arm) => arm.clamped(),
+        }
+    }
+
+    fn joints_rad(&self) -> Vec<f64> {
+        match self {
+            Self::BuiltinPr2(arm) => arm.joints_rad().to_vec(),
+            Self::Chain(arm) => arm.joints_rad(),
+        }
+    }
+
+    fn joint_speeds_rad_s(&self) -> Vec<f64> {
+        match self {
+            Self::BuiltinPr2(arm) => arm.joint_speeds_rad_s().to_vec(),
+            Self::Chain(arm) => arm.joint_speeds_rad_s(),
+        }
+    }
+
+    fn settled(&self) -> bool {
+        match self {
+            Self::BuiltinPr2(arm) => arm.settled(),
+            Self::Chain(arm) => DrivenArm::settled(arm),
+        }
+    }
+}
+
+/// [`drive`] for `robot`: the built-in PR2's steps exactly as [`drive`]
+/// gives them, each with its joints as a vector.
+pub fn drive_robot(
+    robot: &Robot,
+    mapping: &Mapping,
+    human_m: &[Point],
+    rate_hz: f64,
+) -> Vec<TeleopStep<Vec<f64>>> {
+    match robot {
+        Robot::BuiltinPr2 => drive(mapping, human_m, rate_hz)
+            .into_iter()
+            .map(|s| TeleopStep {
+                time_s: s.time_s,
+                commanded_m: s.commanded_m,
+                reached_m: s.reached_m,
+                clamped: s.clamped,
+                joints_rad: s.joints_rad.to_vec(),
+                joint_speeds_rad_s: s.joint_speeds_rad_s.to_vec(),
+            })
+            .collect(),
+        Robot::Chain(chain) => drive_arm(
+            |first| chain_arm::ChainArm::at_rest(chain.clone(), first),
+            mapping,
+            human_m,
+            rate_hz,
+        ),
     }
 }
 

@@ -190,7 +190,8 @@ pub const LIVE_PATH: &str = "teleop/live";
 #[derive(Clone, Debug, PartialEq)]
 pub struct LiveArm<'a> {
     pub model: Model,
-    pub elbow_m: Point,
+    /// The arm: its first moving joint, each joint, the hand.
+    pub arm_m: &'a [Point],
     pub reached_m: Point,
     pub commanded_m: Point,
     pub clamped: bool,
@@ -200,14 +201,27 @@ pub struct LiveArm<'a> {
     pub mimicked_m: Option<Point>,
 }
 
-/// What stays while teleoperating: the axis flip (+y forward up), the arm's
-/// reach (the annulus `|L1 − L2| … L1 + L2`) and the shoulder's limit rays
-/// ([`crate::robot::planar::SHOULDER_LIMITS_RAD`]), faint.
-pub fn log_live_frame(rec: &rerun::RecordingStream) -> Result<(), LogError> {
+/// What stays while teleoperating: the axis flip (+y forward up) and the
+/// arm's reach, faint. The built-in PR2's is the annulus `|L1 − L2| … L1 +
+/// L2` and the shoulder's limit rays
+/// ([`crate::robot::planar::SHOULDER_LIMITS_RAD`]); an arm from its URDF
+/// shows the cells of its reachable region (60 × 60 over its reach bound).
+pub fn log_live_frame(rec: &rerun::RecordingStream, robot: &Robot) -> Result<(), LogError> {
     rec.log_static(
         TELEOP_PATH,
         &rerun::Transform3D::from_scale([1.0, -1.0, 1.0]),
     )?;
+    if let Robot::Chain(chain) = robot {
+        let (cells, side_m) =
+            crate::reach::region::reachable_cells(robot, chain.reach_bound_m(), 60);
+        rec.log_static(
+            format!("{LIVE_PATH}/reach"),
+            &Points2D::new(cells.into_iter().map(xy))
+                .with_colors([Color::from_unmultiplied_rgba(0x88, 0x88, 0x88, 0x40)])
+                .with_radii([Radius::new_scene_units(side_m as f32 / 2.0)]),
+        )?;
+        return Ok(());
+    }
     let circle = |radius_m: f64| -> Vec<[f32; 2]> {
         (0..=180)
             .map(|i| {
@@ -244,16 +258,16 @@ pub fn log_live_frame(rec: &rerun::RecordingStream) -> Result<(), LogError> {
 /// replay. Static, so the view always shows the latest.
 pub fn log_live(rec: &rerun::RecordingStream, arm: &LiveArm<'_>) -> Result<(), LogError> {
     let rgb = colour(palette::model_colour(arm.model));
-    let links = [[0.0, 0.0], xy(arm.elbow_m), xy(arm.reached_m)];
+    let links: Vec<[f32; 2]> = arm.arm_m.iter().map(|&p| xy(p)).collect();
     rec.log_static(
         format!("{LIVE_PATH}/arm"),
-        &LineStrips2D::new([links])
+        &LineStrips2D::new([links.clone()])
             .with_colors([rgb])
             .with_radii([Radius::new_ui_points(3.0)]),
     )?;
     rec.log_static(
         format!("{LIVE_PATH}/joints"),
-        &Points2D::new(links[..2].iter().copied())
+        &Points2D::new(links[..links.len().saturating_sub(1)].iter().copied())
             .with_colors([rgb])
             .with_radii([Radius::new_ui_points(6.0)]),
     )?;
@@ -342,10 +356,15 @@ pub fn log_live_robot_path(
     Ok(())
 }
 
-/// The window's layout while teleoperating: one 2-D view of the live arm.
-pub fn live_blueprint(model: Model) -> Blueprint {
+/// The window's layout while teleoperating: one 2-D view of the live arm
+/// (`robot` names it: "the PR2 arm", "so101_new_calib (base_link → gripper_link)").
+pub fn live_blueprint(model: Model, robot: &Robot) -> Blueprint {
+    let arm = match robot {
+        Robot::BuiltinPr2 => "the PR2 arm".to_owned(),
+        Robot::Chain(chain) => chain.chain_name(),
+    };
     let view = Spatial2DView::new(format!(
-        "teleoperation: the PR2 arm driven through the {} mapping",
+        "teleoperation: {arm} driven through the {} mapping",
         model.label()
     ))
     .with_origin("/")

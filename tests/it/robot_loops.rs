@@ -300,3 +300,43 @@ fn teleop_with_a_urdf_arm_reports_its_tracking() {
     assert!(clamped(&so101) > 0.9, "{so101}");
     assert_eq!(so101["peak_joint_speed_rad_s"].as_array().unwrap().len(), 5);
 }
+
+/// The window's loop drives the robot it is given: the written planar PR2
+/// comes to rest on a pointer's command with the built-in arm's elbow and
+/// hand (0.3 mm), its joints drawn through the elbow.
+#[cfg(feature = "gui")]
+#[test]
+fn the_window_loop_drives_a_urdf_arm() {
+    use std::time::{Duration, Instant};
+    use warpbench::gui::teleop_loop::{LoopInput, TeleopLoop};
+    let looper = TeleopLoop::spawn(|| {}).unwrap();
+    looper.send(LoopInput::Robot(Robot::Chain(planar_pr2_chain())));
+    looper.send(LoopInput::Mapping(Some(Mapping::Traditional(
+        Traditional {
+            scale: 1.0,
+            offset_m: [0.0, 0.0],
+        },
+    ))));
+    let hand = Point::new(0.2, 0.55);
+    looper.send(LoopInput::Hand(hand));
+    let start = Instant::now();
+    let state = loop {
+        let state = looper.state();
+        if state.inputs_taken >= 3 && state.reached_m.is_some_and(|r| (r - hand).norm() < 2e-4) {
+            break state;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "the arm did not reach the command: {state:?}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    assert!(!state.clamped);
+    let q = planar::inverse_kinematics(hand).unwrap();
+    let expected = [Point::origin(), planar::elbow_m(q), hand];
+    assert_eq!(state.arm_m.len(), 3, "{:?}", state.arm_m);
+    for (drawn, expected) in state.arm_m.iter().zip(expected) {
+        assert!((drawn - expected).norm() < 3e-4, "{drawn} vs {expected}");
+    }
+    assert_eq!(state.joints_rad.len(), 2);
+}
