@@ -227,10 +227,18 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
             .map(|r| (s, r))
     }) else {
         let names: Vec<&str> = study.recordings().map(|r| r.name.as_str()).collect();
-        bail!(
-            "--recording {name}: no such recording in the study; recordings: {}",
-            names.join(", ")
-        );
+        // A few names show the form; `inspect` lists them all.
+        const SHOWN: usize = 8;
+        let shown = names[..names.len().min(SHOWN)].join(", ");
+        let more = if names.len() > SHOWN {
+            format!(
+                ", … ({} in all; `warpbench inspect` lists them)",
+                names.len()
+            )
+        } else {
+            String::new()
+        };
+        bail!("--recording {name}: no such recording in the study; recordings: {shown}{more}");
     };
     // Each model fitted and driven once: the report, and the steps `--rrd` logs.
     let mut out = std::collections::BTreeMap::new();

@@ -161,6 +161,16 @@ fn teleop_replays_a_recording_under_every_model() {
         "{}",
         stderr(&out)
     );
+    // The demo's 126 recordings: a few named, the count, where the rest are.
+    let out = warpbench(["teleop", "--recording", "nope"]);
+    assert!(!out.status.success());
+    let message = stderr(&out);
+    assert!(
+        message.contains("s01_m1_v1")
+            && message.contains("(126 in all; `warpbench inspect` lists them)"),
+        "{message}"
+    );
+    assert!(message.len() < 300, "{message}");
 }
 
 /// `teleop` without `--recording`: every recording of a two-subject study;
