@@ -343,35 +343,15 @@ fn apply_ns(mapping: &Mapping, points: &[Point]) -> f64 {
 fn teleop_targets(study: &Study, stats: &StudyStats, moves: usize) -> Result<Vec<Target>> {
     use crate::gui::teleop_loop::{LoopInput, TeleopLoop};
     let mut targets = Vec::new();
-    let mapping = eval::protocol::fit_unit(
-        study,
-        stats,
-        Test::OtherRecordings,
-        (0, 0),
-        Model::VariableSimilarity,
-        false,
-    )?;
-    let human_m = study.subjects[0].recordings[0]
-        .prepared
-        .pairs
-        .as_ref()
-        .human_m;
-    let best = (0..5)
-        .map(|_| {
-            let start = Instant::now();
-            std::hint::black_box(crate::teleop::drive(
-                &mapping,
-                std::hint::black_box(human_m),
-                crate::SAMPLE_RATE_HZ,
-            ));
-            start.elapsed()
-        })
-        .min()
-        .unwrap_or_default();
+    let (mapping, human_m) = first_recording_drive(study, stats)?;
     targets.push(Target::new(
         "teleop/drive",
         Measured::RealTime {
-            times_real_time: human_m.len() as f64 / crate::SAMPLE_RATE_HZ / best.as_secs_f64(),
+            times_real_time: drive_times_real_time(
+                &crate::robot::choice::Robot::BuiltinPr2,
+                &mapping,
+                human_m,
+            ),
             target_times: 50.0,
         },
     ));
@@ -784,6 +764,59 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// What the teleoperation rows drive: the first recording's human stream
+/// and the variable similarity test 3 trains for it.
+fn first_recording_drive<'a>(
+    study: &'a Study,
+    stats: &StudyStats,
+) -> Result<(crate::fit::Mapping, &'a [crate::fit::Point])> {
+    let mapping = eval::protocol::fit_unit(
+        study,
+        stats,
+        Test::OtherRecordings,
+        (0, 0),
+        Model::VariableSimilarity,
+        false,
+    )?;
+    let human_m = study.subjects[0].recordings[0]
+        .prepared
+        .pairs
+        .as_ref()
+        .human_m;
+    Ok((mapping, human_m))
+}
+
+/// `human_m` driven through `mapping` by `robot` (the best of 5): how many
+/// times faster than real time (the built-in PR2 through its own
+/// [`crate::teleop::drive`]).
+fn drive_times_real_time(
+    robot: &crate::robot::choice::Robot,
+    mapping: &crate::fit::Mapping,
+    human_m: &[crate::fit::Point],
+) -> f64 {
+    use crate::robot::choice::Robot;
+    let rate_hz = crate::SAMPLE_RATE_HZ;
+    let best = (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            let human_m = std::hint::black_box(human_m);
+            match robot {
+                Robot::BuiltinPr2 => {
+                    std::hint::black_box(crate::teleop::drive(mapping, human_m, rate_hz));
+                }
+                Robot::Chain(_) => {
+                    std::hint::black_box(crate::teleop::drive_robot(
+                        robot, mapping, human_m, rate_hz,
+                    ));
+                }
+            }
+            start.elapsed()
+        })
+        .min()
+        .unwrap_or_default();
+    human_m.len() as f64 / rate_hz / best.as_secs_f64()
+}
+
 /// The demo's synthetic subjects (the task studies' operators), or none
 /// for a study of the user's.
 fn truth_for_tasks(
@@ -806,36 +839,12 @@ fn robot_study_targets(
     use crate::robot::choice::Robot;
     use crate::task::{self, TaskStudyOptions};
     let joints = chain.dof_count();
-    let mapping = eval::protocol::fit_unit(
-        study,
-        stats,
-        Test::OtherRecordings,
-        (0, 0),
-        Model::VariableSimilarity,
-        false,
-    )?;
-    let human_m = study.subjects[0].recordings[0]
-        .prepared
-        .pairs
-        .as_ref()
-        .human_m;
-    let best = (0..5)
-        .map(|_| {
-            let start = Instant::now();
-            std::hint::black_box(crate::teleop::drive_arm(
-                |first| crate::teleop::chain_arm::ChainArm::at_rest(chain.clone(), first),
-                &mapping,
-                std::hint::black_box(human_m),
-                crate::SAMPLE_RATE_HZ,
-            ));
-            start.elapsed()
-        })
-        .min()
-        .unwrap_or_default();
+    let (mapping, human_m) = first_recording_drive(study, stats)?;
+    let robot = Robot::Chain(chain.clone());
     let mut targets = vec![Target::new(
         &format!("robot/teleop/{joints}-joint"),
         Measured::RealTime {
-            times_real_time: human_m.len() as f64 / crate::SAMPLE_RATE_HZ / best.as_secs_f64(),
+            times_real_time: drive_times_real_time(&robot, &mapping, human_m),
             target_times: 200.0,
         },
     )];
