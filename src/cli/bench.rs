@@ -395,17 +395,8 @@ fn task_targets(
     stats: &StudyStats,
     truth: Option<&[crate::sim::SubjectParams]>,
 ) -> Result<Vec<Target>> {
-    use crate::task::{self, TaskStudyOptions};
-    let options = TaskStudyOptions {
-        spec: task::TaskSpec::default(),
-        test: Test::OtherRecordings,
-        models: Model::ALL.to_vec(),
-        subjects: (0..study.subjects.len()).collect(),
-        seed: task::DEFAULT_SEED,
-        params: task::OperatorParams::default(),
-        robot: crate::robot::choice::Robot::BuiltinPr2,
-        centre_m: None,
-    };
+    use crate::task;
+    let options = task_options(study, crate::robot::choice::Robot::BuiltinPr2);
     let mut blocks = Vec::new();
     let mut targets = vec![best_of("task/study", 3, 3000.0, || {
         blocks = task::run_study(study, stats, truth, &options)?;
@@ -764,6 +755,25 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// The task rows' study: every subject and mapping, test 3, the default
+/// design, seed and operator, the rings placed in `robot`'s reach.
+fn task_options(
+    study: &Study,
+    robot: crate::robot::choice::Robot,
+) -> crate::task::TaskStudyOptions {
+    use crate::task;
+    task::TaskStudyOptions {
+        spec: task::TaskSpec::default(),
+        test: Test::OtherRecordings,
+        models: Model::ALL.to_vec(),
+        subjects: (0..study.subjects.len()).collect(),
+        seed: task::DEFAULT_SEED,
+        params: task::OperatorParams::default(),
+        robot,
+        centre_m: None,
+    }
+}
+
 /// What the teleoperation rows drive: the first recording's human stream
 /// and the variable similarity test 3 trains for it.
 fn first_recording_drive<'a>(
@@ -837,7 +847,7 @@ fn robot_study_targets(
     truth: Option<&[crate::sim::SubjectParams]>,
 ) -> Result<Vec<Target>> {
     use crate::robot::choice::Robot;
-    use crate::task::{self, TaskStudyOptions};
+    use crate::task;
     let joints = chain.dof_count();
     let (mapping, human_m) = first_recording_drive(study, stats)?;
     let robot = Robot::Chain(chain.clone());
@@ -864,16 +874,7 @@ fn robot_study_targets(
             ))
         },
     )?);
-    let options = TaskStudyOptions {
-        spec: task::TaskSpec::default(),
-        test: Test::OtherRecordings,
-        models: Model::ALL.to_vec(),
-        subjects: (0..study.subjects.len()).collect(),
-        seed: task::DEFAULT_SEED,
-        params: task::OperatorParams::default(),
-        robot: Robot::Chain(chain.clone()),
-        centre_m: None,
-    };
+    let options = task_options(study, robot);
     targets.push(best_of(
         &format!("robot/task/{joints}-joint"),
         3,
