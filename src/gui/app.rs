@@ -242,7 +242,7 @@ impl WorkbenchApp {
                     rerun_teleop::log_live_frame(&self.rec, self.workbench.teleop.robot())?;
                     self.live.frame_logged = true;
                 }
-                rerun_teleop::live_blueprint(*model, self.workbench.teleop.robot()).into()
+                rerun_teleop::live_blueprint(*model, self.workbench.teleop.robot())
             }
             None => return Ok(()),
         };
@@ -305,6 +305,7 @@ impl WorkbenchApp {
             )?;
             self.live.task_target = target;
         }
+        let robot = teleop.robot().clone();
         let state = teleop.refresh();
         if self.live.logged.as_ref() == Some(state) {
             return Ok(());
@@ -330,18 +331,19 @@ impl WorkbenchApp {
                 self.live.trail_m.pop_front();
             }
             self.live.trail_m.make_contiguous();
-            rerun_teleop::log_live(
-                &self.rec,
-                &rerun_teleop::LiveArm {
-                    model: live_model,
-                    arm_m: &state.arm_m,
-                    reached_m,
-                    commanded_m,
-                    clamped: state.clamped,
-                    trail_m: self.live.trail_m.as_slices().0,
-                    mimicked_m: state.replay.as_ref().map(|r| r.mimicked_m),
-                },
-            )?;
+            let arm = rerun_teleop::LiveArm {
+                model: live_model,
+                arm_m: &state.arm_m,
+                reached_m,
+                commanded_m,
+                clamped: state.clamped,
+                trail_m: self.live.trail_m.as_slices().0,
+                mimicked_m: state.replay.as_ref().map(|r| r.mimicked_m),
+            };
+            rerun_teleop::log_live(&self.rec, &arm)?;
+            if let crate::robot::choice::Robot::Chain(chain) = &robot {
+                rerun_teleop::log_live_meshes(&self.rec, chain, &arm, &state.joints_rad)?;
+            }
         }
         self.live.logged = Some(state.clone());
         Ok(())

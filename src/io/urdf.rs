@@ -112,10 +112,12 @@ pub fn read_description(path: &Path) -> Result<urdf_rs::Robot, RobotFileError> {
 /// The chain `spec` names in the description in `path`.
 pub fn load_chain(path: &Path, spec: &ChainSpec) -> Result<Chain, RobotFileError> {
     let robot = read_description(path)?;
-    Chain::from_description(&robot, spec).map_err(|e| RobotFileError {
+    let mut chain = Chain::from_description(&robot, spec).map_err(|e| RobotFileError {
         path: path.to_owned(),
         problem: RobotFileProblem::Chain(e),
-    })
+    })?;
+    chain.description_path = Some(path.to_owned());
+    Ok(chain)
 }
 
 /// A mesh the description names that is not on disk.
@@ -189,4 +191,79 @@ pub fn missing_meshes(urdf_path: &Path, robot: &urdf_rs::Robot) -> Vec<MissingMe
         }
     }
     missing
+}
+
+/// The description at `path` as Rerun's URDF loader can draw it: the text
+/// urdfdom reads (each `<geometry>` its first shape), every mesh found on
+/// disk named by its absolute `file://` path (Rerun's loader looks for
+/// `package://` only on `ROS_PACKAGE_PATH`; [`resolve_mesh`] also looks
+/// beside the description), and each mesh that is not there left out and
+/// named once.
+pub fn description_for_viewer(path: &Path) -> Result<(String, Vec<MissingMesh>), RobotFileError> {
+    let fail = |problem| RobotFileError {
+        path: path.to_owned(),
+        problem,
+    };
+    // Read and checked as every description is (size bound, UTF-8, urdf-rs).
+    read_description(path)?;
+    let text = std::fs::read_to_string(path).map_err(|e| fail(RobotFileProblem::Read(e)))?;
+    let tolerant = as_urdfdom_reads(&text).map_err(fail)?;
+    let mut root: xml::Element = tolerant.parse().map_err(|e: xml::BuilderError| {
+        fail(RobotFileProblem::Malformed(first_line(&e.to_string())))
+    })?;
+    let mut missing: Vec<MissingMesh> = Vec::new();
+    fn elements<'a>(children: &'a mut [xml::Xml], name: &'static str) -> Vec<&'a mut xml::Element> {
+        children
+            .iter_mut()
+            .filter_map(move |c| match c {
+                xml::Xml::ElementNode(e) if e.name == name => Some(e),
+                _ => None,
+            })
+            .collect()
+    }
+    for link in elements(&mut root.children, "link") {
+        let link_name = link
+            .get_attribute("name", None)
+            .unwrap_or_default()
+            .to_owned();
+        // A visual whose mesh is not on disk goes (an empty <geometry> is no URDF).
+        link.children.retain_mut(|child| {
+            let xml::Xml::ElementNode(visual) = child else {
+                return true;
+            };
+            if visual.name != "visual" {
+                return true;
+            }
+            for geometry in elements(&mut visual.children, "geometry") {
+                for mesh in elements(&mut geometry.children, "mesh") {
+                    let Some(filename) = mesh.get_attribute("filename", None).map(str::to_owned)
+                    else {
+                        continue;
+                    };
+                    match resolve_mesh(path, &filename) {
+                        Ok(found) => {
+                            let absolute = std::path::absolute(&found).unwrap_or(found);
+                            mesh.set_attribute(
+                                "filename".to_owned(),
+                                None,
+                                format!("file://{}", absolute.display()),
+                            );
+                        }
+                        Err(reason) => {
+                            if !missing.iter().any(|m| m.filename == filename) {
+                                missing.push(MissingMesh {
+                                    link: link_name.clone(),
+                                    filename,
+                                    reason,
+                                });
+                            }
+                            return false;
+                        }
+                    }
+                }
+            }
+            true
+        });
+    }
+    Ok((format!("{root}"), missing))
 }

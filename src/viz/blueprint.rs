@@ -49,7 +49,7 @@ fn warp_view(
     name: String,
     subject: &str,
     model: Model,
-    eyes: &mut Vec<String>,
+    eyes: &mut Vec<(String, EyeControls3D)>,
 ) -> ContainerLike {
     let base = warp_path(subject);
     let view = spatial_view(
@@ -62,7 +62,7 @@ fn warp_view(
         ],
     );
     if let (Dims::Spatial, ContainerLike::View(v)) = (views, &view) {
-        eyes.push(v.blueprint_path().to_string());
+        eyes.push((v.blueprint_path().to_string(), warp_eye()));
     }
     view
 }
@@ -83,7 +83,7 @@ fn warp_eye() -> EyeControls3D {
 /// `EyeControls3D` property into the blueprint's own store).
 pub struct Layout {
     pub blueprint: Blueprint,
-    eyes: Vec<String>,
+    eyes: Vec<(String, EyeControls3D)>,
 }
 
 impl From<Blueprint> for Layout {
@@ -96,6 +96,12 @@ impl From<Blueprint> for Layout {
 }
 
 impl Layout {
+    /// The 3-D view at `view_path` (a view's blueprint path) gets `eye`.
+    pub fn with_eye(mut self, view_path: String, eye: EyeControls3D) -> Self {
+        self.eyes.push((view_path, eye));
+        self
+    }
+
     /// Sends the layout to `rec`: the blueprint, then each 3-D warp view's
     /// eye in the same blueprint store, then the activation — so the viewer
     /// activates it whole.
@@ -124,8 +130,8 @@ impl Layout {
             .blueprint()
             .memory()?;
         eyes.set_time_sequence("blueprint", 0);
-        for view in &self.eyes {
-            eyes.log(format!("{view}/EyeControls3D"), &warp_eye())?;
+        for (view, eye) in &self.eyes {
+            eyes.log(format!("{view}/EyeControls3D"), eye)?;
         }
         let eye_msgs = eye_storage
             .take()

@@ -17,6 +17,8 @@ pub mod rerun_position;
 #[cfg(feature = "rerun")]
 pub mod rerun_reach;
 #[cfg(feature = "rerun")]
+pub mod rerun_robot;
+#[cfg(feature = "rerun")]
 pub mod rerun_spatial;
 #[cfg(feature = "rerun")]
 pub mod rerun_task;

@@ -91,6 +91,8 @@ pub enum LogError {
     Encode(String),
     #[error("the uncertainty: {0}")]
     Uncertainty(String),
+    #[error(transparent)]
+    Robot(#[from] crate::io::urdf::RobotFileError),
 }
 
 /// What [`log_study`] logged.

@@ -11,6 +11,7 @@ use rerun::blueprint::{
 use rerun::components::Radius;
 use rerun::{Color, LineStrips2D, Points2D, Scalars, SeriesLines, TimeColumn};
 
+use super::blueprint::Layout;
 use super::entities::{APPLICATION_ID, ROBOT_PATH, TIMELINE, TRACKING_ERROR};
 use super::palette;
 use super::rerun::{LogError, colour};
@@ -48,8 +49,9 @@ pub fn teleop_rrd(
 ) -> Result<Vec<u8>, LogError> {
     let (rec, storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .recording_name(format!("teleop {recording}"))
-        .with_blueprint(blueprint(recording, runs))
         .memory()?;
+    blueprint(recording, robot, runs)
+        .send(&rec, rerun::blueprint::BlueprintActivation::default())?;
     let base = format!("{TELEOP_PATH}/{recording}");
     // +y (forward) up in the 2-D view, as the study's views.
     rec.log_static(
@@ -154,6 +156,9 @@ pub fn teleop_rrd(
             .columns_of_unit_batches()?,
         )?;
     }
+    if let (Robot::Chain(chain), Some(first)) = (robot, runs.first()) {
+        log_meshes_driven(&rec, chain, robot_m, &kept, time, first)?;
+    }
     rec.flush_blocking()
         .map_err(|e| LogError::Encode(e.to_string()))?;
     storage
@@ -161,8 +166,82 @@ pub fn teleop_rrd(
         .map_err(|e| LogError::Encode(e.to_string()))
 }
 
-/// One 2-D view of the arm(s) over the mimicked path; the tracking errors below.
-fn blueprint(recording: &str, runs: &[ModelRun<'_>]) -> Blueprint {
+/// Root of an arm from its URDF drawn from its meshes (the replay's first
+/// model drives it; the window's live arm).
+pub const MODEL_PATH: &str = "robot_model";
+
+/// The arm from its meshes driven by `run`'s joints at the kept samples,
+/// with the mimicked path and the reached hand in its base frame; each mesh
+/// not on disk named once on stderr.
+fn log_meshes_driven(
+    rec: &rerun::RecordingStream,
+    chain: &crate::robot::urdf::Chain,
+    robot_m: &[Point],
+    kept: &[usize],
+    time: impl Fn() -> TimeColumn,
+    run: &ModelRun<'_>,
+) -> Result<(), LogError> {
+    use super::rerun_robot;
+    let Some(first) = kept.first() else {
+        return Ok(());
+    };
+    let missing =
+        rerun_robot::log_robot_model(rec, chain, MODEL_PATH, &run.steps[*first].joints_rad)?;
+    for mesh in &missing {
+        eprintln!("robot drawn without a mesh: {mesh}");
+    }
+    let qs: Vec<&[f64]> = kept
+        .iter()
+        .map(|&i| run.steps[i].joints_rad.as_slice())
+        .collect();
+    rerun_robot::send_robot_joints(rec, chain, MODEL_PATH, &time, &qs)?;
+    let mimicked = format!("{MODEL_PATH}/{ROBOT_PATH}");
+    rerun_robot::log_in_base_frame(rec, chain, &mimicked)?;
+    rec.log_static(
+        mimicked.as_str(),
+        &rerun::LineStrips3D::new([rerun_robot::in_base_frame(chain, robot_m)])
+            .with_colors([colour(palette::ROBOT)])
+            .with_radii([Radius::new_ui_points(0.75)]),
+    )?;
+    let reached = format!("{MODEL_PATH}/reached");
+    rerun_robot::log_in_base_frame(rec, chain, &reached)?;
+    rec.log_static(
+        reached.as_str(),
+        &rerun::Points3D::update_fields()
+            .with_colors([colour(palette::model_colour(run.model))])
+            .with_radii([Radius::new_ui_points(5.0)]),
+    )?;
+    let hands: Vec<Point> = kept.iter().map(|&i| run.steps[i].reached_m).collect();
+    rec.send_columns(
+        reached.as_str(),
+        [time()],
+        rerun::Points3D::update_fields()
+            .with_positions(rerun_robot::in_base_frame(chain, &hands))
+            .columns_of_unit_batches()?,
+    )?;
+    Ok(())
+}
+
+/// The 3-D view of an arm from its meshes, in its base link's frame, and
+/// its blueprint path (where its eye goes).
+fn meshes_view(chain: &crate::robot::urdf::Chain, title: String) -> (ContainerLike, String) {
+    let view = rerun::blueprint::Spatial3DView::new(title)
+        .with_origin(format!(
+            "/{}",
+            super::rerun_robot::model_root(MODEL_PATH, chain)
+        ))
+        .with_contents([format!("+ /{MODEL_PATH}/**")]);
+    let view = ContainerLike::from(view);
+    let path = match &view {
+        ContainerLike::View(v) => v.blueprint_path().to_string(),
+        _ => String::new(),
+    };
+    (view, path)
+}
+
+/// One 2-D view of the arm(s) over the mimicked path (beside it, an arm
+/// from its URDF in 3-D from its meshes); the tracking errors below.
+fn blueprint(recording: &str, robot: &Robot, runs: &[ModelRun<'_>]) -> Layout {
     let base = format!("{TELEOP_PATH}/{recording}");
     let mut contents = vec![format!("+ /{base}/{ROBOT_PATH}")];
     contents.extend(
@@ -174,13 +253,33 @@ fn blueprint(recording: &str, runs: &[ModelRun<'_>]) -> Blueprint {
             .with_origin("/")
             .with_contents(contents)
             .into();
+    let mut eye = None;
+    let view = match (robot, runs.first()) {
+        (Robot::Chain(chain), Some(first)) => {
+            let (meshes, path) = meshes_view(
+                chain,
+                format!(
+                    "{}: driven by the {} mapping",
+                    chain.chain_name(),
+                    first.model.label()
+                ),
+            );
+            eye = Some((path, super::rerun_robot::robot_eye(chain)));
+            rerun::blueprint::Horizontal::new([view, meshes]).into()
+        }
+        _ => view,
+    };
     let errors: ContainerLike = TimeSeriesView::new("tracking error, m")
         .with_origin(format!("/{base}/{TRACKING_ERROR}"))
         .into();
-    super::blueprint::quiet_panels(
+    let layout = Layout::from(super::blueprint::quiet_panels(
         Blueprint::new(Vertical::new([view, errors]).with_row_shares([3.0, 1.0])),
         rerun::blueprint::components::PanelState::Expanded,
-    )
+    ));
+    match eye {
+        Some((path, eye)) => layout.with_eye(path, eye),
+        None => layout,
+    }
 }
 
 /// Root of the window's live arm (the "Teleoperate" tab).
@@ -212,6 +311,13 @@ pub fn log_live_frame(rec: &rerun::RecordingStream, robot: &Robot) -> Result<(),
         &rerun::Transform3D::from_scale([1.0, -1.0, 1.0]),
     )?;
     if let Robot::Chain(chain) = robot {
+        let missing = super::rerun_robot::log_robot_model(rec, chain, MODEL_PATH, &chain.home())?;
+        for mesh in &missing {
+            eprintln!("robot drawn without a mesh: {mesh}");
+        }
+        for entity in ["commanded", "reached"] {
+            super::rerun_robot::log_in_base_frame(rec, chain, &format!("{MODEL_PATH}/{entity}"))?;
+        }
         let (cells, side_m) =
             crate::reach::region::reachable_cells(robot, chain.reach_bound_m(), 60);
         rec.log_static(
@@ -222,6 +328,8 @@ pub fn log_live_frame(rec: &rerun::RecordingStream, robot: &Robot) -> Result<(),
         )?;
         return Ok(());
     }
+    // The built-in arm has no meshes: a URDF's drawn before goes.
+    rec.log_static(MODEL_PATH, &rerun::Clear::recursive())?;
     let circle = |radius_m: f64| -> Vec<[f32; 2]> {
         (0..=180)
             .map(|i| {
@@ -338,6 +446,36 @@ pub fn log_live_task(
     Ok(())
 }
 
+/// An arm from its URDF now, from its meshes: its joints, the command (red
+/// when clamped) and the reached hand in its base frame. Static.
+pub fn log_live_meshes(
+    rec: &rerun::RecordingStream,
+    chain: &crate::robot::urdf::Chain,
+    arm: &LiveArm<'_>,
+    joints_rad: &[f64],
+) -> Result<(), LogError> {
+    use super::rerun_robot::{in_base_frame, log_robot_joints};
+    log_robot_joints(rec, chain, MODEL_PATH, joints_rad)?;
+    let command_ink = if arm.clamped {
+        Color::from_rgb(0xE0, 0x40, 0x30)
+    } else {
+        Color::from_rgb(0xE0, 0x60, 0x50)
+    };
+    rec.log_static(
+        format!("{MODEL_PATH}/commanded"),
+        &rerun::Points3D::new(in_base_frame(chain, &[arm.commanded_m]))
+            .with_colors([command_ink])
+            .with_radii([Radius::new_ui_points(5.0)]),
+    )?;
+    rec.log_static(
+        format!("{MODEL_PATH}/reached"),
+        &rerun::Points3D::new(in_base_frame(chain, &[arm.reached_m]))
+            .with_colors([colour(palette::model_colour(arm.model))])
+            .with_radii([Radius::new_ui_points(5.0)]),
+    )?;
+    Ok(())
+}
+
 /// The robot path of the recording being replayed (static), or none.
 pub fn log_live_robot_path(
     rec: &rerun::RecordingStream,
@@ -358,7 +496,7 @@ pub fn log_live_robot_path(
 
 /// The window's layout while teleoperating: one 2-D view of the live arm
 /// (`robot` names it: "the PR2 arm", "so101_new_calib (base_link → gripper_link)").
-pub fn live_blueprint(model: Model, robot: &Robot) -> Blueprint {
+pub fn live_blueprint(model: Model, robot: &Robot) -> Layout {
     let arm = match robot {
         Robot::BuiltinPr2 => "the PR2 arm".to_owned(),
         Robot::Chain(chain) => chain.chain_name(),
@@ -369,14 +507,30 @@ pub fn live_blueprint(model: Model, robot: &Robot) -> Blueprint {
     ))
     .with_origin("/")
     .with_contents([format!("+ /{LIVE_PATH}/**")]);
-    Blueprint::new(Vertical::new([ContainerLike::from(view)]))
-        .with_blueprint_panel(BlueprintPanel::from_state(
-            rerun::blueprint::components::PanelState::Collapsed,
-        ))
-        .with_selection_panel(SelectionPanel::from_state(
-            rerun::blueprint::components::PanelState::Collapsed,
-        ))
-        .with_time_panel(
-            TimePanel::new().with_state(rerun::blueprint::components::PanelState::Collapsed),
-        )
+    let mut eye = None;
+    let view: ContainerLike = match robot {
+        Robot::BuiltinPr2 => view.into(),
+        Robot::Chain(chain) => {
+            let (meshes, path) =
+                meshes_view(chain, format!("{}: from its meshes", chain.robot_name));
+            eye = Some((path, super::rerun_robot::robot_eye(chain)));
+            rerun::blueprint::Horizontal::new([view.into(), meshes]).into()
+        }
+    };
+    let layout = Layout::from(
+        Blueprint::new(Vertical::new([view]))
+            .with_blueprint_panel(BlueprintPanel::from_state(
+                rerun::blueprint::components::PanelState::Collapsed,
+            ))
+            .with_selection_panel(SelectionPanel::from_state(
+                rerun::blueprint::components::PanelState::Collapsed,
+            ))
+            .with_time_panel(
+                TimePanel::new().with_state(rerun::blueprint::components::PanelState::Collapsed),
+            ),
+    );
+    match eye {
+        Some((path, eye)) => layout.with_eye(path, eye),
+        None => layout,
+    }
 }

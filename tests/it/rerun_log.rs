@@ -444,6 +444,202 @@ fn teleop_rrd_holds_the_driven_arm_and_verifies() {
     );
 }
 
+/// `teleop --urdf --rrd` draws the SO-101 from its own meshes: Rerun's
+/// URDF loader logs one `Asset3D` a visual mesh and the joints at rest on
+/// `tf_static`; every moving joint then carries, at each logged sample, the
+/// transform the library's own drive gives (its parent and child links'
+/// frames, float32); the official CLI verifies the file. A description
+/// whose mesh is gone is drawn without it, the mesh named once.
+#[test]
+fn teleop_rrd_draws_a_urdf_arm_from_its_meshes() {
+    use rerun::Transform3D;
+    use warpbench::eval::{StudyStats, Test};
+    let Some(robots) = crate::urdf::shared_robots() else {
+        return;
+    };
+    let urdf = robots.join("so101/so101_new_calib.urdf");
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("so101.rrd");
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    let output = warpbench([
+        "teleop",
+        "--study",
+        arg(&sessions),
+        "--recording",
+        "s01_m1_v1",
+        "--model",
+        "similarity",
+        "--urdf",
+        arg(&urdf),
+        "--rrd",
+        arg(&rrd),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        !stderr(&output).contains("without a mesh"),
+        "{}",
+        stderr(&output)
+    );
+    let bytes = std::fs::read(&rrd).unwrap();
+    let msgs: Vec<LogMsg> = DecoderApp::decode_lazy(bytes.as_slice())
+        .collect::<Result<_, _>>()
+        .expect("the .rrd decodes");
+    let chunks = recording_chunks(msgs);
+
+    let description = warpbench::io::urdf::read_description(&urdf).unwrap();
+    let visual_meshes = description
+        .links
+        .iter()
+        .flat_map(|l| &l.visual)
+        .filter(|v| matches!(v.geometry, urdf_rs::Geometry::Mesh { .. }))
+        .count();
+    let blob = rerun::Asset3D::descriptor_blob().component;
+    let meshes = chunks
+        .iter()
+        .filter(|(path, _)| {
+            path.starts_with(&format!(
+                "robot_model/{}/visual_geometries/",
+                description.name
+            ))
+        })
+        .filter(|(_, c)| {
+            c.iter().any(|c| {
+                c.iter_component::<rerun::components::Blob>(blob)
+                    .next()
+                    .is_some()
+            })
+        })
+        .count();
+    assert_eq!(meshes, visual_meshes, "one Asset3D a visual mesh");
+    assert!(chunks.contains_key("tf_static"), "the joints at rest");
+
+    let chain = warpbench::io::urdf::load_chain(&urdf, &Default::default()).unwrap();
+    let study =
+        warpbench::io::study_folder::load_study(&sessions, &Default::default(), &NoProgress)
+            .unwrap()
+            .study;
+    let stats = StudyStats::new(&study, 60).unwrap();
+    let mapping = eval::protocol::fit_unit(
+        &study,
+        &stats,
+        Test::SameRecording,
+        (0, 0),
+        Model::Similarity,
+        false,
+    )
+    .unwrap();
+    let pairs = study.subjects[0].recordings[0].prepared.pairs.as_ref();
+    let robot = warpbench::robot::choice::Robot::Chain(std::sync::Arc::new(chain.clone()));
+    let steps = warpbench::teleop::drive_robot(&robot, &mapping, pairs.human_m, 120.0);
+    let kept: Vec<_> = steps.iter().step_by(2).collect();
+    let translation = Transform3D::descriptor_translation().component;
+    let quaternion = Transform3D::descriptor_quaternion().component;
+    let child = Transform3D::descriptor_child_frame().component;
+    let moving: Vec<_> = chain.joints.iter().filter(|j| j.kind.moves()).collect();
+    assert_eq!(moving.len(), 5);
+    for (j, joint) in moving.iter().enumerate() {
+        let path = format!("robot_model/joints/{}", joint.name);
+        // The model's rest is static; the replay one row a kept sample.
+        let joint_chunks: Vec<Chunk> = chunks[&path]
+            .iter()
+            .filter(|c| !c.is_static())
+            .cloned()
+            .collect();
+        let got: Vec<[f32; 3]> = joint_chunks
+            .iter()
+            .flat_map(|c| c.iter_component::<rerun::components::Translation3D>(translation))
+            .flat_map(|b| b.iter().map(|t| [t.x(), t.y(), t.z()]).collect::<Vec<_>>())
+            .collect();
+        let rotations: Vec<[f32; 4]> = joint_chunks
+            .iter()
+            .flat_map(|c| c.iter_component::<rerun::components::RotationQuat>(quaternion))
+            .flat_map(|b| b.iter().map(|q| q.0.xyzw()).collect::<Vec<_>>())
+            .collect();
+        let children: Vec<String> = joint_chunks
+            .iter()
+            .flat_map(|c| c.iter_component::<rerun::components::TransformFrameId>(child))
+            .flat_map(|b| b.iter().map(|f| f.as_str().to_owned()).collect::<Vec<_>>())
+            .collect();
+        assert_eq!(got.len(), kept.len(), "{path}");
+        assert_eq!(rotations.len(), kept.len(), "{path}");
+        assert!(
+            children.iter().all(|c| *c == joint.child_link),
+            "{path}: {children:?}"
+        );
+        for (k, step) in kept.iter().enumerate() {
+            let (_, motion) = chain.joint_motions(&step.joints_rad)[j];
+            let t = motion.translation.vector;
+            let r = motion.rotation.coords;
+            let (g, q) = (got[k], rotations[k]);
+            for (a, b) in g.iter().zip([t.x, t.y, t.z]) {
+                assert!(
+                    (f64::from(*a) - b).abs() < 1e-6,
+                    "{path} {k}: {g:?} vs {t:?}"
+                );
+            }
+            let dot: f64 = q
+                .iter()
+                .zip([r.x, r.y, r.z, r.w])
+                .map(|(a, b)| f64::from(*a) * b)
+                .sum();
+            assert!(dot.abs() > 1.0 - 1e-6, "{path} {k}: {q:?} vs {r:?}");
+        }
+    }
+    crate::support::rrd_verifies(&rrd, &rrd.display().to_string());
+
+    // Its base mesh gone: drawn without it, named once.
+    let copy = dir.path().join("so101");
+    std::fs::create_dir_all(copy.join("assets")).unwrap();
+    for entry in std::fs::read_dir(robots.join("so101/assets")).unwrap() {
+        let entry = entry.unwrap();
+        if entry.file_name() != "base_so101_v2.stl" {
+            std::fs::copy(entry.path(), copy.join("assets").join(entry.file_name())).unwrap();
+        }
+    }
+    std::fs::copy(&urdf, copy.join("so101.urdf")).unwrap();
+    let output = warpbench([
+        "teleop",
+        "--recording",
+        "s01_m1_v1",
+        "--model",
+        "similarity",
+        "--urdf",
+        arg(&copy.join("so101.urdf")),
+        "--rrd",
+        arg(&rrd),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let err = stderr(&output);
+    let named: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("without a mesh"))
+        .collect();
+    assert_eq!(named.len(), 1, "{err}");
+    assert!(named[0].contains("assets/base_so101_v2.stl"), "{err}");
+    let bytes = std::fs::read(&rrd).unwrap();
+    let msgs: Vec<LogMsg> = DecoderApp::decode_lazy(bytes.as_slice())
+        .collect::<Result<_, _>>()
+        .unwrap();
+    let chunks = recording_chunks(msgs);
+    let meshes = chunks
+        .iter()
+        .filter(|(path, _)| {
+            path.starts_with(&format!(
+                "robot_model/{}/visual_geometries/",
+                description.name
+            ))
+        })
+        .filter(|(_, c)| {
+            c.iter().any(|c| {
+                c.iter_component::<rerun::components::Blob>(blob)
+                    .next()
+                    .is_some()
+            })
+        })
+        .count();
+    assert_eq!(meshes, visual_meshes - 1);
+}
+
 /// `log --ci`: every subject's node ellipses under each model, one closed
 /// ring a node about the node's image under the subject's own mapping, and
 /// the same spreads the library's bootstrap gives.

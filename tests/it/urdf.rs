@@ -188,6 +188,50 @@ fn link_frames_agree_with_rerun() {
     }
 }
 
+/// Each moving joint's motion, what the `.rrd` updates per joint, composed
+/// base to tip with the fixed joints' origins gives every link frame of
+/// the chain (so the viewer's frame tree lands where the kinematics say).
+#[test]
+fn joint_motions_compose_to_the_link_frames() {
+    let Some(robots) = shared_robots() else {
+        return;
+    };
+    for chain in [pr2_arm(&robots), so101(&robots, "gripper_frame_link")] {
+        for k in 0..40 {
+            let q = quasi_random_configuration(&chain, k);
+            let motions = chain.joint_motions(&q);
+            assert_eq!(
+                motions.len(),
+                chain.joints.iter().filter(|j| j.kind.moves()).count()
+            );
+            let frames = chain.link_frames_base(&q);
+            let mut pose = nalgebra::Isometry3::<f64>::identity();
+            let mut moving = motions.iter();
+            for (joint, (link, frame)) in chain.joints.iter().zip(&frames[1..]) {
+                let local = if joint.kind.moves() {
+                    let (moved, motion) = moving.next().expect("one motion a moving joint");
+                    assert_eq!(moved.name, joint.name);
+                    *motion
+                } else {
+                    nalgebra::Isometry3::from_parts(
+                        nalgebra::Translation3::from(joint.origin_m),
+                        nalgebra::UnitQuaternion::from_rotation_matrix(&joint.origin_rotation),
+                    )
+                };
+                pose *= local;
+                assert_eq!(link, &joint.child_link);
+                let d = (pose.translation.vector - frame.translation.vector).norm();
+                let a = pose.rotation.angle_to(&frame.rotation);
+                assert!(
+                    d < 1e-12 && a < 1e-12,
+                    "{} {k} {link}: {d} m, {a} rad",
+                    chain.robot_name
+                );
+            }
+        }
+    }
+}
+
 /// The default chain: the SO-101 to its gripper (the jaw beside the tool
 /// frame is no arm); the PR2 branches into two equal arms and says so.
 #[test]

@@ -202,6 +202,9 @@ pub struct Chain {
     pub tool_offset_m: Vector3<f64>,
     /// The study's frame on this robot.
     pub study_frame: StudyFrame,
+    /// The description's file, when the chain was read from one: where its
+    /// meshes are found from (`io::urdf::load_chain` sets it).
+    pub description_path: Option<std::path::PathBuf>,
     workspace: OnceLock<Workspace>,
 }
 
@@ -462,6 +465,7 @@ impl Chain {
             dofs,
             tool_offset_m,
             study_frame,
+            description_path: None,
             workspace: OnceLock::new(),
         })
     }

@@ -122,6 +122,27 @@ impl Chain {
         frames
     }
 
+    /// Each moving joint's child link frame in its parent link's frame for
+    /// `q`, chain order: `T_i · R(a_i, q_i)` or `T_i · Tr(a_i·q_i)` — what a
+    /// viewer's frame tree updates per joint (the fixed joints keep `T_i`).
+    /// Composed base to tip they give [`Chain::link_frames_base`].
+    pub fn joint_motions(&self, q: &[f64]) -> Vec<(&ChainJoint, Isometry3<f64>)> {
+        self.joints
+            .iter()
+            .filter(|joint| joint.kind.moves())
+            .map(|joint| {
+                let mut rotation = joint.origin_rotation;
+                let mut origin = joint.origin_m;
+                Self::advance(joint, q, &mut rotation, &mut origin);
+                let motion = Isometry3::from_parts(
+                    Translation3::from(origin),
+                    UnitQuaternion::from_rotation_matrix(&rotation),
+                );
+                (joint, motion)
+            })
+            .collect()
+    }
+
     /// The tip's position Jacobian `∂p_tip/∂q` (3 × dofs, metres per radian
     /// or per metre) into `jacobian`, and the tip position, both in the
     /// base frame.
