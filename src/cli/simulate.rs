@@ -43,6 +43,14 @@ pub struct SimulateArgs {
     /// horizontal and a vertical plane (recordings s01_mh5_v1 …, s01_mv5_v1 …).
     #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
     pub dims: fit::Dims,
+    /// The robot the subjects mimic, from its URDF (with the chain flags):
+    /// the same plan and subjects, the motions placed and scaled inside its
+    /// reach in the study's plane and driven through its inverse kinematics;
+    /// default the built-in PR2.
+    #[arg(long, value_name = "FILE.urdf")]
+    pub urdf: Option<PathBuf>,
+    #[command(flatten)]
+    pub chain: super::robot::ChainArgs,
 }
 
 /// `warpbench simulate`: the synthetic study as session files plus `truth.json`.
@@ -53,6 +61,16 @@ pub(super) fn simulate_command(args: &SimulateArgs) -> Result<()> {
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create", args.out.display()))?;
+    if let Some(urdf) = &args.urdf {
+        if args.dims == Dims::Spatial {
+            bail!("--urdf simulates the planar study; it does not go with --dims 3 yet");
+        }
+        if args.raw.is_some() {
+            bail!("--raw writes the built-in PR2's raw captures; it does not go with --urdf yet");
+        }
+        let chain = std::sync::Arc::new(args.chain.load(urdf)?);
+        return simulate_on_chain(args, options, urdf, chain);
+    }
     match args.dims {
         Dims::Planar => simulate_in::<Planar>(args, options),
         Dims::Spatial => simulate_in::<Spatial>(args, options),
@@ -98,6 +116,34 @@ fn simulate_in<S: Simulated>(args: &SimulateArgs, options: SimOptions) -> Result
 }
 
 /// The planned recordings `--only` keeps (all without it); an unknown name is an error.
+/// The planar study on an arm from its URDF: the placement said, then the
+/// sessions and the placed truth.
+fn simulate_on_chain(
+    args: &SimulateArgs,
+    options: SimOptions,
+    urdf: &std::path::Path,
+    chain: std::sync::Arc<crate::robot::urdf::Chain>,
+) -> Result<()> {
+    let name = chain.chain_name();
+    let simulator = sim::chain::ChainSimulator::new(options, chain)
+        .with_context(|| urdf.display().to_string())?;
+    let placement = simulator.placement;
+    eprintln!(
+        "{name}: the motions placed at ({:+.3}, {:+.3}) m in its study frame, at {:.3} of the PR2's size",
+        placement.centre_m[0], placement.centre_m[1], placement.scale
+    );
+    let plan = only(simulator.plan(), &args.only, sim::Simulator::EXAMPLE_NAMES)?;
+    write_sessions(args, &plan, |planned| Ok(simulator.recording(planned)))?;
+    let truth = serde_json::to_string_pretty(&simulator.truth())? + "\n";
+    write_output(&args.out.join("truth.json"), truth.as_bytes())?;
+    eprintln!(
+        "wrote {} sessions of {name} and truth.json to {}",
+        plan.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
 fn only(
     mut plan: Vec<sim::PlannedRecording>,
     only: &[String],

@@ -2,6 +2,7 @@
 //! motions and synthetic subjects mimicking it, written as sessions with
 //! ground truth. Pure and deterministic: the same seed, the same sessions.
 
+pub mod chain;
 pub mod raw;
 mod simulated;
 pub mod spatial;
@@ -306,6 +307,25 @@ pub fn simulate_recording(
     )
 }
 
+/// A robot's hand and joints over one motion, any time in `[0, duration]`.
+pub(crate) trait Track<const D: usize> {
+    fn duration_s(&self) -> f64;
+    fn hand_at(&self, t_s: f64) -> SimPoint<D>;
+    fn joints_at(&self, t_s: f64) -> Vec<f64>;
+}
+
+impl<const D: usize, const N: usize> Track<D> for RobotTrack<D, N> {
+    fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+    fn hand_at(&self, t_s: f64) -> SimPoint<D> {
+        RobotTrack::hand_at(self, t_s)
+    }
+    fn joints_at(&self, t_s: f64) -> Vec<f64> {
+        RobotTrack::joints_at(self, t_s).to_vec()
+    }
+}
+
 /// [`simulate_recording`] in `D` dimensions, the motion's planar path placed by `embed`.
 pub(crate) fn simulate_recording_in<const D: usize, const N: usize>(
     options: &SimOptions,
@@ -314,6 +334,28 @@ pub(crate) fn simulate_recording_in<const D: usize, const N: usize>(
     track: &RobotTrack<D, N>,
     joint_names: &[&str; N],
     embed: fn(Point) -> SimPoint<D>,
+) -> Session {
+    simulate_on_track(
+        options,
+        subject,
+        planned,
+        track,
+        joint_names,
+        planar::ARM_M,
+        &embed,
+    )
+}
+
+/// [`simulate_recording_in`] on any robot's track: `joint_names` its
+/// joints, `robot_arm_m` its arm's length for the session's metadata.
+pub(crate) fn simulate_on_track<const D: usize>(
+    options: &SimOptions,
+    subject: &impl Mimic<D>,
+    planned: &PlannedRecording,
+    track: &impl Track<D>,
+    joint_names: &[&str],
+    robot_arm_m: f64,
+    embed: &dyn Fn(Point) -> SimPoint<D>,
 ) -> Session {
     let params = subject.params();
     let motion = &planned.motion;
@@ -326,7 +368,7 @@ pub(crate) fn simulate_recording_in<const D: usize, const N: usize>(
             u64::from(planned.viewing),
         ],
     ));
-    let duration_s = track.duration_s;
+    let duration_s = track.duration_s();
     let robot_clock_ns: i64 =
         1_700_000_000_000_000_000 + rng.random_range(0..1_000_000_000_000_000);
     let mut robot = Vec::with_capacity((duration_s * 1000.0) as usize + 16);
@@ -341,7 +383,7 @@ pub(crate) fn simulate_recording_in<const D: usize, const N: usize>(
         let stamp_ns = robot_clock_ns + stamp_offset_ns;
         if robot.len() % JOINT_DECIMATION == 0 {
             joints.stamps_ns.push(stamp_ns);
-            joints.positions_rad.push(track.joints_at(t_s).to_vec());
+            joints.positions_rad.push(track.joints_at(t_s));
         }
         robot.push(stamped(stamp_ns, track.hand_at(t_s)));
         if stamp_offset_ns >= end_ns {
@@ -421,7 +463,7 @@ pub(crate) fn simulate_recording_in<const D: usize, const N: usize>(
             motion: motion.id.clone(),
             viewing: planned.viewing.to_string(),
             human_arm_m: params.arm_m,
-            robot_arm_m: planar::ARM_M,
+            robot_arm_m,
         },
         human,
         robot,

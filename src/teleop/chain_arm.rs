@@ -143,6 +143,19 @@ impl DrivenArm for ChainArm {
                 self.gains,
                 dt_s,
             );
+            // The joints' hard stops: an overshoot past a limit stops there.
+            for ((q, qd), dof) in self
+                .q_rad
+                .iter_mut()
+                .zip(&mut self.qd_rad_s)
+                .zip(&self.chain.dofs)
+            {
+                let stopped = dof.clamp(*q);
+                if stopped != *q {
+                    *q = stopped;
+                    *qd = 0.0;
+                }
+            }
         }
     }
 

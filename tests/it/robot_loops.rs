@@ -340,3 +340,111 @@ fn the_window_loop_drives_a_urdf_arm() {
     }
     assert_eq!(state.joints_rad.len(), 2);
 }
+
+/// Reads `dir/name.mcap`.
+fn session(dir: &std::path::Path, name: &str) -> warpbench::session::Session {
+    warpbench::io::mcap::read_session(&dir.join(format!("{name}.mcap"))).unwrap()
+}
+
+/// `simulate --urdf` with the written planar PR2 (the motions at full size:
+/// its reach is the PR2's) and the SO-101 (shrunk into its reach): every
+/// point of the placed motions is reached by the arm's inverse kinematics;
+/// after the approach the arm's hand follows the placed motion within
+/// 3 mm times the scale (its controller's lag); the joint states are the
+/// description's joints, within their limits, and their forward kinematics
+/// is the robot stream; the truth is the built-in study's placed.
+#[test]
+fn simulate_places_the_motions_in_the_arms_reach() {
+    use warpbench::robot::motions::recorded_motions;
+    use warpbench::sim::chain::Placement;
+    let dir = tempfile::tempdir().unwrap();
+    let planar_urdf = dir.path().join("planar_pr2.urdf");
+    std::fs::write(&planar_urdf, planar_pr2_urdf()).unwrap();
+    let mut arms = vec![(planar_urdf, 1.0)];
+    if let Some(robots) = shared_robots() {
+        arms.push((robots.join("so101/so101_new_calib.urdf"), 0.46));
+    }
+    let name = "s01_m3_v1";
+    let common = ["simulate", "--subjects", "1", "--only", name, "--out"];
+    let built_in = dir.path().join("built_in");
+    let out = warpbench(common.iter().copied().chain([arg(&built_in)]));
+    assert!(out.status.success(), "{}", stderr(&out));
+    let truth = |dir: &std::path::Path| -> Vec<[f64; 2]> {
+        let t: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("truth.json")).unwrap()).unwrap();
+        serde_json::from_value(t["subjects"]["01"]["robot_m"].clone()).unwrap()
+    };
+    let motions = recorded_motions();
+    for (urdf, about_scale) in arms {
+        let chain = warpbench::io::urdf::load_chain(&urdf, &ChainSpec::default()).unwrap();
+        let placement = Placement::find(&chain, &motions).unwrap();
+        assert!(
+            (placement.scale - about_scale).abs() < 0.03,
+            "{}: {placement:?}",
+            urdf.display()
+        );
+        let mut warm = chain.home();
+        for motion in &motions {
+            let path = motion.path();
+            for k in 0..=(motion.duration_s / 0.1) as usize {
+                let p = placement.place(path.hand_at(k as f64 * 0.1));
+                let outside = ReachCheck::<Point>::outside(&chain, p, &mut warm);
+                assert!(
+                    outside.is_none(),
+                    "motion {} at {p:?}: {outside:?}",
+                    motion.id
+                );
+            }
+        }
+        let out_dir = dir.path().join(chain.robot_name.clone());
+        let out = warpbench(
+            common
+                .iter()
+                .copied()
+                .chain([arg(&out_dir), "--urdf", arg(&urdf)]),
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert!(
+            stderr(&out).contains(&format!("at {:.3} of the PR2's size", placement.scale)),
+            "{}",
+            stderr(&out)
+        );
+        let simulated = session(&out_dir, name);
+        let motion = motions.iter().find(|m| m.id == "3").unwrap();
+        let path = motion.path();
+        let first_ns = simulated.robot[0].stamp_ns;
+        let mut lag_m: f64 = 0.0;
+        for p in &simulated.robot {
+            let t_s = (p.stamp_ns - first_ns) as f64 * 1e-9 - warpbench::sim::APPROACH_S;
+            if t_s > 0.5 {
+                let placed = placement.place(path.hand_at(t_s));
+                lag_m = lag_m.max((placed - p.position_m).norm());
+            }
+        }
+        assert!(
+            lag_m < 3e-3 * placement.scale,
+            "{}: {lag_m} m",
+            chain.robot_name
+        );
+        let joints = simulated.joints.as_ref().unwrap();
+        let names: Vec<&str> = chain.dofs.iter().map(|d| d.name.as_str()).collect();
+        assert_eq!(joints.names, names);
+        for (stamp, q) in joints.stamps_ns.iter().zip(&joints.positions_rad) {
+            let hand = simulated
+                .robot
+                .iter()
+                .find(|p| p.stamp_ns == *stamp)
+                .unwrap();
+            let fk = chain.polyline_planar_m(q);
+            let gap_m = (fk[fk.len() - 1] - hand.position_m).norm();
+            assert!(gap_m < 1e-5, "{} at {stamp}: {gap_m} m", chain.robot_name);
+            for (d, v) in chain.dofs.iter().zip(q) {
+                assert_eq!(d.clamp(*v), *v, "{}: {v} past its limits", d.name);
+            }
+        }
+        for (pr2, arm) in truth(&built_in).iter().zip(truth(&out_dir)) {
+            let p = placement.place(Point::new(pr2[0], pr2[1]));
+            assert!((p.x - arm[0]).abs() < 1e-12 && (p.y - arm[1]).abs() < 1e-12);
+        }
+    }
+}
