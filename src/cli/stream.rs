@@ -60,9 +60,16 @@ pub struct LogArgs {
     /// The recording to write (atomically: a temporary file, then a rename).
     #[arg(long, value_name = "FILE.rrd")]
     pub rrd: PathBuf,
-    /// Add the reach table (`study/reach`) and, in each subject's views,
-    /// the mapped targets the robot does not reach (the built-in PR2, or
-    /// the arm of --urdf).
+    #[command(flatten)]
+    pub reach: ReachArgs,
+}
+
+/// The reach views `log` and `serve` add.
+#[derive(Debug, Args)]
+pub struct ReachArgs {
+    /// Add the reach table (`study/reach`, a tab of its own) and, in each
+    /// subject's views, the mapped targets the robot does not reach (the
+    /// built-in PR2, or the arm of --urdf, drawn from its meshes).
     #[arg(long)]
     pub reach: bool,
     /// The robot of the reach views, from its URDF (implies --reach).
@@ -70,6 +77,18 @@ pub struct LogArgs {
     pub urdf: Option<PathBuf>,
     #[command(flatten)]
     pub chain: super::robot::ChainArgs,
+}
+
+impl ReachArgs {
+    /// `None`: no reach views; `Some(None)`: the built-in PR2's; else the chain's.
+    fn robot(&self) -> Result<Option<Option<crate::robot::urdf::Chain>>> {
+        let chain = self
+            .urdf
+            .as_deref()
+            .map(|u| self.chain.load(u))
+            .transpose()?;
+        Ok((self.reach || chain.is_some()).then_some(chain))
+    }
 }
 
 #[derive(Debug, Args)]
@@ -88,6 +107,8 @@ pub struct ServeArgs {
     /// Address to listen on; loopback unless you say otherwise (e.g. 0.0.0.0).
     #[arg(long, default_value = "127.0.0.1")]
     pub bind: IpAddr,
+    #[command(flatten)]
+    pub reach: ReachArgs,
 }
 
 /// The study's `.rrd` in space `S`; with `reach`, the reach views of the
@@ -108,23 +129,53 @@ where
     let Some(robot) = reach else {
         return Ok(rr::study_rrd::<S>(study, options, progress)?);
     };
+    let (name, log) = reach_views::<S>(study, options, robot)?;
+    let tab = crate::viz::rerun_reach::reach_tab(&name, robot);
+    Ok(rr::study_rrd_with::<S>(
+        study,
+        options,
+        progress,
+        Some(tab),
+        log,
+    )?)
+}
+
+/// The reach views of `study` for `robot` (the built-in PR2 or a chain):
+/// the robot's name (the layout's tab is [`crate::viz::rerun_reach::reach_tab`]),
+/// and what logs the table, the targets out of reach and the arm from its
+/// meshes.
+fn reach_views<'a, S: crate::viz::views::ViewSpace + crate::sim::Simulated>(
+    study: &crate::study::Study<S::Point>,
+    options: &LogOptions,
+    robot: Option<&'a crate::robot::urdf::Chain>,
+) -> Result<(
+    String,
+    impl FnOnce(&rerun::RecordingStream) -> Result<(), rr::LogError> + 'a,
+)>
+where
+    S::Point: crate::viz::rerun_position::RerunPosition + crate::prep::SamplePosition,
+    crate::robot::reach_check::BuiltinPr2: crate::robot::reach_check::ReachCheck<S::Point>,
+    crate::robot::urdf::Chain: crate::robot::reach_check::ReachCheck<S::Point>,
+{
     let segment_samples = fit::segment_samples(options.segment_s)?;
     let (table, outside) = super::validate::reach_of::<S>(study, segment_samples, false, robot)?;
-    Ok(rr::study_rrd_with::<S>(study, options, progress, |rec| {
-        crate::viz::rerun_reach::log_reach(rec, &table, &outside)
-    })?)
+    let name = table.robot.clone();
+    let log = move |rec: &rerun::RecordingStream| {
+        crate::viz::rerun_reach::log_reach(rec, &table, &outside)?;
+        match robot {
+            Some(chain) => crate::viz::rerun_reach::log_reach_robot(rec, chain),
+            None => Ok(()),
+        }
+    };
+    Ok((name, log))
 }
 
 /// `warpbench log`: the study, its fits and grids to an `.rrd` file.
 pub fn log_command(args: &LogArgs) -> Result<()> {
     let progress = Bar::new("logging", 0);
     let options = args.stream.options()?;
-    let chain = args
-        .urdf
-        .as_deref()
-        .map(|u| args.chain.load(u))
-        .transpose()?;
-    let reach = (args.reach || chain.is_some()).then_some(chain.as_ref());
+    let robot = args.reach.robot()?;
+    let reach = robot.as_ref().map(Option::as_ref);
     let (bytes, summary) = match args.stream.dims {
         fit::Dims::Planar => log_in::<fit::Planar>(args, &options, reach, &progress)?,
         fit::Dims::Spatial => log_in::<fit::Spatial>(args, &options, reach, &progress)?,
@@ -198,19 +249,59 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     let bind = args.bind.to_string();
     // The study, its layout and its logger, in the study's dimension.
     // The page opens on test 3 where the design allows it (else test 2).
-    let (study, selection, test, layout) = match args.stream.dims {
-        fit::Dims::Planar => {
-            let study = super::load_study::<fit::Planar>(&args.stream.study)?.study;
-            let (selection, test, layout) = opening::<fit::Planar>(&study, &options)?;
-            let study = AnyStudy::Planar(std::sync::Arc::new(study));
-            (study, selection, test, layout)
+    let robot = args
+        .reach
+        .robot()?
+        .map(|chain| chain.map(std::sync::Arc::new));
+    let chain = robot.clone().flatten();
+    // With --reach or --urdf: the reach views' robot name and their logger.
+    type ReachLog<'a> = Box<dyn FnOnce(&rerun::RecordingStream) -> Result<(), rr::LogError> + 'a>;
+    let (study, selection, test, layout, reach): (_, _, _, _, Option<(String, ReachLog<'_>)>) =
+        match args.stream.dims {
+            fit::Dims::Planar => {
+                let study = super::load_study::<fit::Planar>(&args.stream.study)?.study;
+                let (selection, test, layout) = opening::<fit::Planar>(&study, &options)?;
+                let reach = match &robot {
+                    Some(chain) => {
+                        let (name, log) =
+                            reach_views::<fit::Planar>(&study, &options, chain.as_deref())?;
+                        Some((name, Box::new(log) as ReachLog<'_>))
+                    }
+                    None => None,
+                };
+                let study = AnyStudy::Planar(std::sync::Arc::new(study));
+                (study, selection, test, layout, reach)
+            }
+            fit::Dims::Spatial => {
+                let study = super::load_study::<fit::Spatial>(&args.stream.study)?.study;
+                let (selection, test, layout) = opening::<fit::Spatial>(&study, &options)?;
+                let reach = match &robot {
+                    Some(chain) => {
+                        let (name, log) =
+                            reach_views::<fit::Spatial>(&study, &options, chain.as_deref())?;
+                        Some((name, Box::new(log) as ReachLog<'_>))
+                    }
+                    None => None,
+                };
+                let study = AnyStudy::Spatial(std::sync::Arc::new(study));
+                (study, selection, test, layout, reach)
+            }
+        };
+    let (layout, reach_log, extra_tab) = match reach {
+        Some((name, log)) => {
+            let tab = {
+                let (name, chain) = (name.clone(), chain.clone());
+                move || crate::viz::rerun_reach::reach_tab(&name, chain.as_deref())
+            };
+            let layout =
+                crate::viz::blueprint::blueprint_with(&selection, args.stream.dims, Some(tab()));
+            (
+                layout,
+                Some(log),
+                Some(Box::new(tab) as crate::web::ExtraTabFn),
+            )
         }
-        fit::Dims::Spatial => {
-            let study = super::load_study::<fit::Spatial>(&args.stream.study)?.study;
-            let (selection, test, layout) = opening::<fit::Spatial>(&study, &options)?;
-            let study = AnyStudy::Spatial(std::sync::Arc::new(study));
-            (study, selection, test, layout)
-        }
+        None => (layout, None, None),
     };
     let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .serve_grpc_opts(&bind, args.grpc_port, rerun::ServerOptions::default())
@@ -218,6 +309,9 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     layout
         .send(&rec, rerun::blueprint::BlueprintActivation::default())
         .context("sending the layout")?;
+    if let Some(log) = reach_log {
+        log(&rec).context("logging the reach views")?;
+    }
     // The page must reach the data from the browser: a wildcard bind is
     // reached on localhost; a specific address on itself.
     let host = if args.bind.is_unspecified() {
@@ -257,7 +351,7 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
         None => StudySource::Demo,
     };
     let workbench = std::sync::Arc::new(
-        crate::web::WebWorkbench::start(source, study, request, rec.clone())
+        crate::web::WebWorkbench::start(source, study, request, rec.clone(), extra_tab)
             .context("starting the refit worker")?,
     );
     let address = std::net::SocketAddr::new(args.bind, args.port);

@@ -110,6 +110,31 @@ impl WorkbenchApp {
         if let Some(mode) = teleop_mode {
             workbench.teleop.mode = mode;
         }
+        // The command line's arm, else the one the settings remember.
+        use crate::gui::settings::RobotSetting;
+        let robot = match (&robot, workbench.panel.settings.robot.clone()) {
+            (crate::robot::choice::Robot::BuiltinPr2, Some(setting)) => match setting.load() {
+                Ok(remembered) => remembered,
+                Err(error) => {
+                    workbench.teleop.chooser.error =
+                        Some(format!("{error} (driving the built-in PR2)"));
+                    workbench.panel.settings.robot = None;
+                    robot
+                }
+            },
+            (crate::robot::choice::Robot::Chain(chain), _) => {
+                // The command line's arm is remembered as the chooser's.
+                if let Some(urdf) = &chain.description_path {
+                    workbench.panel.settings.remember_robot(RobotSetting {
+                        urdf: urdf.clone(),
+                        base_link: Some(chain.base_link.clone()),
+                        tip_link: Some(chain.tip_link.clone()),
+                    });
+                }
+                robot
+            }
+            _ => robot,
+        };
         workbench.teleop.set_robot(robot);
         Ok(Self {
             viewer,
@@ -230,6 +255,12 @@ impl WorkbenchApp {
                 self.workbench.teleop.task.model().unwrap_or(settings.model),
             )),
         };
+        if self.workbench.teleop.take_robot_changed() {
+            // The new arm's frame, layout and state are logged anew.
+            self.live.frame_logged = false;
+            self.live.logged = None;
+            self.layout = None;
+        }
         if wanted == self.layout {
             return Ok(());
         }

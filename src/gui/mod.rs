@@ -5,6 +5,7 @@
 pub mod app;
 pub mod import_form;
 pub mod panel;
+pub mod robot_chooser;
 pub mod settings;
 pub mod task_mode;
 pub mod teleop_loop;

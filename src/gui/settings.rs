@@ -106,6 +106,50 @@ pub struct Settings {
     pub figure_folder: PathBuf,
     /// The panel's tab.
     pub tab: PanelTab,
+    /// The arm the Teleoperate tab drives: `None` the built-in PR2.
+    pub robot: Option<RobotSetting>,
+    /// The arms chosen before, latest first (at most [`RECENT_FOLDERS`]).
+    pub recent_robots: Vec<RobotSetting>,
+}
+
+/// An arm from its URDF as the chooser remembers it: the description and
+/// the chain's ends (none: the defaults `robot` takes).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RobotSetting {
+    pub urdf: PathBuf,
+    pub base_link: Option<String>,
+    pub tip_link: Option<String>,
+}
+
+impl RobotSetting {
+    /// The chain it names, read now; the error names the file and the problem.
+    pub fn load(&self) -> Result<crate::robot::choice::Robot, String> {
+        let spec = crate::robot::urdf::ChainSpec {
+            base_link: self.base_link.clone(),
+            tip_link: self.tip_link.clone(),
+            ..Default::default()
+        };
+        crate::io::urdf::load_chain(&self.urdf, &spec)
+            .map(|chain| crate::robot::choice::Robot::Chain(std::sync::Arc::new(chain)))
+            .map_err(|e| e.to_string())
+    }
+
+    /// "so101_new_calib.urdf" or "pr2.urdf (torso_lift_link → r_wrist_roll_link)".
+    pub fn label(&self) -> String {
+        let file = self.urdf.file_name().map_or_else(
+            || self.urdf.display().to_string(),
+            |f| f.to_string_lossy().into_owned(),
+        );
+        match (&self.base_link, &self.tip_link) {
+            (None, None) => file,
+            (base, tip) => format!(
+                "{file} ({} → {})",
+                base.as_deref().unwrap_or("root"),
+                tip.as_deref().unwrap_or("tip")
+            ),
+        }
+    }
 }
 
 impl Default for Settings {
@@ -128,6 +172,8 @@ impl Default for Settings {
             figure_format: Format::Pdf,
             figure_folder: PathBuf::from("figures"),
             tab: PanelTab::Analyse,
+            robot: None,
+            recent_robots: Vec::new(),
         }
     }
 }
@@ -146,6 +192,14 @@ impl Settings {
         } else {
             crate::prep::TrimRule::Fixed
         }
+    }
+
+    /// Drives `robot` from now on and puts it first in the recent arms (once).
+    pub fn remember_robot(&mut self, robot: RobotSetting) {
+        self.recent_robots.retain(|r| r != &robot);
+        self.recent_robots.insert(0, robot.clone());
+        self.recent_robots.truncate(RECENT_FOLDERS);
+        self.robot = Some(robot);
     }
 
     /// Puts `dir` first in the recent folders (once), keeping at most [`RECENT_FOLDERS`].

@@ -134,6 +134,10 @@ pub struct TeleopTab {
     pub mode: TeleopMode,
     /// The Task mode's blocks.
     pub task: TaskMode,
+    /// The robot chooser above the tab.
+    pub chooser: super::robot_chooser::RobotChooser,
+    /// The robot changed since the app last asked ([`Self::take_robot_changed`]).
+    robot_changed: bool,
 }
 
 impl TeleopTab {
@@ -148,13 +152,29 @@ impl TeleopTab {
             replay_path_m: Vec::new(),
             mode: TeleopMode::Free,
             task: TaskMode::default(),
+            chooser: Default::default(),
+            robot_changed: false,
         })
     }
 
     /// Drives `robot` from now on (the Task mode's rings are placed in its reach).
     pub fn set_robot(&mut self, robot: crate::robot::choice::Robot) {
+        self.robot_changed = self.task.robot != robot;
         self.task.robot = robot.clone();
         self.looper.send(LoopInput::Robot(robot));
+    }
+
+    /// True once after the robot changed (the viewer's arm is drawn anew).
+    pub fn take_robot_changed(&mut self) -> bool {
+        std::mem::take(&mut self.robot_changed)
+    }
+
+    /// The chooser for the robot driven, drawn above the tab.
+    pub fn chooser_ui(&mut self, ui: &mut egui::Ui, settings: &mut super::settings::Settings) {
+        let current = self.robot().clone();
+        if let Some(robot) = self.chooser.ui(ui, settings, &current) {
+            self.set_robot(robot);
+        }
     }
 
     /// The arm driven.

@@ -521,6 +521,7 @@ fn teleop_ui<S: crate::eval::EvalSpace>(
                 actions.push(PanelAction::Refit);
             }
             ui.separator();
+            teleop.chooser_ui(ui, &mut panel.settings);
             teleop.ui(
                 ui,
                 &TeleopView {

@@ -147,9 +147,21 @@ impl Layout {
     }
 }
 
+/// A tab added after the study's own (`log --urdf`'s reach and robot), and
+/// the eye of a 3-D view in it.
+pub struct ExtraTab {
+    pub tab: ContainerLike,
+    pub eye: Option<(String, EyeControls3D)>,
+}
+
 /// The layout for `selection`, with 2-D spatial views (the paper's study) or
 /// 3-D ones (docs/design.md §2.1).
 pub fn blueprint(selection: &ViewSelection, views: Dims) -> Layout {
+    blueprint_with(selection, views, None)
+}
+
+/// [`blueprint`] with `extra` as the last tab on the right.
+pub fn blueprint_with(selection: &ViewSelection, views: Dims, extra: Option<ExtraTab>) -> Layout {
     let mut eyes = Vec::new();
     let base = recording_path(&selection.subject, &selection.recording);
     let trajectories = spatial_view(
@@ -205,7 +217,12 @@ pub fn blueprint(selection: &ViewSelection, views: Dims) -> Layout {
         (FrontTab::Validation, table.into()),
     ];
     tabs.sort_by_key(|(tab, _)| *tab != selection.front);
-    let right = Tabs::new(tabs.into_iter().map(|(_, c)| c));
+    let mut right: Vec<ContainerLike> = tabs.into_iter().map(|(_, c)| c).collect();
+    if let Some(extra) = extra {
+        right.push(extra.tab);
+        eyes.extend(extra.eye);
+    }
+    let right = Tabs::new(right);
     Layout {
         blueprint: quiet_panels(
             Blueprint::new(Horizontal::new([left.into(), right.into()])),

@@ -456,18 +456,24 @@ pub fn study_rrd<S: ViewSpace>(
     options: &LogOptions,
     progress: &dyn Progress,
 ) -> Result<(Vec<u8>, LogSummary), LogError> {
-    study_rrd_with::<S>(study, options, progress, |_| Ok(()))
+    study_rrd_with::<S>(study, options, progress, None, |_| Ok(()))
 }
 
-/// [`study_rrd`], then `more` logged into the same recording.
+/// [`study_rrd`] with `extra` as the layout's last tab, then `more` logged
+/// into the same recording.
 pub fn study_rrd_with<S: ViewSpace>(
     study: &Study<S::Point>,
     options: &LogOptions,
     progress: &dyn Progress,
+    extra: Option<super::blueprint::ExtraTab>,
     more: impl FnOnce(&RecordingStream) -> Result<(), LogError>,
 ) -> Result<(Vec<u8>, LogSummary), LogError> {
     let selection = default_selection(study, options)?;
-    rrd_bytes(S::blueprint(&selection), |rec| {
+    let layout = match extra {
+        None => S::blueprint(&selection),
+        Some(extra) => super::blueprint::blueprint_with(&selection, S::DIMENSION, Some(extra)),
+    };
+    rrd_bytes(layout, |rec| {
         let summary = log_study::<S>(rec, study, options, progress)?;
         more(rec)?;
         Ok(summary)

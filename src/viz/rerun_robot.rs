@@ -8,6 +8,7 @@
 
 use std::borrow::Cow;
 
+use rerun::blueprint::ContainerLike;
 use rerun::external::re_sdk_types::blueprint::archetypes::EyeControls3D;
 use rerun::{TimeColumn, Transform3D};
 
@@ -15,6 +16,10 @@ use super::rerun::LogError;
 use crate::fit::Point;
 use crate::io::urdf::{MissingMesh, description_for_viewer};
 use crate::robot::urdf::{Chain, ChainJoint};
+
+/// Root of an arm from its URDF drawn from its meshes (a replay's first
+/// model drives it; the window's live arm; `log --urdf` at home).
+pub const MODEL_PATH: &str = "robot_model";
 
 /// Where the joints' transforms go below the model's prefix.
 const JOINTS: &str = "joints";
@@ -131,6 +136,20 @@ pub fn robot_eye(chain: &Chain) -> EyeControls3D {
         .with_position(at(2.2 * r, -1.8 * r, 1.4 * r))
         .with_look_target(at(0.3 * r, 0.0, 0.0))
         .with_eye_up([0.0, 0.0, 1.0])
+}
+
+/// The 3-D view of an arm from its meshes logged under [`MODEL_PATH`], in
+/// its base link's frame, and its blueprint path (where its eye goes).
+pub fn meshes_view(chain: &Chain, title: String) -> (ContainerLike, String) {
+    let view = rerun::blueprint::Spatial3DView::new(title)
+        .with_origin(format!("/{}", model_root(MODEL_PATH, chain)))
+        .with_contents([format!("+ /{MODEL_PATH}/**")]);
+    let view = ContainerLike::from(view);
+    let path = match &view {
+        ContainerLike::View(v) => v.blueprint_path().to_string(),
+        _ => String::new(),
+    };
+    (view, path)
 }
 
 fn joint_path(prefix: &str, joint: &ChainJoint) -> String {

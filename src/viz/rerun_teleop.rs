@@ -166,9 +166,8 @@ pub fn teleop_rrd(
         .map_err(|e| LogError::Encode(e.to_string()))
 }
 
-/// Root of an arm from its URDF drawn from its meshes (the replay's first
-/// model drives it; the window's live arm).
-pub const MODEL_PATH: &str = "robot_model";
+pub use super::rerun_robot::MODEL_PATH;
+use super::rerun_robot::meshes_view;
 
 /// The arm from its meshes driven by `run`'s joints at the kept samples,
 /// with the mimicked path and the reached hand in its base frame; each mesh
@@ -220,23 +219,6 @@ fn log_meshes_driven(
             .columns_of_unit_batches()?,
     )?;
     Ok(())
-}
-
-/// The 3-D view of an arm from its meshes, in its base link's frame, and
-/// its blueprint path (where its eye goes).
-fn meshes_view(chain: &crate::robot::urdf::Chain, title: String) -> (ContainerLike, String) {
-    let view = rerun::blueprint::Spatial3DView::new(title)
-        .with_origin(format!(
-            "/{}",
-            super::rerun_robot::model_root(MODEL_PATH, chain)
-        ))
-        .with_contents([format!("+ /{MODEL_PATH}/**")]);
-    let view = ContainerLike::from(view);
-    let path = match &view {
-        ContainerLike::View(v) => v.blueprint_path().to_string(),
-        _ => String::new(),
-    };
-    (view, path)
 }
 
 /// One 2-D view of the arm(s) over the mimicked path (beside it, an arm

@@ -25,6 +25,10 @@ use crate::live::worker::{Job, JobSender, Outcome, Worker};
 use crate::viz::entities::FrontTab;
 use selection::{Catalogue, SelectionError, SelectionPatch};
 
+/// The layout's last tab, made anew each time the layout is sent (the
+/// served reach views: `serve --urdf`).
+pub type ExtraTabFn = Box<dyn Fn() -> crate::viz::blueprint::ExtraTab + Send>;
+
 /// What every client sees.
 #[derive(Default)]
 pub struct Shared {
@@ -112,6 +116,7 @@ impl WebWorkbench {
         study: AnyStudy,
         request: RefitRequest,
         rec: RecordingStream,
+        extra_tab: Option<ExtraTabFn>,
     ) -> std::io::Result<Self> {
         let shared = Arc::new((Mutex::new(Shared::default()), Condvar::new()));
         let (jobs, outcomes) = Worker::spawn(|| {})?.split();
@@ -130,7 +135,7 @@ impl WebWorkbench {
         let logged = shared.clone();
         std::thread::Builder::new()
             .name("warpbench-web-log".to_owned())
-            .spawn(move || log_outcomes(&outcomes, &logged, &rec))?;
+            .spawn(move || log_outcomes(&outcomes, &logged, &rec, extra_tab.as_deref()))?;
         Ok(Self { shared, jobs })
     }
 
@@ -196,6 +201,7 @@ fn log_outcomes(
     outcomes: &std::sync::mpsc::Receiver<Outcome>,
     shared: &(Mutex<Shared>, Condvar),
     rec: &RecordingStream,
+    extra_tab: Option<&(dyn Fn() -> crate::viz::blueprint::ExtraTab + Send)>,
 ) {
     let mut views: Option<AnyLoggedViews> = None;
     let mut layout = None;
@@ -237,8 +243,11 @@ fn log_outcomes(
                         Ok((_, selection)) => {
                             study_logged = true;
                             if layout.as_ref() != Some(&selection) {
-                                let views =
-                                    crate::viz::blueprint::blueprint(&selection.1, selection.0);
+                                let views = crate::viz::blueprint::blueprint_with(
+                                    &selection.1,
+                                    selection.0,
+                                    extra_tab.map(|f| f()),
+                                );
                                 let _ = views
                                     .send(rec, rerun::blueprint::BlueprintActivation::default());
                                 layout = Some(selection);

@@ -320,6 +320,30 @@ fn serve_dims_3_streams_a_3d_study() {
     );
 }
 
+/// `serve --urdf` serves the study with the reach views of the arm (the
+/// same views `log --urdf` writes, tested there); a description that
+/// cannot be read stops it before it serves, naming the file.
+#[cfg(feature = "web")]
+#[test]
+fn serve_urdf_serves_the_reach_views_and_refuses_a_bad_robot() {
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    if let Some(robots) = crate::urdf::shared_robots() {
+        let so101 = robots.join("so101/so101_new_calib.urdf");
+        let line = serve_until_logged(&["--study", arg(&sessions), "--urdf", arg(&so101)]);
+        assert!(line.contains("serving 2 recordings"), "{line}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.urdf");
+    std::fs::write(&bad, "<robot name=\"x\"><link name=\"a\"/>").unwrap();
+    let output = warpbench(["serve", "--study", arg(&sessions), "--urdf", arg(&bad)]);
+    assert!(!output.status.success());
+    let err = stderr(&output);
+    assert!(
+        err.contains("bad.urdf") && !err.contains("serving"),
+        "{err}"
+    );
+}
+
 /// Runs `serve ARGS` on ports the OS gave, checks the URL, the page and the
 /// gRPC port, waits for the "serving …" line, interrupts the server and
 /// checks it stopped cleanly.
@@ -798,6 +822,36 @@ fn log_draws_the_targets_out_of_reach() {
             let path = format!("subject/01/reach/{}/outside", model.name());
             let drawn = chunks.get(&path).map_or(0, |c| positions(c).len());
             assert_eq!(drawn as u64, unreached, "{robot:?} {path}");
+        }
+        // An arm from its URDF: drawn from its meshes over its sampled workspace.
+        let meshes = chunks
+            .keys()
+            .filter(|k| k.starts_with("robot_model/so101_new_calib/visual_geometries/"))
+            .count();
+        let workspace: usize = chunks.get("robot_model/workspace").map_or(0, |c| {
+            c.iter()
+                .flat_map(|c| {
+                    c.iter_component::<rerun::components::Position3D>(
+                        rerun::Points3D::descriptor_positions().component,
+                    )
+                })
+                .map(|b| b.len())
+                .sum()
+        });
+        if robot[0] == "--urdf" {
+            let chain = warpbench::io::urdf::load_chain(
+                std::path::Path::new(&robot[1]),
+                &Default::default(),
+            )
+            .unwrap();
+            assert!(meshes > 0, "the meshes");
+            assert_eq!(workspace, chain.workspace().points_m.len());
+        } else {
+            assert_eq!(
+                (meshes, workspace),
+                (0, 0),
+                "the built-in PR2 has no meshes"
+            );
         }
         crate::support::rrd_verifies(&rrd, &format!("log {robot:?}"));
     }

@@ -24,7 +24,7 @@ use crate::urdf::shared_robots;
 /// The built-in planar PR2 as a URDF: a shoulder about z with the pan
 /// joint's limits (forward is `q = 0` in REP 103, the planar arm's π/2),
 /// an elbow about z with the planar elbow's limits, 0.5 m and 0.321 m links.
-fn planar_pr2_urdf() -> String {
+pub(crate) fn planar_pr2_urdf() -> String {
     let [s0, s1] = planar::SHOULDER_LIMITS_RAD.map(|a| a - FRAC_PI_2);
     let [e0, e1] = planar::ELBOW_LIMITS_RAD;
     format!(

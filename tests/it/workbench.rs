@@ -994,3 +994,68 @@ fn the_uncertainty_checkbox_shows_intervals_and_the_verdict() {
             .is_some()
     );
 }
+
+/// The Teleoperate tab's robot chooser: a remembered arm from its URDF is
+/// driven once chosen (its joints in the loop, the settings remembering it
+/// first), a description that cannot be read is shown and the arm driven
+/// stays, and the built-in PR2 comes back.
+#[test]
+fn the_robot_chooser_drives_an_arm_from_its_urdf_and_survives_a_bad_one() {
+    use warpbench::gui::settings::RobotSetting;
+    use warpbench::robot::choice::Robot;
+    let dir = tempfile::tempdir().unwrap();
+    simulated_folder(dir.path(), 1, &["s01_m1_v1", "s01_m2_v1"]);
+    let urdf = dir.path().join("planar_pr2.urdf");
+    std::fs::write(&urdf, crate::robot_loops::planar_pr2_urdf()).unwrap();
+    let written = RobotSetting {
+        urdf: urdf.clone(),
+        ..Default::default()
+    };
+    let broken = RobotSetting {
+        urdf: dir.path().join("gone.urdf"),
+        ..Default::default()
+    };
+    let mut harness = workbench_harness(Settings {
+        recent_robots: vec![written.clone(), broken.clone()],
+        ..folder_settings(dir.path())
+    });
+    settle(&mut harness);
+    harness.get_by_label("Teleoperate").click();
+    harness.run_steps(3);
+    assert_eq!(harness.state().teleop.robot(), &Robot::BuiltinPr2);
+
+    harness.get_by_label("Robot").click();
+    harness.run_steps(2);
+    harness.get_by_label("planar_pr2.urdf").click();
+    harness.run_steps(3);
+    match harness.state().teleop.robot() {
+        Robot::Chain(chain) => assert_eq!(chain.robot_name, "planar_pr2"),
+        Robot::BuiltinPr2 => panic!("the chosen arm is driven"),
+    }
+    let settings = &harness.state().panel.settings;
+    assert_eq!(settings.robot.as_ref(), Some(&written));
+    assert_eq!(settings.recent_robots[0], written);
+
+    harness.get_by_label("Robot").click();
+    harness.run_steps(2);
+    harness.get_by_label("gone.urdf").click();
+    harness.run_steps(3);
+    assert!(
+        harness
+            .query_by_label_contains("gone.urdf: cannot read")
+            .is_some(),
+        "the error is shown"
+    );
+    assert!(matches!(harness.state().teleop.robot(), Robot::Chain(_)));
+    assert_eq!(
+        harness.state().panel.settings.robot.as_ref(),
+        Some(&written)
+    );
+
+    harness.get_by_label("Robot").click();
+    harness.run_steps(2);
+    harness.get_by_label("the built-in PR2").click();
+    harness.run_steps(3);
+    assert_eq!(harness.state().teleop.robot(), &Robot::BuiltinPr2);
+    assert_eq!(harness.state().panel.settings.robot, None);
+}
