@@ -49,14 +49,14 @@ pub struct NoPlacement {
 /// Samples of each motion's path, seconds apart.
 const PATH_SAMPLE_S: f64 = 0.25;
 /// Each try shrinks the scale by this factor.
-const SHRINK: f64 = 0.9;
+pub const SHRINK: f64 = 0.9;
 /// Scales tried.
 const SCALE_TRIES: usize = 16;
 /// Cells a side of the grid the centres are tried on.
 const CENTRE_CELLS: usize = 40;
 /// Commands a second the arm is driven with along the placed path (the
 /// controller runs at 1 kHz between them).
-const COMMAND_RATE_HZ: f64 = 100.0;
+pub const COMMAND_RATE_HZ: f64 = 100.0;
 
 impl Placement {
     /// A PR2-frame point placed on the arm.
