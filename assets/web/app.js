@@ -30,14 +30,14 @@ async function api(path, options = {}) {
   return body;
 }
 
-async function post(change) {
+// POSTs `body` to `path` and shows the state it answers, or its error.
+async function send(path, body) {
   posting += 1;
-  $("busy").hidden = false;
   try {
-    render(await api("/api/selection", {
+    render(await api(path, {
       method: "POST",
       headers: { "Content-Type": "application/json" },
-      body: JSON.stringify(change),
+      body: JSON.stringify(body),
     }));
     showError(null);
   } catch (e) {
@@ -46,6 +46,11 @@ async function post(change) {
   } finally {
     posting -= 1;
   }
+}
+
+async function post(change) {
+  $("busy").hidden = false;
+  await send("/api/selection", change);
 }
 
 function option(select, value, label) {
@@ -119,8 +124,16 @@ function table(el, header, rows) {
   }
 }
 
+// The reach views' robot: an arm from its URDF on the server's disk, or the
+// built-in PR2 (`POST /api/robot`); an error names the file and the problem.
+async function postRobot(body) {
+  $("robot").textContent = "checking the reach…";
+  await send("/api/robot", body);
+}
+
 function render(s) {
   state = s;
+  $("robot").textContent = s.robot ? `reach views: ${s.robot} (the Reach tab)` : "no reach views";
   const study = s.study;
   if (!study || !s.selection) return;
   buildChoosers(study);
@@ -230,6 +243,12 @@ function wire() {
   $("centred").addEventListener("change", (e) => post({ centred: e.target.checked }));
   $("trim_auto").addEventListener("change", (e) => post({ trim: e.target.checked ? "auto" : "fixed" }));
   for (const id of ["figure", "format"]) $(id).addEventListener("change", () => state && render(state));
+  $("robot_show").addEventListener("click", () => {
+    const urdf = $("robot_urdf").value.trim();
+    if (!urdf) { showError("the robot: give the path of its URDF on the server"); return; }
+    postRobot({ urdf, base_link: $("robot_base").value.trim() || null, tip_link: $("robot_tip").value.trim() || null });
+  });
+  $("robot_builtin").addEventListener("click", () => postRobot({}));
 }
 
 wire();

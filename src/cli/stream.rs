@@ -298,7 +298,7 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
             (
                 layout,
                 Some(log),
-                Some(Box::new(tab) as crate::web::ExtraTabFn),
+                Some((name, std::sync::Arc::new(tab) as crate::web::ExtraTabFn)),
             )
         }
         None => (layout, None, None),

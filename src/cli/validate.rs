@@ -52,9 +52,7 @@ pub struct ValidateArgs {
     pub chain: super::robot::ChainArgs,
 }
 
-/// The reach of each subject's own mappings (fitted with `segment_samples`)
-/// on the built-in PR2 (`robot` `None`) or a chain: the table and the
-/// targets out of reach.
+/// [`crate::reach::study_reach::study_reach`], its error with context.
 pub(super) fn reach_of<S: EvalSpace>(
     study: &crate::study::Study<S::Point>,
     segment_samples: usize,
@@ -68,18 +66,12 @@ where
     BuiltinPr2: ReachCheck<S::Point>,
     Chain: ReachCheck<S::Point>,
 {
-    let stats = StudyStats::<S>::of_study(study, segment_samples)?;
-    let mappings: Vec<_> = crate::eval::subject_mappings::<S>(study, &stats, allow_reflection)?
-        .into_iter()
-        .map(Result::ok)
-        .collect();
-    let check: &dyn ReachCheck<S::Point> = match robot {
-        Some(chain) => chain,
-        None => &BuiltinPr2,
-    };
-    Ok(crate::reach::reach_table_and_outside::<S>(
-        study, &mappings, check,
-    ))
+    Ok(crate::reach::study_reach::study_reach::<S>(
+        study,
+        segment_samples,
+        allow_reflection,
+        robot,
+    )?)
 }
 
 /// `warpbench validate`: tests 1–4, ANOVA, Tukey-Kramer, recovery.

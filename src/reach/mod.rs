@@ -13,6 +13,7 @@
 //! the bound is solved, for the farthest distance outside.
 
 pub mod region;
+pub mod study_reach;
 pub mod within;
 
 use rayon::prelude::*;

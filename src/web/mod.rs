@@ -26,8 +26,8 @@ use crate::viz::entities::FrontTab;
 use selection::{Catalogue, SelectionError, SelectionPatch};
 
 /// The layout's last tab, made anew each time the layout is sent (the
-/// served reach views: `serve --urdf`).
-pub type ExtraTabFn = Box<dyn Fn() -> crate::viz::blueprint::ExtraTab + Send>;
+/// served reach views: `serve --urdf`, or the page's robot).
+pub type ExtraTabFn = Arc<dyn Fn() -> crate::viz::blueprint::ExtraTab + Send + Sync>;
 
 /// What every client sees.
 #[derive(Default)]
@@ -56,6 +56,13 @@ pub struct Shared {
     pub version: u64,
     /// `GET /api/state`'s answer for `.0`, serialised once for every poller.
     pub state_answer: Option<(u64, Arc<Vec<u8>>)>,
+    /// The robot of the reach views (none: no reach views).
+    pub robot: Option<String>,
+    /// The layout's reach tab, and how many times it changed.
+    pub extra_tab: Option<ExtraTabFn>,
+    pub extra_tab_version: u64,
+    /// The selection the layout was last sent for.
+    pub layout_selection: Option<(crate::fit::Dims, crate::viz::entities::ViewSelection)>,
 }
 
 impl Shared {
@@ -103,6 +110,7 @@ impl Catalogue for AnyStudy {
 pub struct WebWorkbench {
     shared: Arc<(Mutex<Shared>, Condvar)>,
     jobs: JobSender,
+    rec: RecordingStream,
 }
 
 /// How long a selection post waits for its refit before answering busy.
@@ -116,7 +124,7 @@ impl WebWorkbench {
         study: AnyStudy,
         request: RefitRequest,
         rec: RecordingStream,
-        extra_tab: Option<ExtraTabFn>,
+        reach: Option<(String, ExtraTabFn)>,
     ) -> std::io::Result<Self> {
         let shared = Arc::new((Mutex::new(Shared::default()), Condvar::new()));
         let (jobs, outcomes) = Worker::spawn(|| {})?.split();
@@ -126,6 +134,10 @@ impl WebWorkbench {
             s.request = Some(request.clone());
             s.generation = 1;
             s.posted_at = Some(Instant::now());
+            if let Some((robot, tab)) = reach {
+                s.robot = Some(robot);
+                s.extra_tab = Some(tab);
+            }
         }
         jobs.send(Job::Adopt(source, study));
         jobs.send(Job::Refit {
@@ -133,10 +145,77 @@ impl WebWorkbench {
             request,
         });
         let logged = shared.clone();
+        let log_rec = rec.clone();
         std::thread::Builder::new()
             .name("warpbench-web-log".to_owned())
-            .spawn(move || log_outcomes(&outcomes, &logged, &rec, extra_tab.as_deref()))?;
-        Ok(Self { shared, jobs })
+            .spawn(move || log_outcomes(&outcomes, &logged, &log_rec))?;
+        Ok(Self { shared, jobs, rec })
+    }
+
+    /// The reach views of the built-in PR2 (`None`) or `chain` for the
+    /// current study, replacing any before: the table, each subject's
+    /// targets out of reach, the arm from its meshes, the layout's Reach
+    /// tab. Gives the robot's name, or why not (nothing changes then).
+    pub fn set_robot(&self, chain: Option<crate::robot::urdf::Chain>) -> Result<String, String> {
+        use crate::viz::rerun_reach::{log_reach_robot, reach_tab};
+        let (study, segment_s, subjects) = {
+            let s = self.lock();
+            let (Some(study), Some(request)) = (s.study.clone(), &s.request) else {
+                return Err("the study is still loading".to_owned());
+            };
+            let subjects = Catalogue::subjects(&study);
+            (study, request.segment_s, subjects)
+        };
+        let segment_samples = crate::fit::segment_samples(segment_s).map_err(|e| e.to_string())?;
+        let chain = chain.map(Arc::new);
+        let rec = &self.rec;
+        let logged = (|| -> Result<String, String> {
+            let clear = |rec: &RecordingStream| -> Result<(), crate::viz::rerun::LogError> {
+                rec.log_static(
+                    crate::viz::rerun_robot::MODEL_PATH,
+                    &rerun::Clear::recursive(),
+                )?;
+                for subject in &subjects {
+                    rec.log_static(
+                        format!(
+                            "{}/{subject}/{}",
+                            crate::viz::entities::SUBJECTS_PATH,
+                            crate::viz::rerun_reach::REACH
+                        ),
+                        &rerun::Clear::recursive(),
+                    )?;
+                }
+                Ok(())
+            };
+            let name = match &study {
+                AnyStudy::Planar(study) => {
+                    reach_logged::<crate::fit::Planar>(rec, study, segment_samples, &chain, clear)
+                }
+                AnyStudy::Spatial(study) => {
+                    reach_logged::<crate::fit::Spatial>(rec, study, segment_samples, &chain, clear)
+                }
+            }?;
+            if let Some(chain) = &chain {
+                log_reach_robot(rec, chain).map_err(|e| e.to_string())?;
+            }
+            Ok(name)
+        })()?;
+        let tab: ExtraTabFn = {
+            let (name, chain) = (logged.clone(), chain.clone());
+            Arc::new(move || reach_tab(&name, chain.as_deref()))
+        };
+        let mut s = self.lock();
+        s.robot = Some(logged.clone());
+        s.extra_tab = Some(tab.clone());
+        s.extra_tab_version += 1;
+        s.version += 1;
+        if let Some((dims, selection)) = s.layout_selection.clone() {
+            drop(s);
+            let layout = crate::viz::blueprint::blueprint_with(&selection, dims, Some(tab()));
+            let _ = layout.send(rec, rerun::blueprint::BlueprintActivation::default());
+            let _ = rec.flush_blocking();
+        }
+        Ok(logged)
     }
 
     /// The state under the lock.
@@ -190,6 +269,31 @@ impl WebWorkbench {
     }
 }
 
+/// `study`'s reach on the built-in PR2 or `chain`, logged after `clear`:
+/// the robot's name.
+fn reach_logged<S: crate::viz::views::ViewSpace>(
+    rec: &RecordingStream,
+    study: &crate::study::Study<S::Point>,
+    segment_samples: usize,
+    chain: &Option<Arc<crate::robot::urdf::Chain>>,
+    clear: impl Fn(&RecordingStream) -> Result<(), crate::viz::rerun::LogError>,
+) -> Result<String, String>
+where
+    crate::robot::reach_check::BuiltinPr2: crate::robot::reach_check::ReachCheck<S::Point>,
+    crate::robot::urdf::Chain: crate::robot::reach_check::ReachCheck<S::Point>,
+{
+    let (table, outside) = crate::reach::study_reach::study_reach::<S>(
+        study,
+        segment_samples,
+        false,
+        chain.as_deref(),
+    )
+    .map_err(|e| e.to_string())?;
+    clear(rec).map_err(|e| e.to_string())?;
+    crate::viz::rerun_reach::log_reach(rec, &table, &outside).map_err(|e| e.to_string())?;
+    Ok(table.robot)
+}
+
 fn lock(mutex: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
     mutex.lock().unwrap_or_else(PoisonError::into_inner)
 }
@@ -201,7 +305,6 @@ fn log_outcomes(
     outcomes: &std::sync::mpsc::Receiver<Outcome>,
     shared: &(Mutex<Shared>, Condvar),
     rec: &RecordingStream,
-    extra_tab: Option<&(dyn Fn() -> crate::viz::blueprint::ExtraTab + Send)>,
 ) {
     let mut views: Option<AnyLoggedViews> = None;
     let mut layout = None;
@@ -242,15 +345,21 @@ fn log_outcomes(
                     match logged {
                         Ok((_, selection)) => {
                             study_logged = true;
-                            if layout.as_ref() != Some(&selection) {
+                            let (extra_tab, tab_version) = {
+                                let mut s = lock(&shared.0);
+                                s.layout_selection = Some(selection.clone());
+                                (s.extra_tab.clone(), s.extra_tab_version)
+                            };
+                            let wanted = (selection, tab_version);
+                            if layout.as_ref() != Some(&wanted) {
                                 let views = crate::viz::blueprint::blueprint_with(
-                                    &selection.1,
-                                    selection.0,
+                                    &wanted.0.1,
+                                    wanted.0.0,
                                     extra_tab.map(|f| f()),
                                 );
                                 let _ = views
                                     .send(rec, rerun::blueprint::BlueprintActivation::default());
-                                layout = Some(selection);
+                                layout = Some(wanted);
                             }
                             let _ = rec.flush_blocking();
                         }

@@ -186,12 +186,18 @@ fn handle(mut request: Request, workbench: &WebWorkbench, ports: ViewerPorts) {
             Ok(body) => post_selection(workbench, &body, client, ports),
             Err(reply) => reply,
         },
+        (Method::Post, "/api/robot") => match read_body(&mut request) {
+            Ok(body) => post_robot(workbench, &body, ports),
+            Err(reply) => reply,
+        },
         (Method::Get, "/api/figure") => figure_reply(workbench, &url),
         (Method::Get, "/api/rrd") => rrd_reply(workbench),
         (_, "/" | "/app.js" | "/style.css" | "/api/state" | "/api/figure" | "/api/rrd") => {
             error(405, format!("{method} is not allowed on {path}"))
         }
-        (_, "/api/selection") => error(405, format!("{method} is not allowed on {path}: POST")),
+        (_, "/api/selection" | "/api/robot") => {
+            error(405, format!("{method} is not allowed on {path}: POST"))
+        }
         _ => error(404, format!("no such page: {path}")),
     };
     // A client gone mid-answer is its own business; the server goes on.
@@ -262,19 +268,68 @@ fn post_selection(
         Err(e) => return error(400, e.to_string()),
     };
     match workbench.post(&patch, client) {
-        Ok(s) => {
-            let state = State::of(&s);
-            drop(s);
-            json(
-                200,
-                &StateReply {
-                    state,
-                    viewer_port: ports.viewer,
-                    grpc_port: ports.grpc,
-                },
-            )
-        }
+        Ok(s) => state_json(s, ports),
         Err(e) => error(400, e.to_string()),
+    }
+}
+
+/// The state under `s` as the posts answer it (200).
+fn state_json(s: std::sync::MutexGuard<'_, crate::web::Shared>, ports: ViewerPorts) -> Reply {
+    let state = State::of(&s);
+    drop(s);
+    json(
+        200,
+        &StateReply {
+            state,
+            viewer_port: ports.viewer,
+            grpc_port: ports.grpc,
+        },
+    )
+}
+
+/// `POST /api/robot`'s body: the description on the server's disk and the
+/// chain's ends; no `urdf`: the built-in PR2.
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotPost {
+    urdf: Option<std::path::PathBuf>,
+    #[serde(default)]
+    base_link: Option<String>,
+    #[serde(default)]
+    tip_link: Option<String>,
+}
+
+/// The reach views of the posted robot; the state, or a 400 naming the
+/// file and the problem (the views stay as they were).
+fn post_robot(workbench: &WebWorkbench, body: &[u8], ports: ViewerPorts) -> Reply {
+    let posted: RobotPost = match serde_json::from_slice(body) {
+        Ok(posted) => posted,
+        Err(e) => {
+            return error(
+                400,
+                format!(
+                    "the robot: {e} (send {{\"urdf\": \"path/to/robot.urdf\"}}, or {{}} for the built-in PR2)"
+                ),
+            );
+        }
+    };
+    let chain = match &posted.urdf {
+        None => None,
+        Some(urdf) => {
+            let spec = crate::robot::urdf::ChainSpec {
+                base_link: posted.base_link.clone().filter(|l| !l.is_empty()),
+                tip_link: posted.tip_link.clone().filter(|l| !l.is_empty()),
+                ..Default::default()
+            };
+            match crate::io::urdf::load_chain(urdf, &spec) {
+                Ok(chain) => Some(chain),
+                Err(e) => return error(400, e.to_string()),
+            }
+        }
+    };
+    match workbench.set_robot(chain) {
+        Ok(_) => state_json(workbench.lock(), ports),
+        Err(e) => error(400, e),
     }
 }
 

@@ -43,6 +43,8 @@ pub struct State {
     pub logged_generation: u64,
     pub logged_after_ms: Option<f64>,
     pub study: Option<StudySummary>,
+    /// The robot of the reach views (`POST /api/robot`, `serve --urdf`), if any.
+    pub robot: Option<String>,
 }
 
 /// One entry of the validation's `skipped`, with its sentence.
@@ -148,6 +150,7 @@ impl State {
             changed_by: s.changed_by.clone(),
             logged_generation: s.logged_generation,
             logged_after_ms: s.logged_after.map(|d| d.as_secs_f64() * 1e3),
+            robot: s.robot.clone(),
             study: s.study.as_ref().map(|study| StudySummary {
                 dims: study.dims().number(),
                 subjects: study

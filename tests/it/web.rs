@@ -320,6 +320,60 @@ fn the_served_workbench_refuses_bad_requests_and_changes_nothing() {
     assert_eq!(state["generation"], before["generation"]);
 }
 
+/// `POST /api/robot`: the reach views of an arm from its URDF (the state
+/// names it; its table is `validate --urdf`'s), of the built-in PR2 with
+/// `{}`; a description that cannot be read, a bad chain or a bad body is a
+/// 400 naming the problem, and the robot shown stays.
+#[test]
+fn the_served_workbench_shows_the_reach_of_a_posted_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    two_subject_study(dir.path());
+    let urdf = dir.path().join("planar_pr2.urdf");
+    std::fs::write(&urdf, crate::robot_loops::planar_pr2_urdf()).unwrap();
+    let served = Served::start(dir.path());
+    let before = served.settled_state();
+    assert_eq!(before["robot"], serde_json::Value::Null);
+
+    let body = serde_json::json!({ "urdf": urdf }).to_string();
+    let (status, state) = served.json("POST", "/api/robot", &body);
+    assert_eq!(status, 200, "{state}");
+    let robot = state["robot"].as_str().unwrap().to_owned();
+    assert!(robot.starts_with("planar_pr2 (base → hand)"), "{robot}");
+    let validated = crate::support::warpbench([
+        "validate",
+        "--study",
+        arg(dir.path()),
+        "--urdf",
+        arg(&urdf),
+        "--json",
+    ]);
+    let json: serde_json::Value = serde_json::from_slice(&validated.stdout).unwrap();
+    assert_eq!(json["reach"]["robot"].as_str().unwrap(), robot);
+
+    let gone = dir.path().join("gone.urdf");
+    for (body, says) in [
+        (
+            serde_json::json!({ "urdf": gone }).to_string(),
+            "gone.urdf: cannot read".to_owned(),
+        ),
+        (
+            serde_json::json!({ "urdf": urdf, "tip_link": "nowhere" }).to_string(),
+            "nowhere".to_owned(),
+        ),
+        (r#"{"robot":"pr2"}"#.to_owned(), "unknown field".to_owned()),
+    ] {
+        let (status, value) = served.json("POST", "/api/robot", &body);
+        assert_eq!(status, 400, "{body}: {value}");
+        let error = value["error"].as_str().unwrap();
+        assert!(error.contains(&says), "{body}: {error}");
+        let (_, state) = served.json("GET", "/api/state", "");
+        assert_eq!(state["robot"].as_str(), Some(robot.as_str()));
+    }
+    let (status, state) = served.json("POST", "/api/robot", "{}");
+    assert_eq!(status, 200, "{state}");
+    assert_eq!(state["robot"], "the built-in PR2 (planar)");
+}
+
 /// The page in a real browser (Debian's Chromium driven by playwright-core,
 /// `tests/browser/workbench.mjs`): a user picks the affine model and a 1 s
 /// segment; the panel's numbers follow to `validate --segment-s 1 --json`'s
