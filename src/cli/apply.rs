@@ -60,17 +60,28 @@ fn is_header(line: &str) -> bool {
 }
 
 /// The mapped row, `x,y` or `x,y,z`, each the shortest decimal that reads
-/// back as the same f64.
-fn mapped_row(mapping: &AnyMapping, c: [f64; 3]) -> String {
-    match mapping {
+/// back as the same f64; an image that is not finite is refused (a
+/// controller is never handed one).
+fn mapped_row(mapping: &AnyMapping, c: [f64; 3]) -> Result<String, String> {
+    let (image, text) = match mapping {
         AnyMapping::Planar(m) => {
             let p = m.apply(Point::new(c[0], c[1]));
-            format!("{},{}\n", p.x, p.y)
+            (vec![p.x, p.y], format!("{},{}\n", p.x, p.y))
         }
         AnyMapping::Spatial(m) => {
             let p = m.apply(Point3::new(c[0], c[1], c[2]));
-            format!("{},{},{}\n", p.x, p.y, p.z)
+            (vec![p.x, p.y, p.z], format!("{},{},{}\n", p.x, p.y, p.z))
         }
+    };
+    if image.iter().all(|v| v.is_finite()) {
+        Ok(text)
+    } else {
+        let shown: Vec<String> = c[..mapping.dims()].iter().map(f64::to_string).collect();
+        Err(format!(
+            "the mapping sends ({}) to a non-finite position ({})",
+            shown.join(", "),
+            text.trim_end()
+        ))
     }
 }
 
@@ -119,7 +130,9 @@ pub fn apply_command(args: &ApplyArgs) -> Result<()> {
         }
         let coords = parse_row(line, dims)
             .map_err(|why| anyhow::anyhow!("{input_name}: line {number}: {why}"))?;
-        emit(&mapped_row(&mapping, coords))?;
+        let row = mapped_row(&mapping, coords)
+            .map_err(|why| anyhow::anyhow!("{input_name}: line {number}: {why}"))?;
+        emit(&row)?;
         rows += 1;
     }
     if rows == 0 {

@@ -439,6 +439,17 @@ pub enum MappingJsonError {
     NonFinite(&'static str),
     #[error("\"dims\": {0}: a mapping is 2-D (no dims, or 2) or 3-D (3)")]
     Dims(String),
+    /// The mapping sends a point of the default workspace to a non-finite
+    /// position; `parameter` is its largest in magnitude.
+    #[error(
+        "the mapping sends the workspace point {at} m to a non-finite position \
+         (its largest parameter: {parameter} = {value:e})"
+    )]
+    ImageNotFinite {
+        at: String,
+        parameter: &'static str,
+        value: f64,
+    },
 }
 
 impl Mapping {
@@ -547,11 +558,32 @@ impl Mapping {
         serde_json::to_string(self).unwrap_or_default()
     }
 
-    /// Reads a mapping JSON; every parameter must be finite.
+    /// Reads a mapping JSON; every parameter must be finite, and so must
+    /// the image of every node of the default workspace's 5 cm lattice
+    /// ([`grid::GridSpec::default`], what `fit` fits on): a controller is
+    /// never handed a non-finite command there.
     pub fn from_json(text: &str) -> Result<Self, MappingJsonError> {
         let mapping: Mapping = serde_json::from_str(text)?;
-        if let Some(bad) = mapping.parameters().iter().find(|p| !p.value.is_finite()) {
+        let parameters = mapping.parameters();
+        if let Some(bad) = parameters.iter().find(|p| !p.value.is_finite()) {
             return Err(MappingJsonError::NonFinite(bad.name));
+        }
+        let nodes = grid::lattice_nodes(&grid::GridSpec {
+            vertices_per_pitch: 1,
+            ..grid::GridSpec::default()
+        });
+        if let Some(at) = nodes.iter().find(|&&h| {
+            let r = mapping.apply(h);
+            !(r.x.is_finite() && r.y.is_finite())
+        }) {
+            let largest = parameters
+                .iter()
+                .max_by(|a, b| a.value.abs().total_cmp(&b.value.abs()));
+            return Err(MappingJsonError::ImageNotFinite {
+                at: format!("({}, {})", at.x, at.y),
+                parameter: largest.map_or("?", |p| p.name),
+                value: largest.map_or(f64::NAN, |p| p.value),
+            });
         }
         Ok(mapping)
     }

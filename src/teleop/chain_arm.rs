@@ -96,8 +96,16 @@ impl DrivenArm for ChainArm {
 
     /// As [`super::Arm::command`]: the desired speed and acceleration by
     /// finite differences at `rate_hz` (a continuous joint's the short way
-    /// round), none across a clamped command.
+    /// round), none across a clamped command; a command that is not finite
+    /// is held as the last one and flagged.
     fn command(&mut self, commanded_m: Point, rate_hz: Option<f64>) {
+        if !(commanded_m.x.is_finite() && commanded_m.y.is_finite()) {
+            // No motion to follow: the arm holds its last desired joints, flagged.
+            self.desired_speed_rad_s.fill(0.0);
+            self.desired_acceleration_rad_s2.fill(0.0);
+            self.clamped = true;
+            return;
+        }
         let (desired, clamped) = desired_joints(&self.chain, commanded_m, &self.desired_rad);
         let wraps: Vec<bool> = self
             .chain

@@ -107,8 +107,16 @@ impl Arm {
     /// shoulder's the short way round) and the desired acceleration the
     /// change of that speed times the rate, both fed forward (none across a
     /// clamped command, whose jump is no motion to follow); without it, both
-    /// zero (commands at no fixed rate, as a pointer's).
+    /// zero (commands at no fixed rate, as a pointer's). A command that is
+    /// not finite is held as the last one and flagged.
     pub fn command(&mut self, commanded_m: Point, rate_hz: Option<f64>) {
+        if !(commanded_m.x.is_finite() && commanded_m.y.is_finite()) {
+            // No motion to follow: the arm holds its last desired joints, flagged.
+            self.desired_speed_rad_s = [0.0; 2];
+            self.desired_acceleration_rad_s2 = [0.0; 2];
+            self.clamped = true;
+            return;
+        }
         let (desired, clamped) = reachable_joints(commanded_m);
         let step = |a: f64, b: f64| (a - b + PI).rem_euclid(TAU) - PI;
         let speed = match rate_hz {

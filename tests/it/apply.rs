@@ -175,3 +175,88 @@ fn bad_rows_and_mappings_name_the_line_or_the_file_and_write_nothing() {
         stderr(&out)
     );
 }
+
+/// A fuzzed variable similarity whose scale plane has a coefficient of
+/// 1e308 loads (its image of the 5 cm workspace lattice is finite), and a
+/// row it sends to infinity is an error naming the line: nothing is
+/// written to `--out`, and standard output stops before that row. One whose
+/// coefficients overflow on the workspace itself is refused when loaded,
+/// naming the point and the parameter; so is the same mapping in the
+/// library's `from_json`.
+#[test]
+fn a_mapping_never_hands_a_controller_a_non_finite_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let vs = |a: f64, b: f64| {
+        format!(
+            r#"{{"model":"variable_similarity","segments":3,"planes":{{"theta_rad":[0.1,0.0,0.0],"scale":[{a:e},{b:e},1.0],"offset_x_m":[0.0,0.0,0.0],"offset_y_m":[0.0,0.0,0.1]}}}}"#
+        )
+    };
+    let mapping = dir.path().join("fuzzed.json");
+    std::fs::write(&mapping, vs(1e308, 0.0)).unwrap();
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "x,y\n0.1,0.2\n2.0,0.5\n0.3,0.4\n").unwrap();
+    let output = dir.path().join("out.csv");
+    let out = warpbench([
+        "apply",
+        "--mapping",
+        arg(&mapping),
+        "--in",
+        arg(&input),
+        "--out",
+        arg(&output),
+    ]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("in.csv: line 3: the mapping sends (2, 0.5) to a non-finite position"),
+        "{err}"
+    );
+    assert!(!output.exists(), "nothing written to --out");
+    let streamed = apply_stdin(
+        &["--mapping", arg(&mapping)],
+        "x,y\n0.1,0.2\n2.0,0.5\n0.3,0.4\n",
+    );
+    assert!(!streamed.status.success());
+    let rows = String::from_utf8(streamed.stdout).unwrap();
+    assert_eq!(
+        rows.lines().count(),
+        2,
+        "the header and the first row only: {rows}"
+    );
+    assert!(!rows.contains("inf") && !rows.contains("NaN"), "{rows}");
+
+    let overflowing = vs(1.7e308, 1.7e308);
+    std::fs::write(&mapping, &overflowing).unwrap();
+    let out = warpbench(["apply", "--mapping", arg(&mapping), "--in", arg(&input)]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("fuzzed.json")
+            && err.contains("to a non-finite position")
+            && err.contains("scale_")
+            && err.contains("1.7e308"),
+        "{err}"
+    );
+    assert!(matches!(
+        AnyMapping::from_json(&overflowing),
+        Err(warpbench::fit::MappingJsonError::ImageNotFinite { .. })
+    ));
+    // The fitted mappings of the demo's recordings all load back.
+    let fitted = dir.path().join("fitted.json");
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    for model in ["traditional", "similarity", "affine", "variable_similarity"] {
+        let out = warpbench([
+            "fit",
+            "--study",
+            arg(&sessions),
+            "--subject",
+            "01",
+            "--model",
+            model,
+            "--out",
+            arg(&fitted),
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        AnyMapping::from_json(&std::fs::read_to_string(&fitted).unwrap()).unwrap();
+    }
+}

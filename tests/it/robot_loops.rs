@@ -448,3 +448,44 @@ fn simulate_places_the_motions_in_the_arms_reach() {
         }
     }
 }
+
+/// A command that is not finite (a mapping's overflow) is no motion: the
+/// built-in arm and an arm from its URDF hold their joints, finite, and
+/// flag it; the next finite command drives them again.
+#[test]
+fn a_non_finite_command_is_held_and_flagged() {
+    use warpbench::teleop::{Arm, DrivenArm};
+    let start = Point::new(0.1, 0.5);
+    let mut built_in = Arm::at_rest(start);
+    let mut chain = ChainArm::at_rest(planar_pr2_chain(), start);
+    for bad in [
+        Point::new(f64::NAN, 0.4),
+        Point::new(f64::INFINITY, 0.4),
+        Point::new(0.1, f64::NEG_INFINITY),
+    ] {
+        let (before_b, before_c) = (built_in.joints_rad(), chain.joints_rad());
+        built_in.command(bad, Some(120.0));
+        built_in.run_ticks(8);
+        DrivenArm::command(&mut chain, bad, Some(120.0));
+        chain.run_ticks(8);
+        assert!(built_in.clamped() && chain.clamped());
+        assert_eq!(built_in.joints_rad(), before_b);
+        let moved: f64 = chain
+            .joints_rad()
+            .iter()
+            .zip(&before_c)
+            .map(|(a, b)| (a - b).abs())
+            .sum();
+        assert!(moved < 1e-9, "{moved}");
+        assert!(built_in.reached_m().coords.iter().all(|c| c.is_finite()));
+        assert!(chain.reached_m().coords.iter().all(|c| c.is_finite()));
+    }
+    let next = Point::new(0.2, 0.5);
+    built_in.command(next, None);
+    DrivenArm::command(&mut chain, next, None);
+    built_in.run_ticks(3000);
+    chain.run_ticks(3000);
+    assert!(!built_in.clamped() && !chain.clamped());
+    assert!((built_in.reached_m() - next).norm() < 1e-3);
+    assert!((chain.reached_m() - next).norm() < 1e-3);
+}

@@ -250,13 +250,30 @@ impl Mapping3 {
         serde_json::to_string(self).unwrap_or_default()
     }
 
-    /// Reads a 3-D mapping JSON; every parameter must be finite.
+    /// Reads a 3-D mapping JSON; every parameter must be finite, and so
+    /// must the image of every node of the 3-D warp lattice
+    /// ([`super::grid::spatial_ellipse_nodes`]).
     pub fn from_json(text: &str) -> Result<Self, super::MappingJsonError> {
         let mapping: Mapping3 = serde_json::from_str(text)?;
-        if mapping.numbers().iter().any(|v| !v.is_finite()) {
+        let numbers = mapping.numbers();
+        if numbers.iter().any(|v| !v.is_finite()) {
             return Err(super::MappingJsonError::NonFinite(
                 "a 3-D mapping parameter",
             ));
+        }
+        if let Some(at) = super::grid::spatial_ellipse_nodes().iter().find(|&&h| {
+            let r = mapping.apply(h);
+            !(r.x.is_finite() && r.y.is_finite() && r.z.is_finite())
+        }) {
+            let largest = numbers
+                .iter()
+                .copied()
+                .fold(0.0_f64, |m, v| if v.abs() > m.abs() { v } else { m });
+            return Err(super::MappingJsonError::ImageNotFinite {
+                at: format!("({}, {}, {})", at.x, at.y, at.z),
+                parameter: "a 3-D mapping parameter",
+                value: largest,
+            });
         }
         Ok(mapping)
     }
