@@ -20,7 +20,7 @@ use warpbench::fit::{Model, Planar, Point3};
 use warpbench::prep::PrepOptions;
 use warpbench::progress::NoProgress;
 use warpbench::robot::choice::Robot;
-use warpbench::robot::urdf::workspace::quasi_random_configuration;
+use warpbench::robot::urdf::workspace::{quasi_random_configuration, swept_configuration};
 use warpbench::robot::urdf::{Chain, ChainSpec, IkOptions};
 use warpbench::sim::SimOptions;
 
@@ -43,21 +43,11 @@ fn chain(file: &str, base: Option<&str>, tip: Option<&str>) -> Option<Chain> {
     Some(warpbench::io::urdf::load_chain(&path, &spec).unwrap())
 }
 
-/// The tip along configurations moving slowly from the limits' middle.
+/// The tip along a slow sweep of the joints ([`swept_configuration`]).
 fn slow_path(chain: &Chain) -> Vec<Point3> {
     (0..2000)
-        .map(|i| {
-            let t = i as f64 * 0.002;
-            let q: Vec<f64> = chain
-                .dofs
-                .iter()
-                .enumerate()
-                .map(|(j, d)| {
-                    let [lower, upper] = d.sampled_range();
-                    0.5 * (lower + upper)
-                        + 0.15 * (upper - lower) * (t * (1.0 + 0.2 * j as f64)).sin()
-                })
-                .collect();
+        .map(|k| {
+            let q = swept_configuration(chain, k);
             chain.study_frame.to_study(chain.tip_position_base(&q))
         })
         .collect()

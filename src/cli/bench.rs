@@ -911,18 +911,8 @@ fn robot_targets(chain: &crate::robot::urdf::Chain) -> Result<Vec<Target>> {
     let options = IkOptions::default();
     // A path through the workspace: the tip at configurations moving slowly.
     let path: Vec<crate::fit::Point3> = (0..2000)
-        .map(|i| {
-            let t = i as f64 * 0.002;
-            let q: Vec<f64> = chain
-                .dofs
-                .iter()
-                .enumerate()
-                .map(|(j, d)| {
-                    let [lower, upper] = d.sampled_range();
-                    let middle = 0.5 * (lower + upper);
-                    middle + 0.3 * (upper - lower) * (t * (1.0 + 0.2 * j as f64)).sin() * 0.5
-                })
-                .collect();
+        .map(|k| {
+            let q = crate::robot::urdf::workspace::swept_configuration(chain, k);
             chain.study_frame.to_study(chain.tip_position_base(&q))
         })
         .collect();

@@ -468,6 +468,23 @@ fn teleop_rrd_holds_the_driven_arm_and_verifies() {
     );
 }
 
+/// The `Asset3D` meshes under `robot_model/<robot>/visual_geometries/`.
+fn mesh_count(chunks: &BTreeMap<String, Vec<Chunk>>, robot: &str) -> usize {
+    let blob = rerun::Asset3D::descriptor_blob().component;
+    let root = format!("robot_model/{robot}/visual_geometries/");
+    chunks
+        .iter()
+        .filter(|(path, _)| path.starts_with(&root))
+        .filter(|(_, c)| {
+            c.iter().any(|c| {
+                c.iter_component::<rerun::components::Blob>(blob)
+                    .next()
+                    .is_some()
+            })
+        })
+        .count()
+}
+
 /// `teleop --urdf --rrd` draws the SO-101 from its own meshes: Rerun's
 /// URDF loader logs one `Asset3D` a visual mesh and the joints at rest on
 /// `tf_static`; every moving joint then carries, at each logged sample, the
@@ -517,23 +534,7 @@ fn teleop_rrd_draws_a_urdf_arm_from_its_meshes() {
         .flat_map(|l| &l.visual)
         .filter(|v| matches!(v.geometry, urdf_rs::Geometry::Mesh { .. }))
         .count();
-    let blob = rerun::Asset3D::descriptor_blob().component;
-    let meshes = chunks
-        .iter()
-        .filter(|(path, _)| {
-            path.starts_with(&format!(
-                "robot_model/{}/visual_geometries/",
-                description.name
-            ))
-        })
-        .filter(|(_, c)| {
-            c.iter().any(|c| {
-                c.iter_component::<rerun::components::Blob>(blob)
-                    .next()
-                    .is_some()
-            })
-        })
-        .count();
+    let meshes = mesh_count(&chunks, &description.name);
     assert_eq!(meshes, visual_meshes, "one Asset3D a visual mesh");
     assert!(chunks.contains_key("tf_static"), "the joints at rest");
 
@@ -645,22 +646,7 @@ fn teleop_rrd_draws_a_urdf_arm_from_its_meshes() {
         .collect::<Result<_, _>>()
         .unwrap();
     let chunks = recording_chunks(msgs);
-    let meshes = chunks
-        .iter()
-        .filter(|(path, _)| {
-            path.starts_with(&format!(
-                "robot_model/{}/visual_geometries/",
-                description.name
-            ))
-        })
-        .filter(|(_, c)| {
-            c.iter().any(|c| {
-                c.iter_component::<rerun::components::Blob>(blob)
-                    .next()
-                    .is_some()
-            })
-        })
-        .count();
+    let meshes = mesh_count(&chunks, &description.name);
     assert_eq!(meshes, visual_meshes - 1);
 }
 

@@ -39,6 +39,23 @@ pub fn quasi_random_configuration(chain: &Chain, k: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The `k`-th configuration of a slow sweep about the limits' middle:
+/// joint `j` at `middle + 0.15·range·sin(0.002·k·(1 + 0.2·j))` — a
+/// path of targets each near the last (the warm-started solver's
+/// benchmark).
+pub fn swept_configuration(chain: &Chain, k: usize) -> Vec<f64> {
+    let t = k as f64 * 0.002;
+    chain
+        .dofs
+        .iter()
+        .enumerate()
+        .map(|(j, dof)| {
+            let [lower, upper] = dof.sampled_range();
+            0.5 * (lower + upper) + 0.15 * (upper - lower) * (t * (1.0 + 0.2 * j as f64)).sin()
+        })
+        .collect()
+}
+
 /// The sampled tip positions and what they span.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Workspace {
