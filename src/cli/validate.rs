@@ -165,17 +165,60 @@ struct Added {
     reach: Option<crate::reach::ReachTable>,
 }
 
-/// The validation JSON, with `"uncertainty"` (`--ci`) and `"retest"` (`--retest`) after it.
+/// The validation JSON and its `"trims"`, with `"uncertainty"` (`--ci`),
+/// `"retest"` (`--retest`) and `"reach"` after them.
 #[derive(serde::Serialize)]
 struct Report<'a, U: serde::Serialize> {
     #[serde(flatten)]
     validation: &'a crate::eval::Validation,
+    trims: Trims,
     #[serde(skip_serializing_if = "Option::is_none")]
     uncertainty: Option<&'a U>,
     #[serde(skip_serializing_if = "Option::is_none")]
     retest: Option<&'a Retest>,
     #[serde(skip_serializing_if = "Option::is_none")]
     reach: Option<&'a crate::reach::ReachTable>,
+}
+
+/// `"trims"`: the rule, the set trims and each recording's applied ones.
+#[derive(serde::Serialize)]
+struct Trims {
+    rule: &'static str,
+    trim_start_s: f64,
+    trim_end_s: f64,
+    recordings: std::collections::BTreeMap<String, RecordingTrim>,
+}
+
+/// One recording's trims, seconds; `shortened`: the auto rule replaced the set ones.
+#[derive(serde::Serialize)]
+struct RecordingTrim {
+    start_s: f64,
+    end_s: f64,
+    shortened: bool,
+}
+
+impl Trims {
+    fn of<P: crate::fit::Position>(study: &crate::study::Study<P>, prep: &PrepOptions) -> Self {
+        Self {
+            rule: prep.trim_rule.name(),
+            trim_start_s: prep.trim_start_s,
+            trim_end_s: prep.trim_end_s,
+            recordings: study
+                .recordings()
+                .map(|r| {
+                    let applied = prep.trims_for(r.prepared.duration_s());
+                    (
+                        r.name.clone(),
+                        RecordingTrim {
+                            start_s: applied.start_s,
+                            end_s: applied.end_s,
+                            shortened: applied.shortened,
+                        },
+                    )
+                })
+                .collect(),
+        }
+    }
 }
 
 /// What [`validate_in`] measured: the load's CPU times (read, pre-process)
@@ -245,6 +288,7 @@ where
         uncertainty: uncertainty.as_ref(),
         retest: added.retest.as_ref(),
         reach: added.reach.as_ref(),
+        trims: Trims::of(&loaded.study, prep),
     })?;
     Ok((
         (loaded.read_cpu, loaded.prepare_cpu, loaded.cache),

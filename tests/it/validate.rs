@@ -164,7 +164,10 @@ fn validate_json_matches_the_independent_implementation() {
 
     let output = warpbench(["validate", "--json", "--study", arg(dir.path())]);
     assert!(output.status.success(), "{}", stderr(&output));
-    let ours: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let mut ours: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    // The trims are the run's settings, not a number the reference computes
+    // (`validate_json_carries_each_recordings_trims` checks them).
+    assert!(ours.as_object_mut().unwrap().remove("trims").is_some());
     let reference: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(data_path("validate_reference_seed31.json")).unwrap(),
     )
@@ -501,4 +504,57 @@ fn a_study_without_recordings_is_an_error() {
         error.to_string().contains("no validation test can run"),
         "{error}"
     );
+}
+
+/// `validate --json` carries the trims: the rule, the set trims and each
+/// recording's applied ones — the set trims for every recording under
+/// `fixed`, and under `auto` the library's `trims_for` of the recording's
+/// length (a short pilot recording shortened, saying so).
+#[test]
+fn validate_json_carries_each_recordings_trims() {
+    use warpbench::prep::{PrepOptions, TrimRule};
+    let sessions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions");
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["validate", "--study", arg(&sessions), "--json"];
+        args.extend_from_slice(extra);
+        let out = warpbench(args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let fixed = run(&["--trim-start-s", "5"]);
+    let trims = &fixed["trims"];
+    assert_eq!(trims["rule"], "fixed");
+    assert_eq!(trims["trim_start_s"], 5.0);
+    let recordings = trims["recordings"].as_object().unwrap();
+    assert_eq!(recordings.len(), 2);
+    for (name, t) in recordings {
+        assert_eq!(t["start_s"], 5.0, "{name}");
+        assert_eq!(t["end_s"], 2.0, "{name}");
+        assert_eq!(t["shortened"], false, "{name}");
+    }
+    // Trims longer than half of every recording: the auto rule shortens each.
+    let auto = run(&[
+        "--trim",
+        "auto",
+        "--trim-start-s",
+        "40",
+        "--trim-end-s",
+        "10",
+    ]);
+    let study = warpbench::io::study_folder::load_study(
+        &sessions,
+        &Default::default(),
+        &warpbench::progress::NoProgress,
+    )
+    .unwrap()
+    .study;
+    let prep = PrepOptions::with_trims(40.0, 10.0).with_rule(TrimRule::Auto);
+    for recording in study.recordings() {
+        let expected = prep.trims_for(recording.prepared.duration_s());
+        let t = &auto["trims"]["recordings"][&recording.name];
+        assert!(expected.shortened, "{}", recording.name);
+        assert_eq!(t["shortened"], true);
+        assert!((t["start_s"].as_f64().unwrap() - expected.start_s).abs() < 1e-12);
+        assert!((t["end_s"].as_f64().unwrap() - expected.end_s).abs() < 1e-12);
+    }
 }
