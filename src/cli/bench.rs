@@ -981,7 +981,6 @@ fn web_targets(study: &Arc<Study>, moves: usize) -> Result<Vec<Target>> {
         AnyStudy::Planar(study.clone()),
         request,
         rec,
-        None,
     )?);
     workbench.wait_idle(Duration::from_secs(60));
     let server = WebServer::start(

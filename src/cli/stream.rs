@@ -249,59 +249,21 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     let bind = args.bind.to_string();
     // The study, its layout and its logger, in the study's dimension.
     // The page opens on test 3 where the design allows it (else test 2).
-    let robot = args
-        .reach
-        .robot()?
-        .map(|chain| chain.map(std::sync::Arc::new));
-    let chain = robot.clone().flatten();
-    // With --reach or --urdf: the reach views' robot name and their logger.
-    type ReachLog<'a> = Box<dyn FnOnce(&rerun::RecordingStream) -> Result<(), rr::LogError> + 'a>;
-    let (study, selection, test, layout, reach): (_, _, _, _, Option<(String, ReachLog<'_>)>) =
-        match args.stream.dims {
-            fit::Dims::Planar => {
-                let study = super::load_study::<fit::Planar>(&args.stream.study)?.study;
-                let (selection, test, layout) = opening::<fit::Planar>(&study, &options)?;
-                let reach = match &robot {
-                    Some(chain) => {
-                        let (name, log) =
-                            reach_views::<fit::Planar>(&study, &options, chain.as_deref())?;
-                        Some((name, Box::new(log) as ReachLog<'_>))
-                    }
-                    None => None,
-                };
-                let study = AnyStudy::Planar(std::sync::Arc::new(study));
-                (study, selection, test, layout, reach)
-            }
-            fit::Dims::Spatial => {
-                let study = super::load_study::<fit::Spatial>(&args.stream.study)?.study;
-                let (selection, test, layout) = opening::<fit::Spatial>(&study, &options)?;
-                let reach = match &robot {
-                    Some(chain) => {
-                        let (name, log) =
-                            reach_views::<fit::Spatial>(&study, &options, chain.as_deref())?;
-                        Some((name, Box::new(log) as ReachLog<'_>))
-                    }
-                    None => None,
-                };
-                let study = AnyStudy::Spatial(std::sync::Arc::new(study));
-                (study, selection, test, layout, reach)
-            }
-        };
-    let (layout, reach_log, extra_tab) = match reach {
-        Some((name, log)) => {
-            let tab = {
-                let (name, chain) = (name.clone(), chain.clone());
-                move || crate::viz::rerun_reach::reach_tab(&name, chain.as_deref())
-            };
-            let layout =
-                crate::viz::blueprint::blueprint_with(&selection, args.stream.dims, Some(tab()));
-            (
-                layout,
-                Some(log),
-                Some((name, std::sync::Arc::new(tab) as crate::web::ExtraTabFn)),
-            )
+    // The reach views' robot, read before anything is served (a bad one stops here).
+    let robot = args.reach.robot()?;
+    let (study, selection, test, layout) = match args.stream.dims {
+        fit::Dims::Planar => {
+            let study = super::load_study::<fit::Planar>(&args.stream.study)?.study;
+            let (selection, test, layout) = opening::<fit::Planar>(&study, &options)?;
+            let study = AnyStudy::Planar(std::sync::Arc::new(study));
+            (study, selection, test, layout)
         }
-        None => (layout, None, None),
+        fit::Dims::Spatial => {
+            let study = super::load_study::<fit::Spatial>(&args.stream.study)?.study;
+            let (selection, test, layout) = opening::<fit::Spatial>(&study, &options)?;
+            let study = AnyStudy::Spatial(std::sync::Arc::new(study));
+            (study, selection, test, layout)
+        }
     };
     let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .serve_grpc_opts(&bind, args.grpc_port, rerun::ServerOptions::default())
@@ -309,9 +271,6 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
     layout
         .send(&rec, rerun::blueprint::BlueprintActivation::default())
         .context("sending the layout")?;
-    if let Some(log) = reach_log {
-        log(&rec).context("logging the reach views")?;
-    }
     // The page must reach the data from the browser: a wildcard bind is
     // reached on localhost; a specific address on itself.
     let host = if args.bind.is_unspecified() {
@@ -351,9 +310,15 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
         None => StudySource::Demo,
     };
     let workbench = std::sync::Arc::new(
-        crate::web::WebWorkbench::start(source, study, request, rec.clone(), extra_tab)
+        crate::web::WebWorkbench::start(source, study, request, rec.clone())
             .context("starting the refit worker")?,
     );
+    // The reach views go the way the page's Robot section sends them.
+    if let Some(chain) = robot {
+        workbench
+            .set_robot(chain)
+            .map_err(|e| anyhow::anyhow!("the reach views: {e}"))?;
+    }
     let address = std::net::SocketAddr::new(args.bind, args.port);
     let server = crate::web::server::WebServer::start(
         address,

@@ -124,7 +124,6 @@ impl WebWorkbench {
         study: AnyStudy,
         request: RefitRequest,
         rec: RecordingStream,
-        reach: Option<(String, ExtraTabFn)>,
     ) -> std::io::Result<Self> {
         let shared = Arc::new((Mutex::new(Shared::default()), Condvar::new()));
         let (jobs, outcomes) = Worker::spawn(|| {})?.split();
@@ -134,10 +133,6 @@ impl WebWorkbench {
             s.request = Some(request.clone());
             s.generation = 1;
             s.posted_at = Some(Instant::now());
-            if let Some((robot, tab)) = reach {
-                s.robot = Some(robot);
-                s.extra_tab = Some(tab);
-            }
         }
         jobs.send(Job::Adopt(source, study));
         jobs.send(Job::Refit {
