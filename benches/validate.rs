@@ -1,6 +1,7 @@
 //! Benchmarks of the validation on the paper-sized demo study
 //! (9 subjects × 14 recordings), after loading: the full validation (4 tests
-//! × 4 models, statistics included) and a single test × model.
+//! × 4 models, statistics included) and a single test × model; one table's
+//! Tukey-Kramer p-values.
 //!
 //! Run: `cargo bench --bench validate`.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
@@ -88,5 +89,23 @@ fn bench_validate(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_validate);
+/// One ANOVA table's Tukey-Kramer p-values: 4 groups, 6 pairs, at the error
+/// df of a 2-subject study (3) and of a large one (10⁴).
+fn bench_tukey(c: &mut Criterion) {
+    let mut group = c.benchmark_group("tukey_table_4_groups");
+    for df in [3.0, 24.0, 1e4] {
+        group.bench_function(format!("df{df}"), |b| {
+            b.iter(|| {
+                let range = warpbench::eval::stats::StudentizedRange::new(4.0, black_box(df));
+                range
+                    .sf_each(&[0.5, 1.5, 2.5, 3.5, 5.0, 8.0])
+                    .iter()
+                    .sum::<f64>()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_validate, bench_tukey);
 criterion_main!(benches);

@@ -672,6 +672,15 @@ pub fn bench_command(args: &BenchArgs) -> Result<()> {
         }
     }
 
+    // tukey/…: one table's Tukey-Kramer p-values (4 groups, 6 pairs).
+    for df in [3.0, 1e4] {
+        targets.push(best_of(&format!("tukey/4groups/df{df}"), 20, 0.5, || {
+            let range = eval::stats::StudentizedRange::new(4.0, df);
+            let p: f64 = range.sf_each(&[0.5, 1.5, 2.5, 3.5, 5.0, 8.0]).iter().sum();
+            Ok::<_, anyhow::Error>(p)
+        })?);
+    }
+
     targets.extend(slider_targets::<Planar>(
         &study,
         args.moves as usize,

@@ -9,6 +9,7 @@ pub mod recovery;
 pub mod retest;
 pub mod space;
 pub mod stats;
+pub mod studentized_range;
 pub mod uncertainty;
 pub mod warps;
 

@@ -29,6 +29,7 @@ mod prep_cache;
 mod rerun_log;
 mod robot_loops;
 mod sessions;
+mod studentized_range;
 mod study3;
 mod support;
 mod task;

@@ -26,12 +26,10 @@ fn studentized_range_matches_scipy() {
     ] {
         let p = stats::studentized_range_survival(q, k, df);
         assert!(
-            (p - expected).abs() <= 1e-6 * expected + 1e-9,
+            (p - expected).abs() <= 1e-9,
             "q {q}, k {k}, df {df}: {p} vs {expected}"
         );
     }
-    assert_eq!(stats::studentized_range_cdf(0.0, 4.0, 24.0), 0.0);
-    assert!(stats::studentized_range_cdf(1.0, 4.0, 1.0).is_nan());
 }
 
 /// scipy.stats.f.sf.

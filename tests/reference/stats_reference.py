@@ -20,3 +20,11 @@ rows = [{"subject": s, "model": m, "e": v} for s, row in enumerate(table) for m,
 res = AnovaRM(pd.DataFrame(rows), "e", "subject", within=["model"]).fit().anova_table
 print("AnovaRM F =", repr(float(res["F Value"].iloc[0])), "p =", repr(float(res["Pr > F"].iloc[0])),
       "df =", res["Num DF"].iloc[0], res["Den DF"].iloc[0])
+
+# The studentized range grid of tests/it/studentized_range.rs: every (k, df, q)
+# below, as Rust tuples (q, k, df, sf).
+print("studentized range grid:")
+for k in [2, 3, 4, 5, 8, 16]:
+    for df in [1, 2, 3, 4, 5, 10, 24, 100, 10000]:
+        for q in [0.3, 1.0, 2.0, 3.5, 5.0, 8.0, 15.0]:
+            print(f"    ({q}, {k}.0, {df}.0, {float(studentized_range.sf(q, k, df))!r}),")
