@@ -61,5 +61,6 @@ fn simulated_study<P: SamplePosition, Sim: Sync>(
         read_cpu: simulate_clock.total(),
         prepare_cpu: prepare_clock.total(),
         cache: Default::default(),
+        cache_warning: None,
     })
 }

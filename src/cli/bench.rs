@@ -472,6 +472,12 @@ fn whole_process_validate(cache_dir: &std::path::Path) -> Result<Target> {
         Ok(())
     };
     run()?;
+    // Sessions older than the file system's timestamp granularity when
+    // hashed, as recorded ones are: the runs key them by their metadata.
+    std::thread::sleep(std::time::Duration::from_nanos(
+        crate::io::cache_index::TIMESTAMP_GRANULARITY_NS as u64,
+    ));
+    run()?;
     best_of("validate/process/16x93s/cached", 5, 40.0, run)
 }
 

@@ -156,9 +156,13 @@ where
             skip_bad: false,
             cache: args.cache.cache(),
         };
-        let study = study_folder::load_study_as::<S::Point>(dir, &options, &Bar::new("loading", 0))
-            .map_err(|e| with_skip_bad_hint(e, prep.trim_rule))?
-            .study;
+        let loaded =
+            study_folder::load_study_as::<S::Point>(dir, &options, &Bar::new("loading", 0))
+                .map_err(|e| with_skip_bad_hint(e, prep.trim_rule))?;
+        if let Some(warning) = &loaded.cache_warning {
+            eprintln!("warning: {warning}");
+        }
+        let study = loaded.study;
         let Some(subject) = study.subject(id) else {
             let known: Vec<&str> = study.subjects.iter().map(|s| s.id.as_str()).collect();
             bail!(

@@ -225,12 +225,17 @@ pub struct CacheArgs {
     /// Read and pre-process every session, neither using nor filling the cache.
     #[arg(long, conflicts_with = "cache_dir")]
     pub no_cache: bool,
+    /// Keep the cache within MB MiB: after a load stores sessions, the least
+    /// recently used are deleted until the rest fit.
+    #[arg(long, default_value_t = crate::io::prep_cache::DEFAULT_MAX_BYTES >> 20, value_name = "MB")]
+    pub cache_max_mb: u64,
 }
 
 impl CacheArgs {
     /// The cache these flags name (none with `--no-cache`, or without a home folder).
     pub fn cache(&self) -> Option<crate::io::prep_cache::PrepCache> {
         crate::io::prep_cache::PrepCache::chosen(self.no_cache, self.cache_dir.as_deref())
+            .map(|cache| cache.with_max_bytes(self.cache_max_mb.saturating_mul(1 << 20)))
     }
 }
 
@@ -372,6 +377,7 @@ pub fn run(cli: Cli) -> Result<()> {
             uncertainty: args.uncertainty,
             no_cache: args.cache.no_cache,
             cache_dir: args.cache.cache_dir,
+            cache_max_mb: Some(args.cache.cache_max_mb),
             robot: args.robot.robot()?,
         }),
         #[cfg(feature = "gui")]

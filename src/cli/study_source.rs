@@ -134,6 +134,9 @@ fn load_study_in<P: SamplePosition>(
     for skipped in &loaded.skipped {
         eprintln!("skipped: {skipped}");
     }
+    if let Some(warning) = &loaded.cache_warning {
+        eprintln!("warning: {warning}");
+    }
     Ok(loaded)
 }
 

@@ -111,10 +111,12 @@ pub(super) fn validate_command(args: &ValidateArgs) -> Result<()> {
         let cache = loaded_times.2;
         if cache.hits + cache.misses > 0 {
             eprintln!(
-                "pre-processed cache: {} of {} session(s) from the cache ({} rebuilt as untrusted)",
+                "pre-processed cache: {} of {} session(s) from the cache ({} rebuilt as untrusted); \
+                 {} session file(s) read to hash them, the others keyed by their metadata",
                 cache.hits,
                 cache.hits + cache.misses,
-                cache.rebuilt
+                cache.rebuilt,
+                cache.hashed
             );
         }
         for (phase, time) in [

@@ -55,6 +55,8 @@ pub struct GuiOptions {
     pub no_cache: bool,
     /// The pre-processed cache's folder instead of the user's cache folder.
     pub cache_dir: Option<PathBuf>,
+    /// The cache's size bound, MiB (none: the default, 1 GiB).
+    pub cache_max_mb: Option<u64>,
     /// The arm the Teleoperate tab drives: the built-in PR2 or one from its URDF.
     pub robot: crate::robot::choice::Robot,
 }
@@ -62,7 +64,12 @@ pub struct GuiOptions {
 impl GuiOptions {
     /// The pre-processed cache folders open through (the user's by default).
     pub fn cache(&self) -> Option<crate::io::prep_cache::PrepCache> {
-        crate::io::prep_cache::PrepCache::chosen(self.no_cache, self.cache_dir.as_deref())
+        crate::io::prep_cache::PrepCache::chosen(self.no_cache, self.cache_dir.as_deref()).map(
+            |cache| match self.cache_max_mb {
+                Some(mb) => cache.with_max_bytes(mb.saturating_mul(1 << 20)),
+                None => cache,
+            },
+        )
     }
 }
 

@@ -2,6 +2,7 @@
 //! names the file in its errors.
 
 pub mod atomic;
+pub mod cache_index;
 pub mod cdr;
 pub mod import;
 pub mod mcap;

@@ -7,9 +7,15 @@
 //!
 //! **Key.** A cache file is named by the XXH3-128 hash of the format
 //! version, the dimension, the alignment's minimum overlap (the only
-//! pre-processing option before the trims), and the session file's size,
-//! modification time and the XXH3-128 hash of its bytes. A changed
-//! session, or other options, names another file.
+//! pre-processing option before the trims) and the XXH3-128 hash of the
+//! session file's bytes. A changed session, or other options, names another
+//! file; a copied study names the same files. The bytes' hash comes from the
+//! cache's index ([`crate::io::cache_index`]) while the file's metadata is
+//! unchanged, so a study served from the cache reads no session file.
+//!
+//! **Bound.** The cache files are kept under a size bound (default 1 GiB):
+//! after a load stores new files, the least recently used are deleted until
+//! the rest fit.
 //!
 //! **Never trusted.** A cache file starts with a magic, the format version,
 //! the dimension and its own key, and its payload's length and XXH3-64
@@ -22,12 +28,15 @@
 //! once each rename a complete file, and a reader sees the old file, the
 //! new one or none. A session that changes while it is read is not stored.
 
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::UNIX_EPOCH;
 
 use xxhash_rust::xxh3::{Xxh3, xxh3_64, xxh3_128};
+
+use crate::io::cache_index::{
+    CacheIndex, FileStat, Freshness, INDEX_FILE, IndexUpdate, SessionRecord, now_ns, system_time_ns,
+};
 
 use crate::prep::align::Alignment;
 use crate::prep::{HumanGrid, PrepOptions, SamplePosition};
@@ -36,16 +45,20 @@ use crate::session::SessionMeta;
 /// The first bytes of every cache file.
 const MAGIC: &[u8; 8] = b"WBPREP\r\n";
 /// The layout of the payload; a new layout (or a new pre-processing) is a new version.
-const FORMAT_VERSION: u32 = 1;
+const FORMAT_VERSION: u32 = 2;
 /// Magic, version, dimension, key, payload length, payload hash.
 const HEADER_BYTES: usize = 8 + 4 + 4 + 16 + 8 + 8;
 /// The cache files' extension.
 const EXTENSION: &str = "prep";
 
-/// Where pre-processed sessions are kept.
+/// The cache's default size bound.
+pub const DEFAULT_MAX_BYTES: u64 = 1 << 30;
+
+/// Where pre-processed sessions are kept, and how much of them.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct PrepCache {
     dir: PathBuf,
+    max_bytes: u64,
 }
 
 /// A session's pre-processing up to the trims, as the cache holds it.
@@ -57,12 +70,23 @@ pub struct CachedSession<P> {
     pub human: Arc<HumanGrid<P>>,
 }
 
-/// A session file's identity and content, with the options: the cache key.
+/// A session file's content, with the options: the cache key.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SessionKey {
     key: u128,
-    /// Size and modification time, to tell whether the file changed while read.
-    identity: (u64, u128),
+    /// The file's metadata when keyed, to tell whether it changed since.
+    identity: FileStat,
+}
+
+/// A key, and how it was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Keyed {
+    pub key: SessionKey,
+    /// The new record of the file when its bytes were hashed (none when the
+    /// index's record stood for them, or the file changed while hashed).
+    pub hashed: Option<SessionRecord>,
+    /// Whether the file's bytes were read.
+    pub read_file: bool,
 }
 
 /// What a cache lookup found.
@@ -83,6 +107,9 @@ pub struct CacheUse {
     pub misses: usize,
     /// Of the misses, those whose cache file was there but untrusted.
     pub rebuilt: usize,
+    /// Sessions whose bytes were hashed (their metadata changed, was new
+    /// to the index, or racy); the others were keyed from metadata alone.
+    pub hashed: usize,
 }
 
 impl CacheUse {
@@ -90,7 +117,20 @@ impl CacheUse {
         self.hits += other.hits;
         self.misses += other.misses;
         self.rebuilt += other.rebuilt;
+        self.hashed += other.hashed;
     }
+}
+
+/// What the cache holds: `warpbench cache`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CacheSummary {
+    /// Pre-processed sessions (cache files) and their bytes.
+    pub entries: usize,
+    pub bytes: u64,
+    /// Loads served by those entries, as the index counted them.
+    pub hits: u64,
+    /// Session files the index knows by their metadata.
+    pub sessions_indexed: usize,
 }
 
 /// Why the cache could not be cleared.
@@ -105,7 +145,19 @@ pub struct CacheError {
 impl PrepCache {
     /// The cache in `dir` (created when a file is first stored).
     pub fn in_dir(dir: impl Into<PathBuf>) -> Self {
-        Self { dir: dir.into() }
+        Self {
+            dir: dir.into(),
+            max_bytes: DEFAULT_MAX_BYTES,
+        }
+    }
+
+    /// The same cache bounded to `max_bytes`.
+    pub fn with_max_bytes(self, max_bytes: u64) -> Self {
+        Self { max_bytes, ..self }
+    }
+
+    pub fn max_bytes(&self) -> u64 {
+        self.max_bytes
     }
 
     /// The cache in the user's cache folder: `$XDG_CACHE_HOME/warpbench/prep`
@@ -128,35 +180,56 @@ impl PrepCache {
         &self.dir
     }
 
+    /// The index of this cache (empty when there is none).
+    pub fn index(&self) -> CacheIndex {
+        CacheIndex::read(&self.dir)
+    }
+
     /// The key of the session at `path` for `options` in dimension `P`:
-    /// reads the whole file (its hash is part of the key).
+    /// the hash of its bytes from `index` while its metadata is unchanged
+    /// and not racy, else read from the file.
     pub fn key<P: SamplePosition>(
         path: &Path,
         options: &PrepOptions,
-    ) -> std::io::Result<SessionKey> {
-        let identity = file_identity(path)?;
-        let mut file = std::fs::File::open(path)?;
-        let mut hasher = Xxh3::new();
-        let mut buffer = vec![0u8; 256 * 1024];
-        loop {
-            let read = file.read(&mut buffer)?;
-            if read == 0 {
-                break;
+        index: &CacheIndex,
+    ) -> std::io::Result<Keyed> {
+        let stat = FileStat::of(path)?;
+        let known = index
+            .session(&std::path::absolute(path)?)
+            .filter(|record| record.freshness(&stat) == Freshness::Fresh);
+        let (content, hashed) = match known {
+            Some(record) => (record.content, None),
+            None => {
+                let content = hash_file(path)?;
+                let hashed_at_ns = now_ns();
+                // Recorded only when the file did not change while hashed.
+                let unchanged = FileStat::of(path)? == stat;
+                let record = SessionRecord {
+                    stat,
+                    content,
+                    hashed_at_ns,
+                };
+                (content, unchanged.then_some(record))
             }
-            hasher.update(&buffer[..read]);
-        }
-        let content = hasher.digest128();
-        let mut keyed = Vec::with_capacity(64);
+        };
+        let mut keyed = Vec::with_capacity(40);
         keyed.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
         keyed.extend_from_slice(&(P::DIMS as u32).to_le_bytes());
         keyed.extend_from_slice(&options.min_overlap.to_bits().to_le_bytes());
-        keyed.extend_from_slice(&identity.0.to_le_bytes());
-        keyed.extend_from_slice(&identity.1.to_le_bytes());
         keyed.extend_from_slice(&content.to_le_bytes());
-        Ok(SessionKey {
-            key: xxh3_128(&keyed),
-            identity,
+        Ok(Keyed {
+            key: SessionKey {
+                key: xxh3_128(&keyed),
+                identity: stat,
+            },
+            hashed,
+            read_file: known.is_none(),
         })
+    }
+
+    /// The cache key's number (its file's name), for the index.
+    pub fn key_number(key: &SessionKey) -> u128 {
+        key.key
     }
 
     /// The cache file of `key`.
@@ -176,44 +249,141 @@ impl PrepCache {
     }
 
     /// Stores `session` under `key` unless the session file at `path`
-    /// changed since `key` was taken; a failure to store only loses the
-    /// entry (the load goes on), so it is returned for the caller to ignore or report.
+    /// changed since `key` was taken; the bytes written (none when it
+    /// changed). A failure to store only loses the entry (the load goes on),
+    /// so it is returned for the caller to report once.
     pub fn store<P: SamplePosition>(
         &self,
         key: &SessionKey,
         path: &Path,
         session: &CachedSession<P>,
-    ) -> std::io::Result<bool> {
-        if file_identity(path)? != key.identity {
-            return Ok(false);
+    ) -> std::io::Result<Option<u64>> {
+        if FileStat::of(path)? != key.identity {
+            return Ok(None);
         }
         std::fs::create_dir_all(&self.dir)?;
         let bytes = encode(session, key.key);
         // No fsync: a cache file lost or torn by a crash is detected and rebuilt.
-        let mut file = tempfile::Builder::new()
-            .prefix(".warpbench-")
-            .suffix(".tmp")
-            .tempfile_in(&self.dir)?;
-        file.write_all(&bytes)?;
-        file.persist(self.file_of(key)).map_err(|e| e.error)?;
-        Ok(true)
+        crate::io::atomic::write_atomic_unsynced(&self.file_of(key), &bytes)?;
+        Ok(Some(bytes.len() as u64))
     }
 
-    /// Deletes every cache file (and a crashed writer's temporary files);
-    /// the number of files and bytes removed. A missing folder is empty.
+    /// Ends a load: merges what it learnt into the index and, when it
+    /// stored files, deletes the least recently used cache files past the
+    /// size bound; the number of files deleted.
+    pub fn commit(&self, update: &IndexUpdate) -> Result<usize, CacheError> {
+        if update.is_empty() {
+            return Ok(0);
+        }
+        let fail = |path: PathBuf| move |source| CacheError { path, source };
+        // Read again just before writing: another process's records since
+        // this load began are kept.
+        let mut index = self.index();
+        index.merge(update);
+        let evicted = if update.stored.is_empty() {
+            0
+        } else {
+            self.evict(&mut index)?
+        };
+        index
+            .write(&self.dir)
+            .map_err(fail(self.dir.join(INDEX_FILE)))?;
+        Ok(evicted)
+    }
+
+    /// Deletes least recently used cache files until the rest fit the
+    /// bound, now; the number deleted.
+    pub fn shrink(&self) -> Result<usize, CacheError> {
+        let mut index = self.index();
+        let evicted = self.evict(&mut index)?;
+        if evicted > 0 {
+            index.write(&self.dir).map_err(|source| CacheError {
+                path: self.dir.join(INDEX_FILE),
+                source,
+            })?;
+        }
+        Ok(evicted)
+    }
+
+    /// Deletes least recently used cache files until the rest fit the
+    /// bound (a file the index does not know counts as used when last
+    /// modified); drops the index's uses of files that are gone.
+    fn evict(&self, index: &mut CacheIndex) -> Result<usize, CacheError> {
+        let mut files = self.entry_files()?;
+        let last_used = |key: u128, mtime_ns: i64| {
+            index
+                .entries()
+                .get(&key)
+                .map_or(mtime_ns, |entry| entry.last_used_ns)
+        };
+        // Oldest first; ties by key, so every process picks the same files.
+        files.sort_by_key(|&(key, _, mtime_ns)| (last_used(key, mtime_ns), key));
+        let mut total: u64 = files.iter().map(|f| f.1).sum();
+        let mut evicted = 0;
+        for &(key, bytes, _) in &files {
+            if total <= self.max_bytes {
+                break;
+            }
+            let path = self.dir.join(format!("{key:032x}.{EXTENSION}"));
+            match std::fs::remove_file(&path) {
+                Ok(()) => evicted += 1,
+                // Another process evicted it first.
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(source) => return Err(CacheError { path, source }),
+            }
+            total -= bytes;
+        }
+        let present = self.entry_files()?;
+        index.retain_entries(|key| present.iter().any(|f| f.0 == key));
+        Ok(evicted)
+    }
+
+    /// The cache files: key, bytes and modification time.
+    fn entry_files(&self) -> Result<Vec<(u128, u64, i64)>, CacheError> {
+        let mut files = Vec::new();
+        self.each_file(|path| {
+            let key = path
+                .file_stem()
+                .and_then(|stem| stem.to_str())
+                .filter(|_| path.extension().is_some_and(|e| e == EXTENSION))
+                .and_then(|stem| u128::from_str_radix(stem, 16).ok());
+            if let Some(key) = key {
+                let metadata = std::fs::metadata(path)?;
+                let mtime_ns = metadata.modified().map_or(0, system_time_ns);
+                files.push((key, metadata.len(), mtime_ns));
+            }
+            Ok(())
+        })?;
+        Ok(files)
+    }
+
+    /// Entries, bytes and hits: what `warpbench cache` shows.
+    pub fn summary(&self) -> Result<CacheSummary, CacheError> {
+        let files = self.entry_files()?;
+        let index = self.index();
+        Ok(CacheSummary {
+            entries: files.len(),
+            bytes: files.iter().map(|f| f.1).sum(),
+            hits: files
+                .iter()
+                .filter_map(|f| index.entries().get(&f.0))
+                .map(|entry| entry.hits)
+                .sum(),
+            sessions_indexed: index.session_count(),
+        })
+    }
+
+    /// Deletes every cache file, the index (and a crashed writer's temporary
+    /// files); the number of cache files and the bytes removed. A missing
+    /// folder is empty.
     pub fn clear(&self) -> Result<(usize, u64), CacheError> {
         self.each_file(|path| std::fs::remove_file(path))
-    }
-
-    /// The number of cache files and their bytes.
-    pub fn usage(&self) -> Result<(usize, u64), CacheError> {
-        self.each_file(|_| Ok(()))
     }
 
     /// Runs `action` on each of the cache's own files; their count and bytes.
     fn each_file(
         &self,
-        action: impl Fn(&Path) -> std::io::Result<()>,
+        mut action: impl FnMut(&Path) -> std::io::Result<()>,
     ) -> Result<(usize, u64), CacheError> {
         let fail = |path: &Path| {
             let path = path.to_owned();
@@ -231,27 +401,35 @@ impl PrepCache {
             let name = entry.file_name();
             let name = name.to_string_lossy();
             let ours = path.extension().is_some_and(|e| e == EXTENSION)
+                || name == INDEX_FILE
                 || (name.starts_with(".warpbench-") && name.ends_with(".tmp"));
             if !ours || !entry.file_type().map_err(fail(&path))?.is_file() {
                 continue;
             }
             let size = entry.metadata().map_err(fail(&path))?.len();
             action(&path).map_err(fail(&path))?;
-            files += 1;
+            if path.extension().is_some_and(|e| e == EXTENSION) {
+                files += 1;
+            }
             bytes += size;
         }
         Ok((files, bytes))
     }
 }
 
-/// Size and modification time (ns since the epoch) of the file at `path`.
-fn file_identity(path: &Path) -> std::io::Result<(u64, u128)> {
-    let metadata = std::fs::metadata(path)?;
-    let modified = metadata
-        .modified()?
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| d.as_nanos());
-    Ok((metadata.len(), modified))
+/// XXH3-128 of the bytes of the file at `path`.
+fn hash_file(path: &Path) -> std::io::Result<u128> {
+    let mut file = std::fs::File::open(path)?;
+    let mut hasher = Xxh3::new();
+    let mut buffer = vec![0u8; 256 * 1024];
+    loop {
+        let read = file.read(&mut buffer)?;
+        if read == 0 {
+            break;
+        }
+        hasher.update(&buffer[..read]);
+    }
+    Ok(hasher.digest128())
 }
 
 /// The cache file of `session` under `key`.

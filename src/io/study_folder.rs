@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::fit::Point;
+use crate::io::cache_index::{CacheIndex, IndexUpdate, now_ns};
 use crate::io::mcap::{SessionError, read_session};
 use crate::io::prep_cache::{CacheUse, CachedSession, Lookup, PrepCache};
 use crate::prep::{PrepError, PrepOptions, Prepared, SamplePosition, align_session};
@@ -87,6 +88,9 @@ pub struct Loaded<P = Point> {
     pub prepare_cpu: std::time::Duration,
     /// How the pre-processed cache served the load.
     pub cache: CacheUse,
+    /// Why the cache could not be written, once per load (the load went on
+    /// without storing or indexing).
+    pub cache_warning: Option<String>,
 }
 
 impl<P> Default for Loaded<P> {
@@ -97,6 +101,7 @@ impl<P> Default for Loaded<P> {
             read_cpu: std::time::Duration::ZERO,
             prepare_cpu: std::time::Duration::ZERO,
             cache: CacheUse::default(),
+            cache_warning: None,
         }
     }
 }
@@ -170,23 +175,43 @@ pub fn load_study_as<P: SamplePosition>(
     }
     progress.start("loading", files.len() as u64);
     let (read_clock, prepare_clock) = (CpuClock::default(), CpuClock::default());
-    let results: Vec<(Result<Recording<P>, RecordingError>, CacheUse)> = files
+    let index = options
+        .cache
+        .as_ref()
+        .map(PrepCache::index)
+        .unwrap_or_default();
+    let results: Vec<RecordingLoad<P>> = files
         .par_iter()
         .map(|path| {
-            let result = load_recording(path, options, &read_clock, &prepare_clock);
+            let result = load_recording(path, options, &index, &read_clock, &prepare_clock);
             progress.advance(1);
             result
         })
         .collect();
     progress.finish();
     let mut cache = CacheUse::default();
+    let mut update = IndexUpdate::default();
+    let mut cache_warning = None;
     let results: Vec<Result<Recording<P>, RecordingError>> = results
         .into_iter()
-        .map(|(result, used)| {
-            cache.add(used);
-            result
+        .map(|load| {
+            cache.add(load.used);
+            update.extend(load.update);
+            if cache_warning.is_none() {
+                cache_warning = load.store_error;
+            }
+            load.result
         })
         .collect();
+    if let Some(store) = &options.cache
+        && let Err(e) = store.commit(&update)
+    {
+        cache_warning.get_or_insert_with(|| e.to_string());
+    }
+    let cache_warning = cache_warning.map(|why| {
+        let dir = options.cache.as_ref().map(|c| c.dir().display().to_string()).unwrap_or_default();
+        format!("the pre-processed cache {dir} cannot be written ({why}); sessions are read without storing them")
+    });
     let mut recordings = Vec::new();
     let mut skipped = Vec::new();
     for result in results {
@@ -209,7 +234,17 @@ pub fn load_study_as<P: SamplePosition>(
         read_cpu: read_clock.total(),
         prepare_cpu: prepare_clock.total(),
         cache,
+        cache_warning,
     })
+}
+
+/// One recording's load: the recording or why not, how the cache served
+/// it, what the index learnt, and why the cache could not store it.
+struct RecordingLoad<P> {
+    result: Result<Recording<P>, RecordingError>,
+    used: CacheUse,
+    update: IndexUpdate,
+    store_error: Option<String>,
 }
 
 /// One session as a recording: from the cache when it holds the session
@@ -217,21 +252,35 @@ pub fn load_study_as<P: SamplePosition>(
 fn load_recording<P: SamplePosition>(
     path: &Path,
     options: &LoadOptions,
+    index: &CacheIndex,
     read_clock: &CpuClock,
     prepare_clock: &CpuClock,
-) -> (Result<Recording<P>, RecordingError>, CacheUse) {
+) -> RecordingLoad<P> {
     let prep_error = |error| RecordingError::Prep {
         path: path.to_owned(),
         error,
     };
     let mut used = CacheUse::default();
-    // A session that cannot be hashed is read as without a cache (its read says why).
+    let mut update = IndexUpdate::default();
+    let mut store_error = None;
+    // A session that cannot be keyed is read as without a cache (its read says why).
     let cached = options.cache.as_ref().and_then(|cache| {
-        let key = read_clock
-            .time(|| PrepCache::key::<P>(path, &options.prep))
+        let keyed = read_clock
+            .time(|| PrepCache::key::<P>(path, &options.prep, index))
             .ok()?;
+        if keyed.read_file {
+            used.hashed += 1;
+        }
+        if let Some(record) = keyed.hashed {
+            let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_owned());
+            update.sessions.push((absolute, record));
+        }
+        let key = keyed.key;
         match read_clock.time(|| cache.load::<P>(&key)) {
-            Ok(session) => Some(Ok(session)),
+            Ok(session) => {
+                update.hits.push((PrepCache::key_number(&key), now_ns()));
+                Some(Ok(session))
+            }
             Err(lookup) => {
                 used.misses += 1;
                 if matches!(lookup, Lookup::Untrusted(_)) {
@@ -241,40 +290,52 @@ fn load_recording<P: SamplePosition>(
             }
         }
     });
-    let (meta, aligned) = match cached {
-        Some(Ok(session)) => {
-            used.hits += 1;
-            let aligned = (session.alignment, session.robot_m, session.human);
-            (session.meta, aligned)
-        }
-        store => {
-            let session = match read_clock.time(|| read_session(path)) {
-                Ok(session) => session,
-                Err(e) => return (Err(e.into()), used),
-            };
-            let aligned = match prepare_clock.time(|| align_session::<P>(&session, &options.prep)) {
-                Ok(aligned) => aligned,
-                Err(e) => return (Err(prep_error(e)), used),
-            };
-            if let Some(Err((cache, key))) = store {
-                let entry = CachedSession {
-                    meta: session.meta.clone(),
-                    alignment: aligned.0,
-                    robot_m: aligned.1.clone(),
-                    human: aligned.2.clone(),
-                };
-                // A cache that cannot be written only costs the next load its time.
-                let _ = cache.store(&key, path, &entry);
+    let result = || -> Result<Recording<P>, RecordingError> {
+        let (meta, aligned) = match cached {
+            Some(Ok(session)) => {
+                used.hits += 1;
+                let aligned = (session.alignment, session.robot_m, session.human);
+                (session.meta, aligned)
             }
-            (session.meta, aligned)
-        }
+            store => {
+                let session = read_clock.time(|| read_session(path))?;
+                let aligned = prepare_clock
+                    .time(|| align_session::<P>(&session, &options.prep))
+                    .map_err(prep_error)?;
+                if let Some(Err((cache, key))) = store {
+                    let entry = CachedSession {
+                        meta: session.meta.clone(),
+                        alignment: aligned.0,
+                        robot_m: aligned.1.clone(),
+                        human: aligned.2.clone(),
+                    };
+                    // A cache that cannot be written only costs the next load its time.
+                    match cache.store(&key, path, &entry) {
+                        Ok(Some(bytes)) => {
+                            update
+                                .stored
+                                .push((PrepCache::key_number(&key), bytes, now_ns()))
+                        }
+                        Ok(None) => {}
+                        Err(e) => store_error = Some(e.to_string()),
+                    }
+                }
+                (session.meta, aligned)
+            }
+        };
+        Prepared::trimmed(aligned, &options.prep)
+            .map(|prepared| Recording {
+                name: stem(path),
+                meta,
+                prepared,
+            })
+            .map_err(prep_error)
     };
-    let recording = Prepared::trimmed(aligned, &options.prep)
-        .map(|prepared| Recording {
-            name: stem(path),
-            meta,
-            prepared,
-        })
-        .map_err(prep_error);
-    (recording, used)
+    let result = result();
+    RecordingLoad {
+        result,
+        used,
+        update,
+        store_error,
+    }
 }

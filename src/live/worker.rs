@@ -216,7 +216,9 @@ where
     } else {
         0
     };
-    let skipped = loaded.skipped.iter().map(|e| e.to_string()).collect();
+    let mut skipped: Vec<String> = loaded.skipped.iter().map(|e| e.to_string()).collect();
+    // The window lists the cache's warning with the skipped recordings.
+    skipped.extend(loaded.cache_warning.map(|w| format!("warning: {w}")));
     Ok((loaded.study, skipped, too_short))
 }
 
