@@ -108,15 +108,20 @@ pub fn uncentred_median_error(
     pairs: PairsRef<'_>,
     scratch: &mut Scratch,
 ) -> f64 {
-    scratch.squares_bits.clear();
-    scratch.squares_bits.extend(
-        pairs
-            .human_m
+    let Scratch {
+        squares_bits: squares,
+        mapped_m: mapped,
+    } = scratch;
+    mapped.clear();
+    mapping.apply_path(pairs.human_m, mapped);
+    squares.clear();
+    squares.extend(
+        mapped
             .iter()
             .zip(pairs.robot_m)
-            .map(|(&h, r)| (mapping.apply(h) - r).norm_squared().to_bits()),
+            .map(|(f, r)| (f - r).norm_squared().to_bits()),
     );
-    median_of_roots(&mut scratch.squares_bits)
+    median_of_roots(squares)
 }
 
 /// The centred (docs/design.md §2) or the uncentred median error.
@@ -143,11 +148,11 @@ pub fn centred_distances(mapping: &Mapping, pairs: PairsRef<'_>) -> Vec<f64> {
 
 /// The per-pair distances without the centring, `‖f(h_i) − r_i‖`, metres.
 pub fn uncentred_distances(mapping: &Mapping, pairs: PairsRef<'_>) -> Vec<f64> {
-    pairs
-        .human_m
+    mapping
+        .apply_all(pairs.human_m)
         .iter()
         .zip(pairs.robot_m)
-        .map(|(&h, r)| (mapping.apply(h) - r).norm())
+        .map(|(f, r)| (f - r).norm())
         .collect()
 }
 
@@ -200,7 +205,7 @@ fn centred_squares_into(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Sc
         }
         None => {
             mapped.clear();
-            mapped.extend(pairs.human_m.iter().map(|&h| mapping.apply(h)));
+            mapping.apply_path(pairs.human_m, mapped);
             let mapped_mean = mean(mapped);
             squares.extend(mapped.iter().zip(pairs.robot_m).map(|(f, r)| {
                 ((f.coords - mapped_mean) - (r.coords - robot_mean))

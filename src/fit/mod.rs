@@ -485,7 +485,19 @@ impl Mapping {
 
     /// [`Mapping::apply`] to every point.
     pub fn apply_all(&self, points: &[Point]) -> Vec<Point> {
-        points.iter().map(|&p| self.apply(p)).collect()
+        let mut out = Vec::with_capacity(points.len());
+        self.apply_path(points, &mut out);
+        out
+    }
+
+    /// Each point of a path mapped, appended to `out` (the variable
+    /// similarity's rotation carried along the path:
+    /// [`VariableSimilarity::apply_path`]).
+    pub fn apply_path(&self, points: &[Point], out: &mut Vec<Point>) {
+        match self {
+            Mapping::VariableSimilarity(m) => m.apply_path(points, out),
+            other => out.extend(points.iter().map(|&p| other.apply(p))),
+        }
     }
 
     /// The parameters, named, in a stable order.

@@ -380,3 +380,44 @@ proptest! {
         prop_assert_eq!(got.to_bits(), expected.to_bits());
     }
 }
+
+proptest! {
+    /// The variable similarity along a path (its rotation carried from
+    /// point to point) is its map point by point, to 1e-13 m, over smooth
+    /// walks with jumps between them.
+    #[test]
+    fn the_variable_similarity_along_a_path_is_its_map_point_by_point(
+        theta in prop::array::uniform3(-3.0f64..3.0),
+        scale in prop::array::uniform3(-0.5f64..0.5),
+        gx in prop::array::uniform3(-0.5f64..0.5),
+        gy in prop::array::uniform3(-0.5f64..0.5),
+        start in point(),
+        steps in prop::collection::vec((-0.02f64..0.02, -0.02f64..0.02, 0u8..40), 1..400),
+    ) {
+        let vs = VariableSimilarity {
+            segments: 3,
+            planes: Planes {
+                theta_rad: theta,
+                scale: [scale[0], scale[1], 1.0 + scale[2]],
+                offset_x_m: gx,
+                offset_y_m: gy,
+            },
+        };
+        let mut path = vec![start];
+        for &(dx, dy, jump) in &steps {
+            let last = *path.last().unwrap();
+            // One step in 40 a jump of up to a metre (a gap in the stream).
+            let k = if jump == 0 { 40.0 } else { 1.0 };
+            path.push(Point::new(last.x + k * dx, last.y + k * dy));
+        }
+        let mut along = Vec::new();
+        vs.apply_path(&path, &mut along);
+        prop_assert_eq!(along.len(), path.len());
+        for (p, q) in path.iter().zip(&along) {
+            let exact = vs.apply(*p);
+            prop_assert!((exact - q).norm() <= 1e-13, "{exact:?} vs {q:?}");
+        }
+        let mapping = Mapping::VariableSimilarity(vs);
+        prop_assert_eq!(mapping.apply_all(&path), along);
+    }
+}
