@@ -45,6 +45,45 @@ fn bench_validate(c: &mut Criterion) {
             .expect("validates")
         })
     });
+    // A move of the segment length alone (1.5 → 2 s): the linear models'
+    // errors taken from the earlier validation, the statistics known.
+    let earlier = validate::<warpbench::fit::Planar>(
+        &study,
+        None,
+        &ValidateOptions {
+            segment_s: 1.5,
+            ..ValidateOptions::default()
+        },
+    )
+    .expect("validates")
+    .0;
+    let stats_2s = StudyStats::new(&study, 240).expect("stats");
+    let at_2s = ValidateOptions {
+        segment_s: 2.0,
+        ..ValidateOptions::default()
+    };
+    group.bench_function("after_segment_move", |b| {
+        b.iter(|| {
+            warpbench::eval::validate_after_segment_move::<warpbench::fit::Planar>(
+                black_box(&study),
+                &at_2s,
+                Some(&stats_2s),
+                &earlier,
+            )
+            .expect("validates")
+        })
+    });
+    group.bench_function("full_known_statistics", |b| {
+        b.iter(|| {
+            warpbench::eval::validate_in::<warpbench::fit::Planar>(
+                black_box(&study),
+                &at_2s,
+                Some(&stats_2s),
+                |_| Ok(None),
+            )
+            .expect("validates")
+        })
+    });
     let stats = StudyStats::new(&study, 60).expect("stats");
     for (test, model) in [
         (Test::OtherSubjects, Model::Similarity),

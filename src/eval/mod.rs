@@ -194,6 +194,31 @@ pub fn validate_in<S: EvalSpace>(
     known: Option<&StudyStats<S>>,
     recovery: impl FnOnce(&StudyStats<S>) -> Result<Recovery, ValidationError>,
 ) -> Result<(Validation, Timings), EvalError> {
+    validate_with(study, options, known, None, recovery)
+}
+
+/// [`validate_in`] after a move of the segment length alone: `earlier` is a
+/// validation of the same study, trims and centring under another segment
+/// length, whose errors of the traditional, similarity and affine mappings
+/// are taken recording by recording (their fits use no segments, so their
+/// errors do not depend on its length; a recording `earlier` lacks is
+/// evaluated). Only the variable similarity's errors are computed anew.
+pub fn validate_after_segment_move<S: EvalSpace>(
+    study: &Study<S::Point>,
+    options: &ValidateOptions,
+    known: Option<&StudyStats<S>>,
+    earlier: &Validation,
+) -> Result<(Validation, Timings), EvalError> {
+    validate_with(study, options, known, Some(earlier), |_| Ok(None))
+}
+
+fn validate_with<S: EvalSpace>(
+    study: &Study<S::Point>,
+    options: &ValidateOptions,
+    known: Option<&StudyStats<S>>,
+    earlier: Option<&Validation>,
+    recovery: impl FnOnce(&StudyStats<S>) -> Result<Recovery, ValidationError>,
+) -> Result<(Validation, Timings), EvalError> {
     let mut timings = Timings::default();
     let segment_samples = fit::segment_samples(options.segment_s).map_err(EvalError::Segment)?;
     let mut skipped = Vec::new();
@@ -300,7 +325,15 @@ pub fn validate_in<S: EvalSpace>(
     let start = Instant::now();
     let tests: Vec<(Test, &protocol::TestMappings<S::Mapping>)> =
         Test::ALL.into_iter().zip(&fitted).collect();
-    let errors = protocol::evaluate_tests::<S>(study, &tests, options.centred);
+    // The linear models' errors of an earlier segment length, when given.
+    let earlier_error = |test: Test, s: usize, r: usize, model: Model| -> Option<f64> {
+        if model == Model::VariableSimilarity {
+            return None;
+        }
+        let name = &study.subjects[s].recordings[r].name;
+        Some(earlier?.test(test)?.recording_errors_m.get(name)?[model])
+    };
+    let errors = protocol::evaluate_tests::<S>(study, &tests, options.centred, earlier_error);
     timings.evaluate = start.elapsed();
 
     let start = Instant::now();

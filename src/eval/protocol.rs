@@ -506,10 +506,14 @@ pub type TestErrors = Vec<Vec<Option<PerModel<f64>>>>;
 /// for several tests at once, recording by recording: a recording's errors under mappings whose error is the same number
 /// ([`EvalSpace::error_key`]: the traditional mapping's of tests 1, 3 and
 /// 4, which share its scale and its validation pairs) are computed once.
+///
+/// `known(test, subject, recording, model)` gives an error already known
+/// (the linear models' after a segment move); it is taken as is.
 pub fn evaluate_tests<S: EvalSpace>(
     study: &Study<S::Point>,
     tests: &[(Test, &TestMappings<S::Mapping>)],
     centred: bool,
+    known: impl Fn(Test, usize, usize, Model) -> Option<f64> + Sync,
 ) -> Vec<TestErrors> {
     // Per recording (in parallel): its errors in each test.
     let per_recording: Vec<Vec<Option<PerModel<f64>>>> = study
@@ -520,7 +524,7 @@ pub fn evaluate_tests<S: EvalSpace>(
             |scratch, &(s, r)| {
                 let recording = &study.subjects[s].recordings[r];
                 // (validation start, error key) → error, for this recording.
-                let mut known: Vec<((usize, [u64; 4]), f64)> = Vec::new();
+                let mut seen: Vec<((usize, [u64; 4]), f64)> = Vec::new();
                 tests
                     .iter()
                     .map(|(test, mappings)| {
@@ -528,14 +532,17 @@ pub fn evaluate_tests<S: EvalSpace>(
                         let pairs = validation_pairs(*test, recording);
                         let start = validation_range(*test, recording.prepared.pairs.len()).start;
                         Some(PerModel::from_fn(|m| {
+                            if let Some(error) = known(*test, s, r, m) {
+                                return error;
+                            }
                             let key = S::error_key(&four[m], centred).map(|k| (start, k));
-                            let seen = key.and_then(|k| known.iter().find(|(x, _)| *x == k));
-                            if let Some(&(_, error)) = seen {
+                            let shared = key.and_then(|k| seen.iter().find(|(x, _)| *x == k));
+                            if let Some(&(_, error)) = shared {
                                 return error;
                             }
                             let error = S::median_error(&four[m], pairs, centred, scratch);
                             if let Some(k) = key {
-                                known.push((k, error));
+                                seen.push((k, error));
                             }
                             error
                         }))

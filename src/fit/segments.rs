@@ -19,8 +19,26 @@ pub struct SegmentCounts {
     pub skipped_gap: u64,
 }
 
-/// What one pass over a recording yields: the moments of all its pairs
-/// (merged window by window), the segment fits and their counts.
+/// Pairs a block of [`blocked_moments`]: the moments are summed within
+/// blocks, then the blocks' sums, so no sum runs over a whole recording.
+const MOMENT_BLOCK_PAIRS: usize = 64;
+
+/// The moments of `pairs`, summed in blocks of 64 pairs from the first: the
+/// same bits whatever the segment length, so the fits that use no segments
+/// (traditional, similarity, affine) do not move with it.
+pub(crate) fn blocked_moments<S: Space>(pairs: PairsRef<'_, S::Point>) -> S::Moments {
+    let mut total = S::Moments::default();
+    let mut start = 0;
+    while start < pairs.len() {
+        let end = (start + MOMENT_BLOCK_PAIRS).min(pairs.len());
+        total += S::moments(pairs.slice(start..end));
+        start = end;
+    }
+    total
+}
+
+/// What a scan of a recording yields: the moments of all its pairs
+/// ([`blocked_moments`]), the segment fits and their counts.
 pub(crate) struct SegmentScan<S: Space> {
     pub moments: S::Moments,
     pub fits: Vec<S::Segment>,
@@ -48,7 +66,7 @@ pub(crate) fn scan_segments_with_prefix<S: Space>(
     segment_samples: usize,
     prefix: usize,
 ) -> (SegmentScan<S>, (S::Moments, usize, SegmentCounts)) {
-    let mut total = S::Moments::default();
+    let total = blocked_moments::<S>(pairs);
     let mut fits = Vec::new();
     let mut ranges = Vec::new();
     let mut counts = SegmentCounts::default();
@@ -74,8 +92,8 @@ pub(crate) fn scan_segments_with_prefix<S: Space>(
     let mut window_start = u64::from(first_k);
     while n > 0 && window_start + n - 1 <= u64::from(last_k) {
         if prefix_scan.is_none() && prefix_last_k.is_some_and(|k| window_start + n - 1 > k) {
-            let rest = S::moments(pairs.slice(pair..prefix));
-            prefix_scan = Some((total + rest, fits.len(), counts));
+            let moments = blocked_moments::<S>(pairs.slice(0..prefix));
+            prefix_scan = Some((moments, fits.len(), counts));
         }
         let window_end = window_start + n;
         let first_pair = pair;
@@ -85,7 +103,6 @@ pub(crate) fn scan_segments_with_prefix<S: Space>(
         window_start = window_end;
         let window = pairs.slice(first_pair..pair);
         let moments = S::moments(window);
-        total += moments;
         if (pair - first_pair) as u64 != n {
             counts.skipped_gap += 1;
             continue;
@@ -100,11 +117,9 @@ pub(crate) fn scan_segments_with_prefix<S: Space>(
         }
     }
     let prefix_scan = prefix_scan.unwrap_or_else(|| {
-        let rest = S::moments(pairs.slice(pair.min(prefix)..prefix));
-        (total + rest, fits.len(), counts)
+        let moments = blocked_moments::<S>(pairs.slice(0..prefix));
+        (moments, fits.len(), counts)
     });
-    // The trailing remainder: no segment, but part of the recording.
-    total += S::moments(pairs.slice(pair..pairs.len()));
     let scan = SegmentScan {
         moments: total,
         fits,

@@ -43,6 +43,16 @@ impl<K: PartialEq, V> Recent<K, V> {
         &mut self.entries[last].1
     }
 
+    /// A value whose key satisfies `wanted`, the most recently used first,
+    /// without marking it used.
+    pub fn find(&self, wanted: impl Fn(&K) -> bool) -> Option<&V> {
+        self.entries
+            .iter()
+            .rev()
+            .find(|(k, _)| wanted(k))
+            .map(|(_, v)| v)
+    }
+
     /// Entries held.
     pub fn len(&self) -> usize {
         self.entries.len()

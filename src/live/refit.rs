@@ -388,7 +388,19 @@ impl<S: EvalSpace> Refitter<S> {
         };
         // The cached statistics of this trim and segment length.
         let known = self.study_stats(request, &study)?;
-        let (validation, _) = eval::validate_in(&study, &options, Some(&known), |_| Ok(None))?;
+        // After a move of the segment length alone, the linear models'
+        // errors of another length's validation are this one's too.
+        let key = Self::validation_key(request);
+        let earlier = self
+            .validations
+            .find(|(trim, _, centred)| *trim == key.0 && *centred == key.2)
+            .cloned();
+        let (validation, _) = match earlier {
+            Some(earlier) => {
+                eval::validate_after_segment_move(&study, &options, Some(&known), &earlier)?
+            }
+            None => eval::validate_in(&study, &options, Some(&known), |_| Ok(None))?,
+        };
         let validation = Arc::new(validation);
         self.validations
             .get_or_insert_with(Self::validation_key(request), || validation.clone());

@@ -556,3 +556,62 @@ fn validate_json_carries_each_recordings_trims() {
         assert!((t["end_s"].as_f64().unwrap() - expected.end_s).abs() < 1e-12);
     }
 }
+
+/// After a move of the segment length alone, the validation that takes the
+/// linear models' errors from the earlier length's is the validation
+/// computed anew, number for number; and it does take them (a tampered
+/// earlier validation shows through), computing only the variable
+/// similarity's.
+#[test]
+fn a_segment_move_reuses_the_linear_models_errors_and_changes_nothing() {
+    let study = demo(3);
+    let options = |segment_s| eval::ValidateOptions {
+        segment_s,
+        ..eval::ValidateOptions::default()
+    };
+    let (earlier, _) =
+        eval::validate::<warpbench::fit::Planar>(&study, None, &options(1.5)).unwrap();
+    let (fresh, _) = eval::validate::<warpbench::fit::Planar>(&study, None, &options(2.5)).unwrap();
+    let (reused, _) = eval::validate_after_segment_move::<warpbench::fit::Planar>(
+        &study,
+        &options(2.5),
+        None,
+        &earlier,
+    )
+    .unwrap();
+    assert_eq!(reused, fresh);
+    // The segment length did move the variable similarity.
+    let t1 = |v: &eval::Validation| v.test(eval::Test::SameRecording).unwrap().clone();
+    let some_recording = t1(&fresh).recording_errors_m.keys().next().unwrap().clone();
+    assert_ne!(
+        t1(&earlier).recording_errors_m[&some_recording][Model::VariableSimilarity],
+        t1(&fresh).recording_errors_m[&some_recording][Model::VariableSimilarity]
+    );
+
+    let mut tampered = earlier.clone();
+    for report in &mut tampered.tests {
+        for errors in report.recording_errors_m.values_mut() {
+            errors[Model::Affine] += 1.0;
+            errors[Model::VariableSimilarity] += 1.0;
+        }
+    }
+    let (shown, _) = eval::validate_after_segment_move::<warpbench::fit::Planar>(
+        &study,
+        &options(2.5),
+        None,
+        &tampered,
+    )
+    .unwrap();
+    for (got, want) in shown.tests.iter().zip(&fresh.tests) {
+        for (name, errors) in &got.recording_errors_m {
+            let want = want.recording_errors_m[name];
+            assert_eq!(errors[Model::Affine], want[Model::Affine] + 1.0, "{name}");
+            assert_eq!(errors[Model::Similarity], want[Model::Similarity], "{name}");
+            assert_eq!(
+                errors[Model::VariableSimilarity],
+                want[Model::VariableSimilarity],
+                "{name}"
+            );
+        }
+    }
+}
