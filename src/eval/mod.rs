@@ -124,6 +124,11 @@ pub struct Validation {
     pub skipped: Vec<Skipped>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recovery_mm: Option<BTreeMap<String, PerModel<f64>>>,
+    /// Each subject's "is the warp real?" when the producer computed them
+    /// once with the validation (the window's refit does; not in the JSON:
+    /// `validate --ci` reports them with the intervals).
+    #[serde(skip)]
+    pub warp_verdicts: Option<BTreeMap<String, uncertainty::WarpVerdict>>,
 }
 
 impl Validation {
@@ -420,6 +425,7 @@ fn validate_with<S: EvalSpace>(
             tests: reports,
             skipped,
             recovery_mm: recovery,
+            warp_verdicts: None,
         },
         timings,
     ))

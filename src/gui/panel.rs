@@ -744,12 +744,16 @@ fn uncertainty_ui(
             });
         }
     }
-    // One subject's verdict a frame (a thousand means of its dozen recordings).
-    let verdict = crate::eval::uncertainty::subject_warp_verdict(
-        validation,
-        subject,
-        &crate::live::refit::LIVE_BOOTSTRAP,
-    );
+    // Computed once with the validation (a thousand means of each subject's
+    // recordings); computed here only for a validation that came without.
+    let verdict = match &validation.warp_verdicts {
+        Some(verdicts) => verdicts.get(subject).cloned(),
+        None => crate::eval::uncertainty::subject_warp_verdict(
+            validation,
+            subject,
+            &crate::live::refit::LIVE_BOOTSTRAP,
+        ),
+    };
     match verdict {
         Some(v) => {
             let colour = if v.supported {

@@ -175,7 +175,19 @@ pub struct Refitter<S: EvalSpace = Planar> {
     trimmed: Option<(TrimKey, Arc<Study<S::Point>>)>,
     stats: StatsCache<S>,
     validations: Recent<(TrimKey, u64, bool), Arc<Validation>>,
-    uncertainties: Recent<(StatsKey, String), Arc<SubjectUncertainty<S>>>,
+    uncertainties: Recent<BootstrapKey, Arc<SubjectUncertainty<S>>>,
+}
+
+/// What a subject's bootstrap depends on: the trims, the segment length
+/// and the subject. A bootstrap (and the ellipses logged from it) holds
+/// while the key is the same.
+pub type BootstrapKey = (StatsKey, String);
+
+/// The key of `request`'s subject's bootstrap; the one rule the refitter's
+/// cache and the window's logged ellipses both go by.
+pub fn bootstrap_key(request: &RefitRequest) -> Result<BootstrapKey, fit::FitError> {
+    let n = fit::segment_samples(request.segment_s)?;
+    Ok(((request.trim_key(), n), request.subject.clone()))
 }
 
 impl<S: EvalSpace> Refitter<S> {
@@ -324,7 +336,7 @@ impl<S: EvalSpace> Refitter<S> {
         request: &RefitRequest,
     ) -> Result<LiveUncertainty<S>, RefitError> {
         let study = self.trimmed(request)?;
-        let key = (Self::stats_key(request)?, request.subject.clone());
+        let key = bootstrap_key(request).map_err(RefitError::Segment)?;
         if let Some(models) = self.uncertainties.peek(&key) {
             return Ok(LiveUncertainty {
                 request: request.clone(),
@@ -401,7 +413,12 @@ impl<S: EvalSpace> Refitter<S> {
             }
             None => eval::validate_in(&study, &options, Some(&known), |_| Ok(None))?,
         };
-        let validation = Arc::new(validation);
+        // The verdicts once, here, not per frame of the panel.
+        let verdicts = eval::uncertainty::warp_verdicts(&validation, &LIVE_BOOTSTRAP);
+        let validation = Arc::new(Validation {
+            warp_verdicts: Some(verdicts),
+            ..validation
+        });
         self.validations
             .get_or_insert_with(Self::validation_key(request), || validation.clone());
         Ok(validation)

@@ -30,7 +30,7 @@ pub struct LoggedViews<S: ViewSpace = Planar> {
     fits: Option<HashMap<FitKey, String>>,
     /// The subjects whose node ellipses are shown, with the trim and
     /// segment length they were bootstrapped at.
-    ellipses: HashMap<String, crate::live::stats_cache::StatsKey>,
+    ellipses: HashMap<String, crate::live::refit::BootstrapKey>,
 }
 
 /// What a recording's four mappings depend on: the recording, the training
@@ -164,7 +164,7 @@ impl<S: ViewSpace> LoggedViews<S> {
         rec: &RecordingStream,
         uncertainty: &LiveUncertainty<S>,
     ) -> Result<(), rr::LogError> {
-        let Some(key) = stats_key(&uncertainty.request) else {
+        let Ok(key) = crate::live::refit::bootstrap_key(&uncertainty.request) else {
             return Ok(());
         };
         for (model, u) in uncertainty.models.iter() {
@@ -181,11 +181,19 @@ impl<S: ViewSpace> LoggedViews<S> {
         rec: &RecordingStream,
         request: &crate::live::refit::RefitRequest,
     ) -> Result<(), rr::LogError> {
-        let current = stats_key(request).filter(|_| request.uncertainty);
+        // A subject's ellipses hold while its bootstrap's key is the request's.
+        let holds = |subject: &str, key: &crate::live::refit::BootstrapKey| {
+            let theirs = crate::live::refit::RefitRequest {
+                subject: subject.to_owned(),
+                ..request.clone()
+            };
+            request.uncertainty
+                && crate::live::refit::bootstrap_key(&theirs).is_ok_and(|k| k == *key)
+        };
         let stale: Vec<String> = self
             .ellipses
             .iter()
-            .filter(|(_, key)| Some(**key) != current)
+            .filter(|(subject, key)| !holds(subject, key))
             .map(|(subject, _)| subject.clone())
             .collect();
         for subject in stale {
@@ -234,14 +242,6 @@ impl<S: ViewSpace> LoggedViews<S> {
         }
         Ok(())
     }
-}
-
-/// The statistics key (trim, segment samples) a request's bootstrap is made at.
-fn stats_key(
-    request: &crate::live::refit::RefitRequest,
-) -> Option<crate::live::stats_cache::StatsKey> {
-    let n = crate::fit::segment_samples(request.segment_s).ok()?;
-    Some((request.trim_key(), n))
 }
 
 /// The refit views in the study's dimension.

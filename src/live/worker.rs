@@ -330,9 +330,19 @@ fn run(
         }
         let result = refitter.study_warps(&request);
         send(Outcome::StudyWarps { generation, result });
+        let cached = refitter.cached_validation(&request);
+        if cached.is_some() || newest() {
+            let result = match cached {
+                Some(v) => Ok(v),
+                None => refitter.validation(&request),
+            };
+            send(Outcome::Validation { generation, result });
+        }
         if request.uncertainty {
-            // Every other subject's ellipses for Figs. 9–11, one by one (a
-            // subject its recordings do not determine has none).
+            // Last, so that they delay no view and no study-wide number:
+            // every other subject's ellipses for Figs. 9–11, one by one,
+            // until a newer request comes (a subject its recordings do not
+            // determine has none).
             for id in refitter.subject_ids() {
                 if !newest() {
                     break;
@@ -351,14 +361,6 @@ fn run(
                     });
                 }
             }
-        }
-        let cached = refitter.cached_validation(&request);
-        if cached.is_some() || newest() {
-            let result = match cached {
-                Some(v) => Ok(v),
-                None => refitter.validation(&request),
-            };
-            send(Outcome::Validation { generation, result });
         }
     }
 }

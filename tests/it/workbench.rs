@@ -849,7 +849,12 @@ fn staged_and_cached_refits_equal_the_protocol_on_the_whole_study() {
                 segment_s,
                 ..Default::default()
             };
-            let (expected, _) = eval::validate::<Planar>(&study, None, &options).unwrap();
+            let (mut expected, _) = eval::validate::<Planar>(&study, None, &options).unwrap();
+            // The window's validation carries the warp verdicts, computed once.
+            expected.warp_verdicts = Some(eval::uncertainty::warp_verdicts(
+                &expected,
+                &warpbench::live::refit::LIVE_BOOTSTRAP,
+            ));
             assert_eq!(*validation, expected);
         }
     }
@@ -907,11 +912,16 @@ fn the_uncertainty_toggle_bootstraps_the_subject_then_the_others() {
                 bootstraps.push(u);
             }
             Outcome::StudyWarps { .. } => order.push("warps"),
-            Outcome::Validation { .. } => break,
+            Outcome::Validation { .. } => order.push("validation"),
             _ => panic!("no other outcome"),
         }
+        if order.len() == 5 {
+            break;
+        }
     }
-    assert_eq!(order, ["views", "subject", "warps", "other"]);
+    // The other subjects' bootstraps last: they delay neither a view nor
+    // the study-wide numbers.
+    assert_eq!(order, ["views", "subject", "warps", "validation", "other"]);
     let stats = StudyStats::<Planar>::of_study(&study, 60).unwrap();
     let nodes = Planar::ellipse_nodes();
     assert_eq!(nodes.len(), 11 * 9, "the 1 m × 0.8 m grid at 10 cm");
@@ -942,11 +952,16 @@ fn the_uncertainty_toggle_bootstraps_the_subject_then_the_others() {
         .clone()
         .expect("the subject's bootstrap arrived");
     assert_eq!(shown.request().subject, wb.panel.settings.subject);
-    assert_eq!(
-        wb.take_to_log().uncertainty.len(),
-        2,
-        "both subjects' ellipses to log"
-    );
+    // The other subject's bootstrap comes after the validation, in the
+    // background of the views: wait for it.
+    let mut logged = 0;
+    let start = std::time::Instant::now();
+    while logged < 2 && start.elapsed() < WAIT {
+        wb.poll();
+        logged += wb.take_to_log().uncertainty.len();
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert_eq!(logged, 2, "both subjects' ellipses to log");
     wb.panel.settings.uncertainty = false;
     wb.handle(vec![warpbench::gui::panel::PanelAction::Refit]);
     assert!(wb.wait_idle(WAIT));
