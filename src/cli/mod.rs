@@ -11,6 +11,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::fit::{Dims, Model, UnknownModel};
 use crate::prep::{PrepOptions, TrimRule};
 
+mod anova_text;
 mod apply;
 #[cfg(feature = "gui")]
 mod bench;

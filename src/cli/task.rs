@@ -4,6 +4,7 @@
 //! operator (`--report`); prints the paper-style table or the JSON, with the
 //! ANOVA and Tukey-Kramer of every measure across subjects.
 
+use crate::cli::anova_text::{Difference, PairsShown, anova_lines};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -534,26 +535,18 @@ fn report_text(
     for measure in Measure::ALL {
         match anova.get(measure.name()) {
             Some(Comparison::Ran(a)) => {
-                let _ = writeln!(
-                    out,
-                    "{}: F({},{}) = {:.2}, p = {:.4}, partial η² = {:.3}",
+                let difference = Difference {
+                    scale: 1.0,
+                    decimals: 3,
+                    unit: a.unit,
+                };
+                for line in anova_lines(
                     measure.name(),
-                    a.df_model,
-                    a.df_error,
-                    a.f,
-                    a.p,
-                    a.partial_eta_squared
-                );
-                for t in a.tukey.iter().filter(|t| t.significant) {
-                    let _ = writeln!(
-                        out,
-                        "  {} – {}: {:+.3} {}, p = {:.4} *",
-                        t.a.name(),
-                        t.b.name(),
-                        t.diff,
-                        a.unit,
-                        t.p
-                    );
+                    &a.anova,
+                    difference,
+                    PairsShown::Significant,
+                ) {
+                    let _ = writeln!(out, "{line}");
                 }
             }
             Some(Comparison::Skipped { skipped }) => {

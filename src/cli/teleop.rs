@@ -5,6 +5,7 @@
 //! tracking error; `--rrd` logs one recording's replay for Rerun. (The
 //! window's tab is to come.)
 
+use crate::cli::anova_text::{Difference, PairsShown, anova_lines};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
@@ -201,20 +202,13 @@ pub fn teleop_command(args: &TeleopArgs) -> Result<()> {
                 }
                 println!();
             }
-            let a = &replay.anova;
-            println!(
-                "ANOVA: F({},{}) = {:.2}, p = {:.4}, partial η² = {:.3}",
-                a.df_model, a.df_error, a.f, a.p, a.partial_eta_squared
-            );
-            for t in &a.tukey {
-                println!(
-                    "  {} – {}: {:+.2} mm, p = {:.4}{}",
-                    t.a.name(),
-                    t.b.name(),
-                    t.diff_m * 1e3,
-                    t.p,
-                    if t.significant { " *" } else { "" }
-                );
+            let difference = Difference {
+                scale: 1e3,
+                decimals: 2,
+                unit: "mm",
+            };
+            for line in anova_lines("ANOVA", &replay.anova, difference, PairsShown::All) {
+                println!("{line}");
             }
         }
         return Ok(());

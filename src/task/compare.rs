@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use super::score::BlockScore;
-use crate::eval::stats::{self, StatsError};
+use crate::eval::stats::{self, Anova, StatsError};
 use crate::fit::{Model, PerModel};
 
 /// A measure the mappings are compared on.
@@ -81,30 +81,51 @@ impl MeanSe {
     }
 }
 
-/// One Tukey-Kramer pair, the difference in the measure's unit.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct MeasurePair {
-    pub a: Model,
-    pub b: Model,
-    /// `mean_a − mean_b`, in the measure's unit.
-    pub diff: f64,
-    pub q: f64,
-    pub p: f64,
-    pub significant: bool,
+/// The ANOVA of one measure, as `validate` reports it, in the measure's
+/// unit (the pairs' `diff` is `mean_a − mean_b` in it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeasureAnova {
+    pub anova: Anova,
+    pub unit: &'static str,
 }
 
-/// The ANOVA of one measure, as `validate` reports it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct MeasureAnova {
-    #[serde(rename = "F")]
-    pub f: f64,
-    pub df_model: usize,
-    pub df_error: usize,
-    pub p: f64,
-    pub eta_squared: f64,
-    pub partial_eta_squared: f64,
-    pub unit: &'static str,
-    pub tukey: Vec<MeasurePair>,
+impl Serialize for MeasureAnova {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        /// A pair with its difference named by the measure's unit, not metres.
+        #[derive(Serialize)]
+        struct Pair {
+            a: Model,
+            b: Model,
+            diff: f64,
+            q: f64,
+            p: f64,
+            significant: bool,
+        }
+        let a = &self.anova;
+        let pairs: Vec<Pair> = a
+            .tukey
+            .iter()
+            .map(|t| Pair {
+                a: t.a,
+                b: t.b,
+                diff: t.diff_m,
+                q: t.q,
+                p: t.p,
+                significant: t.significant,
+            })
+            .collect();
+        let mut out = serializer.serialize_struct("MeasureAnova", 8)?;
+        out.serialize_field("F", &a.f)?;
+        out.serialize_field("df_model", &a.df_model)?;
+        out.serialize_field("df_error", &a.df_error)?;
+        out.serialize_field("p", &a.p)?;
+        out.serialize_field("eta_squared", &a.eta_squared)?;
+        out.serialize_field("partial_eta_squared", &a.partial_eta_squared)?;
+        out.serialize_field("unit", self.unit)?;
+        out.serialize_field("tukey", &pairs)?;
+        out.end()
+    }
 }
 
 /// A measure's ANOVA, or why it cannot be run.
@@ -128,26 +149,9 @@ pub fn compare(measure: Measure, table: &[PerModel<f64>]) -> Comparison {
         };
     }
     match stats::anova_two_way(table) {
-        Ok(a) => Comparison::Ran(MeasureAnova {
-            f: a.f,
-            df_model: a.df_model,
-            df_error: a.df_error,
-            p: a.p,
-            eta_squared: a.eta_squared,
-            partial_eta_squared: a.partial_eta_squared,
+        Ok(anova) => Comparison::Ran(MeasureAnova {
+            anova,
             unit: measure.unit(),
-            tukey: a
-                .tukey
-                .iter()
-                .map(|t| MeasurePair {
-                    a: t.a,
-                    b: t.b,
-                    diff: t.diff_m,
-                    q: t.q,
-                    p: t.p,
-                    significant: t.significant,
-                })
-                .collect(),
         }),
         Err(StatsError::TooSmall { subjects }) => Comparison::Skipped {
             skipped: format!("the ANOVA needs at least 2 subjects, the task ran {subjects}"),

@@ -97,7 +97,8 @@ fn throughput(data: &TaskFigureData<'_>, width_pt: f64) -> Result<Svg, FigureErr
         return Err(FigureError::NothingToDraw("the throughputs"));
     }
     let pairs: Vec<(usize, usize, f64)> = match data.anova.get(Measure::Throughput.name()) {
-        Some(Comparison::Ran(a)) if a.p < ALPHA => a
+        Some(Comparison::Ran(a)) if a.anova.p < ALPHA => a
+            .anova
             .tukey
             .iter()
             .filter(|t| t.significant)
