@@ -114,24 +114,42 @@ fn a_session_with_one_byte_changed_is_read_again() {
     let recording = &before.study.subjects[1].recordings[1];
     assert_eq!(recording.name, "s02_m5_v1");
     let path = study.join("s02_m5_v1.mcap");
-    let mut bytes = std::fs::read(&path).unwrap();
-    let value = recording.meta.human_arm_m.to_string();
+    std::fs::write(
+        &path,
+        arm_length_digit_changed(&path, recording.meta.human_arm_m),
+    )
+    .unwrap();
+    let after = load(&study, Some(&cache), PrepOptions::default());
+    assert_eq!(served(&after), (3, 1, 0));
+    read_again_with_another_arm(&study, &after, (1, 1), recording.meta.human_arm_m);
+}
+
+/// The bytes of the session at `path` with the last digit of its human arm
+/// length (its metadata, outside the compressed chunks) changed: the
+/// session still reads, and says another length.
+fn arm_length_digit_changed(path: &Path, arm_m: f64) -> Vec<u8> {
+    let mut bytes = std::fs::read(path).unwrap();
+    let value = arm_m.to_string();
     let at = bytes
         .windows(value.len())
         .position(|w| w == value.as_bytes())
         .expect("the arm length in the file");
     let last = at + value.len() - 1;
     bytes[last] = if bytes[last] == b'1' { b'2' } else { b'1' };
-    std::fs::write(&path, &bytes).unwrap();
+    bytes
+}
 
-    let after = load(&study, Some(&cache), PrepOptions::default());
-    assert_eq!(served(&after), (3, 1, 0));
-    let changed = &after.study.subjects[1].recordings[1];
-    assert_ne!(changed.meta.human_arm_m, recording.meta.human_arm_m);
-    assert_eq!(
-        after.study,
-        load(&study, None, PrepOptions::default()).study
-    );
+/// The recording `(s, r)` of `after` says another arm length than
+/// `before_m`, and `after` is the study read without the cache.
+fn read_again_with_another_arm(
+    study: &Path,
+    after: &Loaded,
+    (s, r): (usize, usize),
+    before_m: f64,
+) {
+    let changed = &after.study.subjects[s].recordings[r];
+    assert_ne!(changed.meta.human_arm_m, before_m);
+    assert_eq!(after.study, load(study, None, PrepOptions::default()).study);
 }
 
 #[test]
@@ -286,14 +304,7 @@ fn a_file_rewritten_in_place_in_the_same_second_with_the_same_size_is_detected()
     // coarse clock would leave it. (Only the change time, which no user
     // call sets, still moves: the racy rule's own case, an unchanged change
     // time too, is the unit test of `cache_index`.)
-    let mut bytes = std::fs::read(&path).unwrap();
-    let value = recording.meta.human_arm_m.to_string();
-    let at = bytes
-        .windows(value.len())
-        .position(|w| w == value.as_bytes())
-        .expect("the arm length in the file");
-    let last = at + value.len() - 1;
-    bytes[last] = if bytes[last] == b'1' { b'2' } else { b'1' };
+    let bytes = arm_length_digit_changed(&path, recording.meta.human_arm_m);
     let inode = std::fs::metadata(&path).unwrap();
     {
         use std::io::Write;
@@ -311,14 +322,7 @@ fn a_file_rewritten_in_place_in_the_same_second_with_the_same_size_is_detected()
     }
     let after = load(&study, Some(&cache), PrepOptions::default());
     assert_eq!((served(&after), after.cache.hashed), ((3, 1, 0), 1));
-    assert_ne!(
-        after.study.subjects[0].recordings[0].meta.human_arm_m,
-        recording.meta.human_arm_m
-    );
-    assert_eq!(
-        after.study,
-        load(&study, None, PrepOptions::default()).study
-    );
+    read_again_with_another_arm(&study, &after, (0, 0), recording.meta.human_arm_m);
 }
 
 #[test]
