@@ -228,14 +228,16 @@ impl<const U: usize, const P: usize> PlaneMoments<U, P> {
         if self.segment_samples == 0 {
             self.segment_samples = other.segment_samples;
         }
-        for j in 0..U {
-            for k in 0..U {
-                self.uu[j][k] += sign * other.uu[j][k];
+        // Element by element over the arrays as laid out, so the loops run
+        // several lanes wide (a bootstrap adds a subject's segments a
+        // thousand times).
+        let add = |mine: &mut [f64], theirs: &[f64]| {
+            for (m, t) in mine.iter_mut().zip(theirs) {
+                *m += sign * t;
             }
-            for p in 0..P {
-                self.up[p][j] += sign * other.up[p][j];
-            }
-        }
+        };
+        add(self.uu.as_flattened_mut(), other.uu.as_flattened());
+        add(self.up.as_flattened_mut(), other.up.as_flattened());
     }
 }
 
