@@ -28,6 +28,9 @@ use serde::{Deserialize, Serialize};
 pub const INDEX_FILE: &str = "index.json";
 /// The index layout; another version is an empty index.
 const INDEX_VERSION: u32 = 1;
+/// Session records kept at most (about 200 bytes each in the file): past
+/// it, the least recently hashed go (their files are only hashed again).
+pub const MAX_SESSION_RECORDS: usize = 1 << 16;
 /// The coarsest timestamp granularity of the file systems the cache may sit
 /// on (FAT's 2 s; ext4, XFS, APFS and NTFS are finer).
 pub const TIMESTAMP_GRANULARITY_NS: i64 = 2_000_000_000;
@@ -208,6 +211,23 @@ impl CacheIndex {
         }
     }
 
+    /// Keeps the `max` most recently hashed session records.
+    pub fn keep_newest_sessions(&mut self, max: usize) {
+        if self.sessions.len() <= max {
+            return;
+        }
+        // Newest first; ties by path, so every process keeps the same.
+        let mut order: Vec<(i64, PathBuf)> = self
+            .sessions
+            .iter()
+            .map(|(path, r)| (r.hashed_at_ns, path.clone()))
+            .collect();
+        order.sort_by(|a, b| b.0.cmp(&a.0).then_with(|| a.1.cmp(&b.1)));
+        for (_, path) in order.into_iter().skip(max) {
+            self.sessions.remove(&path);
+        }
+    }
+
     /// Forgets the cache file of `key` (evicted or gone).
     pub fn forget_entry(&mut self, key: u128) {
         self.entries.remove(&key);
@@ -344,6 +364,26 @@ mod tests {
         let back = CacheIndex::read(dir.path());
         assert_eq!(back, index);
         assert_eq!(back.session(Path::new("/a/b.mcap")), Some(&record));
+        // Past the bound, the least recently hashed records go.
+        let mut many = CacheIndex::default();
+        many.merge(&IndexUpdate {
+            sessions: (0..5)
+                .map(|i| {
+                    let r = SessionRecord {
+                        hashed_at_ns: [30, 10, 50, 10, 40][i],
+                        ..record
+                    };
+                    (PathBuf::from(format!("/s{i}.mcap")), r)
+                })
+                .collect(),
+            ..IndexUpdate::default()
+        });
+        many.keep_newest_sessions(3);
+        let kept: Vec<i64> = many.sessions.values().map(|r| r.hashed_at_ns).collect();
+        assert_eq!(kept, [30, 50, 40]);
+        many.keep_newest_sessions(1);
+        assert_eq!(many.session_count(), 1);
+        assert!(many.session(Path::new("/s2.mcap")).is_some());
         // A foreign or truncated index is an empty one.
         std::fs::write(dir.path().join(INDEX_FILE), b"{\"version\": 1, \"sess").unwrap();
         assert_eq!(CacheIndex::read(dir.path()), CacheIndex::default());

@@ -280,6 +280,7 @@ impl PrepCache {
         // this load began are kept.
         let mut index = self.index();
         index.merge(update);
+        index.keep_newest_sessions(crate::io::cache_index::MAX_SESSION_RECORDS);
         let evicted = if update.stored.is_empty() {
             0
         } else {
@@ -333,8 +334,9 @@ impl PrepCache {
             }
             total -= bytes;
         }
-        let present = self.entry_files()?;
-        index.retain_entries(|key| present.iter().any(|f| f.0 == key));
+        let present: std::collections::HashSet<u128> =
+            self.entry_files()?.into_iter().map(|f| f.0).collect();
+        index.retain_entries(|key| present.contains(&key));
         Ok(evicted)
     }
 
