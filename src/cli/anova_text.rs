@@ -64,7 +64,7 @@ mod tests {
     use crate::fit::PerModel;
 
     #[test]
-    fn one_line_of_f_then_one_a_pair_shown() {
+    fn one_line_of_f_then_one_a_pair_shown() -> Result<(), crate::eval::stats::StatsError> {
         // The ANOVA reference table of tests/reference/stats_reference.py.
         let table: Vec<PerModel<f64>> = [
             [0.041, 0.024, 0.022, 0.019],
@@ -76,7 +76,7 @@ mod tests {
         .into_iter()
         .map(PerModel)
         .collect();
-        let anova = crate::eval::stats::anova_two_way(&table).unwrap();
+        let anova = crate::eval::stats::anova_two_way(&table)?;
         let mm = Difference {
             scale: 1e3,
             decimals: 2,
@@ -100,5 +100,6 @@ mod tests {
         assert_eq!(significant.len(), 1 + starred);
         assert!(significant[1..].iter().all(|l| l.ends_with(" *")));
         assert!(starred < 6, "some pair is not significant");
+        Ok(())
     }
 }

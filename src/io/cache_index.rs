@@ -338,8 +338,8 @@ mod tests {
     }
 
     #[test]
-    fn the_index_round_trips_and_merges() {
-        let dir = tempfile::tempdir().unwrap();
+    fn the_index_round_trips_and_merges() -> Result<(), Box<dyn std::error::Error>> {
+        let dir = tempfile::tempdir()?;
         let mut index = CacheIndex::read(dir.path());
         assert_eq!(index, CacheIndex::default());
         let record = SessionRecord {
@@ -360,7 +360,7 @@ mod tests {
                 last_used_ns: 30
             }
         );
-        index.write(dir.path()).unwrap();
+        index.write(dir.path())?;
         let back = CacheIndex::read(dir.path());
         assert_eq!(back, index);
         assert_eq!(back.session(Path::new("/a/b.mcap")), Some(&record));
@@ -385,7 +385,8 @@ mod tests {
         assert_eq!(many.session_count(), 1);
         assert!(many.session(Path::new("/s2.mcap")).is_some());
         // A foreign or truncated index is an empty one.
-        std::fs::write(dir.path().join(INDEX_FILE), b"{\"version\": 1, \"sess").unwrap();
+        std::fs::write(dir.path().join(INDEX_FILE), b"{\"version\": 1, \"sess")?;
         assert_eq!(CacheIndex::read(dir.path()), CacheIndex::default());
+        Ok(())
     }
 }
