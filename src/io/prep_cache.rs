@@ -79,12 +79,13 @@ pub struct SessionKey {
 }
 
 /// A key, and how it was found.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Keyed {
     pub key: SessionKey,
-    /// The new record of the file when its bytes were hashed (none when the
-    /// index's record stood for them, or the file changed while hashed).
-    pub hashed: Option<SessionRecord>,
+    /// The file's absolute path and new record when its bytes were hashed
+    /// (none when the index's record stood for them, or the file changed
+    /// while hashed).
+    pub hashed: Option<(PathBuf, SessionRecord)>,
     /// Whether the file's bytes were read.
     pub read_file: bool,
 }
@@ -194,8 +195,11 @@ impl PrepCache {
         index: &CacheIndex,
     ) -> std::io::Result<Keyed> {
         let stat = FileStat::of(path)?;
+        // The index knows files by absolute path (no symlink resolved: the
+        // metadata tells a different file behind the same name).
+        let absolute = std::path::absolute(path)?;
         let known = index
-            .session(&std::path::absolute(path)?)
+            .session(&absolute)
             .filter(|record| record.freshness(&stat) == Freshness::Fresh);
         let (content, hashed) = match known {
             Some(record) => (record.content, None),
@@ -209,7 +213,7 @@ impl PrepCache {
                     content,
                     hashed_at_ns,
                 };
-                (content, unchanged.then_some(record))
+                (content, unchanged.then_some((absolute, record)))
             }
         };
         let mut keyed = Vec::with_capacity(40);

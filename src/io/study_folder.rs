@@ -271,10 +271,7 @@ fn load_recording<P: SamplePosition>(
         if keyed.read_file {
             used.hashed += 1;
         }
-        if let Some(record) = keyed.hashed {
-            let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_owned());
-            update.sessions.push((absolute, record));
-        }
+        update.sessions.extend(keyed.hashed);
         let key = keyed.key;
         match read_clock.time(|| cache.load::<P>(&key)) {
             Ok(session) => {
