@@ -228,11 +228,6 @@ impl CacheIndex {
         }
     }
 
-    /// Forgets the cache file of `key` (evicted or gone).
-    pub fn forget_entry(&mut self, key: u128) {
-        self.entries.remove(&key);
-    }
-
     /// Keeps only the cache files `keep` says exist.
     pub fn retain_entries(&mut self, keep: impl Fn(u128) -> bool) {
         self.entries.retain(|&key, _| keep(key));

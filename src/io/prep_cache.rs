@@ -157,10 +157,6 @@ impl PrepCache {
         Self { max_bytes, ..self }
     }
 
-    pub fn max_bytes(&self) -> u64 {
-        self.max_bytes
-    }
-
     /// The cache in the user's cache folder: `$XDG_CACHE_HOME/warpbench/prep`
     /// (`~/.cache/warpbench/prep`); none when the system names no home.
     pub fn user() -> Option<Self> {
@@ -324,6 +320,7 @@ impl PrepCache {
         // Oldest first; ties by key, so every process picks the same files.
         files.sort_by_key(|&(key, _, mtime_ns)| (last_used(key, mtime_ns), key));
         let mut total: u64 = files.iter().map(|f| f.1).sum();
+        let mut gone = std::collections::HashSet::new();
         let mut evicted = 0;
         for &(key, bytes, _) in &files {
             if total <= self.max_bytes {
@@ -336,10 +333,15 @@ impl PrepCache {
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
                 Err(source) => return Err(CacheError { path, source }),
             }
+            gone.insert(key);
             total -= bytes;
         }
-        let present: std::collections::HashSet<u128> =
-            self.entry_files()?.into_iter().map(|f| f.0).collect();
+        // The index keeps the uses of the files still there.
+        let present: std::collections::HashSet<u128> = files
+            .iter()
+            .map(|f| f.0)
+            .filter(|key| !gone.contains(key))
+            .collect();
         index.retain_entries(|key| present.contains(&key));
         Ok(evicted)
     }

@@ -534,7 +534,8 @@ mod tests {
     }
 
     #[test]
-    fn a_file_that_shrinks_while_it_is_read_is_reported_cut_short() {
+    fn a_file_that_shrinks_while_it_is_read_is_reported_cut_short()
+    -> Result<(), Box<dyn std::error::Error>> {
         let session = crate::session::Session {
             meta: SessionMeta {
                 subject: "01".into(),
@@ -553,7 +554,7 @@ mod tests {
             robot: Vec::new(),
             joints: None,
         };
-        let bytes = session_bytes(&session, Compression::None).unwrap();
+        let bytes = session_bytes(&session, Compression::None)?;
         let whole = bytes.len() as u64;
         let kept = bytes[..bytes.len() / 2].to_vec();
         let reader = Shrunk {
@@ -567,5 +568,6 @@ mod tests {
             ),
             "{error}"
         );
+        Ok(())
     }
 }
