@@ -22,6 +22,7 @@ mod per_model;
 mod position;
 mod segments;
 mod similarity;
+mod small_turn;
 mod space;
 pub mod spatial;
 pub mod spread;

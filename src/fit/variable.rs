@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 use super::moments::Moments;
 use super::segments::{PlaneMoments, scan_segments};
 use super::similarity::Similarity;
+use super::small_turn::{ANCHOR_EVERY, beyond_series, turned};
 use super::space::Planar;
 use super::{FitError, PairsRef, Point, SegmentCounts};
 
@@ -29,31 +30,6 @@ pub const MIN_SEGMENTS: u64 = 3;
 
 /// Smallest accepted eigenvalue ratio of the segment start positions' scatter.
 const MIN_EIGEN_RATIO: f64 = 1e-12;
-
-/// Along a path, an exact sine and cosine of θ every this many points …
-const PATH_ANCHOR_EVERY: usize = 32;
-/// … and wherever θ is further than this from the last exact one, radians.
-const PATH_MAX_TURN_RAD: f64 = 0.125;
-
-/// A turn the series below do not cover (or NaN).
-fn beyond_series(turn_rad: f64) -> bool {
-    turn_rad.is_nan() || turn_rad.abs() > PATH_MAX_TURN_RAD
-}
-
-/// `(sin δ, cos δ)` for `|δ| ≤ PATH_MAX_TURN_RAD` by their Taylor series
-/// to `δ⁹` and `δ¹⁰`: the remainders, `δ¹¹/11!` and `δ¹²/12!`, are below
-/// 3e-18 (a fifth of an ulp of `sin δ` at its largest).
-fn small_sin_cos(d: f64) -> (f64, f64) {
-    let d2 = d * d;
-    let sin = d + d
-        * d2
-        * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5_040.0 + d2 * (1.0 / 362_880.0))));
-    let cos = 1.0
-        + d2 * (-0.5
-            + d2 * (1.0 / 24.0
-                + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40_320.0 + d2 * (-1.0 / 3_628_800.0)))));
-    (sin, cos)
-}
 
 /// The similarity fitted to one segment, at its first human point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -196,20 +172,16 @@ impl VariableSimilarity {
         out.resize(start + points.len(), Point::origin());
         let mapped = &mut out[start..];
         for (block, mapped) in points
-            .chunks(PATH_ANCHOR_EVERY)
-            .zip(mapped.chunks_mut(PATH_ANCHOR_EVERY))
+            .chunks(ANCHOR_EVERY)
+            .zip(mapped.chunks_mut(ANCHOR_EVERY))
         {
             let anchor_theta = plane_at(&planes.theta_rad, block[0]);
-            let (anchor_sin, anchor_cos) = anchor_theta.sin_cos();
+            let anchor = anchor_theta.sin_cos();
             let mut jumped = false;
             for (p, f) in block.iter().zip(mapped.iter_mut()) {
                 let turn = plane_at(&planes.theta_rad, *p) - anchor_theta;
                 jumped |= beyond_series(turn);
-                let (sd, cd) = small_sin_cos(turn);
-                let (sin, cos) = (
-                    anchor_sin * cd + anchor_cos * sd,
-                    anchor_cos * cd - anchor_sin * sd,
-                );
+                let (sin, cos) = turned(anchor, turn);
                 let c = plane_at(&planes.scale, *p);
                 *f = Point::new(
                     c * (p.x * cos - p.y * sin) + plane_at(&planes.offset_x_m, *p),
@@ -224,21 +196,6 @@ impl VariableSimilarity {
                     }
                 }
             }
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_series_agree_with_sin_cos_over_their_range() {
-        for i in -1000..=1000 {
-            let d = f64::from(i) / 1000.0 * PATH_MAX_TURN_RAD;
-            let (s, c) = small_sin_cos(d);
-            assert!((s - d.sin()).abs() <= 2.3e-16 * d.abs(), "sin {d}");
-            assert!((c - d.cos()).abs() <= 2.3e-16, "cos {d}");
         }
     }
 }

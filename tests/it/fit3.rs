@@ -507,3 +507,55 @@ fn fit_dims_3_reports_degenerate_input_naming_the_file() {
     );
     assert!(!message.contains("panicked"), "{message}");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+    /// The 3-D variable similarity along a path (Rodrigues' formula, the
+    /// angle's sine and cosine carried from the block's first point) is its
+    /// map point by point, to 1e-13 m: rotation angles from 0 (the series)
+    /// through π and beyond, smooth walks with jumps between them.
+    #[test]
+    fn the_3d_variable_similarity_along_a_path_is_its_map_point_by_point(
+        omega in prop::collection::vec(-2.0f64..2.0, 12),
+        tiny in any::<bool>(),
+        scale in prop::array::uniform4(-0.5f64..0.5),
+        offset in prop::collection::vec(-0.5f64..0.5, 12),
+        start in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+        steps in prop::collection::vec((-0.02f64..0.02, -0.02f64..0.02, -0.02f64..0.02, 0u8..40), 1..300),
+    ) {
+        use warpbench::fit::spatial::{Dims3, Planes3, VariableSimilarity3};
+        // Half the cases a rotation of at most a few µrad (Rodrigues' series).
+        let k = if tiny { 1e-6 } else { 1.0 };
+        let plane = |v: &[f64], k: f64| [k * v[0], k * v[1], k * v[2], k * v[3]];
+        let vs = VariableSimilarity3 {
+            dims: Dims3,
+            segments: 3,
+            planes: Planes3 {
+                omega_x_rad: plane(&omega[0..4], k),
+                omega_y_rad: plane(&omega[4..8], k),
+                omega_z_rad: plane(&omega[8..12], k),
+                scale: [scale[0], scale[1], scale[2], 1.0 + scale[3]],
+                offset_x_m: plane(&offset[0..4], 1.0),
+                offset_y_m: plane(&offset[4..8], 1.0),
+                offset_z_m: plane(&offset[8..12], 1.0),
+            },
+        };
+        let mut path = vec![Point3::new(start.0, start.1, start.2)];
+        for &(dx, dy, dz, jump) in &steps {
+            let last = *path.last().unwrap();
+            // One step in 40 a jump of up to a metre (a gap in the stream).
+            let k = if jump == 0 { 40.0 } else { 1.0 };
+            path.push(last + nalgebra::Vector3::new(dx, dy, dz) * k);
+        }
+        let mut along = Vec::new();
+        vs.apply_path(&path, &mut along);
+        prop_assert_eq!(along.len(), path.len());
+        for (p, q) in path.iter().zip(&along) {
+            let exact = vs.apply(*p);
+            prop_assert!((exact - q).norm() <= 1e-13, "{exact:?} vs {q:?}");
+        }
+        let mut again = vec![Point3::origin()];
+        Mapping3::VariableSimilarity(vs).apply_path(&path, &mut again);
+        prop_assert_eq!(&again[1..], &along[..]);
+    }
+}

@@ -152,6 +152,16 @@ impl Mapping3 {
         }
     }
 
+    /// [`Self::apply`] of each point of a path, appended to `out` (the
+    /// variable similarity without a sine and cosine a point:
+    /// [`VariableSimilarity3::apply_path`]).
+    pub fn apply_path(&self, points: &[Point3], out: &mut Vec<Point3>) {
+        match self {
+            Mapping3::VariableSimilarity(m) => m.apply_path(points, out),
+            _ => out.extend(points.iter().map(|&p| self.apply(p))),
+        }
+    }
+
     /// The row-vector matrix `A` of `[x' y' z'] = [x y z]·A + γ` when the
     /// mapping is affine (all but the variable similarity).
     pub fn linear_part(&self) -> Option<Matrix3<f64>> {

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use super::similarity::{Similarity3, rotation_matrix};
 use super::{Dims3, human_scatter, pseudo_inverse};
 use crate::fit::moments::Moments3;
+use crate::fit::small_turn::{ANCHOR_EVERY, beyond_series, turned};
 use crate::fit::{FitError, MIN_SEGMENT_SPREAD_M, PlaneMoments, Point3};
 
 /// The 3-D similarity fitted to one segment, at its first human point.
@@ -160,4 +161,80 @@ impl VariableSimilarity3 {
         let r = rotation_matrix(&local.rotation_vector_rad);
         Point3::from(r * p.coords * local.scale + Vector3::from(local.offset_m))
     }
+
+    /// [`Self::apply`] of each point of a path, appended to `out`, by
+    /// Rodrigues' formula `exp(ω)·p = p + A·(ω × p) + B·(ω × (ω × p))`,
+    /// `A = sin θ / θ`, `B = (1 − cos θ)/θ²`, `θ = ‖ω‖`, without a sine and
+    /// cosine a point: `ω` is a hyperplane, so `θ` stays near its value at
+    /// the first point of each block of 32, and `(sin θ, cos θ)` is that
+    /// point's turned by the difference (as the 2-D
+    /// [`crate::fit::VariableSimilarity::apply_path`]); a point whose `θ`
+    /// moved more than 0.125 rad is mapped exactly. Within a few ulps of
+    /// [`Self::apply`]; deterministic (the blocks start at fixed indices).
+    pub fn apply_path(&self, points: &[Point3], out: &mut Vec<Point3>) {
+        let planes = &self.planes;
+        let omega = |p: Point3| {
+            Vector3::new(
+                plane_at(&planes.omega_x_rad, p),
+                plane_at(&planes.omega_y_rad, p),
+                plane_at(&planes.omega_z_rad, p),
+            )
+        };
+        let start = out.len();
+        out.resize(start + points.len(), Point3::origin());
+        let mapped = &mut out[start..];
+        for (block, mapped) in points
+            .chunks(ANCHOR_EVERY)
+            .zip(mapped.chunks_mut(ANCHOR_EVERY))
+        {
+            let anchor_theta = omega(block[0]).norm();
+            let anchor = anchor_theta.sin_cos();
+            let mut jumped = false;
+            for (p, f) in block.iter().zip(mapped.iter_mut()) {
+                let w = omega(*p);
+                let theta = w.norm();
+                let turn = theta - anchor_theta;
+                jumped |= beyond_series(turn);
+                let (sin, cos) = turned(anchor, turn);
+                let (a, b) = rodrigues_coefficients(theta, sin, cos);
+                let x = p.coords;
+                let wx = w.cross(&x);
+                let rotated = x + wx * a + w.cross(&wx) * b;
+                let c = plane_at(&planes.scale, *p);
+                *f = Point3::new(
+                    c * rotated.x + plane_at(&planes.offset_x_m, *p),
+                    c * rotated.y + plane_at(&planes.offset_y_m, *p),
+                    c * rotated.z + plane_at(&planes.offset_z_m, *p),
+                );
+            }
+            if jumped {
+                for (p, f) in block.iter().zip(mapped.iter_mut()) {
+                    if beyond_series(omega(*p).norm() - anchor_theta) {
+                        *f = self.apply(*p);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Below this rotation angle, Rodrigues' `A` and `B` by their series, radians.
+const SERIES_ANGLE_RAD: f64 = 1e-6;
+
+/// Rodrigues' `A = sin θ / θ` and `B = (1 − cos θ)/θ²` from `θ`, `sin θ`,
+/// `cos θ`: for `θ < 1e-6` their series `1 − θ²/6` and `1/2 − θ²/24`
+/// (the next terms below 1e-25); `B` as `A²/(1 + cos θ)` while `cos θ > 0`,
+/// which does not cancel as `1 − cos θ` does at small angles.
+fn rodrigues_coefficients(theta: f64, sin: f64, cos: f64) -> (f64, f64) {
+    if theta < SERIES_ANGLE_RAD {
+        let t2 = theta * theta;
+        return (1.0 - t2 / 6.0, 0.5 - t2 / 24.0);
+    }
+    let a = sin / theta;
+    let b = if cos > 0.0 {
+        a * a / (1.0 + cos)
+    } else {
+        (1.0 - cos) / (theta * theta)
+    };
+    (a, b)
 }
