@@ -4,15 +4,20 @@
 //! Cartesian distance; for an even count the mean of the two middle values.
 //!
 //! The medians select among the squared distances and take the root of the
-//! one or two chosen ([`median_of_roots`]): the same number as the median of
-//! the distances, without a root per pair. The per-pair distances
-//! (`*_distances`) are the roots of the same squares.
+//! one or two chosen ([`median_of_roots`]): the same number as the median
+//! of the distances, without a root per pair. An affine
+//! mapping commutes with the mean, `f(h) − mean f = M·(h − mean h)`, so its
+//! centred error needs no mapped points, and the pairs' centres
+//! ([`PairCentres`]) serve every affine mapping on the same pairs. The
+//! per-pair distances (`*_distances`) are the roots of the same squares.
+
+use nalgebra::{Vector2, Vector3};
 
 use crate::fit::median::median_of_roots;
 use crate::fit::spatial::Mapping3;
 use crate::fit::{Mapping, PairsRef, Point, Point3};
 
-/// Buffers reused between calls of [`centred_median_error`].
+/// Buffers reused between calls of the medians.
 #[derive(Clone, Debug)]
 pub struct Scratch<P = Point> {
     /// Squared distances, square metres, as `f64` bits ([`median_of_roots`]).
@@ -29,12 +34,185 @@ impl<P> Default for Scratch<P> {
     }
 }
 
-/// The roots of squared distances held as bits, metres.
-fn roots(squares_bits: &[u64]) -> Vec<f64> {
-    squares_bits
+/// The means of a validation set's human and robot points, metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairCentres<V> {
+    pub human_m: V,
+    pub robot_m: V,
+}
+
+/// The centres of `pairs` in the plane (zero for no pairs).
+pub fn pair_centres(pairs: PairsRef<'_>) -> PairCentres<Vector2<f64>> {
+    PairCentres {
+        human_m: mean2(pairs.human_m),
+        robot_m: mean2(pairs.robot_m),
+    }
+}
+
+/// The centres of `pairs` in space (zero for no pairs).
+pub fn pair_centres3(pairs: PairsRef<'_, Point3>) -> PairCentres<Vector3<f64>> {
+    PairCentres {
+        human_m: mean3(pairs.human_m),
+        robot_m: mean3(pairs.robot_m),
+    }
+}
+
+/// Summed in order, as a plain loop (a `dyn Iterator` cost a call a point); zero for none.
+fn mean2(points: &[Point]) -> Vector2<f64> {
+    if points.is_empty() {
+        return Vector2::zeros();
+    }
+    let sum = points
         .iter()
-        .map(|&b| f64::from_bits(b).sqrt())
-        .collect()
+        .fold(Vector2::zeros(), |acc, p| acc + p.coords);
+    sum / points.len() as f64
+}
+
+fn mean3(points: &[Point3]) -> Vector3<f64> {
+    if points.is_empty() {
+        return Vector3::zeros();
+    }
+    let sum = points
+        .iter()
+        .fold(Vector3::zeros(), |acc, p| acc + p.coords);
+    sum / points.len() as f64
+}
+
+/// What is made of a validation set's squared distances, in pair order.
+trait SquaresSink {
+    type Out;
+    fn take(self, squares: impl Iterator<Item = f64>) -> Self::Out;
+}
+
+/// Their median's root ([`median_of_roots`]), the squares held in the buffer.
+struct MedianRoot<'a>(&'a mut Vec<u64>);
+
+impl SquaresSink for MedianRoot<'_> {
+    type Out = f64;
+    fn take(self, squares: impl Iterator<Item = f64>) -> f64 {
+        let bits = self.0;
+        bits.clear();
+        bits.extend(squares.map(f64::to_bits));
+        median_of_roots(bits)
+    }
+}
+
+/// Each one's root, in pair order.
+struct Roots;
+
+impl SquaresSink for Roots {
+    type Out = Vec<f64>;
+    fn take(self, squares: impl Iterator<Item = f64>) -> Vec<f64> {
+        squares.map(f64::sqrt).collect()
+    }
+}
+
+/// The squared distances of `mapping` on `pairs` in the plane, given to `sink`:
+/// centred `‖(f(h_i) − mean f) − (r_i − mean r)‖²` (an affine map as
+/// `‖M·(h_i − mean h) − (r_i − mean r)‖²`, from `centres`), or `‖f(h_i) − r_i‖²`.
+fn squares2<K: SquaresSink>(
+    mapping: &Mapping,
+    pairs: PairsRef<'_>,
+    centred: bool,
+    centres: Option<&PairCentres<Vector2<f64>>>,
+    mapped: &mut Vec<Point>,
+    sink: K,
+) -> K::Out {
+    let n = pairs.len();
+    let (human, robot) = (&pairs.human_m[..n], &pairs.robot_m[..n]);
+    if !centred {
+        mapped.clear();
+        mapping.apply_path(human, mapped);
+        let mapped = &mapped[..n];
+        return sink.take(
+            mapped
+                .iter()
+                .zip(robot)
+                .map(|(f, r)| (f - r).norm_squared()),
+        );
+    }
+    let own;
+    let centres = match centres {
+        Some(c) => c,
+        None => {
+            own = pair_centres(pairs);
+            &own
+        }
+    };
+    let (hc, rc) = (centres.human_m, centres.robot_m);
+    match mapping.linear_part() {
+        Some(m) => sink.take(human.iter().zip(robot).map(|(h, r)| {
+            let (dx, dy) = (h.x - hc.x, h.y - hc.y);
+            let ex = dx * m[0][0] + dy * m[1][0] - (r.x - rc.x);
+            let ey = dx * m[0][1] + dy * m[1][1] - (r.y - rc.y);
+            ex * ex + ey * ey
+        })),
+        None => {
+            mapped.clear();
+            mapping.apply_path(human, mapped);
+            let mapped = &mapped[..n];
+            let mc = mean2(mapped);
+            sink.take(
+                mapped
+                    .iter()
+                    .zip(robot)
+                    .map(|(f, r)| ((f.coords - mc) - (r.coords - rc)).norm_squared()),
+            )
+        }
+    }
+}
+
+/// [`squares2`] in space.
+fn squares3<K: SquaresSink>(
+    mapping: &Mapping3,
+    pairs: PairsRef<'_, Point3>,
+    centred: bool,
+    centres: Option<&PairCentres<Vector3<f64>>>,
+    mapped: &mut Vec<Point3>,
+    sink: K,
+) -> K::Out {
+    let n = pairs.len();
+    let (human, robot) = (&pairs.human_m[..n], &pairs.robot_m[..n]);
+    if !centred {
+        mapped.clear();
+        mapping.apply_path(human, mapped);
+        let mapped = &mapped[..n];
+        return sink.take(
+            mapped
+                .iter()
+                .zip(robot)
+                .map(|(f, r)| (f - r).norm_squared()),
+        );
+    }
+    let own;
+    let centres = match centres {
+        Some(c) => c,
+        None => {
+            own = pair_centres3(pairs);
+            &own
+        }
+    };
+    let (hc, rc) = (centres.human_m, centres.robot_m);
+    match mapping.affine_form() {
+        Some((m, _)) => sink.take(
+            human
+                .iter()
+                .zip(robot)
+                .map(|(h, r)| (m * (h.coords - hc) - (r.coords - rc)).norm_squared()),
+        ),
+        None => {
+            mapped.clear();
+            mapping.apply_path(human, mapped);
+            let mapped = &mapped[..n];
+            let mc = mean3(mapped);
+            sink.take(
+                mapped
+                    .iter()
+                    .zip(robot)
+                    .map(|(f, r)| ((f.coords - mc) - (r.coords - rc)).norm_squared()),
+            )
+        }
+    }
 }
 
 /// The error in 3-D (docs/design.md §2.1): as [`median_error`], distances in space,
@@ -45,60 +223,39 @@ pub fn median_error3(
     centred: bool,
     scratch: &mut Scratch<Point3>,
 ) -> f64 {
-    squares3_into(mapping, pairs, centred, scratch);
-    median_of_roots(&mut scratch.squares_bits)
+    median_error3_at(mapping, pairs, centred, None, scratch)
+}
+
+/// [`median_error3`] with the pairs' centres known (`None`: computed here).
+pub fn median_error3_at(
+    mapping: &Mapping3,
+    pairs: PairsRef<'_, Point3>,
+    centred: bool,
+    centres: Option<&PairCentres<Vector3<f64>>>,
+    scratch: &mut Scratch<Point3>,
+) -> f64 {
+    let Scratch {
+        squares_bits,
+        mapped_m,
+    } = scratch;
+    squares3(
+        mapping,
+        pairs,
+        centred,
+        centres,
+        mapped_m,
+        MedianRoot(squares_bits),
+    )
 }
 
 /// The per-pair distances behind [`median_error3`], in pair order, metres.
 pub fn distances3(mapping: &Mapping3, pairs: PairsRef<'_, Point3>, centred: bool) -> Vec<f64> {
-    let mut scratch = Scratch::default();
-    squares3_into(mapping, pairs, centred, &mut scratch);
-    roots(&scratch.squares_bits)
-}
-
-fn squares3_into(
-    mapping: &Mapping3,
-    pairs: PairsRef<'_, Point3>,
-    centred: bool,
-    scratch: &mut Scratch<Point3>,
-) {
-    let Scratch {
-        squares_bits: squares,
-        mapped_m: mapped,
-    } = scratch;
-    mapped.clear();
-    match mapping.affine_form() {
-        Some((m, t)) => mapped.extend(pairs.human_m.iter().map(|h| Point3::from(m * h.coords + t))),
-        None => mapped.extend(pairs.human_m.iter().map(|&h| mapping.apply(h))),
-    }
-    squares.clear();
-    let n = mapped.len();
-    if n == 0 {
-        return;
-    }
-    let mean = |points: &[Point3]| {
-        points
-            .iter()
-            .fold(nalgebra::Vector3::zeros(), |acc, p| acc + p.coords)
-            / n as f64
-    };
-    let shift = if centred {
-        mean(pairs.robot_m) - mean(mapped)
-    } else {
-        nalgebra::Vector3::zeros()
-    };
-    squares.extend(
-        mapped
-            .iter()
-            .zip(pairs.robot_m)
-            .map(|(f, r)| (f + shift - r).norm_squared().to_bits()),
-    );
+    squares3(mapping, pairs, centred, None, &mut Vec::new(), Roots)
 }
 
 /// The centred median error of `mapping` on `pairs`, metres (NaN for no pairs).
 pub fn centred_median_error(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Scratch) -> f64 {
-    centred_squares_into(mapping, pairs, scratch);
-    median_of_roots(&mut scratch.squares_bits)
+    median_error_at(mapping, pairs, true, None, scratch)
 }
 
 /// The median error without the centring: `median_i ‖f(h_i) − r_i‖`, metres
@@ -108,20 +265,7 @@ pub fn uncentred_median_error(
     pairs: PairsRef<'_>,
     scratch: &mut Scratch,
 ) -> f64 {
-    let Scratch {
-        squares_bits: squares,
-        mapped_m: mapped,
-    } = scratch;
-    mapped.clear();
-    mapping.apply_path(pairs.human_m, mapped);
-    squares.clear();
-    squares.extend(
-        mapped
-            .iter()
-            .zip(pairs.robot_m)
-            .map(|(f, r)| (f - r).norm_squared().to_bits()),
-    );
-    median_of_roots(squares)
+    median_error_at(mapping, pairs, false, None, scratch)
 }
 
 /// The centred (docs/design.md §2) or the uncentred median error.
@@ -131,29 +275,40 @@ pub fn median_error(
     centred: bool,
     scratch: &mut Scratch,
 ) -> f64 {
-    if centred {
-        centred_median_error(mapping, pairs, scratch)
-    } else {
-        uncentred_median_error(mapping, pairs, scratch)
-    }
+    median_error_at(mapping, pairs, centred, None, scratch)
+}
+
+/// [`median_error`] with the pairs' centres known (`None`: computed here).
+pub fn median_error_at(
+    mapping: &Mapping,
+    pairs: PairsRef<'_>,
+    centred: bool,
+    centres: Option<&PairCentres<Vector2<f64>>>,
+    scratch: &mut Scratch,
+) -> f64 {
+    let Scratch {
+        squares_bits,
+        mapped_m,
+    } = scratch;
+    squares2(
+        mapping,
+        pairs,
+        centred,
+        centres,
+        mapped_m,
+        MedianRoot(squares_bits),
+    )
 }
 
 /// The per-pair distances behind the error, in pair order, metres:
 /// `‖(f(h_i) − mean f(h)) − (r_i − mean r)‖` (what the Rerun `error/<model>` series shows).
 pub fn centred_distances(mapping: &Mapping, pairs: PairsRef<'_>) -> Vec<f64> {
-    let mut scratch = Scratch::default();
-    centred_squares_into(mapping, pairs, &mut scratch);
-    roots(&scratch.squares_bits)
+    squares2(mapping, pairs, true, None, &mut Vec::new(), Roots)
 }
 
 /// The per-pair distances without the centring, `‖f(h_i) − r_i‖`, metres.
 pub fn uncentred_distances(mapping: &Mapping, pairs: PairsRef<'_>) -> Vec<f64> {
-    mapping
-        .apply_all(pairs.human_m)
-        .iter()
-        .zip(pairs.robot_m)
-        .map(|(f, r)| (f - r).norm())
-        .collect()
+    squares2(mapping, pairs, false, None, &mut Vec::new(), Roots)
 }
 
 /// The mapped human path as the error sees it: `f(h_i) − mean f(h) + mean r`,
@@ -163,57 +318,8 @@ pub fn mapped_path(mapping: &Mapping, pairs: PairsRef<'_>, centred: bool) -> Vec
     if !centred || mapped.is_empty() {
         return mapped;
     }
-    let n = mapped.len() as f64;
-    let centre = |points: &[Point]| {
-        points
-            .iter()
-            .fold(nalgebra::Vector2::zeros(), |acc, p| acc + p.coords)
-            / n
-    };
-    let shift = centre(pairs.robot_m) - centre(&mapped);
+    let shift = mean2(pairs.robot_m) - mean2(&mapped);
     mapped.into_iter().map(|p| p + shift).collect()
-}
-
-fn centred_squares_into(mapping: &Mapping, pairs: PairsRef<'_>, scratch: &mut Scratch) {
-    let n = pairs.len();
-    let Scratch {
-        squares_bits: squares,
-        mapped_m: mapped,
-    } = scratch;
-    squares.clear();
-    if n == 0 {
-        return;
-    }
-    // Summed in order, as a plain loop (a `dyn Iterator` cost a call a point).
-    let mean = |points: &[Point]| {
-        let sum = points
-            .iter()
-            .fold(nalgebra::Vector2::zeros(), |acc, p| acc + p.coords);
-        sum / n as f64
-    };
-    let robot_mean = mean(pairs.robot_m);
-    match mapping.linear_part() {
-        // An affine map commutes with the mean: f(h) − mean f = M·(h − h̄).
-        Some(m) => {
-            let human_mean = mean(pairs.human_m);
-            squares.extend(pairs.human_m.iter().zip(pairs.robot_m).map(|(h, r)| {
-                let (dx, dy) = (h.x - human_mean.x, h.y - human_mean.y);
-                let ex = dx * m[0][0] + dy * m[1][0] - (r.x - robot_mean.x);
-                let ey = dx * m[0][1] + dy * m[1][1] - (r.y - robot_mean.y);
-                (ex * ex + ey * ey).to_bits()
-            }));
-        }
-        None => {
-            mapped.clear();
-            mapping.apply_path(pairs.human_m, mapped);
-            let mapped_mean = mean(mapped);
-            squares.extend(mapped.iter().zip(pairs.robot_m).map(|(f, r)| {
-                ((f.coords - mapped_mean) - (r.coords - robot_mean))
-                    .norm_squared()
-                    .to_bits()
-            }));
-        }
-    }
 }
 
 /// The median by selection (numpy's median; the fitting core's).

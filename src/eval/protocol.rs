@@ -524,13 +524,23 @@ pub fn evaluate_tests<S: EvalSpace>(
             |scratch, &(s, r)| {
                 let recording = &study.subjects[s].recordings[r];
                 // (validation start, error key) → error, for this recording.
-                let mut seen: Vec<((usize, [u64; 4]), f64)> = Vec::new();
+                let mut seen: Vec<((usize, [u64; 9]), f64)> = Vec::new();
+                // The validation sets' centres by start (tests 1, 3 and 4 share theirs).
+                let mut centres: Vec<(usize, S::Centres)> = Vec::new();
                 tests
                     .iter()
                     .map(|(test, mappings)| {
                         let four = mappings[s][r].as_ref()?.as_ref().ok()?;
                         let pairs = validation_pairs(*test, recording);
                         let start = validation_range(*test, recording.prepared.pairs.len()).start;
+                        let centre = match centres.iter().find(|(at, _)| *at == start) {
+                            Some(&(_, c)) => c,
+                            None => {
+                                let c = S::centres(pairs);
+                                centres.push((start, c));
+                                c
+                            }
+                        };
                         Some(PerModel::from_fn(|m| {
                             if let Some(error) = known(*test, s, r, m) {
                                 return error;
@@ -540,7 +550,13 @@ pub fn evaluate_tests<S: EvalSpace>(
                             if let Some(&(_, error)) = shared {
                                 return error;
                             }
-                            let error = S::median_error(&four[m], pairs, centred, scratch);
+                            let error = S::median_error_at(
+                                &four[m],
+                                pairs,
+                                centred,
+                                Some(&centre),
+                                scratch,
+                            );
                             if let Some(k) = key {
                                 seen.push((k, error));
                             }

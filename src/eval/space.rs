@@ -12,11 +12,26 @@ use crate::truth::TrueWarp;
 
 /// A dimension the protocol runs in: [`Planar`] (the paper) or [`Spatial`].
 pub trait EvalSpace: fit::Space<Point: SamplePosition> {
+    /// The means of a validation set's human and robot points
+    /// ([`metric::PairCentres`]), shared by the mappings evaluated on it.
+    type Centres: Copy + Send + Sync;
+    /// The centres of `pairs`.
+    fn centres(pairs: PairsRef<'_, Self::Point>) -> Self::Centres;
     /// The centred (or uncentred) median error of `mapping` on `pairs`, metres.
     fn median_error(
         mapping: &Self::Mapping,
         pairs: PairsRef<'_, Self::Point>,
         centred: bool,
+        scratch: &mut Scratch<Self::Point>,
+    ) -> f64 {
+        Self::median_error_at(mapping, pairs, centred, None, scratch)
+    }
+    /// [`EvalSpace::median_error`] with the pairs' centres known (`None`: computed).
+    fn median_error_at(
+        mapping: &Self::Mapping,
+        pairs: PairsRef<'_, Self::Point>,
+        centred: bool,
+        centres: Option<&Self::Centres>,
         scratch: &mut Scratch<Self::Point>,
     ) -> f64;
     /// The per-pair distances behind [`EvalSpace::median_error`], in pair order, metres.
@@ -29,8 +44,9 @@ pub trait EvalSpace: fit::Space<Point: SamplePosition> {
     /// than the whole mapping: two mappings with the same key have the same
     /// error, bit for bit. In the plane, centred, an affine mapping's error
     /// is computed from its linear part alone (the offset cancels before any
-    /// rounding); otherwise `None`.
-    fn error_key(mapping: &Self::Mapping, centred: bool) -> Option<[u64; 4]>;
+    /// rounding), in space too; otherwise `None`. The key is the linear
+    /// part's entries as bits (the plane's four, then zeros).
+    fn error_key(mapping: &Self::Mapping, centred: bool) -> Option<[u64; 9]>;
     /// `‖f(h) − r‖²` of `mapping` = f, square metres.
     fn squared_error_m2(mapping: &Self::Mapping, h: Self::Point, r: Self::Point) -> f64;
     /// The lattice points of a true warp (and their images) in the subject's
@@ -46,13 +62,18 @@ pub trait EvalSpace: fit::Space<Point: SamplePosition> {
 }
 
 impl EvalSpace for Planar {
-    fn median_error(
+    type Centres = metric::PairCentres<nalgebra::Vector2<f64>>;
+    fn centres(pairs: PairsRef<'_>) -> Self::Centres {
+        metric::pair_centres(pairs)
+    }
+    fn median_error_at(
         mapping: &fit::Mapping,
         pairs: PairsRef<'_>,
         centred: bool,
+        centres: Option<&Self::Centres>,
         scratch: &mut Scratch,
     ) -> f64 {
-        metric::median_error(mapping, pairs, centred, scratch)
+        metric::median_error_at(mapping, pairs, centred, centres, scratch)
     }
     fn distances_m(mapping: &fit::Mapping, pairs: PairsRef<'_>, centred: bool) -> Vec<f64> {
         if centred {
@@ -61,9 +82,13 @@ impl EvalSpace for Planar {
             metric::uncentred_distances(mapping, pairs)
         }
     }
-    fn error_key(mapping: &fit::Mapping, centred: bool) -> Option<[u64; 4]> {
+    fn error_key(mapping: &fit::Mapping, centred: bool) -> Option<[u64; 9]> {
         let m = mapping.linear_part().filter(|_| centred)?;
-        Some([m[0][0], m[0][1], m[1][0], m[1][1]].map(f64::to_bits))
+        let mut key = [0; 9];
+        for (k, v) in key.iter_mut().zip([m[0][0], m[0][1], m[1][0], m[1][1]]) {
+            *k = v.to_bits();
+        }
+        Some(key)
     }
     fn squared_error_m2(mapping: &fit::Mapping, h: fit::Point, r: fit::Point) -> f64 {
         (mapping.apply(h) - r).norm_squared()
@@ -77,13 +102,18 @@ impl EvalSpace for Planar {
 }
 
 impl EvalSpace for Spatial {
-    fn median_error(
+    type Centres = metric::PairCentres<nalgebra::Vector3<f64>>;
+    fn centres(pairs: PairsRef<'_, fit::Point3>) -> Self::Centres {
+        metric::pair_centres3(pairs)
+    }
+    fn median_error_at(
         mapping: &fit::spatial::Mapping3,
         pairs: PairsRef<'_, fit::Point3>,
         centred: bool,
+        centres: Option<&Self::Centres>,
         scratch: &mut Scratch<fit::Point3>,
     ) -> f64 {
-        metric::median_error3(mapping, pairs, centred, scratch)
+        metric::median_error3_at(mapping, pairs, centred, centres, scratch)
     }
     fn distances_m(
         mapping: &fit::spatial::Mapping3,
@@ -92,9 +122,13 @@ impl EvalSpace for Spatial {
     ) -> Vec<f64> {
         metric::distances3(mapping, pairs, centred)
     }
-    /// In space the offset enters the mapped points before the centring.
-    fn error_key(_: &fit::spatial::Mapping3, _: bool) -> Option<[u64; 4]> {
-        None
+    fn error_key(mapping: &fit::spatial::Mapping3, centred: bool) -> Option<[u64; 9]> {
+        let (m, _) = mapping.affine_form().filter(|_| centred)?;
+        let mut key = [0; 9];
+        for (k, v) in key.iter_mut().zip(m.iter()) {
+            *k = v.to_bits();
+        }
+        Some(key)
     }
     fn squared_error_m2(mapping: &fit::spatial::Mapping3, h: fit::Point3, r: fit::Point3) -> f64 {
         (mapping.apply(h) - r).norm_squared()

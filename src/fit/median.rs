@@ -47,15 +47,17 @@ fn middle_pair(values: &mut [u64], k: usize) -> (u64, u64) {
     let n = values.len();
     if n >= 64 * STRIDE {
         let mut sample: Vec<u64> = values.iter().step_by(STRIDE).copied().collect();
-        sample.sort_unstable();
         let m = sample.len();
-        // ±3 standard deviations of the sample rank of the k-th value.
+        // ±3 standard deviations of the sample rank of the k-th value: the
+        // two order statistics of the sample by selection (no sort).
         let at = k * m / n;
         let margin = 3 * m.isqrt() / 2 + 2;
-        let (lo, hi) = (
-            sample[at.saturating_sub(margin)],
-            sample[(at + margin).min(m - 1)],
-        );
+        let (lo_rank, hi_rank) = (at.saturating_sub(margin), (at + margin).min(m - 1));
+        let (_, &mut lo, above) = sample.select_nth_unstable(lo_rank);
+        let hi = match hi_rank - lo_rank {
+            0 => lo,
+            above_lo => *above.select_nth_unstable(above_lo - 1).1,
+        };
         let mut within = Vec::with_capacity(4 * margin * STRIDE);
         let mut below = 0;
         for &v in values.iter() {
