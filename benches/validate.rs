@@ -128,6 +128,38 @@ fn bench_validate(c: &mut Criterion) {
     group.finish();
 }
 
+/// The 3-D demo study (9 subjects × 12 recordings): the full validation and
+/// the recordings' statistics at the 3-D segment length.
+fn bench_validate3(c: &mut Criterion) {
+    let study = demo_study::<warpbench::fit::Spatial>(
+        &SimOptions::default(),
+        &PrepOptions::default(),
+        &NoProgress,
+    )
+    .expect("3-D demo study")
+    .study;
+    let options = ValidateOptions {
+        segment_s: fit::DEFAULT_SEGMENT_3D_S,
+        ..ValidateOptions::default()
+    };
+    let mut group = c.benchmark_group("validate3_demo_9x12");
+    group.sample_size(20);
+    group.bench_function("full_4_tests_x_4_models", |b| {
+        b.iter(|| {
+            validate::<warpbench::fit::Spatial>(black_box(&study), None, &options)
+                .expect("validates")
+        })
+    });
+    let samples = fit::segment_samples(fit::DEFAULT_SEGMENT_3D_S).expect("segment");
+    group.bench_function("fit_statistics_all_recordings", |b| {
+        b.iter(|| {
+            StudyStats::<warpbench::fit::Spatial>::of_study(black_box(&study), samples)
+                .expect("stats")
+        })
+    });
+    group.finish();
+}
+
 /// One ANOVA table's Tukey-Kramer p-values: 4 groups, 6 pairs, at the error
 /// df of a 2-subject study (3) and of a large one (10⁴).
 fn bench_tukey(c: &mut Criterion) {
@@ -146,5 +178,5 @@ fn bench_tukey(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_validate, bench_tukey);
+criterion_group!(benches, bench_validate, bench_validate3, bench_tukey);
 criterion_main!(benches);
