@@ -559,3 +559,64 @@ proptest! {
         prop_assert_eq!(&again[1..], &along[..]);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// The 3-D centred error as the metric computes it (an affine map as
+    /// `M·(h − h̄)`, a variable similarity along its path; squares selected
+    /// as bits) is the definition computed plainly: every point mapped,
+    /// both centres subtracted, the distances sorted, the middle one (or
+    /// the mean of the two) — to 1e-12 relative; uncentred likewise.
+    #[test]
+    fn the_3d_error_is_its_definition(
+        matrix in prop::collection::vec(-2.0f64..2.0, 9),
+        offset in prop::array::uniform3(-1.0f64..1.0),
+        omega in prop::collection::vec(-0.5f64..0.5, 12),
+        n in 1usize..1500,
+        seed in any::<u64>(),
+    ) {
+        use warpbench::eval::metric::{Scratch, median_error3};
+        use warpbench::fit::spatial::{Affine3, Dims3, Planes3, VariableSimilarity3};
+        let mut state = seed | 1;
+        let mut next = move || {
+            state ^= state << 13; state ^= state >> 7; state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let human: Vec<Point3> = (0..n).map(|i| {
+            let t = i as f64 / 120.0;
+            Point3::new(0.3 * t.sin() + 0.01 * next(), 0.2 * (1.3 * t).cos() + 0.01 * next(), 0.1 * next())
+        }).collect();
+        let robot: Vec<Point3> = human.iter().map(|h| h + nalgebra::Vector3::new(next(), next(), next()) * 0.1).collect();
+        let pairs = Pairs::contiguous(human.clone(), robot.clone()).unwrap();
+        let m = |r: usize| [matrix[3 * r], matrix[3 * r + 1], matrix[3 * r + 2]];
+        let plane = |v: &[f64]| [v[0], v[1], v[2], v[3]];
+        let mappings = [
+            Mapping3::Affine(Affine3 { dims: Dims3, matrix: [m(0), m(1), m(2)], offset_m: offset }),
+            Mapping3::VariableSimilarity(VariableSimilarity3 {
+                dims: Dims3,
+                segments: 3,
+                planes: Planes3 {
+                    omega_x_rad: plane(&omega[0..4]),
+                    omega_y_rad: plane(&omega[4..8]),
+                    omega_z_rad: plane(&omega[8..12]),
+                    scale: [0.2, -0.1, 0.3, 1.1],
+                    offset_x_m: [0.1, 0.0, 0.0, offset[0]],
+                    offset_y_m: [0.0, 0.1, 0.0, offset[1]],
+                    offset_z_m: [0.0, 0.0, 0.1, offset[2]],
+                },
+            }),
+        ];
+        for mapping in &mappings {
+            for centred in [true, false] {
+                let mapped: Vec<Point3> = human.iter().map(|&h| mapping.apply(h)).collect();
+                let mean = |p: &[Point3]| p.iter().fold(nalgebra::Vector3::zeros(), |a, q| a + q.coords) / n as f64;
+                let shift = if centred { mean(&robot) - mean(&mapped) } else { nalgebra::Vector3::zeros() };
+                let mut d: Vec<f64> = mapped.iter().zip(&robot).map(|(f, r)| (f + shift - r).norm()).collect();
+                d.sort_by(f64::total_cmp);
+                let plain = if n % 2 == 1 { d[n / 2] } else { 0.5 * (d[n / 2 - 1] + d[n / 2]) };
+                let got = median_error3(mapping, pairs.as_ref(), centred, &mut Scratch::default());
+                prop_assert!((got - plain).abs() <= 1e-12 * plain.max(1e-3), "{got} vs {plain}");
+            }
+        }
+    }
+}
