@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use super::moments::Moments;
 use super::segments::{PlaneMoments, scan_segments};
 use super::similarity::Similarity;
-use super::small_turn::{ANCHOR_EVERY, beyond_series, turned};
+use super::small_turn::map_path;
 use super::space::Planar;
 use super::{FitError, PairsRef, Point, SegmentCounts};
 
@@ -168,34 +168,19 @@ impl VariableSimilarity {
     /// indices of `points`.
     pub fn apply_path(&self, points: &[Point], out: &mut Vec<Point>) {
         let planes = &self.planes;
-        let start = out.len();
-        out.resize(start + points.len(), Point::origin());
-        let mapped = &mut out[start..];
-        for (block, mapped) in points
-            .chunks(ANCHOR_EVERY)
-            .zip(mapped.chunks_mut(ANCHOR_EVERY))
-        {
-            let anchor_theta = plane_at(&planes.theta_rad, block[0]);
-            let anchor = anchor_theta.sin_cos();
-            let mut jumped = false;
-            for (p, f) in block.iter().zip(mapped.iter_mut()) {
-                let turn = plane_at(&planes.theta_rad, *p) - anchor_theta;
-                jumped |= beyond_series(turn);
-                let (sin, cos) = turned(anchor, turn);
-                let c = plane_at(&planes.scale, *p);
-                *f = Point::new(
-                    c * (p.x * cos - p.y * sin) + plane_at(&planes.offset_x_m, *p),
-                    c * (p.x * sin + p.y * cos) + plane_at(&planes.offset_y_m, *p),
-                );
-            }
-            if jumped {
-                for (p, f) in block.iter().zip(mapped.iter_mut()) {
-                    let turn = plane_at(&planes.theta_rad, *p) - anchor_theta;
-                    if beyond_series(turn) {
-                        *f = self.apply(*p);
-                    }
-                }
-            }
-        }
+        map_path(
+            points,
+            out,
+            Point::origin(),
+            |p| (plane_at(&planes.theta_rad, p), ()),
+            |p, (), _, (sin, cos)| {
+                let c = plane_at(&planes.scale, p);
+                Point::new(
+                    c * (p.x * cos - p.y * sin) + plane_at(&planes.offset_x_m, p),
+                    c * (p.x * sin + p.y * cos) + plane_at(&planes.offset_y_m, p),
+                )
+            },
+            |p| self.apply(p),
+        );
     }
 }

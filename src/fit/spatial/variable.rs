@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use super::similarity::{Similarity3, rotation_matrix};
 use super::{Dims3, human_scatter, pseudo_inverse};
 use crate::fit::moments::Moments3;
-use crate::fit::small_turn::{ANCHOR_EVERY, beyond_series, turned};
+use crate::fit::small_turn::map_path;
 use crate::fit::{FitError, MIN_SEGMENT_SPREAD_M, PlaneMoments, Point3};
 
 /// The 3-D similarity fitted to one segment, at its first human point.
@@ -173,48 +173,31 @@ impl VariableSimilarity3 {
     /// [`Self::apply`]; deterministic (the blocks start at fixed indices).
     pub fn apply_path(&self, points: &[Point3], out: &mut Vec<Point3>) {
         let planes = &self.planes;
-        let omega = |p: Point3| {
-            Vector3::new(
-                plane_at(&planes.omega_x_rad, p),
-                plane_at(&planes.omega_y_rad, p),
-                plane_at(&planes.omega_z_rad, p),
-            )
-        };
-        let start = out.len();
-        out.resize(start + points.len(), Point3::origin());
-        let mapped = &mut out[start..];
-        for (block, mapped) in points
-            .chunks(ANCHOR_EVERY)
-            .zip(mapped.chunks_mut(ANCHOR_EVERY))
-        {
-            let anchor_theta = omega(block[0]).norm();
-            let anchor = anchor_theta.sin_cos();
-            let mut jumped = false;
-            for (p, f) in block.iter().zip(mapped.iter_mut()) {
-                let w = omega(*p);
-                let theta = w.norm();
-                let turn = theta - anchor_theta;
-                jumped |= beyond_series(turn);
-                let (sin, cos) = turned(anchor, turn);
-                let (a, b) = rodrigues_coefficients(theta, sin, cos);
-                let x = p.coords;
-                let wx = w.cross(&x);
-                let rotated = x + wx * a + w.cross(&wx) * b;
-                let c = plane_at(&planes.scale, *p);
-                *f = Point3::new(
-                    c * rotated.x + plane_at(&planes.offset_x_m, *p),
-                    c * rotated.y + plane_at(&planes.offset_y_m, *p),
-                    c * rotated.z + plane_at(&planes.offset_z_m, *p),
+        map_path(
+            points,
+            out,
+            Point3::origin(),
+            |p| {
+                let w = Vector3::new(
+                    plane_at(&planes.omega_x_rad, p),
+                    plane_at(&planes.omega_y_rad, p),
+                    plane_at(&planes.omega_z_rad, p),
                 );
-            }
-            if jumped {
-                for (p, f) in block.iter().zip(mapped.iter_mut()) {
-                    if beyond_series(omega(*p).norm() - anchor_theta) {
-                        *f = self.apply(*p);
-                    }
-                }
-            }
-        }
+                (w.norm(), w)
+            },
+            |p, w, theta, (sin, cos)| {
+                let (a, b) = rodrigues_coefficients(theta, sin, cos);
+                let wx = w.cross(&p.coords);
+                let rotated = p.coords + wx * a + w.cross(&wx) * b;
+                let c = plane_at(&planes.scale, p);
+                Point3::new(
+                    c * rotated.x + plane_at(&planes.offset_x_m, p),
+                    c * rotated.y + plane_at(&planes.offset_y_m, p),
+                    c * rotated.z + plane_at(&planes.offset_z_m, p),
+                )
+            },
+            |p| self.apply(p),
+        );
     }
 }
 
