@@ -533,14 +533,16 @@ pub fn evaluate_tests<S: EvalSpace>(
                         let four = mappings[s][r].as_ref()?.as_ref().ok()?;
                         let pairs = validation_pairs(*test, recording);
                         let start = validation_range(*test, recording.prepared.pairs.len()).start;
-                        let centre = match centres.iter().find(|(at, _)| *at == start) {
-                            Some(&(_, c)) => c,
-                            None => {
-                                let c = S::centres(pairs);
-                                centres.push((start, c));
-                                c
-                            }
-                        };
+                        // Only the centred error uses them.
+                        let centre =
+                            centred.then(|| match centres.iter().find(|(at, _)| *at == start) {
+                                Some(&(_, c)) => c,
+                                None => {
+                                    let c = S::centres(pairs);
+                                    centres.push((start, c));
+                                    c
+                                }
+                            });
                         Some(PerModel::from_fn(|m| {
                             if let Some(error) = known(*test, s, r, m) {
                                 return error;
@@ -554,7 +556,7 @@ pub fn evaluate_tests<S: EvalSpace>(
                                 &four[m],
                                 pairs,
                                 centred,
-                                Some(&centre),
+                                centre.as_ref(),
                                 scratch,
                             );
                             if let Some(k) = key {
