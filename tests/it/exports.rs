@@ -784,6 +784,74 @@ fn a_long_export_streams_keeping_only_what_is_asked() {
 }
 
 #[test]
+#[ignore = "heavy: writes and streams a 2 GB Motive export"]
+fn a_two_gigabyte_export_streams_from_disk_in_the_memory_of_its_result() {
+    use std::io::Write as _;
+    // 40 markers a row (1.2 kB), 1.75 M rows: 2.1 GB on disk. M00's x is
+    // the frame number in micrometres; the other cells are the same each row.
+    let labels: Vec<String> = (0..40).map(|m| format!("M{m:02}")).collect();
+    let frames: usize = 1_750_000;
+    let header = motive_text(&labels, 120.0, 0, &[]).replace(
+        "Total Exported Frames,0,",
+        &format!("Total Exported Frames,{frames},"),
+    );
+    let rest: String = (0..40)
+        .map(|m| {
+            if m == 0 {
+                ",1.500000,2.500000".to_owned()
+            } else {
+                format!(
+                    ",{:.6},{:.6},{:.6}",
+                    100.0 + m as f64,
+                    -250.125,
+                    1234.5 + m as f64
+                )
+            }
+        })
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("take.csv");
+    {
+        let mut file = std::io::BufWriter::with_capacity(1 << 20, File::create(&path).unwrap());
+        file.write_all(header.as_bytes()).unwrap();
+        for f in 0..frames {
+            writeln!(file, "{f},{:.9},{}.000{rest}", f as f64 / 120.0, f).unwrap();
+        }
+        file.flush().unwrap();
+    }
+    let bytes = std::fs::metadata(&path).unwrap().len();
+    assert!(bytes > 2_000_000_000, "{bytes} B written");
+    let keep = Keep::Named {
+        markers: vec!["M00".into(), "M39".into()],
+        bodies: vec![],
+    };
+    let reader = BufReader::with_capacity(1 << 16, File::open(&path).unwrap());
+    let (read, counted) = allocations(|| read_motive(reader, &keep));
+    let read = read.unwrap();
+    assert_eq!(read.frames(), frames);
+    let result_bytes = read.points_m.len() * std::mem::size_of::<Option<[f64; 3]>>() + frames * 8;
+    // A vector's last doubling holds both buffers: at most 3× what it keeps.
+    assert!(
+        counted.peak_live < 3 * result_bytes + (8 << 20),
+        "peak {} B for a result of {result_bytes} B ({bytes} B on disk)",
+        counted.peak_live
+    );
+    for f in [0, 1, frames / 2, frames - 1] {
+        let m00 = read.points_m[2 * f].unwrap();
+        assert!(
+            (m00[0] - f as f64 * 1e-3).abs() < 1e-9 && m00[1] == 1.5e-3,
+            "frame {f}: {m00:?}"
+        );
+        let m39 = read.points_m[2 * f + 1].unwrap();
+        let expected = [0.139, -0.250125, 1.2735];
+        assert!(
+            (0..3).all(|k| (m39[k] - expected[k]).abs() < 1e-12),
+            "frame {f}: {m39:?}"
+        );
+    }
+}
+
+#[test]
 fn a_robot_log_is_read_in_about_the_memory_of_its_result() {
     // 8 MB of UR RTDE rows, streamed from disk as `import` reads them.
     use warpbench::io::import::robot_csv::read_robot_csv_sized;

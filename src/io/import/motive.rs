@@ -258,7 +258,24 @@ fn read_layout<R: BufRead>(lines: &mut TextLines<R>) -> Result<Layout, TextProbl
     Ok(layout)
 }
 
-/// Reads a Motive CSV export a line at a time, keeping the markers and bodies
+/// A body's pose from its origin (metres, `None` when untracked) and its
+/// quaternion (x, y, z, w; NaN a gap): `None` when untracked, which for a
+/// body with a quaternion means either is empty (Motive leaves the whole
+/// pose empty).
+fn body_pose(origin_m: Option<[f64; 3]>, quaternion: [f64; 4], oriented: bool) -> Option<BodyPose> {
+    let rotation = if quaternion.iter().any(|c| c.is_nan()) {
+        None
+    } else {
+        quaternion_matrix(quaternion)
+    };
+    let tracked = !oriented || rotation.is_some();
+    origin_m
+        .filter(|_| tracked)
+        .map(|origin_m| BodyPose { origin_m, rotation })
+}
+
+/// Reads a Motive CSV export, its header a line at a time and its data a
+/// block of lines at a time on every core, keeping the markers and bodies
 /// `keep` names (points in metres).
 pub fn read_motive(reader: impl BufRead, keep: &Keep) -> Result<Capture, TextProblem> {
     let mut lines = TextLines::new(reader);
@@ -275,9 +292,22 @@ pub fn read_motive(reader: impl BufRead, keep: &Keep) -> Result<Capture, TextPro
     let mut first_frame = None;
     let mut points_m = Vec::new();
     let mut poses: Vec<Vec<Option<BodyPose>>> = vec![Vec::new(); bodies.len()];
-    while let Some(row) = lines.next_row(Delimiter::Comma)? {
+    // A row's numbers: frame, time, then x, y, z of each kept marker, then
+    // x, y, z and the quaternion's x, y, z, w of each kept body (NaN a gap).
+    let width = 2 + 3 * markers.len() + 7 * bodies.len();
+    let columns: Vec<Option<usize>> = markers
+        .iter()
+        .flat_map(|&m| layout.marker_columns[m].map(Some))
+        .chain(bodies.iter().flat_map(|&b| {
+            let c = &layout.body_columns[b];
+            let p = c.position.map_or([None; 3], |p| p.map(Some));
+            let q = c.quaternion.map_or([None; 4], |q| q.map(Some));
+            p.into_iter().chain(q)
+        }))
+        .collect();
+    let parse = |row: &Row<'_>, out: &mut [f64]| -> Result<bool, TextProblem> {
         if row.is_blank() {
-            continue;
+            return Ok(false);
         }
         if row.len() < layout.width {
             return Err(TextProblem::ShortRow {
@@ -286,43 +316,37 @@ pub fn read_motive(reader: impl BufRead, keep: &Keep) -> Result<Capture, TextPro
                 needed: layout.width,
             });
         }
-        let frame = row.required(0, "the frame number")?;
-        let time_s = row.required(1, "the time")?;
-        check_time(row.number, time_s, times.last().copied())?;
-        first_frame.get_or_insert(frame);
+        out[0] = row.required(0, "the frame number")?;
+        out[1] = row.required(1, "the time")?;
+        for (slot, column) in out[2..].iter_mut().zip(&columns) {
+            *slot = match *column {
+                Some(j) => row.number(j)?.unwrap_or(f64::NAN),
+                None => f64::NAN,
+            };
+        }
+        Ok(true)
+    };
+    lines.parse_rest(Delimiter::Comma, width, parse, |line, row| {
+        let time_s = row[1];
+        check_time(line, time_s, times.last().copied())?;
+        first_frame.get_or_insert(row[0]);
         times.push(time_s);
-        for &m in &markers {
-            let point = row.point(layout.marker_columns[m])?;
-            points_m.push(point.map(|p| p.map(|c| c * factor)));
+        let point = |at: usize| {
+            let p = [row[at], row[at + 1], row[at + 2]];
+            p.iter().all(|c| !c.is_nan()).then(|| p.map(|c| c * factor))
+        };
+        points_m.extend((0..markers.len()).map(|m| point(2 + 3 * m)));
+        for (k, (series, &b)) in poses.iter_mut().zip(&bodies).enumerate() {
+            let at = 2 + 3 * markers.len() + 7 * k;
+            let q = [row[at + 3], row[at + 4], row[at + 5], row[at + 6]];
+            series.push(body_pose(
+                point(at),
+                q,
+                layout.body_columns[b].quaternion.is_some(),
+            ));
         }
-        for (series, &b) in poses.iter_mut().zip(&bodies) {
-            let columns = &layout.body_columns[b];
-            let origin = match columns.position {
-                Some(p) => row.point(p)?,
-                None => None,
-            };
-            let rotation = match columns.quaternion {
-                Some([x, y, z, w]) => {
-                    match (
-                        row.number(x)?,
-                        row.number(y)?,
-                        row.number(z)?,
-                        row.number(w)?,
-                    ) {
-                        (Some(x), Some(y), Some(z), Some(w)) => quaternion_matrix([x, y, z, w]),
-                        _ => None,
-                    }
-                }
-                None => None,
-            };
-            // An untracked body leaves its whole pose empty.
-            let tracked = columns.quaternion.is_none() || rotation.is_some();
-            series.push(origin.filter(|_| tracked).map(|o| BodyPose {
-                origin_m: o.map(|c| c * factor),
-                rotation,
-            }));
-        }
-    }
+        Ok(())
+    })?;
     if times.is_empty() {
         return Err(TextProblem::NoRows);
     }

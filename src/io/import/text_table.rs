@@ -2,7 +2,8 @@
 //! Nexus CSV, a robot's CSV log): each line with its number, its cells split
 //! by the file's delimiter, numbers parsed with the line and column that held
 //! them. A file is never held whole: a 2 GB export streams through one line's
-//! buffer.
+//! buffer, or, for the long data of a Motive take, through a block of lines
+//! parsed on every core ([`TextLines::parse_rest`]).
 
 use std::io::BufRead;
 
@@ -128,7 +129,7 @@ fn names_or_none(names: &[String]) -> String {
 pub struct TextLines<R> {
     reader: R,
     bytes: Vec<u8>,
-    bounds: Vec<(usize, usize)>,
+    cells: Cells,
     number: usize,
 }
 
@@ -138,6 +139,43 @@ pub struct Row<'a> {
     pub number: usize,
     pub text: &'a str,
     bounds: &'a [(usize, usize)],
+    /// Every cell's number when the line is [plain](Cells::split).
+    numbers: Option<&'a [f64]>,
+}
+
+/// A line's cells: their byte ranges and, for a plain line, their numbers.
+#[derive(Default)]
+struct Cells {
+    bounds: Vec<(usize, usize)>,
+    numbers: Vec<f64>,
+    plain: bool,
+}
+
+impl Cells {
+    /// Splits `text` by `delimiter`. A comma or tab line whose every cell is
+    /// empty or a plain decimal ([`short_decimal`]'s) is read in one pass,
+    /// its numbers with it (NaN an empty cell); any other line is split by
+    /// [`split_cells`] and its cells parsed when asked. Both give the same
+    /// cells and the same numbers.
+    fn split(&mut self, text: &str, delimiter: Delimiter) {
+        self.plain = match delimiter {
+            Delimiter::Comma => split_plain(text, b',', &mut self.bounds, &mut self.numbers),
+            Delimiter::Tab => split_plain(text, b'\t', &mut self.bounds, &mut self.numbers),
+            Delimiter::Space => false,
+        };
+        if !self.plain {
+            split_cells(text, delimiter, &mut self.bounds);
+        }
+    }
+
+    fn row<'a>(&'a self, number: usize, text: &'a str) -> Row<'a> {
+        Row {
+            number,
+            text,
+            bounds: &self.bounds,
+            numbers: self.plain.then_some(self.numbers.as_slice()),
+        }
+    }
 }
 
 impl<R: BufRead> TextLines<R> {
@@ -145,7 +183,7 @@ impl<R: BufRead> TextLines<R> {
         Self {
             reader,
             bytes: Vec::new(),
-            bounds: Vec::new(),
+            cells: Cells::default(),
             number: 0,
         }
     }
@@ -183,28 +221,198 @@ impl<R: BufRead> TextLines<R> {
             self.number -= 1;
             return Ok(None);
         }
-        while matches!(self.bytes.last(), Some(b'\n' | b'\r')) {
-            self.bytes.pop();
-        }
-        // The first line may start with a byte-order mark (Excel's CSV).
-        let start = if line == 1 && self.bytes.starts_with(b"\xEF\xBB\xBF") {
-            3
-        } else {
-            0
-        };
-        let text =
-            std::str::from_utf8(&self.bytes[start..]).map_err(|_| TextProblem::NotUtf8 { line })?;
+        let text = line_text(line, &self.bytes)?;
         let delimiter = delimiter(text);
-        split_cells(text, delimiter, &mut self.bounds);
-        Ok(Some((
-            delimiter,
-            Row {
-                number: line,
-                text,
-                bounds: &self.bounds,
-            },
-        )))
+        self.cells.split(text, delimiter);
+        Ok(Some((delimiter, self.cells.row(line, text))))
     }
+
+    /// The rest of the file, each line split by `delimiter` and turned by
+    /// `parse` into `width` numbers (`false` skips the line), a block of
+    /// [`BLOCK_BYTES`] at a time, parsed on every core while this thread
+    /// reads the next block and `accept` takes the one before, in file
+    /// order with its line numbers. The first error in file order is
+    /// returned, as a loop over [`Self::next_row`] would give it: the rows
+    /// before a failing line are accepted first. The blocks and their
+    /// numbers are this thread's, reused, so a long file costs no
+    /// allocation per line.
+    pub fn parse_rest(
+        &mut self,
+        delimiter: Delimiter,
+        width: usize,
+        parse: impl Fn(&Row<'_>, &mut [f64]) -> Result<bool, TextProblem> + Sync,
+        mut accept: impl FnMut(usize, &[f64]) -> Result<(), TextProblem>,
+    ) -> Result<(), TextProblem> {
+        let width = width.max(1);
+        let mut parsing = Block::default();
+        let mut reading = Block::default();
+        let mut accepting = Block::default();
+        parsing.read(&mut self.reader, &mut self.number);
+        loop {
+            let mut accepted = Ok(());
+            let more = parsing.read_error.is_none() && parsing.count > 0;
+            rayon::in_place_scope(|scope| {
+                if parsing.count > 0 {
+                    let parsing = &mut parsing;
+                    let parse = &parse;
+                    scope.spawn(move |_| parsing.parse(delimiter, width, parse));
+                }
+                accepted = accepting.accept(width, &mut accept);
+                if accepted.is_ok() && more {
+                    reading.read(&mut self.reader, &mut self.number);
+                } else {
+                    reading.clear();
+                }
+            });
+            accepted?;
+            if parsing.count == 0 && parsing.read_error.is_none() {
+                return Ok(());
+            }
+            // The parsed block is accepted next, the block read is parsed.
+            std::mem::swap(&mut accepting, &mut parsing);
+            std::mem::swap(&mut parsing, &mut reading);
+        }
+    }
+}
+
+/// A block of lines on its way through [`TextLines::parse_rest`]: its
+/// text, where each line starts, each line's numbers and whether it was
+/// kept, and its first failure (a line's error, or the read's after them).
+#[derive(Default)]
+struct Block {
+    bytes: Vec<u8>,
+    starts: Vec<usize>,
+    first_line: usize,
+    count: usize,
+    values: Vec<f64>,
+    kept: Vec<bool>,
+    outcomes: Vec<Option<(usize, TextProblem)>>,
+    read_error: Option<TextProblem>,
+}
+
+impl Block {
+    fn clear(&mut self) {
+        self.bytes.clear();
+        self.starts.clear();
+        self.count = 0;
+        self.outcomes.clear();
+        self.read_error = None;
+    }
+
+    /// About [`BLOCK_BYTES`] of whole lines from `reader`; `number` is the
+    /// last line read before, and after.
+    fn read(&mut self, reader: &mut impl BufRead, number: &mut usize) {
+        self.clear();
+        if self.bytes.capacity() == 0 {
+            self.bytes.reserve(BLOCK_BYTES + (BLOCK_BYTES >> 3));
+        }
+        while self.bytes.len() < BLOCK_BYTES {
+            let start = self.bytes.len();
+            match reader.read_until(b'\n', &mut self.bytes) {
+                Ok(0) => break,
+                Ok(_) => self.starts.push(start),
+                Err(e) => {
+                    self.read_error = Some(TextProblem::Read {
+                        line: *number + self.starts.len() + 1,
+                        message: e.to_string(),
+                    });
+                    break;
+                }
+            }
+        }
+        self.first_line = *number + 1;
+        self.count = self.starts.len();
+        *number += self.count;
+        self.starts.push(self.bytes.len());
+    }
+
+    /// Every line's numbers, [`CHUNK_LINES`] at a time on every core.
+    fn parse(
+        &mut self,
+        delimiter: Delimiter,
+        width: usize,
+        parse: &(impl Fn(&Row<'_>, &mut [f64]) -> Result<bool, TextProblem> + Sync),
+    ) {
+        use rayon::prelude::*;
+        let Self {
+            bytes,
+            starts,
+            first_line,
+            count,
+            values,
+            kept,
+            outcomes,
+            ..
+        } = self;
+        values.resize(*count * width, f64::NAN);
+        kept.resize(*count, false);
+        // Each chunk's first failure: its line's index in the block, the error.
+        values
+            .par_chunks_mut(CHUNK_LINES * width)
+            .zip(kept.par_chunks_mut(CHUNK_LINES))
+            .enumerate()
+            .map(|(c, (values, kept))| {
+                let mut cells = Cells::default();
+                for (i, (out, keep)) in values.chunks_mut(width).zip(kept).enumerate() {
+                    let at = c * CHUNK_LINES + i;
+                    let number = *first_line + at;
+                    let parsed =
+                        line_text(number, &bytes[starts[at]..starts[at + 1]]).and_then(|text| {
+                            cells.split(text, delimiter);
+                            parse(&cells.row(number, text), out)
+                        });
+                    match parsed {
+                        Ok(k) => *keep = k,
+                        Err(e) => return Some((at, e)),
+                    }
+                }
+                None
+            })
+            .collect_into_vec(outcomes);
+    }
+
+    /// The kept rows to `accept` in order, up to the first failure.
+    fn accept(
+        &mut self,
+        width: usize,
+        accept: &mut impl FnMut(usize, &[f64]) -> Result<(), TextProblem>,
+    ) -> Result<(), TextProblem> {
+        let failure = self.outcomes.iter_mut().find_map(Option::take);
+        let end = failure.as_ref().map_or(self.count, |(at, _)| *at);
+        for at in (0..end).filter(|&at| self.kept[at]) {
+            accept(
+                self.first_line + at,
+                &self.values[at * width..(at + 1) * width],
+            )?;
+        }
+        if let Some((_, e)) = failure {
+            return Err(e);
+        }
+        self.read_error.take().map_or(Ok(()), Err)
+    }
+}
+
+/// The text [`TextLines::parse_rest`] reads before handing a block to the
+/// cores: small beside any result worth the cores (a 2-minute take of 40
+/// markers is 1 MB of points), large beside one line.
+pub const BLOCK_BYTES: usize = 256 << 10;
+
+/// Lines a core takes at a time within a block.
+const CHUNK_LINES: usize = 64;
+
+/// Line `line`'s text: its bytes without the line break, and on the first
+/// line without a byte-order mark (Excel's CSV).
+fn line_text(line: usize, bytes: &[u8]) -> Result<&str, TextProblem> {
+    let mut end = bytes.len();
+    while end > 0 && matches!(bytes[end - 1], b'\n' | b'\r') {
+        end -= 1;
+    }
+    let start = if line == 1 && bytes.starts_with(b"\xEF\xBB\xBF") {
+        3
+    } else {
+        0
+    };
+    std::str::from_utf8(&bytes[start.min(end)..end]).map_err(|_| TextProblem::NotUtf8 { line })
 }
 
 /// The byte ranges of `line`'s cells, blanks and one pair of double quotes
@@ -290,7 +498,10 @@ impl<'a> Row<'a> {
     /// Cell `column` as a number: `None` for an empty cell or a NaN (a gap,
     /// as exports write them); an error names the line and the column.
     pub fn number(&self, column: usize) -> Result<Option<f64>, TextProblem> {
-        parse_cell(self.cell(column), self.number, column)
+        match self.numbers {
+            Some(numbers) => Ok(numbers.get(column).copied().filter(|v| !v.is_nan())),
+            None => parse_cell(self.cell(column), self.number, column),
+        }
     }
 
     /// Cell `column` as a number that must be there (`what` names it).
@@ -318,6 +529,9 @@ pub fn parse_cell(text: &str, line: usize, column: usize) -> Result<Option<f64>,
     if text.is_empty() {
         return Ok(None);
     }
+    if let Some(v) = short_decimal(text.as_bytes()) {
+        return Ok(Some(v));
+    }
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(Some(v)),
         Ok(v) if v.is_nan() => Ok(None),
@@ -327,6 +541,119 @@ pub fn parse_cell(text: &str, line: usize, column: usize) -> Result<Option<f64>,
             text: text.to_owned(),
         }),
     }
+}
+
+/// Splits `line` by `delimiter` in one pass, parsing each cell as
+/// [`short_decimal`] would (NaN for an empty cell) — `false`, with the
+/// cells unfinished, at the first cell that is neither: a blank, a quote, a
+/// word, an exponent, too many digits. The exports' data rows are such
+/// lines; [`split_cells`] and [`parse_cell`] read the rest.
+fn split_plain(
+    line: &str,
+    delimiter: u8,
+    bounds: &mut Vec<(usize, usize)>,
+    numbers: &mut Vec<f64>,
+) -> bool {
+    bounds.clear();
+    numbers.clear();
+    let bytes = line.as_bytes();
+    let mut at = 0;
+    loop {
+        let start = at;
+        let negative = match bytes.get(at) {
+            Some(b'-') => {
+                at += 1;
+                true
+            }
+            Some(b'+') => {
+                at += 1;
+                false
+            }
+            _ => false,
+        };
+        let mut mantissa: u64 = 0;
+        let mut digits = 0usize;
+        let mut point = None;
+        while let Some(&byte) = bytes.get(at) {
+            let digit = byte.wrapping_sub(b'0');
+            if digit <= 9 {
+                mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(digit));
+                digits += 1;
+            } else if byte == b'.' && point.is_none() {
+                point = Some(digits);
+            } else {
+                break;
+            }
+            at += 1;
+        }
+        if at < bytes.len() && bytes[at] != delimiter {
+            return false;
+        }
+        let value = if at == start {
+            f64::NAN
+        } else {
+            let scale = digits - point.unwrap_or(digits);
+            if digits == 0
+                || digits > 19
+                || mantissa > 1 << 53
+                || scale >= EXACT_POWERS_OF_TEN.len()
+            {
+                return false;
+            }
+            let magnitude = mantissa as f64 / EXACT_POWERS_OF_TEN[scale];
+            if negative { -magnitude } else { magnitude }
+        };
+        bounds.push((start, at));
+        numbers.push(value);
+        if at == bytes.len() {
+            return true;
+        }
+        at += 1;
+    }
+}
+
+/// Powers of ten an `f64` holds exactly (10²² is the last: 5²² < 2⁵³).
+const EXACT_POWERS_OF_TEN: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// A plain decimal (`-123.456789`: a sign, digits, a point, digits; no
+/// exponent) whose digits, read as an integer m, satisfy m ≤ 2⁵³, with at
+/// most 22 after the point: m / 10ᵏ is then one correctly rounded division
+/// of two exact `f64`s, so the result is the correctly rounded value, the
+/// same bits `str::parse` gives (Clinger 1990, "How to read floating point
+/// numbers accurately", the fast path). Anything else is `None` and is left
+/// to `str::parse`. The exports write millions of such cells; this skips
+/// the general parser's set-up for each.
+fn short_decimal(text: &[u8]) -> Option<f64> {
+    let (negative, digits) = match text.first()? {
+        b'-' => (true, &text[1..]),
+        b'+' => (false, &text[1..]),
+        _ => (false, text),
+    };
+    let (whole, fraction) = match digits.iter().position(|&b| b == b'.') {
+        Some(point) => (&digits[..point], &digits[point + 1..]),
+        None => (digits, &digits[digits.len()..]),
+    };
+    // 19 digits fit a u64; past 22 after the point 10ᵏ is not exact.
+    let count = whole.len() + fraction.len();
+    if count == 0 || count > 19 || fraction.len() >= EXACT_POWERS_OF_TEN.len() {
+        return None;
+    }
+    let mut mantissa: u64 = 0;
+    for &byte in whole.iter().chain(fraction) {
+        let digit = byte.wrapping_sub(b'0');
+        if digit > 9 {
+            return None;
+        }
+        mantissa = mantissa * 10 + u64::from(digit);
+    }
+    if mantissa > 1 << 53 {
+        return None;
+    }
+    let magnitude = mantissa as f64 / EXACT_POWERS_OF_TEN[fraction.len()];
+    Some(if negative { -magnitude } else { magnitude })
 }
 
 /// Times must increase from row to row.
@@ -417,6 +744,200 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    proptest::proptest! {
+        /// The short path gives `str::parse`'s bits wherever it answers,
+        /// and answers for the cells exports write (up to 16 digits).
+        #[test]
+        fn short_decimals_are_parsed_as_std_parses_them(
+            text in r"[+-]?[0-9]{0,20}(\.[0-9]{0,25})?",
+        ) {
+            let std = text.parse::<f64>();
+            match super::short_decimal(text.as_bytes()) {
+                Some(v) => proptest::prop_assert_eq!(Ok(v.to_bits()), std.map(f64::to_bits)),
+                None => {
+                    let digits = text.bytes().filter(u8::is_ascii_digit).count();
+                    let fraction = text.split('.').nth(1).map_or(0, str::len);
+                    proptest::prop_assert!(
+                        digits == 0 || digits > 15 || fraction > 22,
+                        "{text:?} fell back to the general parser"
+                    );
+                }
+            }
+        }
+
+        #[test]
+        fn any_text_is_parsed_as_std_parses_it(text in r"\PC{0,24}") {
+            if let Some(v) = super::short_decimal(text.as_bytes()) {
+                proptest::prop_assert_eq!(text.parse::<f64>().map(f64::to_bits), Ok(v.to_bits()));
+            }
+        }
+    }
+
+    /// A cell as exports write them, or as they should not.
+    fn any_cell() -> impl proptest::strategy::Strategy<Value = String> {
+        proptest::prop_oneof![
+            4 => r"[+-]?[0-9]{0,8}\.?[0-9]{0,8}",
+            1 => r"[0-9]{14,22}(\.[0-9]{0,4})?",
+            1 => r"\.[0-9]{20,24}",
+            1 => r"( |\x22)?[0-9a-zE.+-]{0,6}( |\x22)?",
+        ]
+    }
+
+    proptest::proptest! {
+        /// The one-pass split gives `split_cells`' cells and `parse_cell`'s
+        /// numbers, bit for bit, or hands the line to them.
+        #[test]
+        fn plain_lines_split_and_parse_as_the_general_path_does(
+            cells in proptest::collection::vec(any_cell(), 1..12),
+            tab in proptest::bool::ANY,
+        ) {
+            let delimiter = if tab { Delimiter::Tab } else { Delimiter::Comma };
+            let line = cells.join(if tab { "\t" } else { "," });
+            let mut fast = super::Cells::default();
+            fast.split(&line, delimiter);
+            let mut bounds = Vec::new();
+            super::split_cells(&line, delimiter, &mut bounds);
+            let general = super::Row { number: 3, text: &line, bounds: &bounds, numbers: None };
+            let row = fast.row(3, &line);
+            if fast.plain {
+                proptest::prop_assert_eq!(&fast.bounds, &bounds);
+                for column in 0..=bounds.len() {
+                    let expected = general.number(column);
+                    proptest::prop_assert!(expected.is_ok(), "{line:?}: plain, but {expected:?}");
+                    proptest::prop_assert_eq!(
+                        row.number(column).map(|v| v.map(f64::to_bits)),
+                        expected.map(|v| v.map(f64::to_bits))
+                    );
+                }
+            }
+            let short = cells.iter().all(|c| c.is_empty() || super::short_decimal(c.as_bytes()).is_some());
+            proptest::prop_assert_eq!(fast.plain, short, "{:?}", line);
+        }
+    }
+
+    #[test]
+    fn short_decimals_keep_signs_and_zeros() {
+        for text in [
+            "-0.0",
+            "0",
+            "-1234.567890",
+            "+2.5",
+            "007.250",
+            ".5",
+            "5.",
+            "9007199254740992",
+        ] {
+            let short = super::short_decimal(text.as_bytes()).expect(text);
+            assert_eq!(
+                short.to_bits(),
+                text.parse::<f64>().unwrap().to_bits(),
+                "{text}"
+            );
+        }
+        for text in [
+            "",
+            "-",
+            ".",
+            "1e3",
+            "1.2.3",
+            "nan",
+            "9007199254740993",
+            "0x10",
+            "1,5",
+        ] {
+            assert_eq!(super::short_decimal(text.as_bytes()), None, "{text}");
+        }
+    }
+
+    /// Rows of `i,2i` (increasing), a blank line every 97th, line `bad`
+    /// holding a word and line `back` a value below the one before.
+    fn long_text(lines: usize, bad: usize, back: usize) -> String {
+        (1..=lines)
+            .map(|n| match n {
+                _ if n == bad => "7,seven\n".to_owned(),
+                _ if n == back => "0,0\n".to_owned(),
+                _ if n % 97 == 0 => ",\n".to_owned(),
+                _ => format!("{n},{}.25\n", 2 * n),
+            })
+            .collect()
+    }
+
+    /// The reference: one line at a time, the rule in `accept`.
+    fn sequential(text: &str) -> (Vec<(usize, f64)>, Option<TextProblem>) {
+        let mut lines = TextLines::new(text.as_bytes());
+        let mut out: Vec<(usize, f64)> = Vec::new();
+        loop {
+            let row = match lines.next_row(Delimiter::Comma) {
+                Ok(Some(row)) => row,
+                Ok(None) => return (out, None),
+                Err(e) => return (out, Some(e)),
+            };
+            if row.is_blank() {
+                continue;
+            }
+            let v = match row.required(1, "y") {
+                Ok(v) => v,
+                Err(e) => return (out, Some(e)),
+            };
+            if let Err(e) = super::check_time(row.number, v, out.last().map(|r| r.1)) {
+                return (out, Some(e));
+            }
+            out.push((row.number, v));
+        }
+    }
+
+    fn in_blocks(text: &str) -> (Vec<(usize, f64)>, Option<TextProblem>) {
+        let mut lines = TextLines::new(text.as_bytes());
+        let mut out: Vec<(usize, f64)> = Vec::new();
+        let result = lines.parse_rest(
+            Delimiter::Comma,
+            1,
+            |row, slot| {
+                if row.is_blank() {
+                    return Ok(false);
+                }
+                slot[0] = row.required(1, "y")?;
+                Ok(true)
+            },
+            |line, values| {
+                super::check_time(line, values[0], out.last().map(|r| r.1))?;
+                out.push((line, values[0]));
+                Ok(())
+            },
+        );
+        (out, result.err())
+    }
+
+    #[test]
+    fn blocks_on_every_core_give_the_rows_and_first_error_of_one_line_at_a_time() {
+        // 60 000 lines (~0.8 MB: several blocks, many chunks); the word and
+        // the step back in either order, in one chunk, across chunks and
+        // blocks, at the first and last lines, or absent.
+        let n = 60_000;
+        assert!(long_text(n, 0, 0).len() > 2 * super::BLOCK_BYTES);
+        for (bad, back) in [
+            (0, 0),
+            (1, 0),
+            (n, 0),
+            (0, n),
+            (30_000, 50_000),
+            (50_000, 30_000),
+            (64, 65),
+            (65, 64),
+            (20_001, 20_002),
+            (0, 2),
+        ] {
+            let text = long_text(n, bad, back);
+            let (rows, error) = in_blocks(&text);
+            let (expected_rows, expected_error) = sequential(&text);
+            assert_eq!(error, expected_error, "word at {bad}, step back at {back}");
+            assert_eq!(rows, expected_rows, "word at {bad}, step back at {back}");
+            if bad == 0 && back == 0 {
+                assert_eq!(rows.len(), n - n / 97);
+            }
+        }
     }
 
     #[test]
