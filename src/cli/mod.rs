@@ -60,9 +60,11 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// The four validation tests, the ANOVA and Tukey-Kramer (and, with truth.json, the recovery).
     Validate(validate::ValidateArgs),
-    /// Raw recordings (C3D/TRC capture + ROS 2 bag of the robot) into sessions.
+    /// Raw recordings into sessions: the person's capture (C3D, TRC, Motive,
+    /// Qualisys, Nexus) or bag, and the robot's bag or text log.
     Import(Box<import::ImportArgs>),
-    /// What a capture (C3D, TRC) or a ROS 2 bag holds: labels, rate, frames, topics.
+    /// What a capture (C3D, TRC, Motive, Qualisys, Nexus), a ROS 2 bag or a
+    /// robot's log holds: markers, bodies, rate, frames, topics, columns.
     Markers(import::MarkersArgs),
     /// A robot's chain from its URDF: joints, limits, reach, workspace; `--fk`, `--ik`.
     Robot(robot::RobotArgs),
