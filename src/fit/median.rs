@@ -58,15 +58,21 @@ fn middle_pair(values: &mut [u64], k: usize) -> (u64, u64) {
             0 => lo,
             above_lo => *above.select_nth_unstable(above_lo - 1).1,
         };
-        let mut within = Vec::with_capacity(4 * margin * STRIDE);
-        let mut below = 0;
+        // Without a branch a value: each is written at the end of those
+        // kept so far, which grows by one when it is within; past
+        // `capacity` (twice the expected count) the last slot takes the
+        // rest and the whole slice is selected instead.
+        let capacity = 4 * margin * STRIDE;
+        let mut within = vec![0u64; capacity + 1];
+        let (mut kept, mut below) = (0usize, 0usize);
+        let span = hi - lo;
         for &v in values.iter() {
+            within[kept.min(capacity)] = v;
+            kept += usize::from(v.wrapping_sub(lo) <= span);
             below += usize::from(v < lo);
-            if (lo..=hi).contains(&v) {
-                within.push(v);
-            }
         }
-        if below < k && k < below + within.len() {
+        if kept <= capacity && below < k && k < below + kept {
+            let within = &mut within[..kept];
             let (lower, &mut kth, _) = within.select_nth_unstable(k - below);
             return (lower.iter().copied().fold(0, u64::max), kth);
         }
@@ -109,7 +115,23 @@ mod tests {
             .collect();
         check(&misleading);
         check(&misleading[..4095]);
-        // All equal.
+        // All equal: every value within the bracket, past its buffer.
         check(&[0.5; 2048]);
+    }
+
+    use proptest::strategy::Strategy as _;
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Any squares, many of them repeated or not, long enough to sample.
+        #[test]
+        fn the_median_of_roots_is_the_sorted_one(
+            squares in proptest::collection::vec(
+                proptest::prop_oneof![0.0..1e-2f64, (0u8..6).prop_map(|k| f64::from(k) * 1e-3)],
+                1024..4000,
+            ),
+        ) {
+            check(&squares);
+        }
     }
 }
