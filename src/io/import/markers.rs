@@ -11,7 +11,7 @@ use super::bag::{PositionType, TopicInfo};
 use super::capture::{CaptureSource, Keep, LengthUnit};
 use super::error::fail;
 use super::robot_csv::{LogSummary, looks_like_text, summarize_log};
-use super::{HumanData, ImportError, file_kind, file_start, read_human_file};
+use super::{HumanData, ImportError, file_kind, file_start, read_human_file_from};
 
 /// One marker of a capture.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -94,58 +94,61 @@ pub fn summarize(path: &Path) -> Result<Summary, ImportError> {
             Some(PositionType::Tf | PositionType::Joints)
         )
     };
-    Ok(match read_human_file(path, &Keep::All, &keep)? {
-        HumanData::Capture(c) => {
-            let frames = c.frames();
-            let duration_s = if frames > 1 {
-                c.time_s(frames - 1) - c.time_s(0)
-            } else {
-                0.0
-            };
-            Summary::Capture(CaptureSummary {
-                markers: (0..c.labels.len())
-                    .map(|i| MarkerSummary {
-                        label: c.labels[i].clone(),
-                        valid_fraction: c.valid_fraction(i),
-                    })
-                    .collect(),
-                bodies: c
-                    .bodies
-                    .iter()
-                    .map(|b| BodySummary {
-                        name: b.name.clone(),
-                        valid_fraction: if frames == 0 {
-                            0.0
-                        } else {
-                            b.poses.iter().filter(|p| p.is_some()).count() as f64 / frames as f64
-                        },
-                        oriented: b.oriented,
-                    })
-                    .collect(),
-                source: c.source,
-                rate_hz: c.rate_hz,
-                frames,
-                first_frame: c.first_frame,
-                units: c.units,
-                duration_s,
-            })
-        }
-        HumanData::Bag(bag) => Summary::Bag {
-            format: "mcap",
-            topics: bag
-                .topics
-                .iter()
-                .map(|info| TopicSummary {
-                    span_s: match (info.first_ns, info.last_ns) {
-                        (Some(a), Some(b)) => b.saturating_sub(a) as f64 / 1e9,
-                        _ => 0.0,
-                    },
-                    choices: bag.choices(&info.topic),
-                    info: info.clone(),
+    Ok(
+        match read_human_file_from(path, &start, &Keep::All, &keep)? {
+            HumanData::Capture(c) => {
+                let frames = c.frames();
+                let duration_s = if frames > 1 {
+                    c.time_s(frames - 1) - c.time_s(0)
+                } else {
+                    0.0
+                };
+                Summary::Capture(CaptureSummary {
+                    markers: (0..c.labels.len())
+                        .map(|i| MarkerSummary {
+                            label: c.labels[i].clone(),
+                            valid_fraction: c.valid_fraction(i),
+                        })
+                        .collect(),
+                    bodies: c
+                        .bodies
+                        .iter()
+                        .map(|b| BodySummary {
+                            name: b.name.clone(),
+                            valid_fraction: if frames == 0 {
+                                0.0
+                            } else {
+                                b.poses.iter().filter(|p| p.is_some()).count() as f64
+                                    / frames as f64
+                            },
+                            oriented: b.oriented,
+                        })
+                        .collect(),
+                    source: c.source,
+                    rate_hz: c.rate_hz,
+                    frames,
+                    first_frame: c.first_frame,
+                    units: c.units,
+                    duration_s,
                 })
-                .collect(),
+            }
+            HumanData::Bag(bag) => Summary::Bag {
+                format: "mcap",
+                topics: bag
+                    .topics
+                    .iter()
+                    .map(|info| TopicSummary {
+                        span_s: match (info.first_ns, info.last_ns) {
+                            (Some(a), Some(b)) => b.saturating_sub(a) as f64 / 1e9,
+                            _ => 0.0,
+                        },
+                        choices: bag.choices(&info.topic),
+                        info: info.clone(),
+                    })
+                    .collect(),
+            },
         },
-    })
+    )
 }
 
 /// What kind of capture a file is, in words: its format and what its

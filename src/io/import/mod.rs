@@ -140,11 +140,20 @@ pub fn read_human_file(
     series: &Keep,
     keep: &dyn Fn(&str, &str) -> bool,
 ) -> Result<HumanData, ImportError> {
-    let start = file_start(path)?;
+    read_human_file_from(path, &file_start(path)?, series, keep)
+}
+
+/// [`read_human_file`] with the file's first bytes read already.
+pub(super) fn read_human_file_from(
+    path: &Path,
+    start: &[u8],
+    series: &Keep,
+    keep: &dyn Fn(&str, &str) -> bool,
+) -> Result<HumanData, ImportError> {
     let capture = |read: Result<Capture, text_table::TextProblem>| {
         read.map(HumanData::Capture).map_err(|e| fail(path, e))
     };
-    match file_kind(path, &start) {
+    match file_kind(path, start) {
         Some(FileKind::C3d) => c3d::parse_c3d(&read_bytes(path)?)
             .map(HumanData::Capture)
             .map_err(|e| fail(path, e)),

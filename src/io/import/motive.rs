@@ -294,7 +294,6 @@ pub fn read_motive(reader: impl BufRead, keep: &Keep) -> Result<Capture, TextPro
     let mut poses: Vec<Vec<Option<BodyPose>>> = vec![Vec::new(); bodies.len()];
     // A row's numbers: frame, time, then x, y, z of each kept marker, then
     // x, y, z and the quaternion's x, y, z, w of each kept body (NaN a gap).
-    let width = 2 + 3 * markers.len() + 7 * bodies.len();
     let columns: Vec<Option<usize>> = markers
         .iter()
         .flat_map(|&m| layout.marker_columns[m].map(Some))
@@ -305,6 +304,7 @@ pub fn read_motive(reader: impl BufRead, keep: &Keep) -> Result<Capture, TextPro
             p.into_iter().chain(q)
         }))
         .collect();
+    let width = 2 + columns.len();
     let parse = |row: &Row<'_>, out: &mut [f64]| -> Result<bool, TextProblem> {
         if row.is_blank() {
             return Ok(false);

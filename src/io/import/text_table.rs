@@ -557,58 +557,23 @@ fn split_plain(
     bounds.clear();
     numbers.clear();
     let bytes = line.as_bytes();
-    let mut at = 0;
+    let mut start = 0;
     loop {
-        let start = at;
-        let negative = match bytes.get(at) {
-            Some(b'-') => {
-                at += 1;
-                true
-            }
-            Some(b'+') => {
-                at += 1;
-                false
-            }
-            _ => false,
-        };
-        let mut mantissa: u64 = 0;
-        let mut digits = 0usize;
-        let mut point = None;
-        while let Some(&byte) = bytes.get(at) {
-            let digit = byte.wrapping_sub(b'0');
-            if digit <= 9 {
-                mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(digit));
-                digits += 1;
-            } else if byte == b'.' && point.is_none() {
-                point = Some(digits);
-            } else {
-                break;
-            }
-            at += 1;
-        }
-        if at < bytes.len() && bytes[at] != delimiter {
+        let (end, value) = scan_decimal(bytes, start);
+        if end < bytes.len() && bytes[end] != delimiter {
             return false;
         }
-        let value = if at == start {
-            f64::NAN
-        } else {
-            let scale = digits - point.unwrap_or(digits);
-            if digits == 0
-                || digits > 19
-                || mantissa > 1 << 53
-                || scale >= EXACT_POWERS_OF_TEN.len()
-            {
-                return false;
-            }
-            let magnitude = mantissa as f64 / EXACT_POWERS_OF_TEN[scale];
-            if negative { -magnitude } else { magnitude }
+        let value = match value {
+            Some(v) => v,
+            None if end == start => f64::NAN,
+            None => return false,
         };
-        bounds.push((start, at));
+        bounds.push((start, end));
         numbers.push(value);
-        if at == bytes.len() {
+        if end == bytes.len() {
             return true;
         }
-        at += 1;
+        start = end + 1;
     }
 }
 
@@ -619,41 +584,58 @@ const EXACT_POWERS_OF_TEN: [f64; 23] = [
 ];
 
 /// A plain decimal (`-123.456789`: a sign, digits, a point, digits; no
-/// exponent) whose digits, read as an integer m, satisfy m ≤ 2⁵³, with at
-/// most 22 after the point: m / 10ᵏ is then one correctly rounded division
-/// of two exact `f64`s, so the result is the correctly rounded value, the
-/// same bits `str::parse` gives (Clinger 1990, "How to read floating point
-/// numbers accurately", the fast path). Anything else is `None` and is left
-/// to `str::parse`. The exports write millions of such cells; this skips
-/// the general parser's set-up for each.
+/// exponent) that is all of `text`, when [`scan_decimal`] reads it exactly;
+/// anything else is `None` and is left to `str::parse`. The exports write
+/// millions of such cells; this skips the general parser's set-up for each.
 fn short_decimal(text: &[u8]) -> Option<f64> {
-    let (negative, digits) = match text.first()? {
-        b'-' => (true, &text[1..]),
-        b'+' => (false, &text[1..]),
-        _ => (false, text),
-    };
-    let (whole, fraction) = match digits.iter().position(|&b| b == b'.') {
-        Some(point) => (&digits[..point], &digits[point + 1..]),
-        None => (digits, &digits[digits.len()..]),
-    };
-    // 19 digits fit a u64; past 22 after the point 10ᵏ is not exact.
-    let count = whole.len() + fraction.len();
-    if count == 0 || count > 19 || fraction.len() >= EXACT_POWERS_OF_TEN.len() {
-        return None;
+    match scan_decimal(text, 0) {
+        (end, value) if end == text.len() => value,
+        _ => None,
     }
-    let mut mantissa: u64 = 0;
-    for &byte in whole.iter().chain(fraction) {
-        let digit = byte.wrapping_sub(b'0');
-        if digit > 9 {
-            return None;
+}
+
+/// The run of a sign, digits and one point from `bytes[start..]`: where it
+/// ends, and its value when its digits, read as an integer m, satisfy
+/// m ≤ 2⁵³ with k ≤ 22 of them after the point. m / 10ᵏ is then one
+/// correctly rounded division of two exact `f64`s, so the correctly rounded
+/// value, the same bits `str::parse` gives (Clinger 1990, "How to read
+/// floating point numbers accurately", the fast path). `None` for no digit,
+/// more than 19 (a u64 holds 19), or m or k too large.
+#[inline]
+fn scan_decimal(bytes: &[u8], start: usize) -> (usize, Option<f64>) {
+    let mut at = start;
+    let negative = match bytes.get(at) {
+        Some(b'-') => {
+            at += 1;
+            true
         }
-        mantissa = mantissa * 10 + u64::from(digit);
+        Some(b'+') => {
+            at += 1;
+            false
+        }
+        _ => false,
+    };
+    let mut mantissa: u64 = 0;
+    let mut digits = 0usize;
+    let mut point = None;
+    while let Some(&byte) = bytes.get(at) {
+        let digit = byte.wrapping_sub(b'0');
+        if digit <= 9 {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(digit));
+            digits += 1;
+        } else if byte == b'.' && point.is_none() {
+            point = Some(digits);
+        } else {
+            break;
+        }
+        at += 1;
     }
-    if mantissa > 1 << 53 {
-        return None;
+    let scale = digits - point.unwrap_or(digits);
+    if digits == 0 || digits > 19 || mantissa > 1 << 53 || scale >= EXACT_POWERS_OF_TEN.len() {
+        return (at, None);
     }
-    let magnitude = mantissa as f64 / EXACT_POWERS_OF_TEN[fraction.len()];
-    Some(if negative { -magnitude } else { magnitude })
+    let magnitude = mantissa as f64 / EXACT_POWERS_OF_TEN[scale];
+    (at, Some(if negative { -magnitude } else { magnitude }))
 }
 
 /// Times must increase from row to row.
