@@ -16,7 +16,7 @@ use super::space::EvalSpace;
 use super::{Validation, stats};
 use crate::fit::bootstrap::{self, BootstrapError, BootstrapOptions, Draw, RecordingBlocks};
 use crate::fit::interval::{Interval, percentile_interval, unwrap_angle_rad};
-use crate::fit::spread::Spread;
+use crate::fit::spread::{MAX_DIMS, sample_covariance};
 use crate::fit::{FitOptions, FitStats, Model, PerModel, Position};
 use crate::study::{Recording, Subject};
 
@@ -187,23 +187,23 @@ pub fn model_uncertainty<S: EvalSpace>(
         })
         .collect();
     let dims = S::Point::DIMS;
-    // The nodes in parallel; each node's images summed in resample order.
+    // The nodes in parallel; each node's images in resample order.
     let nodes = nodes
         .par_iter()
-        .map(|&node| {
-            let mut spread = Spread::new(dims);
-            let mut coords = [0.0; 3];
-            for m in resampled {
+        .map_init(Vec::new, |images, &node| {
+            images.clear();
+            images.extend(resampled.iter().map(|m| {
                 let image = S::apply(m, node);
+                let mut coords = [0.0; MAX_DIMS];
                 for (j, c) in coords.iter_mut().enumerate().take(dims) {
                     *c = image.coord(j);
                 }
-                spread.add(&coords[..dims]);
-            }
+                coords
+            }));
             NodeSpread {
                 node,
                 image: S::apply(&point, node),
-                covariance_m2: spread.covariance(),
+                covariance_m2: sample_covariance(images, dims),
             }
         })
         .collect();

@@ -12,6 +12,9 @@
 //! block statistics, never a refit from points: prefix sums of the pairs'
 //! raw moments (about the recording's mean, which keeps them small) give any
 //! block's sums as a difference, and each segment's plane sums are kept.
+//! Each full block's difference is kept too, one row for each start, so a
+//! resample reads one row a block instead of two: the rows lie scattered
+//! over megabytes, and reading them, not adding them, is a resample's time.
 //! Pure and serial; the caller runs resamples in parallel, each with its own
 //! generator ([`resample_rng`]), so the result does not depend on threads.
 
@@ -20,7 +23,7 @@ use std::ops::Range;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::segments::{SegmentCounts, scan_segments};
+use super::segments::scan_segments;
 use super::{FitError, FitStats, PairsRef, Position, Space};
 use crate::SAMPLE_RATE_HZ;
 
@@ -87,20 +90,69 @@ impl BootstrapOptions {
     }
 }
 
+/// Eight sums on one cache line.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(align(64))]
+struct Line([f64; 8]);
+
+/// Most lines a row of sums takes (27 sums in 3-D).
+const MAX_LINES: usize = 4;
+
+/// Rows of sums, each starting on a cache line: a row of 14 (2-D) or 27
+/// (3-D) sums spans 2 or 4 lines, never one more. Zero past the sums a row holds.
+#[derive(Clone, Debug)]
+struct Rows {
+    lines: Vec<Line>,
+    lines_per_row: usize,
+}
+
+impl Rows {
+    /// No rows yet, room for `rows` of `lines_per_row` lines.
+    fn with_capacity(rows: usize, lines_per_row: usize) -> Self {
+        debug_assert!(lines_per_row <= MAX_LINES);
+        Self {
+            lines: Vec::with_capacity(rows * lines_per_row),
+            lines_per_row,
+        }
+    }
+
+    fn push(&mut self, row: &[Line]) {
+        self.lines.extend_from_slice(&row[..self.lines_per_row]);
+    }
+
+    #[inline]
+    fn row(&self, i: usize) -> &[Line] {
+        let r = self.lines_per_row;
+        &self.lines[i * r..(i + 1) * r]
+    }
+}
+
+/// Sum `t` of a row.
+#[inline]
+fn sum_mut(row: &mut [Line], t: usize) -> &mut f64 {
+    &mut row[t / 8].0[t % 8]
+}
+
 /// One recording, ready to be resampled: prefix sums of its pairs' raw
-/// moments and each usable segment's plane sums.
+/// moments, each full block's sums, and each usable segment's plane sums.
 #[derive(Clone, Debug)]
 pub struct RecordingBlocks<S: Space> {
     pairs: usize,
     block_samples: usize,
     /// The recording's mean of each component: the shift of the raw sums.
     shift: Vec<f64>,
-    /// `(pairs + 1) × flat` prefix sums: row `i` sums pairs `0 … i − 1`.
-    prefix: Vec<f64>,
+    /// `pairs + 1` rows of prefix sums: row `i` sums pairs `0 … i − 1`.
+    prefix: Rows,
+    /// `pairs − block_samples + 1` rows: row `s` sums the block of pairs
+    /// `s … s + block_samples − 1` (prefix row `s + b` minus row `s`, the
+    /// difference a block would take, so the same bits).
+    windows: Rows,
     /// Sums per row ([`super::Moments::FLAT_SUMS`]).
     flat: usize,
-    /// Plane sums of each usable segment, and its pairs.
-    segments: Vec<(S::PlaneSums, Range<usize>)>,
+    segment_samples: usize,
+    /// Each usable segment's row of the plane sums, and its pairs.
+    segment_rows: Vec<S::PlaneRow>,
+    segment_ranges: Vec<Range<usize>>,
 }
 
 /// What one resample drew from one recording: its blocks (pair ranges,
@@ -145,48 +197,51 @@ impl<S: Space> RecordingBlocks<S> {
         let shift: Vec<f64> = (0..components)
             .map(|j| (0..n).map(|i| component(i, j)).sum::<f64>() / n as f64)
             .collect();
-        let mut prefix = vec![0.0; (n + 1) * flat];
+        let lines = flat.div_ceil(8);
+        let mut prefix = Rows::with_capacity(n + 1, lines);
+        // The running sums, pushed after each pair.
+        let mut row = [Line::default(); MAX_LINES];
+        prefix.push(&row);
         let mut d = vec![0.0; components];
         for i in 0..n {
             for (j, dj) in d.iter_mut().enumerate() {
                 *dj = component(i, j) - shift[j];
             }
-            let (done, rest) = prefix.split_at_mut((i + 1) * flat);
-            let (previous, row) = (&done[i * flat..], &mut rest[..flat]);
-            for j in 0..components {
-                row[j] = previous[j] + d[j];
+            for (j, &dj) in d.iter().enumerate() {
+                *sum_mut(&mut row, j) += dj;
             }
             let mut at = components;
             for j in 0..components {
                 for k in j..components {
-                    row[at] = previous[at] + d[j] * d[k];
+                    *sum_mut(&mut row, at) += d[j] * d[k];
                     at += 1;
                 }
             }
+            prefix.push(&row);
+        }
+        let b = block_samples;
+        let mut windows = Rows::with_capacity(n - b + 1, lines);
+        for s in 0..=n - b {
+            let (lo, hi) = (prefix.row(s), prefix.row(s + b));
+            for ((w, lo), hi) in row.iter_mut().zip(lo).zip(hi) {
+                for ((w, l), h) in w.0.iter_mut().zip(&lo.0).zip(&hi.0) {
+                    *w = h - l;
+                }
+            }
+            windows.push(&row);
         }
         let scan = scan_segments::<S>(pairs, segment_samples);
-        let one = SegmentCounts {
-            used: 1,
-            ..SegmentCounts::default()
-        };
-        let segments = scan
-            .fits
-            .iter()
-            .zip(scan.ranges)
-            .map(|(fit, range)| {
-                (
-                    S::plane_sums(std::slice::from_ref(fit), one, segment_samples),
-                    range,
-                )
-            })
-            .collect();
+        let segment_rows = scan.fits.iter().map(S::plane_row).collect();
         Ok(Self {
             pairs: n,
             block_samples,
             shift,
             prefix,
+            windows,
             flat,
-            segments,
+            segment_samples,
+            segment_rows,
+            segment_ranges: scan.ranges,
         })
     }
 }
@@ -199,7 +254,7 @@ impl<S: Space> RecordingBlocks<S> {
 
     /// The usable segments' pairs, in order.
     pub fn segment_ranges(&self) -> impl Iterator<Item = Range<usize>> + '_ {
-        self.segments.iter().map(|(_, range)| range.clone())
+        self.segment_ranges.iter().cloned()
     }
 
     /// Draws one resample's blocks and segments into `draw` (cleared first).
@@ -221,31 +276,47 @@ impl<S: Space> RecordingBlocks<S> {
             }
             taken += len;
         }
-        let k = self.segments.len();
+        let k = self.segment_rows.len();
         draw.segments.extend((0..k).map(|_| rng.random_range(0..k)));
     }
 
-    /// The statistics of the resample `draw`: block sums from the prefix
-    /// sums, and the drawn segments' plane sums.
+    /// The statistics of the resample `draw`: a full block's sums its row
+    /// of `windows`, a cut block's the difference of two prefix rows (both
+    /// the same bits), and the drawn segments' plane sums.
     pub fn stats(&self, draw: &Draw) -> FitStats<S> {
-        let f = self.flat;
-        let mut sums = [0.0f64; 27];
-        let sums = &mut sums[..f];
+        let lines = self.prefix.lines_per_row;
+        let mut sums = [Line::default(); MAX_LINES];
+        let sums = &mut sums[..lines];
         let mut count = 0u64;
         for block in &draw.blocks {
-            let (lo, hi) = (
-                &self.prefix[block.start * f..],
-                &self.prefix[block.end * f..],
-            );
-            for t in 0..f {
-                sums[t] += hi[t] - lo[t];
+            if block.len() == self.block_samples {
+                for (sum, line) in sums.iter_mut().zip(self.windows.row(block.start)) {
+                    for (s, w) in sum.0.iter_mut().zip(&line.0) {
+                        *s += w;
+                    }
+                }
+            } else {
+                let (lo, hi) = (self.prefix.row(block.start), self.prefix.row(block.end));
+                for ((sum, lo), hi) in sums.iter_mut().zip(lo).zip(hi) {
+                    for ((s, l), h) in sum.0.iter_mut().zip(&lo.0).zip(&hi.0) {
+                        *s += h - l;
+                    }
+                }
             }
             count += block.len() as u64;
         }
-        let moments = S::moments_from_flat(count, &self.shift, sums);
+        let mut flat = [0.0f64; 8 * MAX_LINES];
+        for (chunk, sum) in flat.chunks_exact_mut(8).zip(sums.iter()) {
+            chunk.copy_from_slice(&sum.0);
+        }
+        let moments = S::moments_from_flat(count, &self.shift, &flat[..self.flat]);
         let mut planes = S::PlaneSums::default();
         for &segment in &draw.segments {
-            planes += self.segments[segment].0;
+            S::add_plane_row(
+                &mut planes,
+                &self.segment_rows[segment],
+                self.segment_samples,
+            );
         }
         FitStats { moments, planes }
     }
@@ -278,4 +349,71 @@ pub fn resample<S: Space>(
         total += recording.stats(draw);
     }
     total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fit::segments::SegmentCounts;
+    use crate::fit::{Pairs, Planar, Point};
+
+    /// A wandering hand and a robot that follows it with a turn that grows across the plane.
+    fn pairs(n: usize) -> Pairs {
+        let human: Vec<Point> = (0..n)
+            .map(|i| {
+                let t = i as f64 / 120.0;
+                Point::new(0.3 * (0.7 * t).sin(), 0.5 + 0.2 * (1.1 * t + 0.4).cos())
+            })
+            .collect();
+        let robot = human
+            .iter()
+            .map(|h| {
+                let (s, c) = (0.2 + 0.5 * h.x).sin_cos();
+                Point::new(1.2 * (c * h.x - s * h.y), 1.2 * (s * h.x + c * h.y) + 0.1)
+            })
+            .collect();
+        Pairs::contiguous(human, robot).unwrap()
+    }
+
+    #[test]
+    fn the_kept_block_rows_give_the_bits_of_two_prefix_rows_and_of_the_segments_own_sums() {
+        let (segment_samples, block_samples) = (60, 240);
+        let pairs = pairs(5_000);
+        let blocks =
+            RecordingBlocks::<Planar>::new(pairs.as_ref(), segment_samples, block_samples, 2.0)
+                .unwrap();
+        let fits = scan_segments::<Planar>(pairs.as_ref(), segment_samples).fits;
+        let one = SegmentCounts {
+            used: 1,
+            ..SegmentCounts::default()
+        };
+        let mut draw = Draw::default();
+        let mut full_blocks = 0;
+        for r in 0..40 {
+            blocks.draw(&mut resample_rng(3, 1, r), &mut draw);
+            let got = blocks.stats(&draw);
+            // Every block, full or cut, as the difference of two prefix rows.
+            let mut sums = [0.0; 14];
+            for block in &draw.blocks {
+                full_blocks += usize::from(block.len() == block_samples);
+                for (t, sum) in sums.iter_mut().enumerate() {
+                    let row = |i: usize| blocks.prefix.row(i)[t / 8].0[t % 8];
+                    *sum += row(block.end) - row(block.start);
+                }
+            }
+            let moments = Planar::moments_from_flat(
+                draw.blocks.iter().map(|b| b.len() as u64).sum(),
+                &blocks.shift,
+                &sums,
+            );
+            // Each drawn segment's own plane sums, added.
+            let mut planes = <Planar as Space>::PlaneSums::default();
+            for &k in &draw.segments {
+                planes += Planar::plane_sums(&fits[k..=k], one, segment_samples);
+            }
+            assert_eq!(got.moments, moments, "resample {r}");
+            assert_eq!(got.planes, planes, "resample {r}");
+        }
+        assert!(full_blocks > 40 * 15, "{full_blocks} full blocks");
+    }
 }

@@ -172,16 +172,34 @@ impl<const U: usize, const P: usize> PlaneMoments<U, P> {
             ..Self::default()
         };
         for (u, p) in rows {
-            for j in 0..U {
-                for k in 0..U {
-                    sums.uu[j][k] += u[j] * u[k];
-                }
-                for (param, up) in p.iter().zip(sums.up.iter_mut()) {
-                    up[j] += u[j] * param;
-                }
-            }
+            sums.add_row(&u, &p);
         }
         sums
+    }
+
+    /// `uu += u uᵀ`, `up[q] += p_q u`.
+    #[inline]
+    fn add_row(&mut self, u: &[f64; U], p: &[f64; P]) {
+        for j in 0..U {
+            for k in 0..U {
+                self.uu[j][k] += u[j] * u[k];
+            }
+            for (param, up) in p.iter().zip(self.up.iter_mut()) {
+                up[j] += u[j] * param;
+            }
+        }
+    }
+
+    /// One more used segment of `segment_samples` samples, its row `(u, p)`
+    /// added: the sums [`Self::from_rows`] of that row alone would add
+    /// (a bootstrap's drawn segments, which keep their rows, a third of the
+    /// bytes of their sums).
+    #[inline]
+    pub fn add_segment(&mut self, u: &[f64; U], p: &[f64; P], segment_samples: usize) {
+        debug_assert!(self.segment_samples == 0 || self.segment_samples == segment_samples);
+        self.segment_samples = segment_samples;
+        self.add_row(u, p);
+        self.counts.used += 1;
     }
 
     /// The usable segments' count, or why the planes cannot be fitted:

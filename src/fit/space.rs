@@ -41,6 +41,9 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
         + SubAssign
         + Add<Output = Self::PlaneSums>
         + Sub<Output = Self::PlaneSums>;
+    /// One segment's row of the plane sums: its start point with the
+    /// trailing 1, and its parameters ([`PlaneMoments`]'s `(u, p)`).
+    type PlaneRow: Copy + Debug + Send + Sync;
     /// A fitted mapping of this dimension.
     type Mapping: Clone + Debug + PartialEq + Send + Sync + serde::Serialize;
 
@@ -55,6 +58,11 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
         segment_samples: usize,
     ) -> Self::PlaneSums;
     fn plane_sums_finite(sums: &Self::PlaneSums) -> bool;
+    /// The segment's row of the plane sums.
+    fn plane_row(segment: &Self::Segment) -> Self::PlaneRow;
+    /// One more used segment of `segment_samples` in `sums`: `uu += u uᵀ`,
+    /// `up += p uᵀ` (the bits [`Space::plane_sums`] of the segment alone adds).
+    fn add_plane_row(sums: &mut Self::PlaneSums, row: &Self::PlaneRow, segment_samples: usize);
     /// Fits `model` to summed statistics.
     fn fit(
         model: Model,
@@ -92,6 +100,7 @@ impl Space for Planar {
     type Moments = Moments<4>;
     type Segment = super::SegmentFit;
     type PlaneSums = PlaneMoments<3, 4>;
+    type PlaneRow = ([f64; 3], [f64; 4]);
     type Mapping = super::Mapping;
 
     fn moments(pairs: super::PairsRef<'_, Point>) -> Moments<4> {
@@ -109,15 +118,24 @@ impl Space for Planar {
         segment_samples: usize,
     ) -> PlaneMoments<3, 4> {
         PlaneMoments::from_rows(
-            segments
-                .iter()
-                .map(|s| ([s.start_human_m.x, s.start_human_m.y, 1.0], s.parameters())),
+            segments.iter().map(Self::plane_row),
             counts,
             segment_samples,
         )
     }
     fn plane_sums_finite(sums: &PlaneMoments<3, 4>) -> bool {
         sums.is_finite()
+    }
+    fn plane_row(s: &super::SegmentFit) -> ([f64; 3], [f64; 4]) {
+        ([s.start_human_m.x, s.start_human_m.y, 1.0], s.parameters())
+    }
+    #[inline]
+    fn add_plane_row(
+        sums: &mut PlaneMoments<3, 4>,
+        (u, p): &([f64; 3], [f64; 4]),
+        segment_samples: usize,
+    ) {
+        sums.add_segment(u, p, segment_samples);
     }
     fn fit(
         model: Model,
@@ -153,6 +171,7 @@ impl Space for Spatial {
     type Moments = Moments<6>;
     type Segment = super::spatial::SegmentFit3;
     type PlaneSums = PlaneMoments<4, 7>;
+    type PlaneRow = ([f64; 4], [f64; 7]);
     type Mapping = super::spatial::Mapping3;
 
     fn moments(pairs: super::PairsRef<'_, Point3>) -> Moments<6> {
@@ -170,16 +189,25 @@ impl Space for Spatial {
         segment_samples: usize,
     ) -> PlaneMoments<4, 7> {
         PlaneMoments::from_rows(
-            segments.iter().map(|s| {
-                let p = s.start_human_m;
-                ([p.x, p.y, p.z, 1.0], s.parameters())
-            }),
+            segments.iter().map(Self::plane_row),
             counts,
             segment_samples,
         )
     }
     fn plane_sums_finite(sums: &PlaneMoments<4, 7>) -> bool {
         sums.is_finite()
+    }
+    fn plane_row(s: &Self::Segment) -> ([f64; 4], [f64; 7]) {
+        let p = s.start_human_m;
+        ([p.x, p.y, p.z, 1.0], s.parameters())
+    }
+    #[inline]
+    fn add_plane_row(
+        sums: &mut PlaneMoments<4, 7>,
+        (u, p): &([f64; 4], [f64; 7]),
+        segment_samples: usize,
+    ) {
+        sums.add_segment(u, p, segment_samples);
     }
     fn fit(
         model: Model,

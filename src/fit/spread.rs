@@ -1,5 +1,6 @@
-//! The spread of a point's bootstrap images: a running mean and covariance
-//! (Welford 1962), and the 95 % ellipse (2-D) or ellipsoid (3-D) it gives,
+//! The spread of a point's bootstrap images: their sample covariance (two
+//! passes, the mean then the deviations from it, as `numpy.cov` takes it),
+//! and the 95 % ellipse (2-D) or ellipsoid (3-D) it gives,
 //! `x: (x − μ)ᵀ Σ⁻¹ (x − μ) ≤ χ²_d(0.95)` — radius √χ²₂(0.95) = 2.4477
 //! standard deviations in the plane, √χ²₃(0.95) = 2.7955 in space.
 
@@ -11,58 +12,43 @@ pub const RADIUS_95_2D: f64 = 2.447_746_830_680_816;
 /// `√χ²₃(0.95)`: a 95 % ellipsoid's radius in standard deviations.
 pub const RADIUS_95_3D: f64 = 2.795_483_482_915_107;
 
-/// The most coordinates a [`Spread`] takes (the plane's 2, space's 3).
+/// The most coordinates a point of [`sample_covariance`] has (the plane's 2, space's 3).
 pub const MAX_DIMS: usize = 3;
 
-/// Running mean and covariance of points with `dims` (≤ [`MAX_DIMS`]) coordinates.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Spread {
-    count: u64,
-    mean: Vec<f64>,
-    /// `Σ (x − x̄)(x − x̄)ᵀ`, row-major `dims × dims`.
-    comoment: Vec<f64>,
-}
-
-impl Spread {
-    pub fn new(dims: usize) -> Self {
-        assert!(dims <= MAX_DIMS, "a spread of {dims} coordinates");
-        Self {
-            count: 0,
-            mean: vec![0.0; dims],
-            comoment: vec![0.0; dims * dims],
+/// The sample covariance (divisor `n − 1`) of the first `dims` (≤
+/// [`MAX_DIMS`]) coordinates of `points`, row-major `dims × dims`, m²:
+/// `Σ (x − x̄)(x − x̄)ᵀ / (n − 1)`; zeros below two points.
+pub fn sample_covariance(points: &[[f64; MAX_DIMS]], dims: usize) -> Vec<f64> {
+    assert!(dims <= MAX_DIMS, "a spread of {dims} coordinates");
+    let mut covariance = vec![0.0; dims * dims];
+    if points.len() < 2 {
+        return covariance;
+    }
+    let n = points.len() as f64;
+    let mut mean = [0.0; MAX_DIMS];
+    for p in points {
+        for (m, x) in mean.iter_mut().zip(p) {
+            *m += x;
         }
     }
-
-    /// Adds one point (Welford's update).
-    pub fn add(&mut self, x: &[f64]) {
-        let d = self.mean.len();
-        self.count += 1;
-        let n = self.count as f64;
-        let mut buffer = [0.0; MAX_DIMS];
-        let before = &mut buffer[..d];
-        for ((b, x), m) in before.iter_mut().zip(x).zip(&self.mean) {
-            *b = x - m;
-        }
-        for (m, delta) in self.mean.iter_mut().zip(before.iter()) {
-            *m += delta / n;
-        }
-        for ((row, x), mean) in self.comoment.chunks_exact_mut(d).zip(x).zip(&self.mean) {
-            let after = x - mean;
-            for (c, b) in row.iter_mut().zip(before.iter()) {
-                *c += b * after;
+    for m in &mut mean {
+        *m /= n;
+    }
+    let mut comoment = [[0.0; MAX_DIMS]; MAX_DIMS];
+    for p in points {
+        let d = [p[0] - mean[0], p[1] - mean[1], p[2] - mean[2]];
+        for (row, dj) in comoment.iter_mut().zip(d) {
+            for (c, dk) in row.iter_mut().zip(d) {
+                *c += dj * dk;
             }
         }
     }
-
-    pub fn count(&self) -> u64 {
-        self.count
+    for (j, row) in covariance.chunks_exact_mut(dims).enumerate() {
+        for (k, c) in row.iter_mut().enumerate() {
+            *c = comoment[j][k] / (n - 1.0);
+        }
     }
-
-    /// The sample covariance (divisor `n − 1`), row-major; zeros below two points.
-    pub fn covariance(&self) -> Vec<f64> {
-        let divisor = (self.count.max(2) - 1) as f64;
-        self.comoment.iter().map(|c| c / divisor).collect()
-    }
+    covariance
 }
 
 /// A 95 % ellipse: semi-axes (major first) along unit directions, metres.
@@ -168,14 +154,33 @@ mod tests {
     #[test]
     fn the_spread_of_known_points_is_their_covariance() {
         // np.cov([[1, 2, 4], [0, 1, 5]]) = [[2.3333, 4], [4, 7]]
-        let mut s = Spread::new(2);
-        for p in [[1.0, 0.0], [2.0, 1.0], [4.0, 5.0]] {
-            s.add(&p);
-        }
-        let c = s.covariance();
+        let points = [[1.0, 0.0, 9.0], [2.0, 1.0, 9.0], [4.0, 5.0, 9.0]];
+        let c = sample_covariance(&points, 2);
         for (got, want) in c.iter().zip([7.0 / 3.0, 4.0, 4.0, 7.0]) {
             assert!((got - want).abs() < 1e-12, "{c:?}");
         }
+        // A micrometre's spread a kilometre from the origin, to the inputs'
+        // own rounding (~1e-7 of it); a one-pass Σx² − n·x̄² would lose all of it.
+        let far: Vec<[f64; 3]> = points
+            .iter()
+            .map(|p| [1e3 + 1e-6 * p[0], -1e3 + 1e-6 * p[1], 1e-6 * p[0] - 2e3])
+            .collect();
+        let c = sample_covariance(&far, 3);
+        let want = [
+            7.0 / 3.0,
+            4.0,
+            7.0 / 3.0,
+            4.0,
+            7.0,
+            4.0,
+            7.0 / 3.0,
+            4.0,
+            7.0 / 3.0,
+        ];
+        for (got, want) in c.iter().zip(want) {
+            assert!((got - want * 1e-12).abs() < 1e-18, "{c:?}");
+        }
+        assert_eq!(sample_covariance(&points[..1], 2), vec![0.0; 4]);
     }
 
     #[test]
