@@ -45,7 +45,8 @@ fn scan_task<R: Read + Seek>(path: &Path, reader: R) -> Result<TaskScan, Session
     let c = scan(path, reader)?;
     let has = |stream: Stream| {
         c.channels
-            .values()
+            .iter()
+            .map(|(_, d)| d)
             .any(|d| matches!(d, Decoder::Point(s) | Decoder::Pose(s) if *s == stream))
     };
     let (has_human, has_robot) = (has(Stream::Human), has(Stream::Robot));
@@ -60,7 +61,11 @@ fn scan_task<R: Read + Seek>(path: &Path, reader: R) -> Result<TaskScan, Session
     Ok(TaskScan {
         has_human,
         has_robot,
-        has_events: c.channels.values().any(|d| *d == Decoder::Events),
+        has_events: c
+            .channels
+            .iter()
+            .map(|(_, d)| d)
+            .any(|d| *d == Decoder::Events),
         human: c.human,
         robot: c.robot,
         events: c.events,
@@ -107,7 +112,9 @@ impl Stream {
 #[derive(Default)]
 struct Collector {
     schemas: HashMap<u16, String>,
-    channels: HashMap<u16, Decoder>,
+    /// Each channel's decoder, by id: a session has a handful, so a scan
+    /// beats hashing the id of every message.
+    channels: Vec<(u16, Decoder)>,
     human: Vec<StampedPoint>,
     robot: Vec<StampedPoint>,
     joints: JointStates,
@@ -148,7 +155,10 @@ impl Collector {
                     (None, EVENTS_TOPIC, cdr::TASK_EVENT) if cdr => Decoder::Events,
                     _ => Decoder::Ignore,
                 };
-                self.channels.insert(channel.id, decoder);
+                match self.channels.iter_mut().find(|(id, _)| *id == channel.id) {
+                    Some((_, known)) => *known = decoder,
+                    None => self.channels.push((channel.id, decoder)),
+                }
             }
             Record::Message { header, data } => self.message(header.channel_id, &data)?,
             Record::Chunk { header, data } => self.chunk(&header, &data)?,
@@ -175,10 +185,17 @@ impl Collector {
         self.record(record)
     }
 
+    fn decoder(&self, channel_id: u16) -> Option<Decoder> {
+        self.channels
+            .iter()
+            .find(|(id, _)| *id == channel_id)
+            .map(|&(_, decoder)| decoder)
+    }
+
     /// Whether the messages of channel `channel_id` feed a stream (the
     /// others are skipped unread).
     fn wants(&self, channel_id: u16) -> bool {
-        matches!(self.channels.get(&channel_id), Some(d) if *d != Decoder::Ignore)
+        matches!(self.decoder(channel_id), Some(d) if d != Decoder::Ignore)
     }
 
     fn message(&mut self, channel_id: u16, data: &[u8]) -> Result<(), SessionProblem> {
@@ -187,8 +204,8 @@ impl Collector {
             index,
             reason: e.to_string(),
         };
-        match self.channels.get(&channel_id) {
-            Some(&Decoder::Point(stream)) => {
+        match self.decoder(channel_id) {
+            Some(Decoder::Point(stream)) => {
                 let target = if stream == Stream::Human {
                     &mut self.human
                 } else {
@@ -206,7 +223,7 @@ impl Collector {
                     target.push(stamped(msg.header.stamp, msg.point));
                 }
             }
-            Some(&Decoder::Pose(stream)) => {
+            Some(Decoder::Pose(stream)) => {
                 let target = if stream == Stream::Human {
                     &mut self.human
                 } else {
@@ -216,7 +233,7 @@ impl Collector {
                     cdr::decode(data).map_err(|e| bad(stream.topic(), target.len(), e))?;
                 target.push(stamped(msg.header.stamp, msg.pose.position));
             }
-            Some(&Decoder::Joints) => {
+            Some(Decoder::Joints) => {
                 let index = self.joints.stamps_ns.len();
                 let first = self.joints.names.is_empty();
                 let (stamp, names, positions) = match cdr::decode_joint_state_le(data, first) {
@@ -233,13 +250,13 @@ impl Collector {
                 self.joints.stamps_ns.push(stamp.to_ns());
                 self.joints.positions_rad.push(positions);
             }
-            Some(&Decoder::Events) => {
+            Some(Decoder::Events) => {
                 let index = self.events.len();
                 let event: cdr::TaskEvent =
                     cdr::decode(data).map_err(|e| bad(EVENTS_TOPIC, index, e))?;
                 self.events.push(event);
             }
-            Some(&Decoder::Ignore) | None => {}
+            Some(Decoder::Ignore) | None => {}
         }
         Ok(())
     }
@@ -419,7 +436,8 @@ fn session_of(path: &Path, collector: Collector) -> Result<Session, SessionError
     } = collector;
     for stream in [Stream::Human, Stream::Robot] {
         if !channels
-            .values()
+            .iter()
+            .map(|(_, d)| d)
             .any(|d| matches!(d, Decoder::Point(s) | Decoder::Pose(s) if *s == stream))
         {
             return Err(fail(
