@@ -81,7 +81,7 @@ fn mean3(points: &[Point3]) -> Vector3<f64> {
 /// What is made of a validation set's squared distances, in pair order.
 trait SquaresSink {
     type Out;
-    fn take(self, squares: impl Iterator<Item = f64>) -> Self::Out;
+    fn take(self, squares: impl ExactSizeIterator<Item = f64>) -> Self::Out;
 }
 
 /// Their median's root ([`median_of_roots`]), the squares held in the buffer.
@@ -89,10 +89,16 @@ struct MedianRoot<'a>(&'a mut Vec<u64>);
 
 impl SquaresSink for MedianRoot<'_> {
     type Out = f64;
-    fn take(self, squares: impl Iterator<Item = f64>) -> f64 {
+    // Inlined, so the loop over the pairs is compiled in the AVX2 clone
+    // of the caller ([`median_error_at`]), not in a generic `extend`.
+    #[inline(always)]
+    fn take(self, squares: impl ExactSizeIterator<Item = f64>) -> f64 {
         let bits = self.0;
         bits.clear();
-        bits.extend(squares.map(f64::to_bits));
+        bits.resize(squares.len(), 0);
+        for (bits, square) in bits.iter_mut().zip(squares) {
+            *bits = square.to_bits();
+        }
         median_of_roots(bits)
     }
 }
@@ -102,7 +108,7 @@ struct Roots;
 
 impl SquaresSink for Roots {
     type Out = Vec<f64>;
-    fn take(self, squares: impl Iterator<Item = f64>) -> Vec<f64> {
+    fn take(self, squares: impl ExactSizeIterator<Item = f64>) -> Vec<f64> {
         squares.map(f64::sqrt).collect()
     }
 }
@@ -110,6 +116,7 @@ impl SquaresSink for Roots {
 /// The squared distances of `mapping` on `pairs` in the plane, given to `sink`:
 /// centred `‖(f(h_i) − mean f) − (r_i − mean r)‖²` (an affine map as
 /// `‖M·(h_i − mean h) − (r_i − mean r)‖²`, from `centres`), or `‖f(h_i) − r_i‖²`.
+#[inline(always)]
 fn squares2<K: SquaresSink>(
     mapping: &Mapping,
     pairs: PairsRef<'_>,
@@ -163,6 +170,7 @@ fn squares2<K: SquaresSink>(
 }
 
 /// [`squares2`] in space.
+#[inline(always)]
 fn squares3<K: SquaresSink>(
     mapping: &Mapping3,
     pairs: PairsRef<'_, Point3>,
@@ -227,9 +235,12 @@ pub fn median_error3(
 }
 
 /// [`median_error3`] with the pairs' centres known (`None`: computed here).
-pub fn median_error3_at(
+///
+/// Compiled also for AVX2 (the same bits; see Cargo.toml's `multiversion`).
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+pub fn median_error3_at<'p>(
     mapping: &Mapping3,
-    pairs: PairsRef<'_, Point3>,
+    pairs: PairsRef<'p, Point3>,
     centred: bool,
     centres: Option<&PairCentres<Vector3<f64>>>,
     scratch: &mut Scratch<Point3>,
@@ -279,9 +290,12 @@ pub fn median_error(
 }
 
 /// [`median_error`] with the pairs' centres known (`None`: computed here).
-pub fn median_error_at(
+///
+/// Compiled also for AVX2 (the same bits; see Cargo.toml's `multiversion`).
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+pub fn median_error_at<'p>(
     mapping: &Mapping,
-    pairs: PairsRef<'_>,
+    pairs: PairsRef<'p>,
     centred: bool,
     centres: Option<&PairCentres<Vector2<f64>>>,
     scratch: &mut Scratch,

@@ -22,6 +22,9 @@ pub fn median_by_selection(values: &mut [f64]) -> f64 {
 /// statistics are the order statistics' roots), but only one or two roots
 /// are taken, and the selection compares integers (a non-negative float's
 /// bits order as the float). Reorders the values; NaN for none.
+///
+/// Compiled also for AVX2 (the same bits; see Cargo.toml's `multiversion`).
+#[multiversion::multiversion(targets("x86_64+avx2"))]
 pub fn median_of_roots(squares_bits: &mut [u64]) -> f64 {
     let n = squares_bits.len();
     if n == 0 {
@@ -42,6 +45,7 @@ pub fn median_of_roots(squares_bits: &mut [u64]) -> f64 {
 /// one pass counts the values below the bracket and keeps those within, and
 /// the selection runs on those few. Exact: when the bracket misses (rare),
 /// the whole slice is selected instead.
+#[inline(always)]
 fn middle_pair(values: &mut [u64], k: usize) -> (u64, u64) {
     const STRIDE: usize = 16;
     let n = values.len();

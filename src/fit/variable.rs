@@ -167,7 +167,16 @@ impl VariableSimilarity {
     /// ulps of [`Self::apply`]. Deterministic: the blocks start at fixed
     /// indices of `points`.
     pub fn apply_path(&self, points: &[Point], out: &mut Vec<Point>) {
-        let planes = &self.planes;
+        apply_path_of(self, points, out);
+    }
+}
+
+/// [`VariableSimilarity::apply_path`]'s loop, compiled also for AVX2 (the
+/// same bits; see Cargo.toml's `multiversion`).
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn apply_path_of(mapping: &VariableSimilarity, points: &[Point], out: &mut Vec<Point>) {
+    {
+        let planes = &mapping.planes;
         map_path(
             points,
             out,
@@ -180,7 +189,7 @@ impl VariableSimilarity {
                     c * (p.x * sin + p.y * cos) + plane_at(&planes.offset_y_m, p),
                 )
             },
-            |p| self.apply(p),
+            |p| mapping.apply(p),
         );
     }
 }

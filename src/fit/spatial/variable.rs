@@ -172,7 +172,16 @@ impl VariableSimilarity3 {
     /// moved more than 0.125 rad is mapped exactly. Within a few ulps of
     /// [`Self::apply`]; deterministic (the blocks start at fixed indices).
     pub fn apply_path(&self, points: &[Point3], out: &mut Vec<Point3>) {
-        let planes = &self.planes;
+        apply_path_of(self, points, out);
+    }
+}
+
+/// [`VariableSimilarity3::apply_path`]'s loop, compiled also for AVX2 (the
+/// same bits; see Cargo.toml's `multiversion`).
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn apply_path_of(mapping: &VariableSimilarity3, points: &[Point3], out: &mut Vec<Point3>) {
+    {
+        let planes = &mapping.planes;
         map_path(
             points,
             out,
@@ -196,7 +205,7 @@ impl VariableSimilarity3 {
                     c * rotated.z + plane_at(&planes.offset_z_m, p),
                 )
             },
-            |p| self.apply(p),
+            |p| mapping.apply(p),
         );
     }
 }
