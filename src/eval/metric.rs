@@ -236,7 +236,8 @@ pub fn median_error3(
 
 /// [`median_error3`] with the pairs' centres known (`None`: computed here).
 ///
-/// Compiled also for AVX2 (the same bits; see Cargo.toml's `multiversion`).
+/// Compiled also for AVX2 (the same bits; see Cargo.toml's `multiversion`;
+/// the pairs' lifetime is named, as the clones cannot take `'_`).
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 pub fn median_error3_at<'p>(
     mapping: &Mapping3,
@@ -291,7 +292,8 @@ pub fn median_error(
 
 /// [`median_error`] with the pairs' centres known (`None`: computed here).
 ///
-/// Compiled also for AVX2 (the same bits; see Cargo.toml's `multiversion`).
+/// Compiled also for AVX2 (the same bits; see Cargo.toml's `multiversion`;
+/// the pairs' lifetime is named, as the clones cannot take `'_`).
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 pub fn median_error_at<'p>(
     mapping: &Mapping,
