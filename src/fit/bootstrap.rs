@@ -219,16 +219,18 @@ impl<S: Space> RecordingBlocks<S> {
             }
             prefix.push(&row);
         }
+        // Every full block that does not wrap (a wrapping one is drawn as two cut blocks).
         let b = block_samples;
         let mut windows = Rows::with_capacity(n - b + 1, lines);
+        let mut window = [Line::default(); MAX_LINES];
         for s in 0..=n - b {
             let (lo, hi) = (prefix.row(s), prefix.row(s + b));
-            for ((w, lo), hi) in row.iter_mut().zip(lo).zip(hi) {
+            for ((w, lo), hi) in window.iter_mut().zip(lo).zip(hi) {
                 for ((w, l), h) in w.0.iter_mut().zip(&lo.0).zip(&hi.0) {
                     *w = h - l;
                 }
             }
-            windows.push(&row);
+            windows.push(&window);
         }
         let scan = scan_segments::<S>(pairs, segment_samples);
         let segment_rows = scan.fits.iter().map(S::plane_row).collect();
