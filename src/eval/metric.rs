@@ -8,7 +8,9 @@
 //! of the distances, without a root per pair. An affine
 //! mapping commutes with the mean, `f(h) − mean f = M·(h − mean h)`, so its
 //! centred error needs no mapped points, and the pairs' centres
-//! ([`PairCentres`]) serve every affine mapping on the same pairs. The
+//! ([`PairCentres`]) serve every affine mapping on the same pairs. Another
+//! mapping's is `‖d_i − mean d‖` with `d_i = f(h_i) − r_i` (the same
+//! difference, one pass over the pairs, no centres). The
 //! per-pair distances (`*_distances`) are the roots of the same squares.
 
 use nalgebra::{Vector2, Vector3};
@@ -57,24 +59,43 @@ pub fn pair_centres3(pairs: PairsRef<'_, Point3>) -> PairCentres<Vector3<f64>> {
     }
 }
 
-/// Summed in order, as a plain loop (a `dyn Iterator` cost a call a point); zero for none.
+/// The mean of points in the plane ([`lane_mean`]).
+#[inline(always)]
 fn mean2(points: &[Point]) -> Vector2<f64> {
-    if points.is_empty() {
-        return Vector2::zeros();
-    }
-    let sum = points
-        .iter()
-        .fold(Vector2::zeros(), |acc, p| acc + p.coords);
-    sum / points.len() as f64
+    lane_mean(points)
 }
 
+/// The mean of points in space ([`lane_mean`]).
+#[inline(always)]
 fn mean3(points: &[Point3]) -> Vector3<f64> {
+    lane_mean(points)
+}
+
+/// Points summed at a time into each lane of a mean.
+const MEAN_LANES: usize = 4;
+
+/// `Σ p_i / n`, zero for no points. Point `i` is added to lane `i mod 4`,
+/// and the lanes as `(l0 + l1) + (l2 + l3)`: four chains of additions instead
+/// of one, so the sum runs at the speed of the loads, not of an addition's
+/// latency. A fixed order, so the same points give the same bits. Inlined
+/// into the AVX2 clones of its callers.
+#[inline(always)]
+fn lane_mean<const D: usize>(points: &[nalgebra::Point<f64, D>]) -> nalgebra::SVector<f64, D> {
     if points.is_empty() {
-        return Vector3::zeros();
+        return nalgebra::SVector::zeros();
     }
-    let sum = points
-        .iter()
-        .fold(Vector3::zeros(), |acc, p| acc + p.coords);
+    let mut lanes = [nalgebra::SVector::<f64, D>::zeros(); MEAN_LANES];
+    let chunks = points.chunks_exact(MEAN_LANES);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for (lane, p) in lanes.iter_mut().zip(chunk) {
+            *lane += p.coords;
+        }
+    }
+    for (lane, p) in lanes.iter_mut().zip(rest) {
+        *lane += p.coords;
+    }
+    let sum = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
     sum / points.len() as f64
 }
 
@@ -138,35 +159,46 @@ fn squares2<K: SquaresSink>(
                 .map(|(f, r)| (f - r).norm_squared()),
         );
     }
-    let own;
-    let centres = match centres {
-        Some(c) => c,
-        None => {
-            own = pair_centres(pairs);
-            &own
-        }
-    };
-    let (hc, rc) = (centres.human_m, centres.robot_m);
     match mapping.linear_part() {
-        Some(m) => sink.take(human.iter().zip(robot).map(|(h, r)| {
-            let (dx, dy) = (h.x - hc.x, h.y - hc.y);
-            let ex = dx * m[0][0] + dy * m[1][0] - (r.x - rc.x);
-            let ey = dx * m[0][1] + dy * m[1][1] - (r.y - rc.y);
-            ex * ex + ey * ey
-        })),
+        Some(m) => {
+            let own;
+            let centres = match centres {
+                Some(c) => c,
+                None => {
+                    own = pair_centres(pairs);
+                    &own
+                }
+            };
+            let (hc, rc) = (centres.human_m, centres.robot_m);
+            sink.take(human.iter().zip(robot).map(|(h, r)| {
+                let (dx, dy) = (h.x - hc.x, h.y - hc.y);
+                let ex = dx * m[0][0] + dy * m[1][0] - (r.x - rc.x);
+                let ey = dx * m[0][1] + dy * m[1][1] - (r.y - rc.y);
+                ex * ex + ey * ey
+            }))
+        }
         None => {
             mapped.clear();
             mapping.apply_path(human, mapped);
-            let mapped = &mapped[..n];
-            let mc = mean2(mapped);
-            sink.take(
-                mapped
-                    .iter()
-                    .zip(robot)
-                    .map(|(f, r)| ((f.coords - mc) - (r.coords - rc)).norm_squared()),
-            )
+            sink.take(centred_squares(&mut mapped[..n], robot))
         }
     }
+}
+
+/// The centred squares of a mapping that is not affine, from its images
+/// `mapped` of the human points (overwritten):
+/// `(f_i − mean f) − (r_i − mean r)` as `d_i − mean d` with
+/// `d_i = f_i − r_i`, so the pairs are read once and need no centres.
+#[inline(always)]
+fn centred_squares<'a, const D: usize>(
+    mapped: &'a mut [nalgebra::Point<f64, D>],
+    robot: &[nalgebra::Point<f64, D>],
+) -> impl ExactSizeIterator<Item = f64> + 'a {
+    for (d, r) in mapped.iter_mut().zip(robot) {
+        d.coords -= r.coords;
+    }
+    let md = lane_mean(mapped);
+    mapped.iter().map(move |d| (d.coords - md).norm_squared())
 }
 
 /// [`squares2`] in space.
@@ -192,33 +224,28 @@ fn squares3<K: SquaresSink>(
                 .map(|(f, r)| (f - r).norm_squared()),
         );
     }
-    let own;
-    let centres = match centres {
-        Some(c) => c,
-        None => {
-            own = pair_centres3(pairs);
-            &own
-        }
-    };
-    let (hc, rc) = (centres.human_m, centres.robot_m);
     match mapping.affine_form() {
-        Some((m, _)) => sink.take(
-            human
-                .iter()
-                .zip(robot)
-                .map(|(h, r)| (m * (h.coords - hc) - (r.coords - rc)).norm_squared()),
-        ),
+        Some((m, _)) => {
+            let own;
+            let centres = match centres {
+                Some(c) => c,
+                None => {
+                    own = pair_centres3(pairs);
+                    &own
+                }
+            };
+            let (hc, rc) = (centres.human_m, centres.robot_m);
+            sink.take(
+                human
+                    .iter()
+                    .zip(robot)
+                    .map(|(h, r)| (m * (h.coords - hc) - (r.coords - rc)).norm_squared()),
+            )
+        }
         None => {
             mapped.clear();
             mapping.apply_path(human, mapped);
-            let mapped = &mapped[..n];
-            let mc = mean3(mapped);
-            sink.take(
-                mapped
-                    .iter()
-                    .zip(robot)
-                    .map(|(f, r)| ((f.coords - mc) - (r.coords - rc)).norm_squared()),
-            )
+            sink.take(centred_squares(&mut mapped[..n], robot))
         }
     }
 }
@@ -234,7 +261,8 @@ pub fn median_error3(
     median_error3_at(mapping, pairs, centred, None, scratch)
 }
 
-/// [`median_error3`] with the pairs' centres known (`None`: computed here).
+/// [`median_error3`] with the pairs' centres known (`None`: computed here if
+/// the mapping is affine; another needs none).
 ///
 /// Compiled also for AVX2 (the same bits; see Cargo.toml's `multiversion`;
 /// the pairs' lifetime is named, as the clones cannot take `'_`).
@@ -290,7 +318,8 @@ pub fn median_error(
     median_error_at(mapping, pairs, centred, None, scratch)
 }
 
-/// [`median_error`] with the pairs' centres known (`None`: computed here).
+/// [`median_error`] with the pairs' centres known (`None`: computed here if
+/// the mapping is linear; another needs none).
 ///
 /// Compiled also for AVX2 (the same bits; see Cargo.toml's `multiversion`;
 /// the pairs' lifetime is named, as the clones cannot take `'_`).
