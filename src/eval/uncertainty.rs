@@ -95,7 +95,8 @@ pub fn subject_stream(id: &str) -> u64 {
     xxhash_rust::xxh3::xxh3_64(id.as_bytes())
 }
 
-/// The recordings, ready to be resampled; an error names the recording.
+/// The recordings, ready to be resampled (in parallel, kept in order); an
+/// error names the first recording that has one.
 pub fn recording_blocks<'a, S: EvalSpace>(
     recordings: impl IntoIterator<Item = (&'a str, crate::fit::PairsRef<'a, S::Point>)>,
     segment_samples: usize,
@@ -107,9 +108,10 @@ pub fn recording_blocks<'a, S: EvalSpace>(
             unit: "the bootstrap".to_owned(),
             error,
         })?;
+    let recordings: Vec<_> = recordings.into_iter().collect();
     recordings
-        .into_iter()
-        .map(|(name, pairs)| {
+        .par_iter()
+        .map(|&(name, pairs)| {
             RecordingBlocks::new(pairs, segment_samples, block_samples, options.block_s).map_err(
                 |error| UncertaintyError::Bootstrap {
                     unit: format!("recording {name}"),
@@ -117,6 +119,8 @@ pub fn recording_blocks<'a, S: EvalSpace>(
                 },
             )
         })
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect()
 }
 
