@@ -61,6 +61,7 @@ pub mod live;
 pub mod prep;
 pub mod progress;
 pub mod reach;
+pub mod report;
 pub mod robot;
 pub mod session;
 pub mod sim;

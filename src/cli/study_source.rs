@@ -12,7 +12,7 @@ use crate::fit::{Dims, Position};
 use crate::io::atomic::write_atomic;
 use crate::io::study_folder::{self, LoadOptions, Loaded, StudyError};
 use crate::prep::{PrepOptions, SamplePosition, TrimRule};
-use crate::sim::{SimOptions, Simulated, StudySimulator};
+use crate::sim::{SimOptions, Simulated};
 use crate::truth::TrueWarps;
 
 /// Writes a command's output atomically (a temporary file, then a rename).
@@ -65,53 +65,14 @@ where
     Ok(loaded)
 }
 
-/// The ground truth of a simulated study in space `S`: `truth.json` in the
-/// study folder (a note and none when it is the other dimension's), or the
-/// demo study's own.
+/// The ground truth of a simulated study in space `S`
+/// ([`crate::demo::study_truth`]), its note on stderr.
 pub fn load_truth<S: Simulated>(args: &StudyArgs) -> Result<Option<TrueWarps<S::Point>>> {
-    let Some(dir) = &args.study else {
-        let truth = S::Simulator::truth(&SimOptions::default());
-        return Ok(Some(S::Simulator::warps(&truth)));
-    };
-    let path = dir.join("truth.json");
-    if !path.is_file() {
-        return Ok(None);
+    let truth = crate::demo::study_truth::<S>(args.study.as_deref())?;
+    if let Some(note) = &truth.note {
+        eprintln!("note: {note}");
     }
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("{}: cannot read", path.display()))?;
-    let spatial_truth = truth_dims(&text) == Some(3);
-    match S::DIMENSION {
-        Dims::Planar if spatial_truth => {
-            eprintln!(
-                "note: {} is the truth of a 3-D study; its recovery needs --dims 3",
-                path.display()
-            );
-            return Ok(None);
-        }
-        Dims::Spatial if !spatial_truth => {
-            eprintln!(
-                "note: {} is the truth of a planar study; no 3-D recovery",
-                path.display()
-            );
-            return Ok(None);
-        }
-        _ => {}
-    }
-    let truth: <S::Simulator as StudySimulator>::Truth =
-        serde_json::from_str(&text).with_context(|| {
-            let kind = match S::DIMENSION {
-                Dims::Planar => "",
-                Dims::Spatial => "3-D ",
-            };
-            format!("{}: not a warpbench {kind}truth file", path.display())
-        })?;
-    Ok(Some(S::Simulator::warps(&truth)))
-}
-
-/// The `"dims"` of a truth file (absent: 2).
-fn truth_dims(text: &str) -> Option<u64> {
-    let value: serde_json::Value = serde_json::from_str(text).ok()?;
-    Some(value.get("dims").and_then(|d| d.as_u64()).unwrap_or(2))
+    Ok(truth.warps)
 }
 
 /// The study of `--study` with positions `P` (skipped recordings reported),

@@ -14,6 +14,7 @@ use crate::eval::{EvalSpace, StudyStats, ValidateOptions};
 use crate::fit::bootstrap::BootstrapOptions;
 use crate::fit::{self, Dims, Planar, Spatial};
 use crate::prep::{PrepOptions, SamplePosition};
+use crate::report::{Trims, ValidationReport};
 use crate::robot::reach_check::{BuiltinPr2, ReachCheck};
 use crate::robot::urdf::Chain;
 use crate::sim::Simulated;
@@ -167,62 +168,6 @@ struct Added {
     reach: Option<crate::reach::ReachTable>,
 }
 
-/// The validation JSON and its `"trims"`, with `"uncertainty"` (`--ci`),
-/// `"retest"` (`--retest`) and `"reach"` after them.
-#[derive(serde::Serialize)]
-struct Report<'a, U: serde::Serialize> {
-    #[serde(flatten)]
-    validation: &'a crate::eval::Validation,
-    trims: Trims,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    uncertainty: Option<&'a U>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    retest: Option<&'a Retest>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    reach: Option<&'a crate::reach::ReachTable>,
-}
-
-/// `"trims"`: the rule, the set trims and each recording's applied ones.
-#[derive(serde::Serialize)]
-struct Trims {
-    rule: &'static str,
-    trim_start_s: f64,
-    trim_end_s: f64,
-    recordings: std::collections::BTreeMap<String, RecordingTrim>,
-}
-
-/// One recording's trims, seconds; `shortened`: the auto rule replaced the set ones.
-#[derive(serde::Serialize)]
-struct RecordingTrim {
-    start_s: f64,
-    end_s: f64,
-    shortened: bool,
-}
-
-impl Trims {
-    fn of<P: crate::fit::Position>(study: &crate::study::Study<P>, prep: &PrepOptions) -> Self {
-        Self {
-            rule: prep.trim_rule.name(),
-            trim_start_s: prep.trim_start_s,
-            trim_end_s: prep.trim_end_s,
-            recordings: study
-                .recordings()
-                .map(|r| {
-                    let applied = prep.trims_for(r.prepared.duration_s());
-                    (
-                        r.name.clone(),
-                        RecordingTrim {
-                            start_s: applied.start_s,
-                            end_s: applied.end_s,
-                            shortened: applied.shortened,
-                        },
-                    )
-                })
-                .collect(),
-        }
-    }
-}
-
 /// What [`validate_in`] measured: the load's CPU times (read, pre-process)
 /// and wall time, the trim summary, and the validation with its timings.
 type Validated = (
@@ -285,7 +230,7 @@ where
             .0,
         );
     }
-    added.json = serde_json::to_string_pretty(&Report {
+    added.json = serde_json::to_string_pretty(&ValidationReport {
         validation: &result.0,
         uncertainty: uncertainty.as_ref(),
         retest: added.retest.as_ref(),

@@ -54,6 +54,13 @@ const RULES: &[(&str, &[&str], &str)] = &[
         "reach is pure: a study, its mappings and a robot in, shares out",
     ),
     (
+        "report",
+        &[
+            "sim", "io", "task", "teleop", "live", "viz", "gui", "web", "cli", "demo",
+        ],
+        "the report serialises what the evaluation computed",
+    ),
+    (
         "io",
         &[
             "sim", "eval", "teleop", "live", "viz", "gui", "web", "cli", "demo",
