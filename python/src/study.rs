@@ -1,0 +1,541 @@
+//! `load_study`, `demo_study`, `Study`, `Recording` and `Validation`: a
+//! study as the command line loads it, its recordings' pairs as arrays,
+//! and its validation as `validate --json` prints it.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use numpy::PyArray2;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use warpbench::eval::uncertainty::study_uncertainty;
+use warpbench::eval::{EvalSpace, StudyStats, ValidateOptions};
+use warpbench::fit::bootstrap::BootstrapOptions;
+use warpbench::fit::{Dims, Planar, Point, Point3, Position, Spatial};
+use warpbench::io::prep_cache::PrepCache;
+use warpbench::io::study_folder::{self, LoadOptions};
+use warpbench::prep::{PrepOptions, SamplePosition, TrimRule};
+use warpbench::progress::NoProgress;
+use warpbench::report::{Trims, ValidationReport};
+use warpbench::sim::{SimOptions, Simulated};
+use warpbench::truth::TrueWarps;
+
+use crate::arrays;
+use crate::errors::{StudyError, study_error};
+
+/// A loaded study of one dimension, and its ground truth if it has one.
+struct Loaded<P: Position> {
+    study: Arc<warpbench::study::Study<P>>,
+    truth: Option<TrueWarps<P>>,
+}
+
+enum AnyLoaded {
+    Planar(Loaded<Point>),
+    Spatial(Loaded<Point3>),
+}
+
+/// A study: subjects, their recordings' aligned and trimmed pairs, and how
+/// they were trimmed. Immutable; `load_study` or `demo_study` make one.
+#[pyclass(module = "warpbench", frozen)]
+pub struct Study {
+    loaded: Arc<AnyLoaded>,
+    prep: PrepOptions,
+    /// The study folder (none: the built-in demo).
+    path: Option<PathBuf>,
+}
+
+/// The trims' rule by its command-line name.
+fn parse_trim(name: &str) -> PyResult<TrimRule> {
+    match name {
+        "fixed" => Ok(TrimRule::Fixed),
+        "auto" => Ok(TrimRule::Auto),
+        other => Err(PyValueError::new_err(format!(
+            "trim: {other:?}; expected \"fixed\" or \"auto\""
+        ))),
+    }
+}
+
+fn parse_dims(dims: u8) -> PyResult<Dims> {
+    match dims {
+        2 => Ok(Dims::Planar),
+        3 => Ok(Dims::Spatial),
+        other => Err(PyValueError::new_err(format!(
+            "dims: {other}; expected 2 (the paper's plane) or 3"
+        ))),
+    }
+}
+
+/// The study of `dir` (or the demo) in space `S`, and its truth.
+fn load_in<S: Simulated>(
+    dir: Option<&std::path::Path>,
+    options: &LoadOptions,
+) -> Result<Loaded<S::Point>, PyErr>
+where
+    S::Point: SamplePosition,
+{
+    let study = match dir {
+        Some(dir) => {
+            study_folder::load_study_as::<S::Point>(dir, options, &NoProgress)
+                .map_err(|e| study_error(&e))?
+                .study
+        }
+        None => {
+            warpbench::demo::demo_study::<S>(&SimOptions::default(), &options.prep, &NoProgress)
+                .map_err(|e| {
+                    StudyError::new_err(format!(
+                        "the built-in demo study: {}",
+                        crate::errors::chain_text(&e)
+                    ))
+                })?
+                .study
+        }
+    };
+    let truth = warpbench::demo::study_truth::<S>(dir).map_err(|e| study_error(&e))?;
+    Ok(Loaded {
+        study: Arc::new(study),
+        truth: truth.warps,
+    })
+}
+
+/// What `load_study` and `demo_study` were asked for.
+struct StudyRequest<'a> {
+    /// None: the built-in demo.
+    path: Option<PathBuf>,
+    dims: u8,
+    trim: &'a str,
+    trim_start_s: f64,
+    trim_end_s: f64,
+    cache: bool,
+    skip_bad: bool,
+}
+
+fn load(py: Python<'_>, request: StudyRequest<'_>) -> PyResult<Study> {
+    let StudyRequest {
+        path,
+        dims,
+        trim,
+        trim_start_s,
+        trim_end_s,
+        cache,
+        skip_bad,
+    } = request;
+    let dims = parse_dims(dims)?;
+    for (name, value) in [("trim_start_s", trim_start_s), ("trim_end_s", trim_end_s)] {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "{name}: {value}; expected seconds ≥ 0"
+            )));
+        }
+    }
+    let prep = PrepOptions::with_trims(trim_start_s, trim_end_s).with_rule(parse_trim(trim)?);
+    let options = LoadOptions {
+        prep,
+        skip_bad,
+        cache: PrepCache::chosen(!cache, None),
+    };
+    let dir = path.as_deref();
+    let loaded = py.detach(|| match dims {
+        Dims::Planar => load_in::<Planar>(dir, &options).map(AnyLoaded::Planar),
+        Dims::Spatial => load_in::<Spatial>(dir, &options).map(AnyLoaded::Spatial),
+    })?;
+    Ok(Study {
+        loaded: Arc::new(loaded),
+        prep,
+        path,
+    })
+}
+
+/// Loads the study folder `path` (session files, searched recursively), as
+/// `validate --study` does: each recording resampled to 120 Hz, aligned and
+/// trimmed (`trim`: "fixed" or "auto"; seconds at each end). `dims=3` keeps
+/// the sessions' z. `cache=True` keeps pre-processed sessions in the user's
+/// cache folder, as the command line does. A bad recording raises
+/// `StudyError` unless `skip_bad`.
+#[pyfunction]
+#[pyo3(signature = (path, dims = 2, trim = "fixed", trim_start_s = 20.0, trim_end_s = 2.0,
+    cache = true, skip_bad = false))]
+#[allow(clippy::too_many_arguments)]
+pub fn load_study(
+    py: Python<'_>,
+    path: PathBuf,
+    dims: u8,
+    trim: &str,
+    trim_start_s: f64,
+    trim_end_s: f64,
+    cache: bool,
+    skip_bad: bool,
+) -> PyResult<Study> {
+    load(
+        py,
+        StudyRequest {
+            path: Some(path),
+            dims,
+            trim,
+            trim_start_s,
+            trim_end_s,
+            cache,
+            skip_bad,
+        },
+    )
+}
+
+/// The built-in demo study (simulated subjects, the command line's default
+/// study), pre-processed with these trims.
+#[pyfunction]
+#[pyo3(signature = (dims = 2, trim = "fixed", trim_start_s = 20.0, trim_end_s = 2.0))]
+pub fn demo_study(
+    py: Python<'_>,
+    dims: u8,
+    trim: &str,
+    trim_start_s: f64,
+    trim_end_s: f64,
+) -> PyResult<Study> {
+    load(
+        py,
+        StudyRequest {
+            path: None,
+            dims,
+            trim,
+            trim_start_s,
+            trim_end_s,
+            cache: false,
+            skip_bad: false,
+        },
+    )
+}
+
+/// `validate --json` of `loaded` in space `S`: the validation, its trims,
+/// and with `bootstrap` the intervals.
+fn validation_json<S: EvalSpace>(
+    loaded: &Loaded<S::Point>,
+    prep: &PrepOptions,
+    options: &ValidateOptions,
+    bootstrap: Option<&BootstrapOptions>,
+) -> Result<String, String> {
+    let text = |e: &(dyn std::error::Error + 'static)| crate::errors::chain_text(e);
+    let study = &loaded.study;
+    let (validation, _) = warpbench::eval::validate::<S>(study, loaded.truth.as_ref(), options)
+        .map_err(|e| text(&e))?;
+    let uncertainty = match bootstrap {
+        Some(bootstrap) => {
+            let segment_samples =
+                warpbench::fit::segment_samples(options.segment_s).map_err(|e| text(&e))?;
+            let stats = StudyStats::<S>::of_study(study, segment_samples).map_err(|e| text(&e))?;
+            Some(
+                study_uncertainty::<S>(
+                    study,
+                    &stats.subjects,
+                    &validation,
+                    segment_samples,
+                    options.allow_reflection,
+                    bootstrap,
+                )
+                .map_err(|e| text(&e))?,
+            )
+        }
+        None => None,
+    };
+    serde_json::to_string_pretty(&ValidationReport {
+        validation: &validation,
+        trims: Trims::of(study, prep),
+        uncertainty: uncertainty.as_ref(),
+        retest: None,
+        reach: None,
+    })
+    .map_err(|e| e.to_string())
+}
+
+#[pymethods]
+impl Study {
+    /// 2 or 3.
+    #[getter]
+    fn dims(&self) -> u8 {
+        match &*self.loaded {
+            AnyLoaded::Planar(_) => 2,
+            AnyLoaded::Spatial(_) => 3,
+        }
+    }
+
+    /// The subjects' ids, in the study's order.
+    #[getter]
+    fn subjects(&self) -> Vec<String> {
+        match &*self.loaded {
+            AnyLoaded::Planar(l) => subjects_of(&l.study),
+            AnyLoaded::Spatial(l) => subjects_of(&l.study),
+        }
+    }
+
+    /// Every recording, subject by subject.
+    #[getter]
+    fn recordings(&self) -> Vec<Recording> {
+        let count = match &*self.loaded {
+            AnyLoaded::Planar(l) => l.study.recordings().count(),
+            AnyLoaded::Spatial(l) => l.study.recordings().count(),
+        };
+        (0..count)
+            .map(|index| Recording {
+                loaded: self.loaded.clone(),
+                index,
+            })
+            .collect()
+    }
+
+    /// The four tests, their ANOVA and Tukey-Kramer comparisons (and the
+    /// recovery, for a simulated study), as `validate --json`: the
+    /// result's `to_dict()` is that JSON, number for number. `ci=True`
+    /// adds the bootstrap intervals of `validate --ci` (`resamples`,
+    /// `block_s`, `seed`). `centred=False` measures without translating
+    /// the centres together (the window's "centring off").
+    #[pyo3(signature = (segment_s = None, centred = true, ci = false, resamples = 1000,
+        block_s = 2.0, seed = 0))]
+    #[allow(clippy::too_many_arguments)]
+    fn validate(
+        &self,
+        py: Python<'_>,
+        segment_s: Option<f64>,
+        centred: bool,
+        ci: bool,
+        resamples: usize,
+        block_s: f64,
+        seed: u64,
+    ) -> PyResult<Validation> {
+        let dims = parse_dims(self.dims())?;
+        let segment_s = segment_s.unwrap_or(dims.default_segment_s());
+        warpbench::fit::segment_samples(segment_s)
+            .map_err(|e| PyValueError::new_err(format!("segment_s: {e}")))?;
+        let options = ValidateOptions {
+            segment_s,
+            centred,
+            ..ValidateOptions::default()
+        };
+        let bootstrap = ci.then_some(BootstrapOptions {
+            resamples,
+            block_s,
+            seed,
+        });
+        let loaded = self.loaded.clone();
+        let prep = self.prep;
+        let json = py
+            .detach(|| match &*loaded {
+                AnyLoaded::Planar(l) => {
+                    validation_json::<Planar>(l, &prep, &options, bootstrap.as_ref())
+                }
+                AnyLoaded::Spatial(l) => {
+                    validation_json::<Spatial>(l, &prep, &options, bootstrap.as_ref())
+                }
+            })
+            .map_err(StudyError::new_err)?;
+        Ok(Validation { json })
+    }
+
+    fn __repr__(&self) -> String {
+        let place = match &self.path {
+            Some(path) => path.display().to_string(),
+            None => "the built-in demo".to_owned(),
+        };
+        format!(
+            "Study({place}: {} subjects, {} recordings, {}-D)",
+            self.subjects().len(),
+            self.recordings().len(),
+            self.dims()
+        )
+    }
+}
+
+fn subjects_of<P>(study: &warpbench::study::Study<P>) -> Vec<String> {
+    study.subjects.iter().map(|s| s.id.clone()).collect()
+}
+
+/// A recording's pairs: human and robot positions, and robot sample indices.
+type PairArrays<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, numpy::PyArray1<u32>>,
+);
+
+/// One recording of a study: its metadata, its aligned and trimmed pairs.
+#[pyclass(module = "warpbench", frozen)]
+pub struct Recording {
+    loaded: Arc<AnyLoaded>,
+    /// Its place among the study's recordings, subject by subject.
+    index: usize,
+}
+
+/// What a recording shows of itself, whatever its dimension.
+struct RecordingView {
+    name: String,
+    meta: warpbench::session::SessionMeta,
+    offset_samples: i64,
+    human_m: Vec<f64>,
+    robot_m: Vec<f64>,
+    sample_index: Vec<u32>,
+    dims: usize,
+}
+
+fn view_of<P: Position>(study: &warpbench::study::Study<P>, index: usize) -> Option<RecordingView> {
+    let recording = study.recordings().nth(index)?;
+    let pairs = recording.prepared.pairs.as_ref();
+    let flat = |points: &[P]| -> Vec<f64> {
+        points
+            .iter()
+            .flat_map(|p| (0..P::DIMS).map(|i| p.coord(i)).collect::<Vec<_>>())
+            .collect()
+    };
+    Some(RecordingView {
+        name: recording.name.clone(),
+        meta: recording.meta.clone(),
+        offset_samples: recording.prepared.alignment.offset_samples,
+        human_m: flat(pairs.human_m),
+        robot_m: flat(pairs.robot_m),
+        sample_index: pairs.sample_index.to_vec(),
+        dims: P::DIMS,
+    })
+}
+
+impl Recording {
+    fn view(&self) -> PyResult<RecordingView> {
+        match &*self.loaded {
+            AnyLoaded::Planar(l) => view_of(&l.study, self.index),
+            AnyLoaded::Spatial(l) => view_of(&l.study, self.index),
+        }
+        .ok_or_else(|| StudyError::new_err("the recording is not in its study"))
+    }
+
+    fn with_meta<T>(
+        &self,
+        f: impl Fn(&warpbench::study::Recording<Point>) -> T,
+        g: impl Fn(&warpbench::study::Recording<Point3>) -> T,
+    ) -> PyResult<T> {
+        let found = match &*self.loaded {
+            AnyLoaded::Planar(l) => l.study.recordings().nth(self.index).map(f),
+            AnyLoaded::Spatial(l) => l.study.recordings().nth(self.index).map(g),
+        };
+        found.ok_or_else(|| StudyError::new_err("the recording is not in its study"))
+    }
+}
+
+#[pymethods]
+impl Recording {
+    /// The session file's stem (the simulator's name in the demo).
+    #[getter]
+    fn name(&self) -> PyResult<String> {
+        self.with_meta(|r| r.name.clone(), |r| r.name.clone())
+    }
+
+    /// The subject's id.
+    #[getter]
+    fn subject(&self) -> PyResult<String> {
+        self.with_meta(|r| r.meta.subject.clone(), |r| r.meta.subject.clone())
+    }
+
+    /// The robot motion the subject mimicked.
+    #[getter]
+    fn motion(&self) -> PyResult<String> {
+        self.with_meta(|r| r.meta.motion.clone(), |r| r.meta.motion.clone())
+    }
+
+    /// The viewing (e.g. "v1", "v2": the test–retest's two).
+    #[getter]
+    fn viewing(&self) -> PyResult<String> {
+        self.with_meta(|r| r.meta.viewing.clone(), |r| r.meta.viewing.clone())
+    }
+
+    /// The subject's arm length, metres.
+    #[getter]
+    fn human_arm_m(&self) -> PyResult<f64> {
+        self.with_meta(|r| r.meta.human_arm_m, |r| r.meta.human_arm_m)
+    }
+
+    /// The robot's arm length, metres.
+    #[getter]
+    fn robot_arm_m(&self) -> PyResult<f64> {
+        self.with_meta(|r| r.meta.robot_arm_m, |r| r.meta.robot_arm_m)
+    }
+
+    /// The alignment: the human grid's index of robot sample 0 (120 Hz samples).
+    #[getter]
+    fn offset_samples(&self) -> PyResult<i64> {
+        self.with_meta(
+            |r| r.prepared.alignment.offset_samples,
+            |r| r.prepared.alignment.offset_samples,
+        )
+    }
+
+    /// The pairs as `(human, robot, sample_index)`: two `(n, dims)` arrays
+    /// in metres (human: shoulder frame; robot: its base frame) and each
+    /// pair's robot sample index `k` (time `k / 120` s).
+    #[getter]
+    fn pairs<'py>(&self, py: Python<'py>) -> PyResult<PairArrays<'py>> {
+        let view = self.view()?;
+        Ok((
+            arrays::array2(py, view.human_m, view.dims)?,
+            arrays::array2(py, view.robot_m, view.dims)?,
+            numpy::PyArray1::from_vec(py, view.sample_index),
+        ))
+    }
+
+    fn __repr__(&self) -> PyResult<String> {
+        let view = self.view()?;
+        Ok(format!(
+            "Recording({}: subject {}, {} pairs, offset {} samples)",
+            view.name,
+            view.meta.subject,
+            view.sample_index.len(),
+            view.offset_samples
+        ))
+    }
+}
+
+/// A study's validation: the JSON of `validate --json`, as a dict
+/// (`to_dict`), a table of columns (`table`) or the JSON text (`to_json`).
+#[pyclass(module = "warpbench", frozen)]
+pub struct Validation {
+    json: String,
+}
+
+#[pymethods]
+impl Validation {
+    /// The validation JSON as Python objects: equal to `json.loads` of
+    /// `validate --json`'s output for the same study and options.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("json")?.call_method1("loads", (&self.json,))
+    }
+
+    /// The JSON text `validate --json` prints (without its final newline).
+    fn to_json(&self) -> String {
+        self.json.clone()
+    }
+
+    /// Each test's subjects' mean errors as columns of equal length:
+    /// `{"test": [...], "subject": [...], "model": [...], "mean_error_m": [...]}`
+    /// (no pandas needed; `pandas.DataFrame(v.table())` makes a frame).
+    fn table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let value: serde_json::Value =
+            serde_json::from_str(&self.json).map_err(|e| StudyError::new_err(e.to_string()))?;
+        let (mut tests, mut subjects, mut models, mut errors) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for test in value["tests"].as_array().into_iter().flatten() {
+            let number = test["test"].as_u64().unwrap_or(0);
+            for (subject, per_model) in test["mean_error_m"].as_object().into_iter().flatten() {
+                for (model, error) in per_model.as_object().into_iter().flatten() {
+                    tests.push(number);
+                    subjects.push(subject.clone());
+                    models.push(model.clone());
+                    errors.push(error.as_f64().unwrap_or(f64::NAN));
+                }
+            }
+        }
+        let table = PyDict::new(py);
+        table.set_item("test", PyList::new(py, tests)?)?;
+        table.set_item("subject", PyList::new(py, subjects)?)?;
+        table.set_item("model", PyList::new(py, models)?)?;
+        table.set_item("mean_error_m", numpy::PyArray1::from_vec(py, errors))?;
+        Ok(table)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Validation({} bytes of JSON)", self.json.len())
+    }
+}

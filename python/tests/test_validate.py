@@ -1,0 +1,99 @@
+"""`Study.validate()` against `validate --json`: the same JSON, number for number."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import warpbench
+
+
+def test_the_demo_validation_is_the_command_lines(demo, cli):
+    ours = demo.validate().to_dict()
+    theirs = json.loads(cli("validate", "--json"))
+    assert ours == theirs
+
+
+def test_a_folder_validation_is_the_command_lines(folder, cli):
+    study = warpbench.load_study(folder, cache=False)
+    assert study.subjects == ["01", "02"]
+    assert len(study.recordings) == 8
+    ours = study.validate().to_dict()
+    theirs = json.loads(cli("validate", "--json", "--study", str(folder), "--no-cache"))
+    assert ours == theirs
+    # truth.json beside the sessions gives the recovery, as the command line's.
+    assert set(ours["recovery_mm"]) == {"01", "02"}
+
+
+def test_the_intervals_are_the_command_lines(folder, cli):
+    study = warpbench.load_study(folder, cache=False)
+    ours = study.validate(ci=True, resamples=60, seed=7).to_dict()
+    theirs = json.loads(
+        cli("validate", "--json", "--ci", "--resamples", "60", "--seed", "7",
+            "--study", str(folder), "--no-cache")
+    )
+    assert ours == theirs
+    assert "uncertainty" in ours
+
+
+def test_trims_and_segments_reach_the_core(folder, cli):
+    study = warpbench.load_study(folder, trim="auto", trim_start_s=10.0, trim_end_s=1.0, cache=False)
+    ours = study.validate(segment_s=0.75).to_dict()
+    theirs = json.loads(
+        cli("validate", "--json", "--study", str(folder), "--no-cache", "--trim", "auto",
+            "--trim-start-s", "10", "--trim-end-s", "1", "--segment-s", "0.75")
+    )
+    assert ours == theirs
+    assert ours["trims"]["trim_start_s"] == 10.0
+
+
+def test_the_table_holds_every_mean_error(demo):
+    validation = demo.validate()
+    table = validation.table()
+    tests = validation.to_dict()["tests"]
+    expected = sum(len(per_model) for t in tests for per_model in t["mean_error_m"].values())
+    assert len(table["test"]) == len(table["subject"]) == len(table["model"]) == expected
+    assert table["mean_error_m"].shape == (expected,)
+    row = 5
+    test = next(t for t in tests if t["test"] == table["test"][row])
+    assert test["mean_error_m"][table["subject"][row]][table["model"][row]] == table["mean_error_m"][row]
+
+
+def test_uncentred_errors_include_the_drift(demo):
+    centred = demo.validate().to_dict()["tests"][0]["mean_error_m"]
+    uncentred = demo.validate(centred=False).to_dict()["tests"][0]["mean_error_m"]
+    # Translating the centres together can only help the median in the mean over subjects.
+    mean = lambda d: np.mean([v for s in d.values() for v in s.values()])  # noqa: E731
+    assert mean(uncentred) > mean(centred)
+
+
+def test_the_three_dimensional_demo_validates(cli):
+    study = warpbench.demo_study(dims=3)
+    assert study.dims == 3
+    ours = study.validate().to_dict()
+    theirs = json.loads(cli("validate", "--json", "--dims", "3"))
+    assert ours == theirs
+
+
+def test_bad_studies_raise_study_errors(tmp_path):
+    with pytest.raises(warpbench.StudyError, match="no session files"):
+        warpbench.load_study(tmp_path, cache=False)
+    (tmp_path / "broken.mcap").write_bytes(b"not an mcap file at all")
+    with pytest.raises(warpbench.StudyError, match="broken.mcap"):
+        warpbench.load_study(tmp_path, cache=False)
+    with pytest.raises(warpbench.StudyError, match="not a folder"):
+        warpbench.load_study(tmp_path / "broken.mcap", cache=False)
+    assert issubclass(warpbench.StudyError, warpbench.WarpbenchError)
+    assert not issubclass(warpbench.StudyError, (OSError, ValueError))
+
+
+def test_bad_options_are_value_errors(demo):
+    with pytest.raises(ValueError, match="dims"):
+        warpbench.demo_study(dims=4)
+    with pytest.raises(ValueError, match="trim"):
+        warpbench.demo_study(trim="sometimes")
+    with pytest.raises(ValueError, match="trim_start_s"):
+        warpbench.demo_study(trim_start_s=math.nan)
+    with pytest.raises(ValueError, match="segment_s"):
+        demo.validate(segment_s=0.0)

@@ -1,0 +1,36 @@
+"""warpbench for Python: the natural human-to-robot motion mapping
+(Pierce & Kuchenbecker 2012) over the same pure core as the command line.
+
+Arrays are float64, C-contiguous, shape ``(n, 2)`` or ``(n, 3)``, metres.
+See docs/python.md for a tour.
+"""
+
+from warpbench._warpbench import (
+    SAMPLE_RATE_HZ,
+    CaptureImportError,
+    FitError,
+    Mapping,
+    Recording,
+    Study,
+    StudyError,
+    Validation,
+    WarpbenchError,
+    demo_study,
+    fit,
+    load_study,
+)
+
+__all__ = [
+    "SAMPLE_RATE_HZ",
+    "CaptureImportError",
+    "FitError",
+    "Mapping",
+    "Recording",
+    "Study",
+    "StudyError",
+    "Validation",
+    "WarpbenchError",
+    "demo_study",
+    "fit",
+    "load_study",
+]

@@ -1,0 +1,101 @@
+"""Type stubs of the compiled module (see the docstrings there)."""
+
+import os
+from typing import Any, Dict, List, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+SAMPLE_RATE_HZ: float
+
+class WarpbenchError(Exception): ...
+class StudyError(WarpbenchError): ...
+class FitError(WarpbenchError): ...
+class CaptureImportError(WarpbenchError): ...
+
+FloatArray = npt.NDArray[np.float64]
+
+class Mapping:
+    @property
+    def model(self) -> str: ...
+    @property
+    def dims(self) -> int: ...
+    @property
+    def parameters(self) -> Dict[str, float]: ...
+    @property
+    def ci95(self) -> Optional[Dict[str, Tuple[float, float]]]: ...
+    def apply(self, points: FloatArray) -> FloatArray: ...
+    def to_json(self) -> str: ...
+    @classmethod
+    def from_json(cls, text: str) -> "Mapping": ...
+
+def fit(
+    human: FloatArray,
+    robot: FloatArray,
+    model: str = "affine",
+    segment_s: Optional[float] = None,
+    rate_hz: float = 120.0,
+    human_arm_m: Optional[float] = None,
+    robot_arm_m: Optional[float] = None,
+    allow_reflection: bool = False,
+    ci: bool = False,
+    resamples: int = 1000,
+    block_s: float = 2.0,
+    seed: int = 0,
+) -> Mapping: ...
+
+class Recording:
+    @property
+    def name(self) -> str: ...
+    @property
+    def subject(self) -> str: ...
+    @property
+    def motion(self) -> str: ...
+    @property
+    def viewing(self) -> str: ...
+    @property
+    def human_arm_m(self) -> float: ...
+    @property
+    def robot_arm_m(self) -> float: ...
+    @property
+    def offset_samples(self) -> int: ...
+    @property
+    def pairs(self) -> Tuple[FloatArray, FloatArray, npt.NDArray[np.uint32]]: ...
+
+class Validation:
+    def to_dict(self) -> Dict[str, Any]: ...
+    def to_json(self) -> str: ...
+    def table(self) -> Dict[str, Union[List[Any], FloatArray]]: ...
+
+class Study:
+    @property
+    def dims(self) -> int: ...
+    @property
+    def subjects(self) -> List[str]: ...
+    @property
+    def recordings(self) -> List[Recording]: ...
+    def validate(
+        self,
+        segment_s: Optional[float] = None,
+        centred: bool = True,
+        ci: bool = False,
+        resamples: int = 1000,
+        block_s: float = 2.0,
+        seed: int = 0,
+    ) -> Validation: ...
+
+def load_study(
+    path: Union[str, "os.PathLike[str]"],
+    dims: int = 2,
+    trim: str = "fixed",
+    trim_start_s: float = 20.0,
+    trim_end_s: float = 2.0,
+    cache: bool = True,
+    skip_bad: bool = False,
+) -> Study: ...
+def demo_study(
+    dims: int = 2,
+    trim: str = "fixed",
+    trim_start_s: float = 20.0,
+    trim_end_s: float = 2.0,
+) -> Study: ...
