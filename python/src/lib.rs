@@ -6,7 +6,9 @@
 mod arrays;
 mod errors;
 mod mapping;
+mod progress;
 mod study;
+mod warp;
 
 use pyo3::prelude::*;
 
@@ -27,6 +29,7 @@ fn _warpbench(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<study::Validation>()?;
     m.add_function(wrap_pyfunction!(study::load_study, m)?)?;
     m.add_function(wrap_pyfunction!(study::demo_study, m)?)?;
+    m.add_function(wrap_pyfunction!(warp::warp_grid, m)?)?;
     m.add("SAMPLE_RATE_HZ", warpbench::SAMPLE_RATE_HZ)?;
     Ok(())
 }

@@ -17,18 +17,21 @@ use warpbench::fit::{Dims, Planar, Point, Point3, Position, Spatial};
 use warpbench::io::prep_cache::PrepCache;
 use warpbench::io::study_folder::{self, LoadOptions};
 use warpbench::prep::{PrepOptions, SamplePosition, TrimRule};
-use warpbench::progress::NoProgress;
 use warpbench::report::{Trims, ValidationReport};
 use warpbench::sim::{SimOptions, Simulated};
 use warpbench::truth::TrueWarps;
 
 use crate::arrays;
 use crate::errors::{StudyError, study_error};
+use crate::progress::Tqdm;
 
 /// A loaded study of one dimension, and its ground truth if it has one.
 struct Loaded<P: Position> {
     study: Arc<warpbench::study::Study<P>>,
     truth: Option<TrueWarps<P>>,
+    /// What the command line prints on stderr: skipped recordings, the
+    /// cache's warning, the truth's note (Python warnings here).
+    notes: Vec<String>,
 }
 
 enum AnyLoaded {
@@ -75,27 +78,36 @@ fn load_in<S: Simulated>(
 where
     S::Point: SamplePosition,
 {
+    let mut notes = Vec::new();
     let study = match dir {
         Some(dir) => {
-            study_folder::load_study_as::<S::Point>(dir, options, &NoProgress)
-                .map_err(|e| study_error(&e))?
-                .study
+            let loaded = study_folder::load_study_as::<S::Point>(dir, options, &Tqdm::default())
+                .map_err(|e| study_error(&e))?;
+            notes.extend(loaded.skipped.iter().map(|e| format!("skipped: {e}")));
+            notes.extend(loaded.cache_warning);
+            loaded.study
         }
         None => {
-            warpbench::demo::demo_study::<S>(&SimOptions::default(), &options.prep, &NoProgress)
-                .map_err(|e| {
-                    StudyError::new_err(format!(
-                        "the built-in demo study: {}",
-                        crate::errors::chain_text(&e)
-                    ))
-                })?
-                .study
+            warpbench::demo::demo_study::<S>(
+                &SimOptions::default(),
+                &options.prep,
+                &Tqdm::default(),
+            )
+            .map_err(|e| {
+                StudyError::new_err(format!(
+                    "the built-in demo study: {}",
+                    crate::errors::chain_text(&e)
+                ))
+            })?
+            .study
         }
     };
     let truth = warpbench::demo::study_truth::<S>(dir).map_err(|e| study_error(&e))?;
+    notes.extend(truth.note);
     Ok(Loaded {
         study: Arc::new(study),
         truth: truth.warps,
+        notes,
     })
 }
 
@@ -140,6 +152,14 @@ fn load(py: Python<'_>, request: StudyRequest<'_>) -> PyResult<Study> {
         Dims::Planar => load_in::<Planar>(dir, &options).map(AnyLoaded::Planar),
         Dims::Spatial => load_in::<Spatial>(dir, &options).map(AnyLoaded::Spatial),
     })?;
+    let notes = match &loaded {
+        AnyLoaded::Planar(l) => &l.notes,
+        AnyLoaded::Spatial(l) => &l.notes,
+    };
+    let warnings = py.import("warnings")?;
+    for note in notes {
+        warnings.call_method1("warn", (note.as_str(),))?;
+    }
     Ok(Study {
         loaded: Arc::new(loaded),
         prep,
@@ -328,6 +348,34 @@ impl Study {
             })
             .map_err(StudyError::new_err)?;
         Ok(Validation { json })
+    }
+
+    /// The test–retest across the two viewings, as `validate --retest`
+    /// gives it (its JSON's `"retest"`): each subject's mappings fitted per
+    /// viewing, and per parameter ICC(2,1) and ICC(3,1) (Shrout & Fleiss
+    /// 1979) with their 95 % intervals.
+    #[pyo3(signature = (segment_s = None))]
+    fn retest<'py>(&self, py: Python<'py>, segment_s: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
+        let dims = parse_dims(self.dims())?;
+        let segment_s = segment_s.unwrap_or(dims.default_segment_s());
+        let segment_samples = warpbench::fit::segment_samples(segment_s)
+            .map_err(|e| PyValueError::new_err(format!("segment_s: {e}")))?;
+        let loaded = self.loaded.clone();
+        let json = py
+            .detach(|| {
+                let retest = match &*loaded {
+                    AnyLoaded::Planar(l) => {
+                        warpbench::eval::retest::retest::<Planar>(&l.study, segment_samples, false)
+                    }
+                    AnyLoaded::Spatial(l) => {
+                        warpbench::eval::retest::retest::<Spatial>(&l.study, segment_samples, false)
+                    }
+                }
+                .map_err(|e| crate::errors::chain_text(&e))?;
+                serde_json::to_string(&retest).map_err(|e| e.to_string())
+            })
+            .map_err(StudyError::new_err)?;
+        py.import("json")?.call_method1("loads", (json,))
     }
 
     fn __repr__(&self) -> String {

@@ -97,3 +97,25 @@ def test_bad_options_are_value_errors(demo):
         warpbench.demo_study(trim_start_s=math.nan)
     with pytest.raises(ValueError, match="segment_s"):
         demo.validate(segment_s=0.0)
+
+
+def test_the_retest_is_the_command_lines(folder, cli):
+    study = warpbench.load_study(folder, cache=False)
+    theirs = json.loads(cli("validate", "--json", "--retest", "--study", str(folder), "--no-cache"))
+    assert study.retest() == theirs["retest"]
+
+
+def test_a_retest_needs_two_viewings(folder, tmp_path):
+    for session in folder.glob("*_v1.mcap"):
+        (tmp_path / session.name).write_bytes(session.read_bytes())
+    with pytest.raises(warpbench.StudyError, match="viewing"):
+        warpbench.load_study(tmp_path, cache=False).retest()
+
+
+def test_skipped_recordings_are_warnings(folder, tmp_path):
+    for session in folder.glob("*.mcap"):
+        (tmp_path / session.name).write_bytes(session.read_bytes())
+    (tmp_path / "s09_m1_v1.mcap").write_bytes(b"truncated")
+    with pytest.warns(UserWarning, match="skipped: .*s09_m1_v1"):
+        study = warpbench.load_study(tmp_path, cache=False, skip_bad=True)
+    assert len(study.recordings) == 8

@@ -18,6 +18,7 @@ from warpbench._warpbench import (
     demo_study,
     fit,
     load_study,
+    warp_grid,
 )
 
 __all__ = [
@@ -33,4 +34,5 @@ __all__ = [
     "demo_study",
     "fit",
     "load_study",
+    "warp_grid",
 ]

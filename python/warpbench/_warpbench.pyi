@@ -83,6 +83,7 @@ class Study:
         block_s: float = 2.0,
         seed: int = 0,
     ) -> Validation: ...
+    def retest(self, segment_s: Optional[float] = None) -> Dict[str, Any]: ...
 
 def load_study(
     path: Union[str, "os.PathLike[str]"],
@@ -99,3 +100,8 @@ def demo_study(
     trim_start_s: float = 20.0,
     trim_end_s: float = 2.0,
 ) -> Study: ...
+def warp_grid(
+    mapping: Mapping,
+    spacing_m: float = 0.05,
+    extent_m: Optional[Tuple[float, float, float, float]] = None,
+) -> Tuple[FloatArray, FloatArray]: ...

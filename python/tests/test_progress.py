@@ -1,0 +1,39 @@
+"""Loads report their progress to tqdm when it is installed, and are silent without it."""
+
+import sys
+import types
+
+import warpbench
+
+
+class FakeBar:
+    made = []
+
+    def __init__(self, desc=None, total=None, leave=True):
+        self.desc, self.total, self.leave, self.done, self.closed = desc, total, leave, 0, False
+        FakeBar.made.append(self)
+
+    def update(self, n):
+        self.done += n
+
+    def close(self):
+        self.closed = True
+
+
+def test_a_load_drives_a_tqdm_bar(monkeypatch, folder):
+    fake = types.ModuleType("tqdm.auto")
+    fake.tqdm = FakeBar
+    monkeypatch.setitem(sys.modules, "tqdm.auto", fake)
+    FakeBar.made = []
+    study = warpbench.load_study(folder, cache=False)
+    assert FakeBar.made, "no bar was made"
+    bar = FakeBar.made[0]
+    assert bar.total == len(study.recordings) == bar.done
+    assert bar.closed and bar.leave is False
+
+
+def test_without_tqdm_a_load_is_silent(monkeypatch, folder, capsys):
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)  # import fails
+    assert len(warpbench.load_study(folder, cache=False).recordings) == 8
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err == ""
