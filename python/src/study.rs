@@ -350,6 +350,23 @@ impl Study {
         Ok(Validation { json })
     }
 
+    /// One row per recording — its metadata, alignment (offset, cost, the
+    /// plane it was aligned in), pairs, duration and trims — as `inspect
+    /// --json` gives it: `{"recordings": {name: row}}`.
+    fn inspect<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let rows = match &*self.loaded {
+            AnyLoaded::Planar(l) => warpbench::report::inspection(&l.study, &self.prep),
+            AnyLoaded::Spatial(l) => warpbench::report::inspection(&l.study, &self.prep),
+        };
+        let rows: std::collections::BTreeMap<&str, &warpbench::report::InspectRow> = rows
+            .iter()
+            .map(|(name, row)| (name.as_str(), row))
+            .collect();
+        let json = serde_json::to_string(&serde_json::json!({ "recordings": rows }))
+            .map_err(|e| StudyError::new_err(e.to_string()))?;
+        py.import("json")?.call_method1("loads", (json,))
+    }
+
     /// The test–retest across the two viewings, as `validate --retest`
     /// gives it (its JSON's `"retest"`): each subject's mappings fitted per
     /// viewing, and per parameter ICC(2,1) and ICC(3,1) (Shrout & Fleiss

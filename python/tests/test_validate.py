@@ -119,3 +119,14 @@ def test_skipped_recordings_are_warnings(folder, tmp_path):
     with pytest.warns(UserWarning, match="skipped: .*s09_m1_v1"):
         study = warpbench.load_study(tmp_path, cache=False, skip_bad=True)
     assert len(study.recordings) == 8
+
+
+def test_inspect_is_the_command_lines(folder, cli):
+    study = warpbench.load_study(folder, trim="auto", trim_start_s=15.0, cache=False)
+    theirs = json.loads(cli("inspect", "--json", "--study", str(folder), "--no-cache",
+                            "--trim", "auto", "--trim-start-s", "15"))
+    assert study.inspect() == theirs
+    row = theirs["recordings"]["s01_m1_v1"]
+    recording = next(r for r in study.recordings if r.name == "s01_m1_v1")
+    assert row["offset_samples"] == recording.offset_samples
+    assert row["pairs"] == len(recording.pairs[0])

@@ -2,7 +2,6 @@
 
 use anyhow::Result;
 use clap::Args;
-use serde::Serialize;
 
 use super::StudyArgs;
 use super::study_source::load_study;
@@ -20,24 +19,6 @@ pub struct InspectArgs {
     /// its own coordinate plane, as `validate --dims 3` and the 3-D window align it.
     #[arg(long, value_enum, default_value_t = fit::Dims::Planar, value_name = "2|3", hide_possible_values = true)]
     pub dims: fit::Dims,
-}
-
-/// One row of `inspect --json`.
-#[derive(Serialize)]
-struct InspectRow<'a> {
-    subject: &'a str,
-    motion: &'a str,
-    viewing: &'a str,
-    /// The coordinate plane the recording was aligned in (`prep::AlignmentPlane`).
-    alignment_plane: &'static str,
-    offset_samples: i64,
-    offset_s: f64,
-    alignment_cost_m: f64,
-    pairs: usize,
-    duration_s: f64,
-    /// The trims this recording got (the auto rule shortens them for a short one).
-    trim_start_s: f64,
-    trim_end_s: f64,
 }
 
 /// `warpbench inspect`: alignment and pairs per recording.
@@ -59,29 +40,12 @@ fn print_inspection<P: SamplePosition>(
     prep: &PrepOptions,
     json: bool,
 ) -> Result<()> {
-    let rows: Vec<(&str, InspectRow)> = study
-        .recordings()
-        .map(|r| {
-            let a = &r.prepared.alignment;
-            let trim = prep.trims_for(r.prepared.duration_s());
-            let row = InspectRow {
-                subject: &r.meta.subject,
-                motion: &r.meta.motion,
-                viewing: &r.meta.viewing,
-                alignment_plane: P::alignment_plane(&r.prepared.robot_m).name(),
-                offset_samples: a.offset_samples,
-                offset_s: a.offset_samples as f64 / crate::SAMPLE_RATE_HZ,
-                alignment_cost_m: a.cost_m,
-                pairs: r.prepared.pairs.len(),
-                duration_s: r.prepared.duration_s(),
-                trim_start_s: trim.start_s,
-                trim_end_s: trim.end_s,
-            };
-            (r.name.as_str(), row)
-        })
-        .collect();
+    let rows = crate::report::inspection(study, prep);
     if json {
-        let rows: std::collections::BTreeMap<&str, InspectRow> = rows.into_iter().collect();
+        let rows: std::collections::BTreeMap<&str, &crate::report::InspectRow> = rows
+            .iter()
+            .map(|(name, row)| (name.as_str(), row))
+            .collect();
         println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({ "recordings": rows }))?
