@@ -4,6 +4,7 @@
 //! errors raised as exceptions with the command line's messages.
 
 mod arrays;
+mod capture_import;
 mod errors;
 mod mapping;
 mod progress;
@@ -30,6 +31,7 @@ fn _warpbench(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::load_study, m)?)?;
     m.add_function(wrap_pyfunction!(study::demo_study, m)?)?;
     m.add_function(wrap_pyfunction!(warp::warp_grid, m)?)?;
+    m.add_function(wrap_pyfunction!(capture_import::import_capture, m)?)?;
     m.add("SAMPLE_RATE_HZ", warpbench::SAMPLE_RATE_HZ)?;
     Ok(())
 }

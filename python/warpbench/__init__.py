@@ -17,6 +17,7 @@ from warpbench._warpbench import (
     WarpbenchError,
     demo_study,
     fit,
+    import_capture,
     load_study,
     warp_grid,
 )
@@ -33,6 +34,7 @@ __all__ = [
     "WarpbenchError",
     "demo_study",
     "fit",
+    "import_capture",
     "load_study",
     "warp_grid",
 ]

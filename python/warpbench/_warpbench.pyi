@@ -106,3 +106,32 @@ def warp_grid(
     spacing_m: float = 0.05,
     extent_m: Optional[Tuple[float, float, float, float]] = None,
 ) -> Tuple[FloatArray, FloatArray]: ...
+Marker = Union[str, Tuple[float, float, float]]
+
+def import_capture(
+    human: Union[str, "os.PathLike[str]"],
+    robot: Union[str, "os.PathLike[str]"],
+    out: Union[str, "os.PathLike[str]"],
+    *,
+    subject: str,
+    motion: str,
+    viewing: str,
+    shoulder: Marker,
+    medial: Marker,
+    hand: List[str] = ...,
+    elbow: Optional[str] = None,
+    up: str = "+z",
+    human_topic: Optional[str] = None,
+    human_frame: Optional[str] = None,
+    rigid_body: Optional[str] = None,
+    robot_topic: Optional[str] = None,
+    robot_frame: Optional[str] = None,
+    robot_base: Optional[str] = None,
+    robot_joints: Optional[Tuple[str, str]] = None,
+    robot_links_m: Tuple[float, float] = (0.5, 0.321),
+    robot_origin_m: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+    robot_axes: str = "rep103",
+    human_arm_m: Optional[float] = None,
+    robot_arm_m: Optional[float] = None,
+    force: bool = False,
+) -> "os.PathLike[str]": ...
