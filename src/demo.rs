@@ -151,3 +151,39 @@ fn truth_dims(text: &str) -> Option<u64> {
     let value: serde_json::Value = serde_json::from_str(text).ok()?;
     Some(value.get("dims").and_then(|d| d.as_u64()).unwrap_or(2))
 }
+
+/// The synthetic subjects' true parameters, which the task's simulated
+/// operator is modelled on: the demo's own (no `dir`), a simulated study's
+/// `truth.json`, or none (with a note when the truth is a 3-D study's).
+pub fn task_truth(
+    dir: Option<&Path>,
+) -> Result<(Option<Vec<sim::SubjectParams>>, Option<String>), TruthFileError> {
+    let Some(dir) = dir else {
+        return Ok((Some(sim::subjects(&SimOptions::default())), None));
+    };
+    let path = dir.join("truth.json");
+    if !path.is_file() {
+        return Ok((None, None));
+    }
+    let text = std::fs::read_to_string(&path).map_err(|source| TruthFileError::Read {
+        path: path.clone(),
+        source,
+    })?;
+    if truth_dims(&text) == Some(3) {
+        let note = format!(
+            "{} is the truth of a 3-D study; the task is planar, so the operator is modelled from held-out recordings",
+            path.display()
+        );
+        return Ok((None, Some(note)));
+    }
+    let truth: sim::Truth =
+        serde_json::from_str(&text).map_err(|source| TruthFileError::NotATruthFile {
+            path,
+            kind: "",
+            source,
+        })?;
+    Ok((
+        Some(truth.subjects.into_values().map(|s| s.params).collect()),
+        None,
+    ))
+}

@@ -173,7 +173,7 @@ fn render_task(args: &FigureArgs, segment_s: f64, outputs: &[Output]) -> Result<
     let test = crate::eval::Test::from_number(args.test).context("--test")?;
     let run = super::task::simulate(
         &args.study,
-        super::task::TaskRequest {
+        crate::task::study_run::TaskRequest {
             spec: TaskSpec::default(),
             test,
             models: Model::ALL.to_vec(),

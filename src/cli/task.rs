@@ -10,15 +10,15 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use serde::Serialize;
 
 use super::StudyArgs;
-use crate::eval::{StudyStats, Test};
+use crate::eval::Test;
 use crate::fit::{self, Model};
 use crate::io::task_session;
-use crate::sim::{self, SimOptions, SubjectParams};
-use crate::task::compare::{self, Comparison, MeanSe, Measure};
-use crate::task::{self, BlockScore, OperatorParams, TaskBlock, TaskSpec, TaskStudyOptions};
+use crate::sim::SubjectParams;
+use crate::task::compare::{Comparison, MeanSe, Measure};
+use crate::task::study_run::{OperatorModelJson, SimulatedTask, TaskReport, TaskRequest};
+use crate::task::{self, BlockScore, TaskBlock, TaskSpec};
 
 #[derive(Debug, Args)]
 pub struct TaskArgs {
@@ -89,44 +89,6 @@ pub struct TaskArgs {
     pub robot: super::robot::RobotChoiceArgs,
 }
 
-/// The design as the JSON reports it.
-#[derive(Serialize)]
-struct TaskJson<'a> {
-    targets: usize,
-    amplitudes_m: &'a [f64],
-    widths_m: &'a [f64],
-    dwell_s: f64,
-    timeout_s: f64,
-}
-
-/// `task --json`.
-#[derive(Serialize)]
-struct Report<'a> {
-    task: TaskJson<'a>,
-    operator: &'a str,
-    /// The simulated operator's parameters and where its `g` came from.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    operator_model: Option<OperatorModelJson>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    test: Option<u8>,
-    subjects: &'a BTreeMap<String, BTreeMap<Model, BlockScore>>,
-    /// Per measure and mapping: the mean ± s.e. over subjects.
-    summary: BTreeMap<&'static str, BTreeMap<&'static str, MeanSe>>,
-    anova: BTreeMap<&'static str, Comparison>,
-}
-
-#[derive(Serialize)]
-struct OperatorModelJson {
-    correspondence: &'static str,
-    seed: u64,
-    /// The arm driven.
-    robot: String,
-    /// Each subject's rings' centre, metres (robot frame).
-    ring_centres_m: BTreeMap<String, [f64; 2]>,
-    #[serde(flatten)]
-    params: OperatorParams,
-}
-
 /// `warpbench task`.
 pub fn task_command(args: &TaskArgs) -> Result<()> {
     if !args.report.is_empty() {
@@ -160,19 +122,16 @@ pub fn task_command(args: &TaskArgs) -> Result<()> {
             centre_m,
         },
     )?;
-    let (blocks, truth, options) = (run.blocks, run.truth, run.options);
-    let robot = crate::robot::reach_check::ReachCheck::<fit::Point>::robot_name(&options.robot);
-    let ring_centres_m: BTreeMap<String, [f64; 2]> = blocks
-        .iter()
-        .map(|b| (b.meta.subject.clone(), b.meta.centre_m))
-        .collect();
+    let operator_model = OperatorModelJson::of(&run, args.seed);
     if !args.json && (args.robot.urdf.is_some() || centre_m.is_some() || run.rings_moved) {
-        let centres: Vec<String> = ring_centres_m
+        let centres: Vec<String> = operator_model
+            .ring_centres_m
             .iter()
             .map(|(s, [x, y])| format!("{s} ({x:.3}, {y:.3})"))
             .collect();
         println!(
-            "robot: {robot}; rings about {} m{}",
+            "robot: {}; rings about {} m{}",
+            operator_model.robot,
             centres.join(", "),
             if run.rings_moved {
                 " (moved from the subjects' robot centres to where the arm reaches every target)"
@@ -182,139 +141,42 @@ pub fn task_command(args: &TaskArgs) -> Result<()> {
         );
     }
     if let Some(out) = &args.out {
-        write_blocks(out, &blocks, args.force)?;
+        write_blocks(out, &run.blocks, args.force)?;
     }
-    write_rrd(args.rrd.as_deref(), &blocks)?;
-    let scores = score_blocks(&blocks, args.trials)?;
-    let correspondence = if truth.is_some() {
-        "truth"
-    } else {
-        "held_out_variable_similarity"
-    };
+    write_rrd(args.rrd.as_deref(), &run.blocks)?;
+    let scores = score_blocks(&run.blocks, args.trials)?;
     print_report(
         args,
-        &options.spec,
+        &run.options.spec,
         "simulated",
-        Some(OperatorModelJson {
-            correspondence,
-            seed: args.seed,
-            robot,
-            ring_centres_m,
-            params: options.params,
-        }),
+        Some(operator_model),
         Some(test),
         &scores,
     )
 }
 
-/// A simulated task study: its blocks, whether the study had a truth, the options it ran with.
-pub(crate) struct SimulatedTask {
-    pub blocks: Vec<TaskBlock>,
-    pub truth: Option<Vec<SubjectParams>>,
-    pub options: TaskStudyOptions,
-    /// Some subject's rings were placed away from its robot centre.
-    pub rings_moved: bool,
-}
-
-/// What a simulated task study runs: the design, the test that trains the
-/// mappings, the models, `subject` (an id or `all`), the seed, the
-/// variable similarity's segment, the arm and the rings' centre.
-pub(crate) struct TaskRequest<'a> {
-    pub spec: TaskSpec,
-    pub test: Test,
-    pub models: Vec<Model>,
-    pub subject: &'a str,
-    pub seed: u64,
-    pub segment_s: f64,
-    pub robot: crate::robot::choice::Robot,
-    pub centre_m: Option<fit::Point>,
-}
-
-/// Loads the study and runs the simulated operator as `request` says, each
-/// mapping trained as its test trains it.
+/// Loads the study and runs the simulated operator as `request` says
+/// ([`task::study_run::simulate`]).
 pub(crate) fn simulate(study_args: &StudyArgs, request: TaskRequest<'_>) -> Result<SimulatedTask> {
-    let TaskRequest {
-        spec,
-        test,
-        models,
-        subject,
-        seed,
-        segment_s,
-        robot,
-        centre_m,
-    } = request;
-    spec.check()?;
-    let n = fit::segment_samples(segment_s).context("--segment-s")?;
+    request.spec.check()?;
+    fit::segment_samples(request.segment_s).context("--segment-s")?;
     let study = super::load_study::<crate::fit::Planar>(study_args)?.study;
-    let subjects: Vec<usize> = if subject == "all" {
-        (0..study.subjects.len()).collect()
-    } else {
-        match study.subjects.iter().position(|s| s.id == subject) {
-            Some(s) => vec![s],
-            None => bail!(
-                "--subject {subject}: no such subject (subjects: {})",
-                study.subject_ids()
-            ),
-        }
-    };
     let truth = load_truth_params(study_args)?;
-    let stats = StudyStats::new(&study, n)?;
-    let options = TaskStudyOptions {
-        spec,
-        test,
-        models,
-        subjects,
-        seed,
-        params: OperatorParams::default(),
-        robot,
-        centre_m,
-    };
-    let blocks = task::run_study(&study, &stats, truth.as_deref(), &options)?;
-    let rings_moved = options.centre_m.is_none()
-        && blocks.iter().any(|b| {
-            study
-                .subjects
-                .iter()
-                .position(|s| s.id == b.meta.subject)
-                .is_some_and(|s| {
-                    let c = task::plan::robot_centre(&study, s);
-                    [c.x, c.y] != b.meta.centre_m
-                })
-        });
-    Ok(SimulatedTask {
-        blocks,
-        truth,
-        options,
-        rings_moved,
+    task::study_run::simulate(&study, truth, request).map_err(|e| match e {
+        task::study_run::TaskRunError::UnknownSubject { subject, known } => {
+            anyhow::anyhow!("--subject {subject}: no such subject (subjects: {known})")
+        }
+        other => other.into(),
     })
 }
 
-/// The synthetic subjects' true parameters: the demo's own, or a simulated
-/// study's `truth.json`; `None` for a study without one.
+/// The synthetic subjects' true parameters ([`crate::demo::task_truth`]), its note on stderr.
 fn load_truth_params(args: &StudyArgs) -> Result<Option<Vec<SubjectParams>>> {
-    let Some(dir) = &args.study else {
-        return Ok(Some(sim::subjects(&SimOptions::default())));
-    };
-    let path = dir.join("truth.json");
-    if !path.is_file() {
-        return Ok(None);
+    let (params, note) = crate::demo::task_truth(args.study.as_deref())?;
+    if let Some(note) = note {
+        eprintln!("note: {note}");
     }
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("{}: cannot read", path.display()))?;
-    let value: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a warpbench truth file", path.display()))?;
-    if value.get("dims").and_then(|d| d.as_u64()) == Some(3) {
-        eprintln!(
-            "note: {} is the truth of a 3-D study; the task is planar, so the operator is modelled from held-out recordings",
-            path.display()
-        );
-        return Ok(None);
-    }
-    let truth: sim::Truth = serde_json::from_value(value)
-        .with_context(|| format!("{}: not a warpbench truth file", path.display()))?;
-    Ok(Some(
-        truth.subjects.into_values().map(|s| s.params).collect(),
-    ))
+    Ok(params)
 }
 
 /// The task session file name of a block: `task_s<subject>_<model>.mcap`.
@@ -360,29 +222,12 @@ fn write_rrd(path: Option<&Path>, blocks: &[TaskBlock]) -> Result<()> {
     }
 }
 
-/// Scores every block, keyed by subject and mapping.
+/// Scores every block, keyed by subject and mapping ([`task::study_run::score_blocks`]).
 pub(crate) fn score_blocks(
     blocks: &[TaskBlock],
     keep_trials: bool,
 ) -> Result<BTreeMap<String, BTreeMap<Model, BlockScore>>> {
-    let mut out: BTreeMap<String, BTreeMap<Model, BlockScore>> = BTreeMap::new();
-    for block in blocks {
-        let model: Model = block
-            .meta
-            .model
-            .parse()
-            .map_err(|e: fit::UnknownModel| anyhow::anyhow!("{e}"))?;
-        let score = task::score::score_block(block, keep_trials).with_context(|| {
-            format!(
-                "subject {}, {} mapping",
-                block.meta.subject, block.meta.model
-            )
-        })?;
-        out.entry(block.meta.subject.clone())
-            .or_default()
-            .insert(model, score);
-    }
-    Ok(out)
+    Ok(task::study_run::score_blocks(blocks, keep_trials)?)
 }
 
 /// `task --report FILE…`: task sessions from any operator, scored.
@@ -444,30 +289,14 @@ fn print_report(
     test: Option<Test>,
     scores: &BTreeMap<String, BTreeMap<Model, BlockScore>>,
 ) -> Result<()> {
-    let summary = compare::summarise(scores);
-    let anova = compare::compare_all(scores);
+    let report = TaskReport::new(spec, operator, operator_model, test, scores);
     if args.json {
-        let report = Report {
-            task: TaskJson {
-                targets: spec.targets,
-                amplitudes_m: &spec.amplitudes_m,
-                widths_m: &spec.widths_m,
-                dwell_s: spec.dwell_s,
-                timeout_s: spec.timeout_s,
-            },
-            operator,
-            operator_model,
-            test: test.map(Test::number),
-            subjects: scores,
-            summary,
-            anova,
-        };
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
     print!(
         "{}",
-        report_text(spec, operator, test, scores, &summary, &anova)
+        report_text(spec, operator, test, scores, &report.summary, &report.anova)
     );
     Ok(())
 }

@@ -17,6 +17,7 @@ pub mod operator;
 pub mod plan;
 pub mod ring;
 pub mod score;
+pub mod study_run;
 
 use rayon::prelude::*;
 
