@@ -350,6 +350,88 @@ impl Study {
         Ok(Validation { json })
     }
 
+    /// Which mapping a person drives best: the simulated operator of
+    /// `task` (ISO 9241-9 rings; Pierce & Kuchenbecker 2012's mappings each
+    /// trained as validation test `test` trains it) for `subject` ("all" or
+    /// an id) and `model` ("all" or a name), every block scored, and the
+    /// measures' ANOVA and Tukey-Kramer across subjects: `task --json`
+    /// (with `trials=True`, `task --json --trials`). A planar study only.
+    #[pyo3(signature = (model = "all", test = 3, subject = "all", seed = 9241, segment_s = 0.5,
+        targets = 13, amplitudes_m = vec![0.1, 0.2], widths_m = vec![0.01, 0.02, 0.04],
+        dwell_s = 0.3, timeout_s = 6.0, trials = false))]
+    #[allow(clippy::too_many_arguments)]
+    fn task<'py>(
+        &self,
+        py: Python<'py>,
+        model: &str,
+        test: u8,
+        subject: &str,
+        seed: u64,
+        segment_s: f64,
+        targets: usize,
+        amplitudes_m: Vec<f64>,
+        widths_m: Vec<f64>,
+        dwell_s: f64,
+        timeout_s: f64,
+        trials: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        use warpbench::task::study_run::{self, OperatorModelJson, TaskReport, TaskRequest};
+        let AnyLoaded::Planar(loaded) = &*self.loaded else {
+            return Err(StudyError::new_err(
+                "the task is planar: load the study with dims=2",
+            ));
+        };
+        let test = warpbench::eval::Test::from_number(test)
+            .ok_or_else(|| PyValueError::new_err(format!("test: {test}; expected 1–4")))?;
+        let models = match model {
+            "all" => warpbench::fit::Model::ALL.to_vec(),
+            name => vec![crate::mapping::parse_model(name)?],
+        };
+        let spec = warpbench::task::TaskSpec {
+            targets,
+            amplitudes_m,
+            widths_m,
+            dwell_s,
+            timeout_s,
+        };
+        let (truth, note) =
+            warpbench::demo::task_truth(self.path.as_deref()).map_err(|e| study_error(&e))?;
+        if let Some(note) = note {
+            py.import("warnings")?.call_method1("warn", (note,))?;
+        }
+        let study = loaded.study.clone();
+        let json = py
+            .detach(|| {
+                let text = |e: &(dyn std::error::Error + 'static)| crate::errors::chain_text(e);
+                let run = study_run::simulate(
+                    &study,
+                    truth,
+                    TaskRequest {
+                        spec,
+                        test,
+                        models,
+                        subject,
+                        seed,
+                        segment_s,
+                        robot: warpbench::robot::choice::Robot::BuiltinPr2,
+                        centre_m: None,
+                    },
+                )
+                .map_err(|e| text(&e))?;
+                let scores = study_run::score_blocks(&run.blocks, trials).map_err(|e| text(&e))?;
+                let report = TaskReport::new(
+                    &run.options.spec,
+                    "simulated",
+                    Some(OperatorModelJson::of(&run, seed)),
+                    Some(test),
+                    &scores,
+                );
+                serde_json::to_string(&report).map_err(|e| e.to_string())
+            })
+            .map_err(StudyError::new_err)?;
+        py.import("json")?.call_method1("loads", (json,))
+    }
+
     /// One row per recording — its metadata, alignment (offset, cost, the
     /// plane it was aligned in), pairs, duration and trims — as `inspect
     /// --json` gives it: `{"recordings": {name: row}}`.

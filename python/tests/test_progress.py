@@ -21,8 +21,12 @@ class FakeBar:
 
 
 def test_a_load_drives_a_tqdm_bar(monkeypatch, folder):
+    # A stand-in tqdm, whether or not the real one is installed.
+    package = types.ModuleType("tqdm")
     fake = types.ModuleType("tqdm.auto")
     fake.tqdm = FakeBar
+    package.auto = fake
+    monkeypatch.setitem(sys.modules, "tqdm", package)
     monkeypatch.setitem(sys.modules, "tqdm.auto", fake)
     FakeBar.made = []
     study = warpbench.load_study(folder, cache=False)

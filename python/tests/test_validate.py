@@ -130,3 +130,26 @@ def test_inspect_is_the_command_lines(folder, cli):
     recording = next(r for r in study.recordings if r.name == "s01_m1_v1")
     assert row["offset_samples"] == recording.offset_samples
     assert row["pairs"] == len(recording.pairs[0])
+
+
+def test_the_task_study_is_the_command_lines(folder, cli):
+    study = warpbench.load_study(folder, cache=False)
+    ours = study.task(subject="01", test=2, seed=5)
+    theirs = json.loads(cli("task", "--json", "--study", str(folder), "--no-cache",
+                            "--subject", "01", "--test", "2", "--seed", "5"))
+    assert ours == theirs
+    assert ours["operator_model"]["correspondence"] == "truth"
+    with_trials = study.task(subject="01", model="affine", trials=True)
+    assert set(with_trials["subjects"]["01"]) == {"affine"}
+
+
+def test_a_task_of_a_bad_request_raises(folder):
+    study = warpbench.load_study(folder, cache=False)
+    with pytest.raises(warpbench.StudyError, match="no such subject"):
+        study.task(subject="77")
+    with pytest.raises(warpbench.StudyError, match="targets"):
+        study.task(targets=4)
+    with pytest.raises(ValueError, match="test"):
+        study.task(test=5)
+    with pytest.raises(warpbench.StudyError, match="planar"):
+        warpbench.demo_study(dims=3).task()

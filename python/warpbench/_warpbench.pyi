@@ -85,6 +85,20 @@ class Study:
     ) -> Validation: ...
     def retest(self, segment_s: Optional[float] = None) -> Dict[str, Any]: ...
     def inspect(self) -> Dict[str, Any]: ...
+    def task(
+        self,
+        model: str = "all",
+        test: int = 3,
+        subject: str = "all",
+        seed: int = 9241,
+        segment_s: float = 0.5,
+        targets: int = 13,
+        amplitudes_m: List[float] = ...,
+        widths_m: List[float] = ...,
+        dwell_s: float = 0.3,
+        timeout_s: float = 6.0,
+        trials: bool = False,
+    ) -> Dict[str, Any]: ...
 
 def load_study(
     path: Union[str, "os.PathLike[str]"],
