@@ -510,11 +510,8 @@ pub struct Recording {
     index: usize,
 }
 
-/// What a recording shows of itself, whatever its dimension.
+/// A recording's pairs, flat, whatever its dimension.
 struct RecordingView {
-    name: String,
-    meta: warpbench::session::SessionMeta,
-    offset_samples: i64,
     human_m: Vec<f64>,
     robot_m: Vec<f64>,
     sample_index: Vec<u32>,
@@ -531,9 +528,6 @@ fn view_of<P: Position>(study: &warpbench::study::Study<P>, index: usize) -> Opt
             .collect()
     };
     Some(RecordingView {
-        name: recording.name.clone(),
-        meta: recording.meta.clone(),
-        offset_samples: recording.prepared.alignment.offset_samples,
         human_m: flat(pairs.human_m),
         robot_m: flat(pairs.robot_m),
         sample_index: pairs.sample_index.to_vec(),
@@ -624,14 +618,28 @@ impl Recording {
     }
 
     fn __repr__(&self) -> PyResult<String> {
-        let view = self.view()?;
-        Ok(format!(
-            "Recording({}: subject {}, {} pairs, offset {} samples)",
-            view.name,
-            view.meta.subject,
-            view.sample_index.len(),
-            view.offset_samples
-        ))
+        // Without copying the pairs, as `pairs` does.
+        let describe = |name: &str, subject: &str, pairs: usize, offset: i64| {
+            format!("Recording({name}: subject {subject}, {pairs} pairs, offset {offset} samples)")
+        };
+        self.with_meta(
+            |r| {
+                describe(
+                    &r.name,
+                    &r.meta.subject,
+                    r.prepared.pairs.len(),
+                    r.prepared.alignment.offset_samples,
+                )
+            },
+            |r| {
+                describe(
+                    &r.name,
+                    &r.meta.subject,
+                    r.prepared.pairs.len(),
+                    r.prepared.alignment.offset_samples,
+                )
+            },
+        )
     }
 }
 
