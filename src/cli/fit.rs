@@ -17,6 +17,7 @@ use crate::fit::bootstrap::{BootstrapOptions, RecordingBlocks};
 use crate::fit::{self, ArmLengths, Dims, FitOptions, FitStats, Model, Planar, Spatial};
 use crate::io::pairs_csv::{CsvPosition, read_pairs_csv_of};
 use crate::io::study_folder::{self, LoadOptions};
+use crate::progress::Progress as _;
 
 #[derive(Debug, Args)]
 pub struct FitArgs {
@@ -265,13 +266,16 @@ where
     let Some(bootstrap) = bootstrap else {
         return Ok(format!("{}\n", serde_json::to_string(&mapping)?));
     };
+    let bar = Bar::new("bootstrap", bootstrap.resamples as u64);
     let resamples = resampled_mappings(
         &source.blocks,
         &[args.model],
         &options,
         &bootstrap,
         source.stream,
+        &bar,
     );
+    bar.finish();
     let fitted: Vec<&S::Mapping> = resamples.iter().filter_map(|m| m[0].as_ref()).collect();
     let failed = resamples.len() - fitted.len();
     let uncertainty = model_uncertainty::<S>(mapping, &fitted, failed, &[]);

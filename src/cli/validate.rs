@@ -208,6 +208,7 @@ where
             segment_samples,
             options.allow_reflection,
             bootstrap,
+            &super::progress::Bar::new("bootstrap", 0),
         )?;
         added.uncertainty_text = Some(uncertainty_text(&u));
         uncertainty = Some(u);

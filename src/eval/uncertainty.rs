@@ -18,6 +18,7 @@ use crate::fit::bootstrap::{self, BootstrapError, BootstrapOptions, Draw, Record
 use crate::fit::interval::{Interval, percentile_interval, unwrap_angle_rad};
 use crate::fit::spread::{MAX_DIMS, sample_covariance};
 use crate::fit::{FitOptions, FitStats, Model, PerModel, Position};
+use crate::progress::{NoProgress, Progress};
 use crate::study::{Recording, Subject};
 
 /// The level of every interval here.
@@ -127,22 +128,25 @@ pub fn recording_blocks<'a, S: EvalSpace>(
 /// `models` fitted to each resample of `blocks` (`[resample][model]`,
 /// `None` where a resample does not determine the model). Resamples run in
 /// parallel, each from its own generator: the result is the same on any
-/// number of threads.
+/// number of threads. Each fitted resample advances `progress` by one.
 pub fn resampled_mappings<S: EvalSpace>(
     blocks: &[RecordingBlocks<S>],
     models: &[Model],
     fit_options: &FitOptions,
     options: &BootstrapOptions,
     stream: u64,
+    progress: &dyn Progress,
 ) -> Vec<Vec<Option<S::Mapping>>> {
     (0..options.resamples)
         .into_par_iter()
         .map_init(Draw::default, |draw, r| {
             let stats = bootstrap::resample(blocks, options.seed, stream, r, draw);
-            models
+            let fitted = models
                 .iter()
                 .map(|&model| S::fit(model, &stats, fit_options).ok())
-                .collect()
+                .collect();
+            progress.advance(1);
+            fitted
         })
         .collect()
 }
@@ -230,6 +234,27 @@ pub fn subject_uncertainty<S: EvalSpace>(
     options: &BootstrapOptions,
     nodes: &[S::Point],
 ) -> Result<SubjectUncertainty<S>, UncertaintyError> {
+    subject_uncertainty_in::<S>(
+        subject,
+        subject_stats,
+        segment_samples,
+        allow_reflection,
+        options,
+        nodes,
+        &NoProgress,
+    )
+}
+
+/// [`subject_uncertainty`], each resample reported to `progress` as it is fitted.
+fn subject_uncertainty_in<S: EvalSpace>(
+    subject: &Subject<S::Point>,
+    subject_stats: &FitStats<S>,
+    segment_samples: usize,
+    allow_reflection: bool,
+    options: &BootstrapOptions,
+    nodes: &[S::Point],
+    progress: &dyn Progress,
+) -> Result<SubjectUncertainty<S>, UncertaintyError> {
     let point = PerModel::from_fn(|model| {
         super::fit_subject_to::<S>(subject, subject_stats, model, allow_reflection)
     })
@@ -260,6 +285,7 @@ pub fn subject_uncertainty<S: EvalSpace>(
         &fit_options,
         options,
         subject_stream(&subject.id),
+        progress,
     );
     Ok(PerModel::from_fn(|model| {
         let fitted: Vec<&S::Mapping> = resamples
@@ -461,6 +487,7 @@ pub fn subject_warp_verdict(
 /// `validate --ci`: every subject's four mappings with their intervals
 /// (subjects in parallel), the per-test mean errors' intervals and the
 /// warp verdicts. `subject_stats[s]` are subject `s`'s summed statistics.
+/// `progress` counts the resamples fitted, over all subjects.
 pub fn study_uncertainty<S: EvalSpace>(
     study: &crate::study::Study<S::Point>,
     subject_stats: &[FitStats<S>],
@@ -468,27 +495,37 @@ pub fn study_uncertainty<S: EvalSpace>(
     segment_samples: usize,
     allow_reflection: bool,
     options: &BootstrapOptions,
+    progress: &dyn Progress,
 ) -> Result<StudyUncertainty<S::Mapping, S::Point>, UncertaintyError> {
+    let kept = study
+        .subjects
+        .iter()
+        .filter(|subject| validation_has(validation, &subject.id))
+        .count();
+    progress.start("bootstrap", (kept * options.resamples) as u64);
     let subjects = study
         .subjects
         .par_iter()
         .zip(subject_stats)
         .filter(|(subject, _)| validation_has(validation, &subject.id))
         .map(|(subject, stats)| {
-            subject_uncertainty::<S>(
+            subject_uncertainty_in::<S>(
                 subject,
                 stats,
                 segment_samples,
                 allow_reflection,
                 options,
                 &[],
+                progress,
             )
             .map(|u| (subject.id.clone(), u))
         })
         // In subject order, so that an error names the first subject that has one.
         .collect::<Vec<_>>()
         .into_iter()
-        .collect::<Result<BTreeMap<_, _>, _>>()?;
+        .collect::<Result<BTreeMap<_, _>, _>>();
+    progress.finish();
+    let subjects = subjects?;
     Ok(StudyUncertainty {
         resamples: options.resamples,
         block_s: options.block_s,
