@@ -65,6 +65,11 @@ def main() -> None:
         assert again == mapping
         print(f"round trip through {path.name}: {json.loads(again.to_json())['model']}")
 
+        # The study's Rerun recording (`warpbench log`); open it with `rerun study.rrd`.
+        if warpbench.HAS_RRD:
+            written = study.to_rrd(Path(folder) / "study.rrd", subject="01")
+            print(f"study.rrd: {written['recordings']} recordings, {written['bytes'] / 1e6:.1f} MB")
+
 
 if __name__ == "__main__":
     main()

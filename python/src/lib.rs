@@ -4,10 +4,12 @@
 //! errors raised as exceptions with the command line's messages.
 
 mod arrays;
+mod bootstrap;
 mod capture_import;
 mod errors;
 mod mapping;
 mod progress;
+mod rrd;
 mod study;
 mod warp;
 
@@ -32,6 +34,7 @@ fn _warpbench(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::demo_study, m)?)?;
     m.add_function(wrap_pyfunction!(warp::warp_grid, m)?)?;
     m.add_function(wrap_pyfunction!(capture_import::import_capture, m)?)?;
+    m.add("HAS_RRD", rrd::AVAILABLE)?;
     m.add("SAMPLE_RATE_HZ", warpbench::SAMPLE_RATE_HZ)?;
     Ok(())
 }

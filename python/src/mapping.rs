@@ -19,6 +19,7 @@ use warpbench::fit::{
 
 use crate::arrays;
 use crate::errors::FitError;
+use warpbench::progress::Progress as _;
 
 /// A fitted mapping robot ← human (2-D or 3-D), immutable.
 #[pyclass(module = "warpbench", frozen)]
@@ -251,13 +252,17 @@ fn fit_in<S: EvalSpace>(
         bootstrap,
     )
     .map_err(|e| crate::errors::chain_text(&e))?;
+    let progress = crate::progress::Tqdm::default();
+    progress.start("bootstrap", bootstrap.resamples as u64);
     let resamples = resampled_mappings(
         &blocks,
         &[request.model],
         &request.options,
         bootstrap,
         subject_stream(""),
+        &progress,
     );
+    progress.finish();
     let fitted: Vec<&S::Mapping> = resamples.iter().filter_map(|m| m[0].as_ref()).collect();
     let failed = resamples.len() - fitted.len();
     let uncertainty = model_uncertainty::<S>(mapping.clone(), &fitted, failed, &[]);
@@ -342,11 +347,9 @@ pub fn fit(
             allow_reflection,
             arms,
         },
-        bootstrap: ci.then_some(BootstrapOptions {
-            resamples,
-            block_s,
-            seed,
-        }),
+        bootstrap: ci
+            .then(|| crate::bootstrap::bootstrap_options(resamples, block_s, seed))
+            .transpose()?,
     };
     let (h, r) = (human.flat()?, robot.flat()?);
     let fitted = py.detach(|| match dims {

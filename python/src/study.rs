@@ -22,19 +22,20 @@ use warpbench::sim::{SimOptions, Simulated};
 use warpbench::truth::TrueWarps;
 
 use crate::arrays;
+use crate::bootstrap::bootstrap_options;
 use crate::errors::{StudyError, study_error};
 use crate::progress::Tqdm;
 
 /// A loaded study of one dimension, and its ground truth if it has one.
-struct Loaded<P: Position> {
-    study: Arc<warpbench::study::Study<P>>,
+pub(crate) struct Loaded<P: Position> {
+    pub(crate) study: Arc<warpbench::study::Study<P>>,
     truth: Option<TrueWarps<P>>,
     /// What the command line prints on stderr: skipped recordings, the
     /// cache's warning, the truth's note (Python warnings here).
     notes: Vec<String>,
 }
 
-enum AnyLoaded {
+pub(crate) enum AnyLoaded {
     Planar(Loaded<Point>),
     Spatial(Loaded<Point3>),
 }
@@ -226,14 +227,14 @@ pub fn demo_study(
     )
 }
 
-/// `validate --json` of `loaded` in space `S`: the validation, its trims,
-/// and with `bootstrap` the intervals.
+/// `validate --json` of `loaded` in space `S` (the validation, its trims,
+/// and with `bootstrap` the intervals), and its table's rows.
 fn validation_json<S: EvalSpace>(
     loaded: &Loaded<S::Point>,
     prep: &PrepOptions,
     options: &ValidateOptions,
     bootstrap: Option<&BootstrapOptions>,
-) -> Result<String, String> {
+) -> Result<Validation, String> {
     let text = |e: &(dyn std::error::Error + 'static)| crate::errors::chain_text(e);
     let study = &loaded.study;
     let (validation, _) = warpbench::eval::validate::<S>(study, loaded.truth.as_ref(), options)
@@ -251,20 +252,46 @@ fn validation_json<S: EvalSpace>(
                     segment_samples,
                     options.allow_reflection,
                     bootstrap,
+                    &Tqdm::default(),
                 )
                 .map_err(|e| text(&e))?,
             )
         }
         None => None,
     };
-    serde_json::to_string_pretty(&ValidationReport {
+    let json = serde_json::to_string_pretty(&ValidationReport {
         validation: &validation,
         trims: Trims::of(study, prep),
         uncertainty: uncertainty.as_ref(),
         retest: None,
         reach: None,
     })
-    .map_err(|e| e.to_string())
+    .map_err(|e| e.to_string())?;
+    Ok(Validation {
+        json,
+        rows: table_rows(&validation),
+    })
+}
+
+/// One row of [`Validation::table`] per test, subject and model, in the
+/// JSON's order (tests as run, subjects and models by name).
+fn table_rows(validation: &warpbench::eval::Validation) -> Vec<TableRow> {
+    let mut by_name = warpbench::fit::Model::ALL;
+    by_name.sort_by_key(|m| m.name());
+    let mut rows = Vec::new();
+    for test in &validation.tests {
+        for (subject, errors) in &test.mean_error_m {
+            for model in by_name {
+                rows.push(TableRow {
+                    test: test.test.number(),
+                    subject: subject.clone(),
+                    model: model.name(),
+                    mean_error_m: errors[model],
+                });
+            }
+        }
+    }
+    rows
 }
 
 #[pymethods]
@@ -290,11 +317,14 @@ impl Study {
     /// Every recording, subject by subject.
     #[getter]
     fn recordings(&self) -> Vec<Recording> {
-        let count = match &*self.loaded {
-            AnyLoaded::Planar(l) => l.study.recordings().count(),
-            AnyLoaded::Spatial(l) => l.study.recordings().count(),
+        let counts: Vec<usize> = match &*self.loaded {
+            AnyLoaded::Planar(l) => recording_counts(&l.study),
+            AnyLoaded::Spatial(l) => recording_counts(&l.study),
         };
-        (0..count)
+        counts
+            .iter()
+            .enumerate()
+            .flat_map(|(s, &n)| (0..n).map(move |r| (s, r)))
             .map(|index| Recording {
                 loaded: self.loaded.clone(),
                 index,
@@ -330,24 +360,54 @@ impl Study {
             centred,
             ..ValidateOptions::default()
         };
-        let bootstrap = ci.then_some(BootstrapOptions {
-            resamples,
-            block_s,
-            seed,
-        });
+        let bootstrap = ci
+            .then(|| bootstrap_options(resamples, block_s, seed))
+            .transpose()?;
         let loaded = self.loaded.clone();
         let prep = self.prep;
-        let json = py
-            .detach(|| match &*loaded {
-                AnyLoaded::Planar(l) => {
-                    validation_json::<Planar>(l, &prep, &options, bootstrap.as_ref())
-                }
-                AnyLoaded::Spatial(l) => {
-                    validation_json::<Spatial>(l, &prep, &options, bootstrap.as_ref())
-                }
-            })
-            .map_err(StudyError::new_err)?;
-        Ok(Validation { json })
+        py.detach(|| match &*loaded {
+            AnyLoaded::Planar(l) => {
+                validation_json::<Planar>(l, &prep, &options, bootstrap.as_ref())
+            }
+            AnyLoaded::Spatial(l) => {
+                validation_json::<Spatial>(l, &prep, &options, bootstrap.as_ref())
+            }
+        })
+        .map_err(StudyError::new_err)
+    }
+
+    /// The study's Rerun recording, as `warpbench log --rrd path` writes it:
+    /// the viewer's layout, every recording's paths (`rate_hz` samples per
+    /// second, `log`'s 10 by default; 120 logs every pair) and errors, the fits and each subject's warp grids; with
+    /// `ci=True` each warp node's 95 % bootstrap ellipse. `subject` keeps
+    /// one subject's recordings. Written atomically; returns what `log`
+    /// reports (bytes, recordings, subjects, those left out). Needs the
+    /// package built with the `rrd` feature (`warpbench.HAS_RRD`).
+    #[pyo3(signature = (path, subject = None, segment_s = None, rate_hz = 10.0, ci = false,
+        resamples = 1000, block_s = 2.0, seed = 0))]
+    #[allow(clippy::too_many_arguments)]
+    fn to_rrd<'py>(
+        &self,
+        py: Python<'py>,
+        path: PathBuf,
+        subject: Option<String>,
+        segment_s: Option<f64>,
+        rate_hz: f64,
+        ci: bool,
+        resamples: usize,
+        block_s: f64,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let bootstrap = ci
+            .then(|| bootstrap_options(resamples, block_s, seed))
+            .transpose()?;
+        let request = crate::rrd::RrdRequest {
+            subject,
+            segment_s,
+            rate_hz,
+            bootstrap,
+        };
+        crate::rrd::to_rrd(py, &self.loaded, &request, &path)
     }
 
     /// Which mapping a person drives best: the simulated operator of
@@ -491,6 +551,19 @@ impl Study {
     }
 }
 
+/// How many recordings each subject has, in the study's order.
+fn recording_counts<P>(study: &warpbench::study::Study<P>) -> Vec<usize> {
+    study.subjects.iter().map(|s| s.recordings.len()).collect()
+}
+
+/// The recording at `(subject, recording)`.
+fn recording_at<P>(
+    study: &warpbench::study::Study<P>,
+    (s, r): (usize, usize),
+) -> Option<&warpbench::study::Recording<P>> {
+    study.subjects.get(s)?.recordings.get(r)
+}
+
 fn subjects_of<P>(study: &warpbench::study::Study<P>) -> Vec<String> {
     study.subjects.iter().map(|s| s.id.clone()).collect()
 }
@@ -506,8 +579,8 @@ type PairArrays<'py> = (
 #[pyclass(module = "warpbench", frozen)]
 pub struct Recording {
     loaded: Arc<AnyLoaded>,
-    /// Its place among the study's recordings, subject by subject.
-    index: usize,
+    /// Its subject's place in the study, and its place among the subject's recordings.
+    index: (usize, usize),
 }
 
 /// A recording's pairs, flat, whatever its dimension.
@@ -518,8 +591,11 @@ struct RecordingView {
     dims: usize,
 }
 
-fn view_of<P: Position>(study: &warpbench::study::Study<P>, index: usize) -> Option<RecordingView> {
-    let recording = study.recordings().nth(index)?;
+fn view_of<P: Position>(
+    study: &warpbench::study::Study<P>,
+    index: (usize, usize),
+) -> Option<RecordingView> {
+    let recording = recording_at(study, index)?;
     let pairs = recording.prepared.pairs.as_ref();
     let flat = |points: &[P]| -> Vec<f64> {
         points
@@ -550,8 +626,8 @@ impl Recording {
         g: impl Fn(&warpbench::study::Recording<Point3>) -> T,
     ) -> PyResult<T> {
         let found = match &*self.loaded {
-            AnyLoaded::Planar(l) => l.study.recordings().nth(self.index).map(f),
-            AnyLoaded::Spatial(l) => l.study.recordings().nth(self.index).map(g),
+            AnyLoaded::Planar(l) => recording_at(&l.study, self.index).map(f),
+            AnyLoaded::Spatial(l) => recording_at(&l.study, self.index).map(g),
         };
         found.ok_or_else(|| StudyError::new_err("the recording is not in its study"))
     }
@@ -648,6 +724,15 @@ impl Recording {
 #[pyclass(module = "warpbench", frozen)]
 pub struct Validation {
     json: String,
+    rows: Vec<TableRow>,
+}
+
+/// A subject's mean error under one model in one test, metres.
+struct TableRow {
+    test: u8,
+    subject: String,
+    model: &'static str,
+    mean_error_m: f64,
 }
 
 #[pymethods]
@@ -667,21 +752,11 @@ impl Validation {
     /// `{"test": [...], "subject": [...], "model": [...], "mean_error_m": [...]}`
     /// (no pandas needed; `pandas.DataFrame(v.table())` makes a frame).
     fn table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let value: serde_json::Value =
-            serde_json::from_str(&self.json).map_err(|e| StudyError::new_err(e.to_string()))?;
-        let (mut tests, mut subjects, mut models, mut errors) =
-            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        for test in value["tests"].as_array().into_iter().flatten() {
-            let number = test["test"].as_u64().unwrap_or(0);
-            for (subject, per_model) in test["mean_error_m"].as_object().into_iter().flatten() {
-                for (model, error) in per_model.as_object().into_iter().flatten() {
-                    tests.push(number);
-                    subjects.push(subject.clone());
-                    models.push(model.clone());
-                    errors.push(error.as_f64().unwrap_or(f64::NAN));
-                }
-            }
-        }
+        let rows = &self.rows;
+        let tests: Vec<u8> = rows.iter().map(|r| r.test).collect();
+        let subjects: Vec<&str> = rows.iter().map(|r| r.subject.as_str()).collect();
+        let models: Vec<&str> = rows.iter().map(|r| r.model).collect();
+        let errors: Vec<f64> = rows.iter().map(|r| r.mean_error_m).collect();
         let table = PyDict::new(py);
         table.set_item("test", PyList::new(py, tests)?)?;
         table.set_item("subject", PyList::new(py, subjects)?)?;

@@ -15,6 +15,9 @@ def test_the_notebook_example_runs():
     assert done.returncode == 0, done.stderr
     assert "test 1 ANOVA: F(3, 24)" in done.stdout
     assert "round trip through mapping.json: variable_similarity" in done.stdout
+    import warpbench
+
+    assert ("study.rrd: 14 recordings" in done.stdout) == warpbench.HAS_RRD
 
 
 def test_the_example_type_checks_strictly():

@@ -6,6 +6,7 @@ See docs/python.md for a tour.
 """
 
 from warpbench._warpbench import (
+    HAS_RRD,
     SAMPLE_RATE_HZ,
     CaptureImportError,
     FitError,
@@ -23,6 +24,7 @@ from warpbench._warpbench import (
 )
 
 __all__ = [
+    "HAS_RRD",
     "SAMPLE_RATE_HZ",
     "CaptureImportError",
     "FitError",

@@ -6,6 +6,7 @@ from typing import Any, Dict, List, Optional, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
+HAS_RRD: bool
 SAMPLE_RATE_HZ: float
 
 class WarpbenchError(Exception): ...
@@ -84,6 +85,17 @@ class Study:
         seed: int = 0,
     ) -> Validation: ...
     def retest(self, segment_s: Optional[float] = None) -> Dict[str, Any]: ...
+    def to_rrd(
+        self,
+        path: Union[str, "os.PathLike[str]"],
+        subject: Optional[str] = None,
+        segment_s: Optional[float] = None,
+        rate_hz: float = 10.0,
+        ci: bool = False,
+        resamples: int = 1000,
+        block_s: float = 2.0,
+        seed: int = 0,
+    ) -> Dict[str, Any]: ...
     def inspect(self) -> Dict[str, Any]: ...
     def task(
         self,

@@ -11,7 +11,6 @@ use super::StudyArgs;
 use super::progress::Bar;
 use crate::fit;
 use crate::io::atomic::write_atomic;
-use crate::viz::entities::APPLICATION_ID;
 use crate::viz::rerun::{self as rr, LogOptions};
 
 /// What goes into the stream (shared by `log` and `serve`).
@@ -265,7 +264,7 @@ pub fn serve_command(args: &ServeArgs) -> Result<()> {
             (study, selection, test, layout)
         }
     };
-    let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
+    let rec = rerun::RecordingStreamBuilder::new(crate::viz::entities::APPLICATION_ID)
         .serve_grpc_opts(&bind, args.grpc_port, rerun::ServerOptions::default())
         .with_context(|| format!("starting the gRPC server on {bind}:{}", args.grpc_port))?;
     layout
