@@ -26,6 +26,12 @@ create_exception!(
 );
 create_exception!(
     warpbench,
+    RobotError,
+    WarpbenchError,
+    "A robot description (URDF) a chain cannot be taken from."
+);
+create_exception!(
+    warpbench,
     CaptureImportError,
     WarpbenchError,
     "A motion capture or bag that cannot be imported."

@@ -11,6 +11,7 @@ mod mapping;
 mod progress;
 mod rrd;
 mod study;
+mod task_sessions;
 mod warp;
 
 use pyo3::prelude::*;
@@ -21,6 +22,7 @@ fn _warpbench(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("WarpbenchError", py.get_type::<errors::WarpbenchError>())?;
     m.add("StudyError", py.get_type::<errors::StudyError>())?;
     m.add("FitError", py.get_type::<errors::FitError>())?;
+    m.add("RobotError", py.get_type::<errors::RobotError>())?;
     m.add(
         "CaptureImportError",
         py.get_type::<errors::CaptureImportError>(),
@@ -34,6 +36,7 @@ fn _warpbench(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::demo_study, m)?)?;
     m.add_function(wrap_pyfunction!(warp::warp_grid, m)?)?;
     m.add_function(wrap_pyfunction!(capture_import::import_capture, m)?)?;
+    m.add_function(wrap_pyfunction!(task_sessions::task_report, m)?)?;
     m.add("HAS_RRD", rrd::AVAILABLE)?;
     m.add("SAMPLE_RATE_HZ", warpbench::SAMPLE_RATE_HZ)?;
     Ok(())

@@ -23,7 +23,7 @@ use warpbench::truth::TrueWarps;
 
 use crate::arrays;
 use crate::bootstrap::bootstrap_options;
-use crate::errors::{StudyError, study_error};
+use crate::errors::{RobotError, StudyError, study_error};
 use crate::progress::Tqdm;
 
 /// A loaded study of one dimension, and its ground truth if it has one.
@@ -416,9 +416,14 @@ impl Study {
     /// an id) and `model` ("all" or a name), every block scored, and the
     /// measures' ANOVA and Tukey-Kramer across subjects: `task --json`
     /// (with `trials=True`, `task --json --trials`). A planar study only.
+    /// `urdf` drives that arm instead of the built-in PR2 (`base_link`,
+    /// `tip_link`, `tool_offset_m` and `plane_origin_m` pick its chain, as
+    /// `task --urdf` and its flags); `centre_m` puts every subject's rings
+    /// there (robot frame, metres) instead of where the arm reaches them.
     #[pyo3(signature = (model = "all", test = 3, subject = "all", seed = 9241, segment_s = 0.5,
         targets = 13, amplitudes_m = vec![0.1, 0.2], widths_m = vec![0.01, 0.02, 0.04],
-        dwell_s = 0.3, timeout_s = 6.0, trials = false))]
+        dwell_s = 0.3, timeout_s = 6.0, trials = false, urdf = None, base_link = None,
+        tip_link = None, tool_offset_m = None, plane_origin_m = None, centre_m = None))]
     #[allow(clippy::too_many_arguments)]
     fn task<'py>(
         &self,
@@ -434,6 +439,12 @@ impl Study {
         dwell_s: f64,
         timeout_s: f64,
         trials: bool,
+        urdf: Option<PathBuf>,
+        base_link: Option<String>,
+        tip_link: Option<String>,
+        tool_offset_m: Option<[f64; 3]>,
+        plane_origin_m: Option<[f64; 3]>,
+        centre_m: Option<[f64; 2]>,
     ) -> PyResult<Bound<'py, PyAny>> {
         use warpbench::task::study_run::{self, OperatorModelJson, TaskReport, TaskRequest};
         let AnyLoaded::Planar(loaded) = &*self.loaded else {
@@ -459,6 +470,30 @@ impl Study {
         if let Some(note) = note {
             py.import("warnings")?.call_method1("warn", (note,))?;
         }
+        let robot = match urdf {
+            None => warpbench::robot::choice::Robot::BuiltinPr2,
+            Some(path) => {
+                let spec = warpbench::robot::urdf::ChainSpec {
+                    base_link,
+                    tip_link,
+                    tool_offset_m: tool_offset_m.unwrap_or([0.0; 3]),
+                    plane_origin_m,
+                };
+                let chain = py
+                    .detach(|| warpbench::io::urdf::load_chain(&path, &spec))
+                    .map_err(|e| RobotError::new_err(crate::errors::chain_text(&e)))?;
+                warpbench::robot::choice::Robot::Chain(Arc::new(chain))
+            }
+        };
+        let centre_m = match centre_m {
+            None => None,
+            Some([x, y]) if x.is_finite() && y.is_finite() => Some(Point::new(x, y)),
+            Some(other) => {
+                return Err(PyValueError::new_err(format!(
+                    "centre_m: {other:?}; expected two finite numbers, metres"
+                )));
+            }
+        };
         let study = loaded.study.clone();
         let json = py
             .detach(|| {
@@ -473,8 +508,8 @@ impl Study {
                         subject,
                         seed,
                         segment_s,
-                        robot: warpbench::robot::choice::Robot::BuiltinPr2,
-                        centre_m: None,
+                        robot,
+                        centre_m,
                     },
                 )
                 .map_err(|e| text(&e))?;

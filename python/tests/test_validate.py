@@ -2,6 +2,8 @@
 
 import json
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -143,6 +145,47 @@ def test_the_task_study_is_the_command_lines(folder, cli):
     assert set(with_trials["subjects"]["01"]) == {"affine"}
 
 
+def shared_robots():
+    """../shared/robots beside the checkout (CI has it; a user's clone may not)."""
+    robots = Path(__file__).resolve().parents[3] / "shared" / "robots"
+    if not robots.is_dir():
+        message = f"no {robots} (the real robot descriptions)"
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+    return robots
+
+
+def test_a_task_with_a_urdf_arm_is_the_command_lines(folder, cli):
+    urdf = shared_robots() / "so101" / "so101_new_calib.urdf"
+    study = warpbench.load_study(folder, cache=False)
+    ours = study.task(subject="01", model="similarity", urdf=urdf)
+    theirs = json.loads(cli("task", "--json", "--study", str(folder), "--no-cache", "--subject", "01",
+                            "--model", "similarity", "--urdf", str(urdf)))
+    assert ours == theirs
+    assert "gripper_link" in ours["operator_model"]["robot"]
+    # The chain's flags and a ring centre reach the core, as the command line's.
+    ours = study.task(subject="01", model="similarity", urdf=urdf, tool_offset_m=(0.0, 0.0, 0.02),
+                      centre_m=(0.0, 0.2))
+    theirs = json.loads(cli("task", "--json", "--study", str(folder), "--no-cache", "--subject", "01",
+                            "--model", "similarity", "--urdf", str(urdf), "--tool-offset-m", "0,0,0.02",
+                            "--centre-m", "0,0.2"))
+    assert ours == theirs
+    assert ours["operator_model"]["ring_centres_m"]["01"] == [0.0, 0.2]
+
+
+def test_a_task_of_a_bad_robot_raises(folder, tmp_path):
+    study = warpbench.load_study(folder, cache=False)
+    bad = tmp_path / "arm.urdf"
+    bad.write_text("<robot name='x'><link name='a'/></robo")
+    with pytest.raises(warpbench.RobotError, match="arm.urdf"):
+        study.task(urdf=bad)
+    with pytest.raises(warpbench.RobotError, match="no_such_link"):
+        study.task(urdf=shared_robots() / "so101" / "so101_new_calib.urdf", tip_link="no_such_link")
+    with pytest.raises(ValueError, match="centre_m"):
+        study.task(centre_m=(float("nan"), 0.0))
+
+
 def test_a_task_of_a_bad_request_raises(folder):
     study = warpbench.load_study(folder, cache=False)
     with pytest.raises(warpbench.StudyError, match="no such subject"):
@@ -153,3 +196,26 @@ def test_a_task_of_a_bad_request_raises(folder):
         study.task(test=5)
     with pytest.raises(warpbench.StudyError, match="planar"):
         warpbench.demo_study(dims=3).task()
+
+
+def test_recorded_task_sessions_score_as_the_command_lines(folder, cli, tmp_path):
+    out = tmp_path / "tasks"
+    cli("task", "--study", str(folder), "--no-cache", "--subject", "all", "--model", "similarity",
+        "--out", str(out))
+    paths = sorted(out.glob("*.mcap"))
+    assert len(paths) == 2  # one block per subject
+    ours = warpbench.task_report(paths)
+    theirs = json.loads(cli("task", "--json", "--report", *map(str, paths)))
+    assert ours == theirs
+    assert set(ours["subjects"]) == {"01", "02"}
+    with_trials = warpbench.task_report(paths, trials=True)
+    assert with_trials == json.loads(cli("task", "--json", "--trials", "--report", *map(str, paths)))
+    # The same block twice, and a file that is not a task session.
+    with pytest.raises(warpbench.StudyError, match="a second block of subject"):
+        warpbench.task_report([paths[0], paths[0]])
+    with pytest.raises(warpbench.StudyError, match="not-a-session.mcap"):
+        bad = tmp_path / "not-a-session.mcap"
+        bad.write_bytes(b"\x89MCAP0\r\n truncated")
+        warpbench.task_report([bad])
+    with pytest.raises(warpbench.StudyError, match="no task sessions"):
+        warpbench.task_report([])

@@ -12,6 +12,7 @@ from warpbench._warpbench import (
     FitError,
     Mapping,
     Recording,
+    RobotError,
     Study,
     StudyError,
     Validation,
@@ -20,6 +21,7 @@ from warpbench._warpbench import (
     fit,
     import_capture,
     load_study,
+    task_report,
     warp_grid,
 )
 
@@ -30,6 +32,7 @@ __all__ = [
     "FitError",
     "Mapping",
     "Recording",
+    "RobotError",
     "Study",
     "StudyError",
     "Validation",
@@ -38,5 +41,6 @@ __all__ = [
     "fit",
     "import_capture",
     "load_study",
+    "task_report",
     "warp_grid",
 ]

@@ -1,7 +1,7 @@
 """Type stubs of the compiled module (see the docstrings there)."""
 
 import os
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -12,6 +12,7 @@ SAMPLE_RATE_HZ: float
 class WarpbenchError(Exception): ...
 class StudyError(WarpbenchError): ...
 class FitError(WarpbenchError): ...
+class RobotError(WarpbenchError): ...
 class CaptureImportError(WarpbenchError): ...
 
 FloatArray = npt.NDArray[np.float64]
@@ -110,6 +111,12 @@ class Study:
         dwell_s: float = 0.3,
         timeout_s: float = 6.0,
         trials: bool = False,
+        urdf: Optional[Union[str, "os.PathLike[str]"]] = None,
+        base_link: Optional[str] = None,
+        tip_link: Optional[str] = None,
+        tool_offset_m: Optional[Tuple[float, float, float]] = None,
+        plane_origin_m: Optional[Tuple[float, float, float]] = None,
+        centre_m: Optional[Tuple[float, float]] = None,
     ) -> Dict[str, Any]: ...
 
 def load_study(
@@ -161,3 +168,8 @@ def import_capture(
     robot_arm_m: Optional[float] = None,
     force: bool = False,
 ) -> "os.PathLike[str]": ...
+
+def task_report(
+    paths: Sequence[Union[str, "os.PathLike[str]"]],
+    trials: bool = False,
+) -> Dict[str, Any]: ...

@@ -17,7 +17,9 @@ use crate::fit::{self, Model};
 use crate::io::task_session;
 use crate::sim::SubjectParams;
 use crate::task::compare::{Comparison, MeanSe, Measure};
-use crate::task::study_run::{OperatorModelJson, SimulatedTask, TaskReport, TaskRequest};
+use crate::task::study_run::{
+    OperatorModelJson, SimulatedTask, TaskReport, TaskRequest, score_recorded,
+};
 use crate::task::{self, BlockScore, TaskBlock, TaskSpec};
 
 #[derive(Debug, Args)]
@@ -236,48 +238,23 @@ fn report_command(args: &TaskArgs) -> Result<()> {
     for path in &args.report {
         blocks.push(task_session::read_task_session(path)?);
     }
-    let spec = blocks[0].meta.spec.clone();
-    if let Some((path, _)) = args
+    let names: Vec<String> = args
         .report
         .iter()
-        .zip(&blocks)
-        .find(|(_, b)| b.meta.spec != spec)
-    {
-        bail!(
-            "{}: its task design differs from {}'s: blocks compared together share one design",
-            path.display(),
-            args.report[0].display()
-        );
-    }
-    let mut seen = std::collections::BTreeSet::new();
-    for (path, block) in args.report.iter().zip(&blocks) {
-        if !seen.insert((block.meta.subject.clone(), block.meta.model.clone())) {
-            bail!(
-                "{}: a second block of subject {} through the {} mapping",
-                path.display(),
-                block.meta.subject,
-                block.meta.model
-            );
-        }
-    }
+        .map(|p| p.display().to_string())
+        .collect();
+    // The design and the blocks' subjects and mappings are checked before
+    // anything is written; each block was checked to score when it was read.
+    let recorded = score_recorded(&names, &blocks, args.trials)?;
     write_rrd(args.rrd.as_deref(), &blocks)?;
-    // Each block was checked to score when it was read.
-    let scores = score_blocks(&blocks, args.trials)?;
-    let operators: std::collections::BTreeSet<&str> =
-        blocks.iter().map(|b| b.meta.operator.name()).collect();
-    let operator = if operators.len() == 1 {
-        blocks[0].meta.operator.name()
-    } else {
-        "mixed"
-    };
-    let tests: std::collections::BTreeSet<Option<u8>> =
-        blocks.iter().map(|b| b.meta.test).collect();
-    let test = if tests.len() == 1 {
-        blocks[0].meta.test.and_then(Test::from_number)
-    } else {
-        None
-    };
-    print_report(args, &spec, operator, None, test, &scores)
+    print_report(
+        args,
+        &recorded.spec,
+        recorded.operator,
+        None,
+        recorded.test,
+        &recorded.scores,
+    )
 }
 
 /// The table, or the JSON.

@@ -57,6 +57,18 @@ pub enum TaskRunError {
         model: String,
         error: Box<TaskError>,
     },
+    #[error("no task sessions to score")]
+    NoBlocks,
+    #[error(
+        "{name}: its task design differs from {first}'s: blocks compared together share one design"
+    )]
+    DesignDiffers { name: String, first: String },
+    #[error("{name}: a second block of subject {subject} through the {model} mapping")]
+    SecondBlock {
+        name: String,
+        subject: String,
+        model: String,
+    },
 }
 
 /// Runs the simulated operator on `study` as `request` says, each mapping
@@ -144,6 +156,74 @@ pub fn score_blocks(
             .insert(model, score);
     }
     Ok(out)
+}
+
+/// Recorded blocks scored together (`task --report`): their one design,
+/// who operated ("mixed" for several kinds), the test that trained every
+/// mapping (when they agree) and each block's score.
+pub struct RecordedTask {
+    pub spec: TaskSpec,
+    pub operator: &'static str,
+    pub test: Option<Test>,
+    pub scores: BTreeMap<String, BTreeMap<Model, BlockScore>>,
+}
+
+impl RecordedTask {
+    /// `task --report --json`.
+    pub fn report(&self) -> TaskReport<'_> {
+        TaskReport::new(&self.spec, self.operator, None, self.test, &self.scores)
+    }
+}
+
+/// `blocks` (each named by `names[i]`, its file) scored together: one
+/// design for all, at most one block per subject and mapping; with
+/// `keep_trials` every trial under its condition.
+pub fn score_recorded(
+    names: &[String],
+    blocks: &[TaskBlock],
+    keep_trials: bool,
+) -> Result<RecordedTask, TaskRunError> {
+    let (Some(first), Some(first_name)) = (blocks.first(), names.first()) else {
+        return Err(TaskRunError::NoBlocks);
+    };
+    let spec = first.meta.spec.clone();
+    if let Some((name, _)) = names.iter().zip(blocks).find(|(_, b)| b.meta.spec != spec) {
+        return Err(TaskRunError::DesignDiffers {
+            name: name.clone(),
+            first: first_name.clone(),
+        });
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for (name, block) in names.iter().zip(blocks) {
+        if !seen.insert((block.meta.subject.as_str(), block.meta.model.as_str())) {
+            return Err(TaskRunError::SecondBlock {
+                name: name.clone(),
+                subject: block.meta.subject.clone(),
+                model: block.meta.model.clone(),
+            });
+        }
+    }
+    let scores = score_blocks(blocks, keep_trials)?;
+    let operators: std::collections::BTreeSet<&str> =
+        blocks.iter().map(|b| b.meta.operator.name()).collect();
+    let operator = if operators.len() == 1 {
+        first.meta.operator.name()
+    } else {
+        "mixed"
+    };
+    let tests: std::collections::BTreeSet<Option<u8>> =
+        blocks.iter().map(|b| b.meta.test).collect();
+    let test = if tests.len() == 1 {
+        first.meta.test.and_then(Test::from_number)
+    } else {
+        None
+    };
+    Ok(RecordedTask {
+        spec,
+        operator,
+        test,
+        scores,
+    })
 }
 
 /// The design as the JSON reports it.

@@ -198,7 +198,14 @@ fn the_worker_runs_only_the_newest_of_queued_refits() {
         &["s01_m1_v1", "s01_m2_v1", "s02_m1_v1", "s02_m2_v1"],
     );
     let (worker, study) = loaded_worker(dir.path());
-    // Five refits sent at once: all queued before the worker looks.
+    // Five refits sent at once, behind a second load of the same folder:
+    // the worker is busy reading the sessions while they queue, so all are
+    // queued before it looks, however the threads are scheduled.
+    worker.send(Job::Load(
+        StudySource::Folder(dir.path().to_owned()),
+        Dims::Planar,
+        warpbench::prep::PrepOptions::default(),
+    ));
     let segments = [0.3, 0.4, 0.6, 0.8, 1.0];
     for (generation, segment_s) in (1..).zip(segments) {
         worker.send(Job::Refit {
@@ -211,6 +218,7 @@ fn the_worker_runs_only_the_newest_of_queued_refits() {
     let mut validations = Vec::new();
     while validations.is_empty() {
         match worker.outcomes.recv_timeout(WAIT).unwrap() {
+            Outcome::Loaded { .. } => {}
             Outcome::Refit { generation, result } => {
                 refits.push((generation, result.unwrap().request().segment_s))
             }
