@@ -603,6 +603,17 @@ fn subjects_of<P>(study: &warpbench::study::Study<P>) -> Vec<String> {
     study.subjects.iter().map(|s| s.id.clone()).collect()
 }
 
+/// A recording's `repr`, without copying its pairs (as `pairs` does).
+fn describe<P>(r: &warpbench::study::Recording<P>) -> String {
+    format!(
+        "Recording({}: subject {}, {} pairs, offset {} samples)",
+        r.name,
+        r.meta.subject,
+        r.prepared.pairs.len(),
+        r.prepared.alignment.offset_samples
+    )
+}
+
 /// A recording's pairs: human and robot positions, and robot sample indices.
 type PairArrays<'py> = (
     Bound<'py, PyArray2<f64>>,
@@ -729,28 +740,7 @@ impl Recording {
     }
 
     fn __repr__(&self) -> PyResult<String> {
-        // Without copying the pairs, as `pairs` does.
-        let describe = |name: &str, subject: &str, pairs: usize, offset: i64| {
-            format!("Recording({name}: subject {subject}, {pairs} pairs, offset {offset} samples)")
-        };
-        self.with_meta(
-            |r| {
-                describe(
-                    &r.name,
-                    &r.meta.subject,
-                    r.prepared.pairs.len(),
-                    r.prepared.alignment.offset_samples,
-                )
-            },
-            |r| {
-                describe(
-                    &r.name,
-                    &r.meta.subject,
-                    r.prepared.pairs.len(),
-                    r.prepared.alignment.offset_samples,
-                )
-            },
-        )
+        self.with_meta(describe::<Point>, describe::<Point3>)
     }
 }
 
