@@ -276,17 +276,15 @@ fn validation_json<S: EvalSpace>(
 /// One row of [`Validation::table`] per test, subject and model, in the
 /// JSON's order (tests as run, subjects and models by name).
 fn table_rows(validation: &warpbench::eval::Validation) -> Vec<TableRow> {
-    let mut by_name = warpbench::fit::Model::ALL;
-    by_name.sort_by_key(|m| m.name());
     let mut rows = Vec::new();
     for test in &validation.tests {
         for (subject, errors) in &test.mean_error_m {
-            for model in by_name {
+            for (model, &mean_error_m) in errors.iter_by_name() {
                 rows.push(TableRow {
                     test: test.test.number(),
                     subject: subject.clone(),
                     model: model.name(),
-                    mean_error_m: errors[model],
+                    mean_error_m,
                 });
             }
         }

@@ -33,6 +33,13 @@ impl<T> PerModel<T> {
         Model::ALL.into_iter().zip(&self.0)
     }
 
+    /// `(model, value)` by the model's name, the JSON's order.
+    pub fn iter_by_name(&self) -> impl Iterator<Item = (Model, &T)> {
+        let mut by_name = Model::ALL;
+        by_name.sort_by_key(|m| m.name());
+        by_name.into_iter().map(move |model| (model, &self[model]))
+    }
+
     /// The values in the paper's order.
     pub fn values(&self) -> impl Iterator<Item = &T> {
         self.0.iter()
@@ -62,11 +69,9 @@ impl<T> IndexMut<Model> for PerModel<T> {
 
 impl<T: Serialize> Serialize for PerModel<T> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut by_name = Model::ALL;
-        by_name.sort_by_key(|m| m.name());
         let mut map = serializer.serialize_map(Some(4))?;
-        for model in by_name {
-            map.serialize_entry(model.name(), &self[model])?;
+        for (model, value) in self.iter_by_name() {
+            map.serialize_entry(model.name(), value)?;
         }
         map.end()
     }
